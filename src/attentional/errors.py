@@ -1,0 +1,40 @@
+"""Project exceptions: bad input is reported as one line naming where it is wrong."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class AttentionalError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+
+class InputError(AttentionalError):
+    """A map, scenario, config, value-map file or argument is invalid.
+
+    The message reads ``FILE:LINE:COL: what is wrong`` when the fault has a
+    position, ``FILE: what is wrong`` otherwise. ``line`` and ``col`` are
+    1-based.
+    """
+
+    def __init__(
+        self,
+        source: str | Path,
+        message: str,
+        line: int | None = None,
+        col: int | None = None,
+    ) -> None:
+        self.source = str(source)
+        self.message = message
+        self.line = line
+        self.col = col
+        super().__init__(self.one_line())
+
+    def one_line(self) -> str:
+        """The error as a single line, ``FILE[:LINE[:COL]]: message``."""
+        where = self.source
+        if self.line is not None:
+            where += f":{self.line}"
+            if self.col is not None:
+                where += f":{self.col}"
+        return f"{where}: {self.message}"

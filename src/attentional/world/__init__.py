@@ -1,0 +1,38 @@
+"""The GridWorld of SPEC section 1: grid, objects, layouts, moving objects, dynamics, env."""
+
+from attentional.world.config import WorldConfig
+from attentional.world.dynamics import StepEvents, World
+from attentional.world.grid import Cell, Gripper, Motor, distance, moves
+from attentional.world.layout import Layout, load_map, parse_map, shipped_maps
+from attentional.world.moving import MovingObject, generate_moving_objects, loop_path, patrol_path
+from attentional.world.objects import CELL_OBJECTS, CellKind, ObservedClass
+from attentional.world.scenario import Scenario, load_scenario, parse_scenario
+from attentional.world.shortest import distances_from, shortest_length, tour_length
+
+__all__ = [
+    "CELL_OBJECTS",
+    "Cell",
+    "CellKind",
+    "Gripper",
+    "Layout",
+    "Motor",
+    "MovingObject",
+    "ObservedClass",
+    "Scenario",
+    "StepEvents",
+    "World",
+    "WorldConfig",
+    "distance",
+    "distances_from",
+    "generate_moving_objects",
+    "load_map",
+    "load_scenario",
+    "loop_path",
+    "moves",
+    "parse_map",
+    "parse_scenario",
+    "patrol_path",
+    "shipped_maps",
+    "shortest_length",
+    "tour_length",
+]

@@ -1,0 +1,57 @@
+"""The world's settings: every [ours] choice of SPEC section 1, with its default."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class WorldConfig(BaseModel):
+    """Settings of the GridWorld (SPEC 1). Defaults are SPEC.md's."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    connectivity: Literal[4, 8] = Field(
+        8, description="8: king moves, Chebyshev distance; 4: rook moves, Manhattan [ours]."
+    )
+    max_energy: int = Field(1000, gt=0, description="Battery capacity, energy units [paper].")
+    move_cost: int = Field(
+        1, ge=0, description="Energy per motor action other than STAY, blocked or not [paper]."
+    )
+    idle_cost: int = Field(0, ge=0, description="Energy per STAY [ours].")
+    charge_rate: int = Field(
+        100, gt=0, description="Energy added per step docked on C (start and end on C) [ours]."
+    )
+    plus_regen_steps: int = Field(
+        100, ge=0, description="Steps an Obj+ stays empty after it is collected [ours]."
+    )
+    p_pause: float = Field(
+        0.05, ge=0.0, le=1.0, description="Per-step pause probability of an erratic MObj [ours]."
+    )
+    transport_commands: int = Field(
+        10, gt=0, description="Deliveries that end a session successfully [paper]."
+    )
+    max_steps: int = Field(5000, gt=0, description="Steps after which a session is truncated [ours].")
+    sensor_range: int = Field(
+        5, ge=1, le=20, description="Half-width of the observation window, cells [ours]."
+    )
+    max_observed_mobjs: int = Field(
+        32, ge=1, description="Slots for MObjs in the observation (fixed size, masked) [ours]."
+    )
+    moving_count_min: int = Field(5, ge=0, description="Fewest generated MObjs [paper: 5-15].")
+    moving_count_max: int = Field(15, ge=0, description="Most generated MObjs [paper: 5-15].")
+    erratic_fraction: float = Field(
+        0.2, ge=0.0, le=1.0, description="Share of generated MObjs that are erratic [ours]."
+    )
+    corridor_fraction: float = Field(
+        0.8, ge=0.0, le=1.0,
+        description="Share of generated MObjs placed across an A-B, B-C or C-A corridor [ours].",
+    )
+    charge_reward_needs_charge: bool = Field(
+        True,
+        description=(
+            "Docking on C earns its +10 only when it adds energy (no reward for a full"
+            " battery) [ours]."
+        ),
+    )

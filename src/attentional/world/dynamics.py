@@ -1,0 +1,238 @@
+"""The rules of the world: one step in the order of SPEC 1.5, and the rewards of its events.
+
+:class:`World` holds the mutable state (agent, energy, item, moving objects,
+Obj+ regeneration) and knows nothing of observations, learning or agents;
+the Gymnasium environment wraps it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from attentional.world.config import WorldConfig
+from attentional.world.grid import Cell, Gripper, moves
+from attentional.world.layout import Layout
+from attentional.world.moving import MovingObject
+from attentional.world.objects import (
+    BUMP_REWARD,
+    CELL_OBJECTS,
+    CHARGE_REWARD,
+    DELIVERY_REWARD,
+    MOVING_COLLISION_REWARD,
+)
+
+
+@dataclass(frozen=True)
+class StepEvents:
+    """What happened in one step. Its reward is the sum of its events' rewards (SPEC 1.2).
+
+    Attributes:
+        picked: The item was loaded at A.
+        delivered: The item was dropped at B (a delivery).
+        bumped: The move hit a static object or the border; the agent stayed.
+        mobj_collisions: Ids of the moving objects the agent collided with.
+        moved: The agent's cell changed.
+        touched_plus: The agent entered a charged Obj+ (and used it up).
+        touched_minus: The agent entered an Obj-.
+        charged: Energy added by docking on C this step.
+        dock_rewarded: This step earned the +10 of the first charging step of a stay.
+        energy_delta: Energy after the step minus energy before.
+        depleted: Energy reached 0.
+    """
+
+    picked: bool = False
+    delivered: bool = False
+    bumped: bool = False
+    mobj_collisions: tuple[int, ...] = ()
+    moved: bool = False
+    touched_plus: bool = False
+    touched_minus: bool = False
+    charged: int = 0
+    dock_rewarded: bool = False
+    energy_delta: int = 0
+    depleted: bool = False
+    enter_reward: float = field(default=0.0, repr=False)
+
+    @property
+    def reward(self) -> float:
+        """The step's reward: the sum of the rewards of its events (SPEC 1.2)."""
+        return (
+            DELIVERY_REWARD * self.delivered
+            + BUMP_REWARD * self.bumped
+            + MOVING_COLLISION_REWARD * len(self.mobj_collisions)
+            + self.enter_reward
+            + CHARGE_REWARD * self.dock_rewarded
+        )
+
+
+_BLOCKS = [obj.blocks_movement for obj in CELL_OBJECTS]
+_ENERGY_ON_ENTER = [obj.energy_on_enter for obj in CELL_OBJECTS]
+_REWARD_ON_ENTER = [obj.reward_on_enter for obj in CELL_OBJECTS]
+_IS_CONSUMED = [obj.is_consumed_on_enter for obj in CELL_OBJECTS]
+_IS_PICKUP = [obj.is_pickup for obj in CELL_OBJECTS]
+_IS_DROPOFF = [obj.is_dropoff for obj in CELL_OBJECTS]
+_IS_CHARGER = [obj.is_charger for obj in CELL_OBJECTS]
+
+
+class World:
+    """The GridWorld's state and its step function (SPEC 1.2-1.5).
+
+    Args:
+        layout: The static map.
+        moving_objects: The MObjs and their paths (checked by the caller).
+        config: The world's settings.
+        rng: The generator for erratic pauses.
+    """
+
+    def __init__(
+        self,
+        layout: Layout,
+        moving_objects: Sequence[MovingObject],
+        config: WorldConfig,
+        rng: np.random.Generator,
+    ) -> None:
+        self.layout = layout
+        self.config = config
+        self.moving_objects = tuple(moving_objects)
+        self.rng = rng
+        self._moves = moves(config.connectivity)
+        self._kinds: list[list[int]] = layout.cells.tolist()
+        self._paths = [obj.path for obj in self.moving_objects]
+        self._erratic = [i for i, obj in enumerate(self.moving_objects) if obj.erratic]
+        self.agent: Cell = layout.terminal_a
+        self.energy = config.max_energy
+        self.carrying = False
+        self.deliveries = 0
+        self.steps = 0
+        self.path_index = [obj.start % len(obj.path) for obj in self.moving_objects]
+        self.mobj_cells: list[Cell] = [p[i] for p, i in zip(self._paths, self.path_index, strict=True)]
+        # Step number from which each used-up Obj+ is charged again.
+        self.ready_at: dict[Cell, int] = {}
+        self._stay_rewarded = False
+
+    @property
+    def is_success(self) -> bool:
+        """All transport commands are done."""
+        return self.deliveries >= self.config.transport_commands
+
+    @property
+    def is_depleted(self) -> bool:
+        """The battery is empty."""
+        return self.energy <= 0
+
+    @property
+    def is_truncated(self) -> bool:
+        """The step limit is reached."""
+        return self.steps >= self.config.max_steps
+
+    def is_charged(self, cell: Cell) -> bool:
+        """Whether the Obj+ at ``cell`` can be collected in the next step."""
+        return self.ready_at.get(cell, 0) <= self.steps + 1
+
+    def step(self, motor: int, gripper: int) -> StepEvents:
+        """Advance the world one step (SPEC 1.5, in that order).
+
+        Args:
+            motor: Index into the motor moves (0 is STAY).
+            gripper: A :class:`~attentional.world.grid.Gripper` value.
+
+        Returns:
+            The step's events.
+        """
+        config = self.config
+        self.steps += 1
+        here = self.agent
+        kind_here = self._kinds[here[0]][here[1]]
+
+        # 2. Gripper, at the cell where the step starts.
+        picked = delivered = False
+        if gripper == Gripper.PICK and _IS_PICKUP[kind_here] and not self.carrying:
+            self.carrying = picked = True
+        elif gripper == Gripper.DROP and _IS_DROPOFF[kind_here] and self.carrying:
+            self.carrying = False
+            delivered = True
+            self.deliveries += 1
+
+        # 3. Moving objects advance, all at once.
+        old_cells = self.mobj_cells
+        self._advance_moving_objects()
+        new_cells = self.mobj_cells
+
+        # 4. Motor.
+        d_row, d_col = self._moves[motor]
+        target = (here[0] + d_row, here[1] + d_col)
+        bumped = False
+        hit: list[int] = []
+        num_rows, num_cols = self.layout.shape
+        if not (0 <= target[0] < num_rows and 0 <= target[1] < num_cols) or _BLOCKS[
+            self._kinds[target[0]][target[1]]
+        ]:
+            bumped = True
+        else:
+            for i, new in enumerate(new_cells):
+                if new == target or (old_cells[i] == target and new == here):
+                    hit.append(i)
+            if not hit:
+                self.agent = target
+        if self.agent == here:
+            for i, new in enumerate(new_cells):
+                if new == here and i not in hit:
+                    hit.append(i)
+
+        # 5. Entering effects, charging, energy cost, depletion.
+        energy_before = self.energy
+        moved = self.agent != here
+        touched_plus = touched_minus = dock_rewarded = False
+        enter_reward = 0.0
+        charged = 0
+        if moved:
+            self._stay_rewarded = False
+            cell = self.agent
+            kind = self._kinds[cell[0]][cell[1]]
+            if _IS_CONSUMED[kind]:
+                if self.is_charged(cell):
+                    self.ready_at[cell] = self.steps + config.plus_regen_steps + 1
+                    touched_plus = True
+                    self.energy = min(config.max_energy, self.energy + _ENERGY_ON_ENTER[kind])
+                    enter_reward += _REWARD_ON_ENTER[kind]
+            elif _ENERGY_ON_ENTER[kind] or _REWARD_ON_ENTER[kind]:
+                touched_minus = _ENERGY_ON_ENTER[kind] < 0
+                self.energy = min(config.max_energy, self.energy + _ENERGY_ON_ENTER[kind])
+                enter_reward += _REWARD_ON_ENTER[kind]
+        elif _IS_CHARGER[kind_here]:
+            charged = min(config.charge_rate, config.max_energy - self.energy)
+            self.energy += charged
+            if not self._stay_rewarded and (charged > 0 or not config.charge_reward_needs_charge):
+                dock_rewarded = self._stay_rewarded = True
+        self.energy -= config.move_cost if motor != 0 else config.idle_cost
+        self.energy = max(0, min(config.max_energy, self.energy))
+
+        return StepEvents(
+            picked=picked,
+            delivered=delivered,
+            bumped=bumped,
+            mobj_collisions=tuple(self.moving_objects[i].id for i in sorted(hit)),
+            moved=moved,
+            touched_plus=touched_plus,
+            touched_minus=touched_minus,
+            charged=charged,
+            dock_rewarded=dock_rewarded,
+            energy_delta=self.energy - energy_before,
+            depleted=self.energy <= 0,
+            enter_reward=enter_reward,
+        )
+
+    def _advance_moving_objects(self) -> None:
+        advance = [1] * len(self._paths)
+        if self._erratic and self.config.p_pause > 0:
+            pauses = self.rng.random(len(self._erratic)) < self.config.p_pause
+            for i, pause in zip(self._erratic, pauses.tolist(), strict=True):
+                if pause:
+                    advance[i] = 0
+        index = self.path_index
+        for i, path in enumerate(self._paths):
+            index[i] = (index[i] + advance[i]) % len(path)
+        self.mobj_cells = [path[i] for path, i in zip(self._paths, index, strict=True)]

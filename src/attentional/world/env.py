@@ -1,0 +1,225 @@
+"""The GridWorld as a Gymnasium environment (SPEC 1.7)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from attentional.errors import InputError
+from attentional.world.config import WorldConfig
+from attentional.world.dynamics import StepEvents, World
+from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
+from attentional.world.layout import Layout, load_map
+from attentional.world.moving import MovingObject, generate_moving_objects, path_fault
+from attentional.world.objects import NUM_OBSERVED_CLASSES, ObservedClass
+from attentional.world.scenario import Scenario, load_scenario
+
+ObsType = dict[str, Any]
+MAX_MOBJ_ID = 2**31 - 1
+
+
+class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
+    """The robot's world: carry items from A to B, keep energy up, avoid objects.
+
+    Args:
+        map: A shipped map name (``"fig2"``), a map file path, or a :class:`Layout`.
+            Ignored when ``scenario`` is given.
+        scenario: A scenario file path or a loaded :class:`Scenario`; it names the
+            map and lists or generates the moving objects.
+        moving: Moving objects: a count to generate at each reset, or a sequence of
+            :class:`MovingObject`. None: the scenario's, or 5-15 generated.
+        config: World settings (a :class:`WorldConfig` or a dict of its fields).
+        render_mode: ``"ansi"``, ``"rgb_array"`` or None.
+
+    Observation (a ``Dict``): ``position`` (row, col), ``energy`` (one int),
+    ``carrying`` (0/1), ``deliveries``, ``window`` (the object classes of
+    :class:`ObservedClass` in a square of half-width ``sensor_range`` centred
+    on the agent), and the moving objects within sensor range: ``mobj_mask``,
+    ``mobj_ids``, ``mobj_positions`` (fixed size, sorted by id, masked).
+
+    Action: ``MultiDiscrete([9, 3])`` (``[5, 3]`` when 4-connected): the motor
+    move and the gripper action.
+
+    ``info`` holds the step's events: ``collisions_mobj`` (count),
+    ``collided_ids``, ``collisions_sobj`` (0/1), ``picked``, ``delivered``,
+    ``touched_plus``, ``touched_minus``, ``charged`` (energy added at C),
+    ``recharge`` (first charging step of a stay), ``moved``, ``depleted``,
+    ``deliveries``, ``steps``.
+    """
+
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        map: str | Path | Layout = "fig2",
+        scenario: str | Path | Scenario | None = None,
+        moving: int | Sequence[MovingObject] | None = None,
+        config: WorldConfig | dict[str, Any] | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InputError("render_mode", f"unknown render mode {render_mode!r}")
+        self.render_mode = render_mode
+        self.config = config if isinstance(config, WorldConfig) else WorldConfig(**(config or {}))
+        if scenario is not None:
+            loaded = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+            layout = loaded.layout
+            self._fixed_objects = loaded.moving_objects
+            self._generate_count = loaded.generate_count
+        else:
+            layout = map if isinstance(map, Layout) else load_map(map)
+            self._fixed_objects = None
+            self._generate_count = None
+        if isinstance(moving, int):
+            self._fixed_objects, self._generate_count = None, moving
+        elif moving is not None:
+            self._fixed_objects = tuple(moving)
+            for obj in self._fixed_objects:
+                fault = path_fault(layout, obj.path)
+                if fault is not None:
+                    raise InputError(f"moving object {obj.id}", fault[1])
+        self.layout = layout
+        """The static map, known to the agent (it is what its value maps were trained on)."""
+        num_rows, num_cols = layout.shape
+        radius = self.config.sensor_range
+        width = 2 * radius + 1
+        slots = self.config.max_observed_mobjs
+        num_motor = len(moves(self.config.connectivity))
+        self.action_space = spaces.MultiDiscrete([num_motor, NUM_GRIPPER_ACTIONS])
+        self.observation_space = spaces.Dict(
+            {
+                "position": spaces.Box(0, np.array([num_rows - 1, num_cols - 1]), (2,), np.int64),
+                "energy": spaces.Box(0, self.config.max_energy, (1,), np.int64),
+                "carrying": spaces.Discrete(2),
+                "deliveries": spaces.Discrete(self.config.transport_commands + 1),
+                "window": spaces.Box(0, NUM_OBSERVED_CLASSES - 1, (width, width), np.int8),
+                "mobj_mask": spaces.MultiBinary(slots),
+                "mobj_ids": spaces.Box(0, MAX_MOBJ_ID, (slots,), np.int64),
+                "mobj_positions": spaces.Box(
+                    0, max(num_rows, num_cols) - 1, (slots, 2), np.int64
+                ),
+            }
+        )
+        padded = np.full((num_rows + 2 * radius, num_cols + 2 * radius), ObservedClass.OUTSIDE,
+                         dtype=np.int8)
+        padded[radius:radius + num_rows, radius:radius + num_cols] = layout.cells
+        self._padded = padded
+        self.world: World | None = None
+        self.last_events = StepEvents()
+
+    @property
+    def moving_objects(self) -> tuple[MovingObject, ...]:
+        """The moving objects of the current session (after reset)."""
+        return self._require_world().moving_objects
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[ObsType, dict[str, Any]]:
+        """Start a session: agent at A, full energy, no item.
+
+        With generated moving objects, a new set is drawn from the seeded generator.
+        """
+        super().reset(seed=seed)
+        rng = self.np_random
+        if self._fixed_objects is not None:
+            objects = self._fixed_objects
+        else:
+            config = self.config
+            objects = generate_moving_objects(
+                self.layout,
+                rng,
+                count=self._generate_count,
+                count_range=(config.moving_count_min, config.moving_count_max),
+                erratic_fraction=config.erratic_fraction,
+                corridor_fraction=config.corridor_fraction,
+            )
+        self.world = World(self.layout, objects, self.config, rng)
+        self.last_events = StepEvents()
+        return self._observation(), self._info(self.last_events)
+
+    def step(
+        self, action: np.ndarray | Sequence[int]
+    ) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Apply ``(motor, gripper)`` for one step (SPEC 1.5)."""
+        world = self._require_world()
+        motor, gripper = int(action[0]), int(action[1])
+        if not (0 <= motor < self.action_space.nvec[0] and 0 <= gripper < NUM_GRIPPER_ACTIONS):
+            raise ValueError(f"action {list(action)} is outside {self.action_space}")
+        events = world.step(motor, gripper)
+        self.last_events = events
+        terminated = world.is_success or world.is_depleted
+        truncated = not terminated and world.is_truncated
+        return self._observation(), events.reward, terminated, truncated, self._info(events)
+
+    def render(self) -> Any:
+        """An ANSI string or an RGB array of the current state, by ``render_mode``."""
+        world = self._require_world()
+        if self.render_mode == "ansi":
+            from attentional.viz.ansi import render_ansi
+
+            return render_ansi(world)
+        if self.render_mode == "rgb_array":
+            from attentional.viz.rgb import render_rgb
+
+            return render_rgb(world)
+        return None
+
+    def _require_world(self) -> World:
+        if self.world is None:
+            raise RuntimeError("call reset() before using the environment")
+        return self.world
+
+    def _observation(self) -> ObsType:
+        world = self._require_world()
+        radius = self.config.sensor_range
+        row, col = world.agent
+        window = self._padded[row:row + 2 * radius + 1, col:col + 2 * radius + 1].copy()
+        for (r, c), ready in world.ready_at.items():
+            if ready > world.steps + 1 and abs(r - row) <= radius and abs(c - col) <= radius:
+                window[r - row + radius, c - col + radius] = ObservedClass.FREE
+        slots = self.config.max_observed_mobjs
+        mask = np.zeros(slots, dtype=np.int8)
+        ids = np.zeros(slots, dtype=np.int64)
+        positions = np.zeros((slots, 2), dtype=np.int64)
+        seen = 0
+        for obj, (r, c) in zip(world.moving_objects, world.mobj_cells, strict=True):
+            if abs(r - row) <= radius and abs(c - col) <= radius:
+                window[r - row + radius, c - col + radius] = ObservedClass.MOBJ
+                if seen < slots:
+                    mask[seen] = 1
+                    ids[seen] = obj.id
+                    positions[seen] = r, c
+                    seen += 1
+        return {
+            "position": np.array(world.agent, dtype=np.int64),
+            "energy": np.array([world.energy], dtype=np.int64),
+            "carrying": np.int64(world.carrying),
+            "deliveries": np.int64(min(world.deliveries, self.config.transport_commands)),
+            "window": window,
+            "mobj_mask": mask,
+            "mobj_ids": ids,
+            "mobj_positions": positions,
+        }
+
+    def _info(self, events: StepEvents) -> dict[str, Any]:
+        world = self._require_world()
+        return {
+            "collisions_mobj": len(events.mobj_collisions),
+            "collided_ids": events.mobj_collisions,
+            "collisions_sobj": int(events.bumped),
+            "picked": events.picked,
+            "delivered": events.delivered,
+            "touched_plus": events.touched_plus,
+            "touched_minus": events.touched_minus,
+            "charged": events.charged,
+            "recharge": events.dock_rewarded,
+            "moved": events.moved,
+            "depleted": events.depleted,
+            "deliveries": world.deliveries,
+            "steps": world.steps,
+        }

@@ -1,0 +1,255 @@
+"""Static layouts: the ASCII map format, its checks and the shipped maps (SPEC 1.6).
+
+A map file is a rectangle of the symbols of SPEC table 1.2 (``.``, ``#``,
+``+``, ``-``, ``A``, ``B``, ``C``), one text line per grid row. Blank lines
+at the end and lines starting with ``;`` (comments, anywhere) are ignored.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from attentional.errors import InputError
+from attentional.world.grid import Cell
+from attentional.world.objects import CELL_OBJECTS, SYMBOL_TO_KIND, CellKind
+
+MIN_SIZE = 5
+MAX_SIZE = 200
+COMMENT = ";"
+
+
+@dataclass(frozen=True)
+class Layout:
+    """A static map: what lies in every cell, and where the terminals are.
+
+    Attributes:
+        name: The map's name (file stem or shipped name).
+        cells: ``(num_rows, num_cols)`` int8 array of :class:`CellKind`, read-only.
+        source: Where it was read from, for messages.
+    """
+
+    name: str
+    cells: np.ndarray
+    source: str = "<memory>"
+    _positions: dict[CellKind, tuple[Cell, ...]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+
+    def __post_init__(self) -> None:
+        cells = np.array(self.cells, dtype=np.int8)
+        cells.setflags(write=False)
+        object.__setattr__(self, "cells", cells)
+        for kind in CellKind:
+            rows, cols = np.nonzero(cells == kind)
+            self._positions[kind] = tuple(zip(rows.tolist(), cols.tolist(), strict=True))
+
+    @property
+    def num_rows(self) -> int:
+        """Number of grid rows."""
+        return int(self.cells.shape[0])
+
+    @property
+    def num_cols(self) -> int:
+        """Number of grid columns."""
+        return int(self.cells.shape[1])
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(num_rows, num_cols)``."""
+        return self.num_rows, self.num_cols
+
+    def cells_of(self, kind: CellKind) -> tuple[Cell, ...]:
+        """Every cell holding ``kind``, in row-major order."""
+        return self._positions[kind]
+
+    def terminal(self, kind: CellKind) -> Cell:
+        """The single cell of terminal ``kind`` (A, B or C)."""
+        return self._positions[kind][0]
+
+    @property
+    def terminal_a(self) -> Cell:
+        """Terminal A, the pick-up point and start."""
+        return self.terminal(CellKind.TERMINAL_A)
+
+    @property
+    def terminal_b(self) -> Cell:
+        """Terminal B, the delivery point."""
+        return self.terminal(CellKind.TERMINAL_B)
+
+    @property
+    def terminal_c(self) -> Cell:
+        """Terminal C, the recharge station."""
+        return self.terminal(CellKind.TERMINAL_C)
+
+    @property
+    def plus_cells(self) -> tuple[Cell, ...]:
+        """Every Obj+ cell."""
+        return self._positions[CellKind.PLUS]
+
+    @property
+    def minus_cells(self) -> tuple[Cell, ...]:
+        """Every Obj- cell."""
+        return self._positions[CellKind.MINUS]
+
+    def in_bounds(self, cell: Cell) -> bool:
+        """Whether ``cell`` lies on the grid."""
+        return 0 <= cell[0] < self.num_rows and 0 <= cell[1] < self.num_cols
+
+    def kind_at(self, cell: Cell) -> CellKind:
+        """What lies at ``cell`` (which must be on the grid)."""
+        return CellKind(int(self.cells[cell]))
+
+    def is_blocked(self, cell: Cell) -> bool:
+        """Whether ``cell`` is off the grid or a static object."""
+        return not self.in_bounds(cell) or CELL_OBJECTS[self.cells[cell]].blocks_movement
+
+    def content_hash(self) -> str:
+        """A SHA-256 of the grid's shape and contents (not its name)."""
+        digest = hashlib.sha256()
+        digest.update(np.asarray(self.shape, dtype=np.int64).tobytes())
+        digest.update(self.cells.tobytes())
+        return digest.hexdigest()
+
+    def to_text(self) -> str:
+        """The map in the ASCII format, one line per row."""
+        symbols = [obj.symbol for obj in CELL_OBJECTS]
+        return "\n".join("".join(symbols[k] for k in row) for row in self.cells.tolist()) + "\n"
+
+
+def parse_map(text: str, source: str | Path = "<string>", name: str | None = None) -> Layout:
+    """Parse and check an ASCII map.
+
+    Args:
+        text: The map text.
+        source: The file it came from, for error messages.
+        name: The layout's name; the file stem by default.
+
+    Returns:
+        The layout, checked as :func:`check_layout` does.
+
+    Raises:
+        InputError: With file, line and column of the first fault.
+    """
+    source = str(source)
+    rows: list[list[int]] = []
+    line_numbers: list[int] = []
+    lines = text.splitlines()
+    while lines and not lines[-1].strip():
+        lines.pop()
+    for line_no, raw in enumerate(lines, start=1):
+        line = raw.rstrip("\r")
+        if line.startswith(COMMENT):
+            continue
+        if rows and len(line) != len(rows[0]):
+            col = min(len(line), len(rows[0])) + 1
+            raise InputError(
+                source,
+                f"ragged rows: this row has {len(line)} cells, the first has {len(rows[0])}",
+                line_no,
+                col,
+            )
+        row: list[int] = []
+        for col_no, symbol in enumerate(line, start=1):
+            kind = SYMBOL_TO_KIND.get(symbol)
+            if kind is None:
+                known = " ".join(repr(obj.symbol) for obj in CELL_OBJECTS)
+                raise InputError(
+                    source, f"unknown symbol {symbol!r} (known: {known})", line_no, col_no
+                )
+            row.append(int(kind))
+        rows.append(row)
+        line_numbers.append(line_no)
+    if not rows or not rows[0]:
+        raise InputError(source, "the map is empty")
+    num_rows, num_cols = len(rows), len(rows[0])
+    if not (MIN_SIZE <= num_rows <= MAX_SIZE and MIN_SIZE <= num_cols <= MAX_SIZE):
+        raise InputError(
+            source,
+            f"the map is {num_cols}x{num_rows} (columns x rows); "
+            f"each side must be {MIN_SIZE} to {MAX_SIZE}",
+        )
+    layout_name = name if name is not None else Path(source).stem
+    layout = Layout(layout_name, np.array(rows, dtype=np.int8), source)
+    check_layout(layout, line_numbers)
+    return layout
+
+
+def check_layout(layout: Layout, line_numbers: list[int] | None = None) -> None:
+    """Check the rules every map must meet (SPEC 1.6).
+
+    Exactly one A, B and C; each terminal reaches the others without entering
+    an Obj- or a static object.
+
+    Args:
+        layout: The layout to check.
+        line_numbers: The file line of each grid row (for messages); row + 1 by default.
+
+    Raises:
+        InputError: Naming the first fault.
+    """
+    from attentional.world.shortest import distances_from
+
+    def line_of(row: int) -> int:
+        return line_numbers[row] if line_numbers is not None else row + 1
+
+    source = layout.source
+    for kind, label in (
+        (CellKind.TERMINAL_A, "A"),
+        (CellKind.TERMINAL_B, "B"),
+        (CellKind.TERMINAL_C, "C"),
+    ):
+        found = layout.cells_of(kind)
+        if not found:
+            raise InputError(source, f"missing terminal {label}")
+        if len(found) > 1:
+            row, col = found[1]
+            raise InputError(
+                source,
+                f"duplicate terminal {label} (the first is at line {line_of(found[0][0])}, "
+                f"column {found[0][1] + 1})",
+                line_of(row),
+                col + 1,
+            )
+    start = layout.terminal_a
+    reach = distances_from(layout, start, connectivity=4, avoid_minus=True)
+    for kind, label in ((CellKind.TERMINAL_B, "B"), (CellKind.TERMINAL_C, "C")):
+        row, col = layout.terminal(kind)
+        if reach[row, col] < 0:
+            raise InputError(
+                source,
+                f"terminal {label} cannot be reached from A without entering Obj- or SObj",
+                line_of(row),
+                col + 1,
+            )
+
+
+def shipped_maps() -> list[str]:
+    """Names of the layouts that ship with the package."""
+    folder = resources.files("attentional.data").joinpath("maps")
+    return sorted(p.name.removesuffix(".txt") for p in folder.iterdir() if p.name.endswith(".txt"))
+
+
+def load_map(name_or_path: str | Path) -> Layout:
+    """Load a shipped map by name (``"fig2"``) or a map file by path.
+
+    Raises:
+        InputError: If the file cannot be read or is not a valid map.
+    """
+    text_name = str(name_or_path)
+    if text_name in shipped_maps():
+        resource = resources.files("attentional.data").joinpath("maps", f"{text_name}.txt")
+        return parse_map(resource.read_text(encoding="utf-8"), f"{text_name}", name=text_name)
+    path = Path(name_or_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        known = ", ".join(shipped_maps())
+        raise InputError(path, f"no such map file (shipped maps: {known})") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(path, f"cannot read the map: {error}") from None
+    return parse_map(text, path)

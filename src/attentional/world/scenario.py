@@ -1,0 +1,278 @@
+"""Scenario files: a map plus its moving objects, in TOML (SPEC 1.6).
+
+```toml
+map = "fig2"                 # a shipped map, or a path relative to this file
+
+[[moving]]                   # a straight segment walked back and forth
+kind = "patrol"
+start = [5, 10]              # (row, col)
+end = [5, 20]
+phase = 0                    # index of the starting cell on the cycle
+erratic = false              # pauses with probability p_pause per step
+
+[[moving]]                   # a rectangle's perimeter
+kind = "loop"
+top_left = [12, 30]
+bottom_right = [15, 36]
+clockwise = true
+
+[[moving]]                   # any cycle of adjacent (or equal) cells
+kind = "cells"
+cells = [[3, 3], [3, 4], [4, 4]]
+```
+
+Instead of ``[[moving]]`` entries a scenario may ask for generated objects:
+``[generate]`` with ``count = N`` (omit ``count`` for 5-15 drawn from the seed).
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from attentional.errors import InputError
+from attentional.world.grid import Cell
+from attentional.world.layout import Layout, load_map
+from attentional.world.moving import MovingObject, loop_path, path_fault, patrol_path
+
+CellField = Annotated[list[int], Field(min_length=2, max_length=2)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class PatrolSpec(_Strict):
+    """A patrol: a straight segment walked back and forth."""
+
+    kind: Literal["patrol"]
+    id: int | None = Field(None, ge=0)
+    start: CellField
+    end: CellField
+    phase: int = Field(0, ge=0)
+    erratic: bool = False
+
+
+class LoopSpec(_Strict):
+    """A loop: a rectangle's perimeter."""
+
+    kind: Literal["loop"]
+    id: int | None = Field(None, ge=0)
+    top_left: CellField
+    bottom_right: CellField
+    clockwise: bool = True
+    phase: int = Field(0, ge=0)
+    erratic: bool = False
+
+
+class CellsSpec(_Strict):
+    """An explicit cycle of cells."""
+
+    kind: Literal["cells"]
+    id: int | None = Field(None, ge=0)
+    cells: list[CellField] = Field(min_length=1)
+    phase: int = Field(0, ge=0)
+    erratic: bool = False
+
+
+class GenerateSpec(_Strict):
+    """Ask for generated moving objects."""
+
+    count: int | None = Field(None, ge=0, le=200)
+
+
+class ScenarioSpec(_Strict):
+    """The TOML document of a scenario."""
+
+    map: str
+    moving: list[Annotated[PatrolSpec | LoopSpec | CellsSpec, Field(discriminator="kind")]] = []
+    generate: GenerateSpec | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A checked scenario.
+
+    Attributes:
+        layout: The static map.
+        moving_objects: The listed objects, or None when they are generated.
+        generate_count: With generated objects: how many (None: drawn 5-15 from the seed).
+        source: The file it came from.
+    """
+
+    layout: Layout
+    moving_objects: tuple[MovingObject, ...] | None
+    generate_count: int | None = None
+    source: str = "<memory>"
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and check a scenario file.
+
+    Raises:
+        InputError: ``FILE:LINE:COL: what is wrong`` for the first fault.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(path, "no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(path, f"cannot read the scenario: {error}") from None
+    return parse_scenario(text, path)
+
+
+def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
+    """Parse and check a scenario from its TOML text.
+
+    Map paths are resolved relative to the scenario file's folder.
+
+    Raises:
+        InputError: Naming file, line and column of the first fault.
+    """
+    source = str(source)
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        match = re.search(r"\(at line (\d+), column (\d+)\)", str(error))
+        message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(error))
+        line, col = (int(match.group(1)), int(match.group(2))) if match else (None, None)
+        raise InputError(source, f"invalid TOML: {message}", line, col) from None
+    try:
+        spec = ScenarioSpec.model_validate(document)
+    except ValidationError as error:
+        first = error.errors()[0]
+        loc = tuple(part for part in first["loc"] if not _is_union_tag(part))
+        line, col = locate_toml_key(text, loc)
+        where = ".".join(str(part) for part in loc) or "document"
+        raise InputError(source, f"{where}: {first['msg']}", line, col) from None
+    if spec.moving and spec.generate is not None:
+        raise InputError(source, "give [[moving]] objects or [generate], not both",
+                         *locate_toml_key(text, ("generate",)))
+    map_ref = spec.map
+    base = Path(source).parent
+    candidate = base / map_ref
+    try:
+        layout = load_map(candidate if candidate.suffix and candidate.exists() else map_ref)
+    except InputError as error:
+        line, col = locate_toml_key(text, ("map",))
+        raise InputError(source, f"map {map_ref!r}: {error.one_line()}", line, col) from None
+    if spec.generate is not None or not spec.moving:
+        count = spec.generate.count if spec.generate is not None else None
+        return Scenario(layout, None, count, source)
+    objects: list[MovingObject] = []
+    seen_ids: set[int] = set()
+    for index, item in enumerate(spec.moving):
+        path, key = _path_of(item, source, text, index)
+        fault = path_fault(layout, path)
+        if fault is not None:
+            cell_index, message = fault
+            loc: tuple[Any, ...] = ("moving", index, key)
+            if key == "cells":
+                loc = (*loc, cell_index)
+            raise InputError(source, f"moving object {index}: {message}", *locate_toml_key(text, loc))
+        object_id = item.id if item.id is not None else index
+        if object_id in seen_ids:
+            raise InputError(source, f"moving object {index}: duplicate id {object_id}",
+                             *locate_toml_key(text, ("moving", index, "id")))
+        seen_ids.add(object_id)
+        objects.append(
+            MovingObject(object_id, path, item.phase % len(path), item.erratic, item.kind)
+        )
+    return Scenario(layout, tuple(objects), None, source)
+
+
+def _path_of(
+    item: PatrolSpec | LoopSpec | CellsSpec, source: str, text: str, index: int
+) -> tuple[tuple[Cell, ...], str]:
+    try:
+        if isinstance(item, PatrolSpec):
+            return patrol_path(_cell(item.start), _cell(item.end)), "start"
+        if isinstance(item, LoopSpec):
+            return loop_path(_cell(item.top_left), _cell(item.bottom_right), item.clockwise), "top_left"
+        return tuple(_cell(cell) for cell in item.cells), "cells"
+    except ValueError as error:
+        raise InputError(source, f"moving object {index}: {error}",
+                         *locate_toml_key(text, ("moving", index, "kind"))) from None
+
+
+def _cell(pair: list[int]) -> Cell:
+    return int(pair[0]), int(pair[1])
+
+
+def _is_union_tag(part: object) -> bool:
+    return isinstance(part, str) and part in {"patrol", "loop", "cells"}
+
+
+_HEADER = re.compile(r"^\s*\[\[?\s*([A-Za-z0-9_.\-]+)\s*\]\]?")
+
+
+def locate_toml_key(text: str, loc: tuple[Any, ...]) -> tuple[int | None, int | None]:
+    """Best-effort 1-based ``(line, column)`` of a key path in a TOML document.
+
+    Handles what our files use: top-level keys, ``[table]`` keys,
+    ``[[array]]`` entries by index, and the elements of an inline array of
+    pairs (``cells = [[1, 2], [1, 3]]``) by index. Returns the position of the
+    value after ``key =``; the table header when the key is absent; ``(None,
+    None)`` when nothing matches.
+    """
+    lines = text.splitlines()
+    table: tuple[str, ...] = ()
+    counts: dict[str, int] = {}
+    header_line: int | None = None
+    parts = [part for part in loc if isinstance(part, str | int)]
+    want_table: tuple[Any, ...] = ()
+    key: Any = None
+    if parts and len(parts) >= 2 and isinstance(parts[1], int):
+        want_table, key, rest = (parts[0], parts[1]), (parts[2] if len(parts) > 2 else None), parts[3:]
+    elif len(parts) >= 2:
+        want_table, key, rest = (parts[0],), parts[1], parts[2:]
+    else:
+        want_table, key, rest = (), (parts[0] if parts else None), []
+    for number, line in enumerate(lines, start=1):
+        header = _HEADER.match(line)
+        if header:
+            name = header.group(1)
+            if line.lstrip().startswith("[["):
+                counts[name] = counts.get(name, -1) + 1
+                table = (name, counts[name])
+            else:
+                table = (name,)
+            if table == want_table:
+                header_line = number
+            continue
+        if table != want_table or key is None:
+            continue
+        match = re.match(rf"^\s*{re.escape(str(key))}\s*=\s*", line)
+        if match:
+            col = match.end() + 1
+            if rest and isinstance(rest[0], int):
+                col = _nth_pair_column(line, match.end(), rest[0]) or col
+            return number, col
+    if header_line is None and key is not None:
+        # A key that is really a table name (``[generate]``).
+        for number, line in enumerate(lines, start=1):
+            header = _HEADER.match(line)
+            if header and header.group(1) == str(key):
+                return number, 1
+    return header_line, (1 if header_line else None)
+
+
+def _nth_pair_column(line: str, start: int, index: int) -> int | None:
+    depth, seen = 0, -1
+    for position in range(start, len(line)):
+        char = line[position]
+        if char == "[":
+            depth += 1
+            if depth == 2:
+                seen += 1
+                if seen == index:
+                    return position + 1
+        elif char == "]":
+            depth -= 1
+    return None
