@@ -1,1 +1,52 @@
-"""cli."""
+"""The ``attentional`` command line: a thin face over the library.
+
+Every command reports bad input as one line on stderr and exits with status 2;
+no traceback reaches the user.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from attentional.cli.world import world_app
+from attentional.errors import AttentionalError
+
+app = typer.Typer(
+    name="attentional",
+    help="The Attentional Agent with value maps (Kasderidis & Taylor).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.add_typer(world_app, name="world")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; return the exit status (0 ok, 1 failure, 2 bad input)."""
+    try:
+        result = app(args=argv, prog_name="attentional", standalone_mode=False)
+    except typer.Exit as done:
+        return int(done.exit_code)
+    except typer.Abort:
+        print("attentional: aborted", file=sys.stderr)
+        return 130
+    except typer.TyperException as error:
+        # Usage errors (unknown option, bad value, missing argument): one line, status 2.
+        message = error.format_message()
+        if not message:  # a bare group name: its help was shown
+            return 0
+        ctx = getattr(error, "ctx", None)
+        command = ctx.command_path if ctx is not None else "attentional"
+        print(f"{command}: {message}", file=sys.stderr)
+        return 2
+    except AttentionalError as error:
+        print(str(error), file=sys.stderr)
+        return 2
+    return int(result) if isinstance(result, int) else 0
+
+
+def run() -> None:
+    """Console-script entry point."""
+    sys.exit(main())

@@ -8,7 +8,7 @@ the Gymnasium environment wraps it.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,7 +25,7 @@ from attentional.world.objects import (
 )
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class StepEvents:
     """What happened in one step. Its reward is the sum of its events' rewards (SPEC 1.2).
 
@@ -54,7 +54,8 @@ class StepEvents:
     dock_rewarded: bool = False
     energy_delta: int = 0
     depleted: bool = False
-    enter_reward: float = field(default=0.0, repr=False)
+    enter_reward: float = 0.0
+    """The summed ``reward_on_enter`` of the cell entered (Obj+, Obj-)."""
 
     @property
     def reward(self) -> float:
@@ -67,6 +68,9 @@ class StepEvents:
             + CHARGE_REWARD * self.dock_rewarded
         )
 
+
+PAUSE_BLOCK = 256
+"""Steps of erratic pauses drawn from the generator at a time."""
 
 _BLOCKS = [obj.blocks_movement for obj in CELL_OBJECTS]
 _ENERGY_ON_ENTER = [obj.energy_on_enter for obj in CELL_OBJECTS]
@@ -102,6 +106,11 @@ class World:
         self._kinds: list[list[int]] = layout.cells.tolist()
         self._paths = [obj.path for obj in self.moving_objects]
         self._erratic = [i for i, obj in enumerate(self.moving_objects) if obj.erratic]
+        self._lengths = [len(path) for path in self._paths]
+        self._num_rows, self._num_cols = layout.shape
+        # Pauses of erratic objects are drawn in blocks of steps (one generator call per block).
+        self._pauses: list[list[bool]] = []
+        self._pause_row = 0
         self.agent: Cell = layout.terminal_a
         self.energy = config.max_energy
         self.carrying = False
@@ -166,18 +175,19 @@ class World:
         target = (here[0] + d_row, here[1] + d_col)
         bumped = False
         hit: list[int] = []
-        num_rows, num_cols = self.layout.shape
+        num_rows, num_cols = self._num_rows, self._num_cols
         if not (0 <= target[0] < num_rows and 0 <= target[1] < num_cols) or _BLOCKS[
             self._kinds[target[0]][target[1]]
         ]:
             bumped = True
-        else:
+        elif target in new_cells or here in new_cells:
             for i, new in enumerate(new_cells):
                 if new == target or (old_cells[i] == target and new == here):
                     hit.append(i)
-            if not hit:
-                self.agent = target
-        if self.agent == here:
+        if not bumped and not hit:
+            self.agent = target
+        elif here in new_cells:
+            # The agent stayed at X: an MObj that enters X runs into it.
             for i, new in enumerate(new_cells):
                 if new == here and i not in hit:
                     hit.append(i)
@@ -226,13 +236,17 @@ class World:
         )
 
     def _advance_moving_objects(self) -> None:
-        advance = [1] * len(self._paths)
+        lengths = self._lengths
+        index = [(i + 1) % n for i, n in zip(self.path_index, lengths, strict=True)]
         if self._erratic and self.config.p_pause > 0:
-            pauses = self.rng.random(len(self._erratic)) < self.config.p_pause
-            for i, pause in zip(self._erratic, pauses.tolist(), strict=True):
+            if self._pause_row >= len(self._pauses):
+                block = self.rng.random((PAUSE_BLOCK, len(self._erratic))) < self.config.p_pause
+                self._pauses = block.tolist()
+                self._pause_row = 0
+            pauses = self._pauses[self._pause_row]
+            self._pause_row += 1
+            for i, pause in zip(self._erratic, pauses, strict=True):
                 if pause:
-                    advance[i] = 0
-        index = self.path_index
-        for i, path in enumerate(self._paths):
-            index[i] = (index[i] + advance[i]) % len(path)
+                    index[i] = self.path_index[i]
+        self.path_index = index
         self.mobj_cells = [path[i] for path, i in zip(self._paths, index, strict=True)]

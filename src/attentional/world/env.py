@@ -15,7 +15,13 @@ from attentional.world.config import WorldConfig
 from attentional.world.dynamics import StepEvents, World
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import Layout, load_map
-from attentional.world.moving import MovingObject, generate_moving_objects, path_fault
+from attentional.world.moving import (
+    MovingObject,
+    PlacementPools,
+    generate_moving_objects,
+    path_fault,
+    placement_pools,
+)
 from attentional.world.objects import NUM_OBSERVED_CLASSES, ObservedClass
 from attentional.world.scenario import Scenario, load_scenario
 
@@ -90,6 +96,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         width = 2 * radius + 1
         slots = self.config.max_observed_mobjs
         num_motor = len(moves(self.config.connectivity))
+        self._num_motor = num_motor
         self.action_space = spaces.MultiDiscrete([num_motor, NUM_GRIPPER_ACTIONS])
         self.observation_space = spaces.Dict(
             {
@@ -109,6 +116,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
                          dtype=np.int8)
         padded[radius:radius + num_rows, radius:radius + num_cols] = layout.cells
         self._padded = padded
+        self._pools: PlacementPools | None = None
         self.world: World | None = None
         self.last_events = StepEvents()
 
@@ -130,6 +138,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
             objects = self._fixed_objects
         else:
             config = self.config
+            if self._pools is None:
+                self._pools = placement_pools(self.layout)
             objects = generate_moving_objects(
                 self.layout,
                 rng,
@@ -137,6 +147,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
                 count_range=(config.moving_count_min, config.moving_count_max),
                 erratic_fraction=config.erratic_fraction,
                 corridor_fraction=config.corridor_fraction,
+                pools=self._pools,
             )
         self.world = World(self.layout, objects, self.config, rng)
         self.last_events = StepEvents()
@@ -147,8 +158,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
     ) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
         """Apply ``(motor, gripper)`` for one step (SPEC 1.5)."""
         world = self._require_world()
-        motor, gripper = int(action[0]), int(action[1])
-        if not (0 <= motor < self.action_space.nvec[0] and 0 <= gripper < NUM_GRIPPER_ACTIONS):
+        motor, gripper = (int(part) for part in action)
+        if not (0 <= motor < self._num_motor and 0 <= gripper < NUM_GRIPPER_ACTIONS):
             raise ValueError(f"action {list(action)} is outside {self.action_space}")
         events = world.step(motor, gripper)
         self.last_events = events
@@ -188,7 +199,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         positions = np.zeros((slots, 2), dtype=np.int64)
         seen = 0
         for obj, (r, c) in zip(world.moving_objects, world.mobj_cells, strict=True):
-            if abs(r - row) <= radius and abs(c - col) <= radius:
+            if -radius <= r - row <= radius and -radius <= c - col <= radius:
                 window[r - row + radius, c - col + radius] = ObservedClass.MOBJ
                 if seen < slots:
                     mask[seen] = 1

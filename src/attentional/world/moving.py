@@ -101,6 +101,36 @@ def path_fault(layout: Layout, path: Sequence[Cell]) -> tuple[int, str] | None:
     return None
 
 
+@dataclass(frozen=True)
+class PlacementPools:
+    """Where generated moving objects may be anchored on a layout.
+
+    Attributes:
+        corridor: Cells on a shortest A->B, B->C or C->A path that a path may use.
+        free: Every cell a path may use (not SObj, not a terminal).
+    """
+
+    corridor: tuple[Cell, ...]
+    free: tuple[Cell, ...]
+
+
+def placement_pools(layout: Layout) -> PlacementPools:
+    """Compute the anchor cells of :func:`generate_moving_objects` (a few BFS; cache it)."""
+    from attentional.world.shortest import distances_from
+
+    a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
+    corridor: set[Cell] = set()
+    for src, dst in ((a, b), (b, c), (c, a)):
+        corridor.update(_corridor_cells(distances_from(layout, src), distances_from(layout, dst)))
+    free = tuple(
+        (r, col)
+        for r in range(layout.num_rows)
+        for col in range(layout.num_cols)
+        if path_fault(layout, [(r, col)]) is None
+    )
+    return PlacementPools(tuple(sorted(cell for cell in corridor if cell in set(free))), free)
+
+
 def generate_moving_objects(
     layout: Layout,
     rng: np.random.Generator,
@@ -109,6 +139,7 @@ def generate_moving_objects(
     erratic_fraction: float = 0.2,
     corridor_fraction: float = 0.8,
     first_id: int = 0,
+    pools: PlacementPools | None = None,
 ) -> tuple[MovingObject, ...]:
     """Draw moving objects for a layout (SPEC 1.4).
 
@@ -125,31 +156,21 @@ def generate_moving_objects(
         erratic_fraction: Share of objects that pause at random.
         corridor_fraction: Share of objects placed across a corridor.
         first_id: The id of the first object.
+        pools: The layout's :func:`placement_pools`, if already computed.
 
     Returns:
         The objects, ids ``first_id, first_id + 1, ...``.
     """
-    from attentional.world.shortest import distances_from
-
     if count is None:
         count = int(rng.integers(count_range[0], count_range[1] + 1))
-    a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
-    corridor: list[Cell] = []
-    for src, dst in ((a, b), (b, c), (c, a)):
-        corridor.extend(_corridor_cells(distances_from(layout, src), distances_from(layout, dst)))
-    corridor = sorted(set(corridor))
-    free = [
-        (r, col)
-        for r in range(layout.num_rows)
-        for col in range(layout.num_cols)
-        if path_fault(layout, [(r, col)]) is None
-    ]
-    if not free:
+    pools = pools if pools is not None else placement_pools(layout)
+    if not pools.free:
         return ()
     objects: list[MovingObject] = []
     for index in range(count):
         for _attempt in range(200):
-            pool = corridor if corridor and rng.random() < corridor_fraction else free
+            use_corridor = bool(pools.corridor) and rng.random() < corridor_fraction
+            pool = pools.corridor if use_corridor else pools.free
             anchor = pool[int(rng.integers(len(pool)))]
             path, kind = _random_path_through(anchor, rng)
             if path_fault(layout, path) is None:

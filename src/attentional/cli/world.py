@@ -1,0 +1,77 @@
+"""``attentional world``: look at and check maps and scenarios."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from attentional.errors import AttentionalError, InputError
+
+world_app = typer.Typer(help="Show and check maps and scenarios.", no_args_is_help=True)
+
+
+@world_app.command("show")
+def show(
+    map: Annotated[str, typer.Option("--map", help="A shipped map name or a map file.")] = "fig2",
+    scenario: Annotated[
+        Path | None, typer.Option(help="A scenario file (overrides --map).")
+    ] = None,
+    png: Annotated[Path | None, typer.Option(help="Also write the picture to this PNG file.")] = None,
+    seed: Annotated[int, typer.Option(help="Seed for generated moving objects.")] = 0,
+) -> None:
+    """Draw a map (and its moving objects) in the terminal, and optionally as a PNG."""
+    from attentional.viz.ansi import render_ansi
+    from attentional.world.env import GridWorldEnv
+    from attentional.world.shortest import shortest_length, tour_length
+
+    env = GridWorldEnv(map=map, scenario=scenario)
+    env.reset(seed=seed)
+    world = env.world
+    assert world is not None
+    layout = env.layout
+    sys.stdout.write(render_ansi(world))
+    a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
+    console = Console()
+    console.print(
+        f"[bold]{layout.name}[/]: {layout.num_cols}x{layout.num_rows}, "
+        f"{len(layout.plus_cells)} Obj+, {len(layout.minus_cells)} Obj-, "
+        f"{len(world.moving_objects)} moving objects; shortest A->B {shortest_length(layout, a, b)}, "
+        f"B->C {shortest_length(layout, b, c)}, C->A {shortest_length(layout, c, a)}, "
+        f"round trip A->B->C->A {tour_length(layout, [a, b, c, a])}"
+    )
+    if png is not None:
+        from attentional.viz.images import save_png
+        from attentional.viz.rgb import render_rgb
+
+        save_png(render_rgb(world, cell_px=16), png)
+        console.print(f"wrote {png}")
+
+
+@world_app.command("check")
+def check(
+    files: Annotated[list[Path], typer.Argument(help="Map (.txt) or scenario (.toml) files.")],
+) -> None:
+    """Check maps and scenarios: exit 0 when all are valid, 2 otherwise (one line per bad file)."""
+    from attentional.world.layout import load_map
+    from attentional.world.scenario import load_scenario
+
+    bad = 0
+    for path in files:
+        try:
+            if path.suffix == ".toml":
+                load_scenario(path)
+            else:
+                if not path.exists():
+                    raise InputError(path, "no such file")
+                load_map(path)
+        except AttentionalError as error:
+            bad += 1
+            print(str(error), file=sys.stderr)
+        else:
+            print(f"{path}: ok")
+    if bad:
+        raise typer.Exit(2)
