@@ -10,6 +10,7 @@ import sys
 
 import typer
 
+from attentional.cli.demo import demo
 from attentional.cli.world import world_app
 from attentional.errors import AttentionalError
 
@@ -21,6 +22,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 app.add_typer(world_app, name="world")
+app.command("demo")(demo)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -20,7 +20,7 @@ ITEM_RGB = (255, 200, 40)
 SPENT_PLUS_RGB = (190, 225, 190)
 
 ANSI_GLYPH: dict[int, str] = {
-    ObservedClass.FREE: "\x1b[2m·\x1b[0m",
+    ObservedClass.FREE: "·",
     ObservedClass.SOBJ: "\x1b[90m█\x1b[0m",
     ObservedClass.PLUS: "\x1b[1;32m+\x1b[0m",
     ObservedClass.MINUS: "\x1b[1;31m-\x1b[0m",
