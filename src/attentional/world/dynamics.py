@@ -203,7 +203,8 @@ class World:
             cell = self.agent
             kind = self._kinds[cell[0]][cell[1]]
             if _IS_CONSUMED[kind]:
-                if self.is_charged(cell):
+                # ``self.steps`` already counts this step; ``is_charged`` looks one step ahead.
+                if self.ready_at.get(cell, 0) <= self.steps:
                     self.ready_at[cell] = self.steps + config.plus_regen_steps + 1
                     touched_plus = True
                     self.energy = min(config.max_energy, self.energy + _ENERGY_ON_ENTER[kind])
