@@ -118,6 +118,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         self._padded = padded
         self._pools: PlacementPools | None = None
         self.world: World | None = None
+        self._id_order: list[int] = []
         self.last_events = StepEvents()
 
     @property
@@ -150,6 +151,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
                 pools=self._pools,
             )
         self.world = World(self.layout, objects, self.config, rng)
+        # The observation's MObj slots are filled in id order, whatever the order of the objects.
+        self._id_order = sorted(range(len(objects)), key=lambda i: objects[i].id)
         self.last_events = StepEvents()
         return self._observation(), self._info(self.last_events)
 
@@ -198,12 +201,14 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         ids = np.zeros(slots, dtype=np.int64)
         positions = np.zeros((slots, 2), dtype=np.int64)
         seen = 0
-        for obj, (r, c) in zip(world.moving_objects, world.mobj_cells, strict=True):
+        objects, cells = world.moving_objects, world.mobj_cells
+        for i in self._id_order:
+            r, c = cells[i]
             if -radius <= r - row <= radius and -radius <= c - col <= radius:
                 window[r - row + radius, c - col + radius] = ObservedClass.MOBJ
                 if seen < slots:
                     mask[seen] = 1
-                    ids[seen] = obj.id
+                    ids[seen] = objects[i].id
                     positions[seen] = r, c
                     seen += 1
         return {
