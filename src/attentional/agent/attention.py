@@ -68,7 +68,10 @@ def opportunity_of_plus(distance_to_plus: int, attention_range: int = 3) -> floa
 
 
 def decayed(raw: float, previous: float, factor: float = 0.5, floor: float = 0.05) -> float:
-    """Decay of S-AI and M-AI (SPEC 3.3): ``X(t) = max(raw(t), factor * X(t-1))``, 0 below ``floor``."""
+    """Decay of S-AI and M-AI (SPEC 3.3): ``X(t) = max(raw(t), factor * X(t-1))``.
+
+    A value below ``floor`` is 0, so a goal stops contributing once its event is over.
+    """
     value = max(raw, factor * previous)
     return value if value >= floor else 0.0
 

@@ -1,0 +1,280 @@
+"""The Attentional Agent: observe, attend, compete per action sub-space, act (SPEC 3).
+
+It is a client of the Gymnasium environment: :meth:`AttentionalAgent.act`
+takes the env's observation and returns the env's action; it also knows the
+static layout its value maps were trained on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from attentional.agent.behaviours import STAY, CollectPlus
+from attentional.agent.conditions import Situation, holds
+from attentional.agent.config import AgentConfig
+from attentional.agent.context import StepContext
+from attentional.agent.forward_models import ForwardModelBank
+from attentional.agent.goals import Goal, GoalState, build_goals
+from attentional.agent.observer import Observer, Percept
+from attentional.agent.tree import TreeSpec, load_tree
+from attentional.errors import InputError
+from attentional.world.config import WorldConfig
+from attentional.world.grid import Cell, Gripper, moves
+from attentional.world.layout import Layout
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the agent chose in one step, and why.
+
+    Attributes:
+        motor: The motor action.
+        gripper: The gripper action.
+        motor_goal: The top-level goal that won the motor.
+        motor_leaf: The leaf that produced the motor action.
+        gripper_goal: The top-level goal that won the gripper (None: nobody asked).
+        gripper_leaf: The leaf that produced the gripper action.
+        intended: ``c'`` of SPEC 3.3.
+        switched: A switch to the committed goal (Power Monitor) happened.
+        suspended: Top-level goals held by commitment this step.
+    """
+
+    motor: int
+    gripper: int
+    motor_goal: Goal | None
+    motor_leaf: Goal | None
+    gripper_goal: Goal | None
+    gripper_leaf: Goal | None
+    intended: Cell
+    switched: bool
+    suspended: frozenset[str]
+
+
+class AttentionalAgent:
+    """The agent of the paper's section 3 over a goals tree with value maps.
+
+    Args:
+        layout: The static map its value maps were trained on.
+        maps: Q tables by map name (``goto_A``, ..., ``energy``).
+        tree: The goals tree description (the shipped one by default).
+        config: The agent's settings.
+        world: The world's settings it knows (connectivity, battery, commands).
+        seed: Seed of its generator (tie-breaking).
+
+    Raises:
+        InputError: If a map that a goal needs is missing or has the wrong shape.
+    """
+
+    def __init__(
+        self,
+        layout: Layout,
+        maps: Mapping[str, np.ndarray],
+        tree: TreeSpec | None = None,
+        config: AgentConfig | None = None,
+        world: WorldConfig | None = None,
+        seed: int | np.random.SeedSequence | None = None,
+    ) -> None:
+        self.layout = layout
+        self.maps = maps
+        self.tree = tree if tree is not None else load_tree()
+        self.config = config if config is not None else AgentConfig()
+        self.world = world if world is not None else WorldConfig()
+        self.moves = moves(self.world.connectivity)
+        self.rng = np.random.default_rng(seed)
+        self.goals = build_goals(self.tree)
+        self._check_maps()
+        order = list(self.tree.tie_order) + [g.id for g in self.goals]
+        self._tie_rank = {goal.id: order.index(goal.id) for goal in self.goals}
+        self._by_id = {goal.id: goal for top in self.goals for goal in top.walk()}
+        self.forward_models = ForwardModelBank()
+        self.observer = self._new_observer()
+        self.suspended: set[str] = set()
+        self.last_percept: Percept | None = None
+        self.last_decision: Decision | None = None
+
+    @property
+    def all_goals(self) -> list[Goal]:
+        """Every goal, parents first, in description order."""
+        return [goal for top in self.goals for goal in top.walk()]
+
+    def goal(self, goal_id: str) -> Goal:
+        """The goal with this id."""
+        return self._by_id[goal_id]
+
+    def reset(self) -> None:
+        """Start a new session: fresh goal states and observer; forward models are kept."""
+        self.goals = build_goals(self.tree)
+        self._by_id = {goal.id: goal for top in self.goals for goal in top.walk()}
+        self.observer = self._new_observer()
+        self.suspended = set()
+        self.last_percept = None
+        self.last_decision = None
+
+    def pretrain(self, watched: dict[int, list[Cell]]) -> None:
+        """Forward-model pre-training from watched trajectories, weight 1 (SPEC 3.5)."""
+        self.forward_models.pretrain(watched, weight=1.0)
+
+    def act(self, observation: dict[str, Any]) -> np.ndarray:
+        """Choose ``(motor, gripper)`` for an observation of the environment."""
+        percept = self.observer.observe(observation)
+        situation = Situation(
+            percept, self.layout, self.world.max_energy, self.world.transport_commands
+        )
+        ctx = StepContext(
+            percept, situation, self.layout, self.moves, self.maps, self.config, self.rng
+        )
+        commitment = self.tree.commitment
+        if (
+            commitment is not None
+            and commitment.suspends in self.suspended
+            and holds(commitment.until, situation)
+        ):
+            self.suspended.discard(commitment.suspends)
+
+        # The competition without the avoid goals gives c' (SPEC 3.3 M-AI).
+        plain = [goal for goal in self.goals if not goal.is_avoidance]
+        for goal in plain:
+            goal.evaluate(ctx)
+        first_winner = self._winner(self._motor_candidates(plain))
+        first_leaf = first_winner.descend() if first_winner is not None else None
+        first_motor = self._motor_of(first_leaf, ctx)
+        intended = (
+            first_leaf.behaviour.intended_cell(ctx, first_motor)
+            if first_leaf is not None and first_leaf.behaviour is not None
+            else percept.cell
+        )
+        ctx.intended = intended
+        if (
+            first_leaf is not None
+            and first_leaf.behaviour is not None
+            and first_leaf.behaviour.subspace == "motor"
+        ):
+            ctx.guide = first_leaf.behaviour.values(ctx)
+        for goal in self.goals:
+            if goal.is_avoidance:
+                goal.evaluate(ctx)
+
+        # The motor sub-space.
+        winner = self._winner(self._motor_candidates(self.goals))
+        if winner is first_winner:
+            leaf, motor = first_leaf, first_motor
+        else:
+            leaf = winner.descend() if winner is not None else None
+            motor = self._motor_of(leaf, ctx)
+
+        # The gripper sub-space, in parallel.
+        gripper_candidates = [
+            goal for goal in self.goals if not goal.is_finished and _is_gripper_leaf(goal.descend())
+        ]
+        gripper_goal = self._winner(gripper_candidates)
+        gripper_leaf = gripper_goal.descend() if gripper_goal is not None else None
+        gripper = int(Gripper.NONE)
+        if gripper_leaf is not None and gripper_leaf.behaviour is not None:
+            gripper = gripper_leaf.behaviour.act(ctx)
+
+        switched = False
+        if commitment is not None and winner is not None and winner.id == commitment.goal:
+            held = self._by_id[commitment.suspends]
+            if (
+                not held.is_finished
+                and held.id not in self.suspended
+                and winner.boundary > self.config.switch_min_boundary
+            ):
+                switched = True
+                if self.config.commitment:
+                    self.suspended.add(held.id)
+        self._update_states(winner, leaf, gripper_goal, gripper_leaf)
+        self.last_percept = percept
+        self.last_decision = Decision(
+            motor,
+            gripper,
+            winner,
+            leaf,
+            gripper_goal,
+            gripper_leaf,
+            intended,
+            switched,
+            frozenset(self.suspended),
+        )
+        return np.array([motor, gripper], dtype=np.int64)
+
+    def _motor_candidates(self, goals: list[Goal]) -> list[Goal]:
+        return [g for g in goals if not g.is_finished and g.id not in self.suspended]
+
+    def _winner(self, candidates: list[Goal]) -> Goal | None:
+        """Highest action index; ties in the tree's tie order (SPEC 3.4)."""
+        if not candidates:
+            return None
+        return max(candidates, key=lambda g: (g.action_index, -self._tie_rank[g.id]))
+
+    @staticmethod
+    def _motor_of(leaf: Goal | None, ctx: StepContext) -> int:
+        if leaf is None or leaf.behaviour is None or leaf.behaviour.subspace != "motor":
+            return STAY
+        return leaf.behaviour.act(ctx)
+
+    def _update_states(
+        self,
+        winner: Goal | None,
+        leaf: Goal | None,
+        gripper_goal: Goal | None,
+        gripper_leaf: Goal | None,
+    ) -> None:
+        active: set[int] = set()
+        for chosen in (leaf, gripper_leaf):
+            goal = chosen
+            while goal is not None:
+                active.add(id(goal))
+                goal = goal.parent
+        for goal in self.all_goals:
+            if goal.state == GoalState.COMPLETED:
+                continue
+            if id(goal) in active:
+                goal.state = GoalState.ACTIVE
+            elif goal.parent is None and goal.id in self.suspended:
+                goal.state = GoalState.SUSPENDED
+            elif goal.state == GoalState.ACTIVE:
+                goal.state = GoalState.SUSPENDED if goal.parent is None else GoalState.INACTIVE
+        del winner, gripper_goal
+
+    def _new_observer(self) -> Observer:
+        return Observer(
+            self.layout,
+            self.forward_models,
+            attention_range=self.config.attention_range,
+            background_weight=self.config.background_weight,
+        )
+
+    def _check_maps(self) -> None:
+        num_cells = self.layout.num_rows * self.layout.num_cols
+        for goal in (g for top in self.goals for g in top.walk()):
+            needed: list[str] = []
+            if goal.behaviour is not None:
+                needed = goal.behaviour.required_maps(self.layout.plus_cells)
+            if goal.spec.boundary_map is not None:
+                needed.append(goal.spec.boundary_map)
+            for name in needed:
+                table = self.maps.get(name)
+                if table is None:
+                    raise InputError("value maps", f"no map {name!r} for goal {goal.name!r}")
+                if table.ndim != 2:
+                    raise InputError("value maps", f"map {name!r} is not a states x actions table")
+                is_cell_map = (
+                    goal.behaviour is not None
+                    and (isinstance(goal.behaviour, CollectPlus) or goal.spec.behaviour == "goto")
+                    and name != goal.spec.boundary_map
+                )
+                if is_cell_map and table.shape != (num_cells, len(self.moves)):
+                    raise InputError(
+                        "value maps",
+                        f"map {name!r} has shape {table.shape}, expected "
+                        f"{(num_cells, len(self.moves))} for this layout",
+                    )
+
+
+def _is_gripper_leaf(goal: Goal | None) -> bool:
+    return goal is not None and goal.behaviour is not None and goal.behaviour.subspace == "gripper"

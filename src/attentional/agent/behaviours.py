@@ -1,0 +1,299 @@
+"""Leaf behaviours: the modules of a leaf goal (SPEC 3.2), one small class each.
+
+A leaf is built from named, replaceable parts:
+
+- **State Evaluation** (:meth:`Behaviour.map_state`, :meth:`Behaviour.is_complete`):
+  projects the percept onto the goal's value-map state and tests completion;
+- **Rules** (:meth:`Behaviour.values`): its value map, read at that state;
+- **Action Generation** (:meth:`Behaviour.act`): the action in its own
+  sub-space, through route planning and the Move primitive;
+- **Attention Controller** (:meth:`Behaviour.raw_attention`): the raw S-AI and M-AI
+  of SPEC 3.3 (the goal applies the decay).
+
+The Observer and the Forward Models are the agent's, shared by all goals
+(:mod:`attentional.agent.observer`); the Monitor is the goal's state update
+(:mod:`attentional.agent.goals`). To change one leaf, subclass its behaviour
+and register it in :data:`BEHAVIOURS` under a new name.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar, Literal
+
+import numpy as np
+
+from attentional.agent.attention import danger_of_moving, opportunity_of_plus
+from attentional.agent.context import StepContext
+from attentional.agent.route_planning import STAY, allowed_moves, best_action
+from attentional.learning.states import cell_state, minus_state, mobj_state, sobj_mask_state
+from attentional.world.grid import Cell, Gripper, distance
+from attentional.world.objects import CellKind
+
+Subspace = Literal["motor", "gripper"]
+
+
+class Behaviour:
+    """A leaf's modules. Subclasses override what differs.
+
+    Args:
+        map_name: The value map it acts with (None for map-less leaves).
+        target: A terminal letter for goto leaves.
+    """
+
+    subspace: ClassVar[Subspace] = "motor"
+    """The action sub-space it acts on."""
+    needs_map: ClassVar[bool] = True
+    needs_target: ClassVar[bool] = False
+    is_avoidance: ClassVar[bool] = False
+    """Avoid leaves are left out of the competition that finds ``c'`` (SPEC 3.3)."""
+
+    def __init__(self, map_name: str | None = None, target: str | None = None) -> None:
+        self.map_name = map_name
+        self.target = target
+
+    def required_maps(self, ctx_layout_plus: tuple[Cell, ...]) -> list[str]:
+        """The value maps this leaf needs (checked when the agent is built)."""
+        return [self.map_name] if self.map_name else []
+
+    # State Evaluation
+    def map_state(self, ctx: StepContext) -> int:
+        """The state of its value map now: the agent's cell by default."""
+        return cell_state(ctx.percept.cell, ctx.layout.num_cols)
+
+    def is_complete(self, ctx: StepContext) -> bool:
+        """Whether the goal is done (never, by default)."""
+        return False
+
+    def on_complete(self) -> None:
+        """Forget what the finished goal was after (Monitor hook)."""
+
+    # Rules
+    def values(self, ctx: StepContext) -> np.ndarray | None:
+        """Its map's action values at the current state (None without a map)."""
+        if self.map_name is None:
+            return None
+        return ctx.maps[self.map_name][self.map_state(ctx)]
+
+    # Attention Controller
+    def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
+        """Raw ``(S-AI, M-AI)`` before decay."""
+        return 0.0, 0.0
+
+    # Action Generation
+    def act(self, ctx: StepContext) -> int:
+        """The action in its sub-space (a motor index or a gripper action)."""
+        values = self.values(ctx)
+        if values is None:
+            return STAY
+        allowed = allowed_moves(ctx.percept, ctx.moves, ctx.layout, self.is_avoidance)
+        guide = ctx.guide if self.is_avoidance else None
+        return best_action(values, allowed, ctx.rng, ctx.config.tie_tolerance, guide)
+
+    def intended_cell(self, ctx: StepContext, action: int) -> Cell:
+        """The cell a motor action leads to (the agent's own for gripper leaves)."""
+        if self.subspace != "motor":
+            return ctx.percept.cell
+        d_row, d_col = ctx.moves[action]
+        return ctx.percept.cell[0] + d_row, ctx.percept.cell[1] + d_col
+
+
+def _moving_novelty(ctx: StepContext) -> float:
+    return max((obj.novelty for obj in ctx.percept.moving if obj.in_range), default=0.0)
+
+
+class Goto(Behaviour):
+    """Route-Planning + Move to a terminal with its goto map; watches MObjs (S-AI)."""
+
+    needs_target = True
+
+    def is_complete(self, ctx: StepContext) -> bool:
+        """At the target terminal."""
+        return ctx.percept.cell == _terminal(ctx, self.target)
+
+    def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
+        """S-AI: the route planner's surprise at the moving objects in range."""
+        return _moving_novelty(ctx), 0.0
+
+
+class Dock(Behaviour):
+    """Stay on C until the battery is full."""
+
+    needs_map = False
+
+    def is_complete(self, ctx: StepContext) -> bool:
+        """Full."""
+        return ctx.percept.energy >= ctx.situation.max_energy
+
+    def act(self, ctx: StepContext) -> int:
+        """STAY."""
+        return STAY
+
+
+class Pick(Behaviour):
+    """Get Item: PICK at A (gripper sub-space; offers STAY for the motor)."""
+
+    subspace = "gripper"
+    needs_map = False
+
+    def act(self, ctx: StepContext) -> int:
+        """PICK."""
+        return int(Gripper.PICK)
+
+
+class Drop(Pick):
+    """Leave Item: DROP at B."""
+
+    def act(self, ctx: StepContext) -> int:
+        """DROP."""
+        return int(Gripper.DROP)
+
+
+class CollectPlus(Behaviour):
+    """Collect the nearest charged Obj+ in range, with that Obj+'s own collect map.
+
+    The target is fixed when the Obj+ raises the goal's M-AI and kept until
+    it is collected (completion) or out of range (the goal fails and lets go).
+    """
+
+    def __init__(self, map_name: str | None = None, target: str | None = None) -> None:
+        super().__init__(map_name, target)
+        self.plus: Cell | None = None
+
+    def required_maps(self, ctx_layout_plus: tuple[Cell, ...]) -> list[str]:
+        """One collect map per Obj+ of the layout."""
+        return [collect_map_name(self.map_name or "collect_plus", cell) for cell in ctx_layout_plus]
+
+    def _update_target(self, ctx: StepContext) -> None:
+        percept, reach = ctx.percept, ctx.config.attention_range
+        if self.plus is not None and (
+            self.plus not in percept.charged_plus or distance(percept.cell, self.plus) >= reach
+        ):
+            self.plus = None
+        if self.plus is None:
+            near = [c for c in sorted(percept.charged_plus) if distance(percept.cell, c) < reach]
+            if near:
+                self.plus = min(near, key=lambda c: distance(percept.cell, c))
+
+    def is_complete(self, ctx: StepContext) -> bool:
+        """The agent stands on the Obj+ it was after (it has just collected it)."""
+        return self.plus is not None and ctx.percept.cell == self.plus
+
+    def on_complete(self) -> None:
+        """Let go of the collected Obj+."""
+        self.plus = None
+
+    def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
+        """S-AI: a never-seen Obj+ in range; M-AI: closeness of the nearest charged Obj+."""
+        self._update_target(ctx)
+        sensory = 1.0 if ctx.percept.new_static[CellKind.PLUS] else 0.0
+        if self.plus is None:
+            return sensory, 0.0
+        distance_to = distance(ctx.percept.cell, self.plus)
+        return sensory, opportunity_of_plus(distance_to, ctx.config.attention_range)
+
+    def values(self, ctx: StepContext) -> np.ndarray | None:
+        """The collect map of the current target."""
+        if self.plus is None:
+            return None
+        name = collect_map_name(self.map_name or "collect_plus", self.plus)
+        return ctx.maps[name][self.map_state(ctx)]
+
+
+class AvoidMobj(Behaviour):
+    """Avoid moving objects: state = nearest MObj in range and its predicted displacement."""
+
+    is_avoidance = True
+
+    def map_state(self, ctx: StepContext) -> int:
+        """``avoid_mobj`` state from the forward models' predictions."""
+        pairs = [
+            (obj.cell, (obj.predicted_next[0] - obj.cell[0], obj.predicted_next[1] - obj.cell[1]))
+            for obj in ctx.percept.moving
+        ]
+        return mobj_state(ctx.percept.cell, pairs)
+
+    def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
+        """S-AI: surprise at MObjs in range; M-AI: predicted closeness to ``c'``."""
+        motor = 0.0
+        intended = ctx.intended
+        if (
+            intended is not None
+            and ctx.layout.in_bounds(intended)
+            and not _is_terminal(ctx, intended)
+        ):
+            motor = max(
+                (
+                    danger_of_moving(intended, obj.predicted_next, ctx.config.attention_range)
+                    for obj in ctx.percept.moving
+                ),
+                default=0.0,
+            )
+        return _moving_novelty(ctx), motor
+
+
+class AvoidSobj(Behaviour):
+    """Avoid static objects and the border: state = the 8-neighbour mask."""
+
+    is_avoidance = True
+
+    def map_state(self, ctx: StepContext) -> int:
+        """``avoid_sobj`` state."""
+        return sobj_mask_state(ctx.layout, ctx.percept.cell)
+
+    def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
+        """S-AI: a never-seen SObj in range; M-AI: 1 if ``c'`` is an SObj or off the grid."""
+        sensory = 1.0 if ctx.percept.new_static[CellKind.SOBJ] else 0.0
+        intended = ctx.intended
+        motor = 1.0 if intended is not None and ctx.layout.is_blocked(intended) else 0.0
+        return sensory, motor
+
+
+class AvoidMinus(Behaviour):
+    """Avoid Obj-: state = the nearest Obj- in range."""
+
+    is_avoidance = True
+
+    def map_state(self, ctx: StepContext) -> int:
+        """``avoid_minus`` state."""
+        return minus_state(ctx.percept.cell, ctx.layout.minus_cells)
+
+    def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
+        """S-AI: a never-seen Obj- in range; M-AI: 1 if ``c'`` is an Obj-."""
+        sensory = 1.0 if ctx.percept.new_static[CellKind.MINUS] else 0.0
+        intended = ctx.intended
+        motor = (
+            1.0
+            if intended is not None
+            and ctx.layout.in_bounds(intended)
+            and ctx.layout.kind_at(intended) == CellKind.MINUS
+            else 0.0
+        )
+        return sensory, motor
+
+
+BEHAVIOURS: dict[str, type[Behaviour]] = {
+    "goto": Goto,
+    "dock": Dock,
+    "pick": Pick,
+    "drop": Drop,
+    "collect_plus": CollectPlus,
+    "avoid_mobj": AvoidMobj,
+    "avoid_sobj": AvoidSobj,
+    "avoid_minus": AvoidMinus,
+}
+"""Behaviour names usable in a goals tree description."""
+
+
+def collect_map_name(prefix: str, cell: Cell) -> str:
+    """The name of the collect map of the Obj+ at ``cell``: ``collect_plus_ROW_COL``."""
+    return f"{prefix}_{cell[0]}_{cell[1]}"
+
+
+def _terminal(ctx: StepContext, letter: str | None) -> Cell:
+    layout = ctx.layout
+    return {"A": layout.terminal_a, "B": layout.terminal_b, "C": layout.terminal_c}[letter or "A"]
+
+
+def _is_terminal(ctx: StepContext, cell: Cell) -> bool:
+    layout = ctx.layout
+    return cell in (layout.terminal_a, layout.terminal_b, layout.terminal_c)

@@ -1,0 +1,53 @@
+"""Named conditions on the percept, used by the goals tree description.
+
+A sequence's current step is its first child whose ``when`` conditions all
+hold; ``complete_when`` says when a goal is done. Each condition may be
+negated with a leading ``not ``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from attentional.agent.observer import Percept
+from attentional.world.layout import Layout
+
+
+@dataclass(frozen=True)
+class Situation:
+    """What conditions are evaluated against: the percept plus fixed facts of the session."""
+
+    percept: Percept
+    layout: Layout
+    max_energy: int
+    transport_commands: int
+
+
+CONDITIONS: dict[str, Callable[[Situation], bool]] = {
+    "at_A": lambda s: s.percept.cell == s.layout.terminal_a,
+    "at_B": lambda s: s.percept.cell == s.layout.terminal_b,
+    "at_C": lambda s: s.percept.cell == s.layout.terminal_c,
+    "carrying": lambda s: s.percept.carrying,
+    "full": lambda s: s.percept.energy >= s.max_energy,
+    "all_delivered": lambda s: s.percept.deliveries >= s.transport_commands,
+}
+"""Every condition a goals tree may name."""
+
+
+def check_condition(name: str) -> str | None:
+    """What is wrong with a condition's name, or None if it is known."""
+    base = name.removeprefix("not ").strip()
+    if base not in CONDITIONS:
+        return f"unknown condition {name!r} (known: {', '.join(sorted(CONDITIONS))})"
+    return None
+
+
+def holds(conditions: Sequence[str], situation: Situation) -> bool:
+    """Whether every condition holds (an empty list always holds)."""
+    for name in conditions:
+        negated = name.startswith("not ")
+        value = CONDITIONS[name.removeprefix("not ").strip()](situation)
+        if value == negated:
+            return False
+    return True

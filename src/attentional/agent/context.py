@@ -1,0 +1,42 @@
+"""What a goal's modules see during one decision step."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from attentional.agent.conditions import Situation
+from attentional.agent.config import AgentConfig
+from attentional.agent.observer import Percept
+from attentional.world.grid import Cell
+from attentional.world.layout import Layout
+
+
+@dataclass
+class StepContext:
+    """The shared inputs of every goal in one step.
+
+    Attributes:
+        percept: The Observer's estimate at this step.
+        situation: The percept with the session's facts, for conditions.
+        layout: The static map.
+        moves: ``(d_row, d_col)`` of each motor action.
+        maps: Value maps by name (Q tables, states x actions).
+        config: The agent's settings.
+        rng: The agent's generator (tie-breaking).
+        intended: ``c'``: the cell the motor goal that would win without the
+            avoid goals intends to enter; None until that competition has run.
+        guide: That goal's action values at its state (breaks ties in avoid maps).
+    """
+
+    percept: Percept
+    situation: Situation
+    layout: Layout
+    moves: tuple[Cell, ...]
+    maps: Mapping[str, np.ndarray]
+    config: AgentConfig
+    rng: np.random.Generator
+    intended: Cell | None = None
+    guide: np.ndarray | None = None

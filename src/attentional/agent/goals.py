@@ -1,0 +1,205 @@
+"""Goals at run time: states, the Monitor, attention with decay, and eq. (1) bottom-up.
+
+A :class:`Goal` is built from a :class:`~attentional.agent.tree.GoalSpec`.
+Composites (sequence, selector) have children; leaves carry a
+:class:`~attentional.agent.behaviours.Behaviour` with their modules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from attentional.agent.attention import action_index, boundary_attention, decayed
+from attentional.agent.behaviours import BEHAVIOURS, Behaviour
+from attentional.agent.conditions import holds
+from attentional.agent.context import StepContext
+from attentional.agent.tree import GoalSpec, TreeSpec
+
+
+class GoalState(Enum):
+    """Where a goal stands (SPEC 3.2)."""
+
+    INACTIVE = "inactive"
+    """Not on the path that acts this step."""
+    ACTIVE = "active"
+    """On the path of the winner of a sub-space this step."""
+    SUSPENDED = "suspended"
+    """Lost the competition (or is held by commitment) but keeps its place."""
+    COMPLETED = "completed"
+    """Done."""
+    FAILED = "failed"
+    """Cannot go on (a collect goal whose Obj+ went out of range)."""
+
+
+@dataclass(eq=False)
+class Goal:
+    """One goal of the tree and its per-step attention state.
+
+    Attributes:
+        spec: Its description.
+        weight: Intrinsic weight W.
+        children: Sub-goals, in description order.
+        behaviour: A leaf's modules (None for composites).
+        parent: The parent goal (None at the top level).
+        state: Its :class:`GoalState`.
+        sensory: S-AI after decay.
+        motor: M-AI after decay.
+        boundary: B-AI.
+        action_index: ActInd of eq. (1).
+        contributing: Whether it feeds its parent's eq. (1) this step.
+        current_step: For a sequence, the child that is its current step.
+        chosen: For a selector, the child it chose last.
+        raw_motor: This step's M-AI before decay.
+    """
+
+    spec: GoalSpec
+    weight: float
+    children: list[Goal] = field(default_factory=list)
+    behaviour: Behaviour | None = None
+    parent: Goal | None = None
+    state: GoalState = GoalState.INACTIVE
+    sensory: float = 0.0
+    motor: float = 0.0
+    boundary: float = 0.0
+    action_index: float = 0.0
+    contributing: bool = False
+    current_step: Goal | None = None
+    chosen: Goal | None = None
+    raw_motor: float = 0.0
+
+    @property
+    def id(self) -> str:
+        """The goal's id."""
+        return self.spec.id
+
+    @property
+    def name(self) -> str:
+        """The goal's display name."""
+        return self.spec.name
+
+    @property
+    def is_leaf(self) -> bool:
+        """Whether it acts itself."""
+        return self.behaviour is not None
+
+    def walk(self) -> list[Goal]:
+        """This goal and all below it, parents first."""
+        found = [self]
+        for child in self.children:
+            found.extend(child.walk())
+        return found
+
+    def leaves(self) -> list[Goal]:
+        """Its leaves (itself for a leaf)."""
+        return [goal for goal in self.walk() if goal.is_leaf]
+
+    @property
+    def is_avoidance(self) -> bool:
+        """All its leaves are avoid behaviours (left out when finding ``c'``)."""
+        return all(
+            leaf.behaviour is not None and leaf.behaviour.is_avoidance for leaf in self.leaves()
+        )
+
+    def rest(self) -> None:
+        """Zero its indices and decay memory and those of everything below (off the active path)."""
+        for goal in self.walk():
+            goal.sensory = goal.motor = goal.boundary = goal.action_index = goal.raw_motor = 0.0
+            goal.contributing = False
+
+    def evaluate(self, ctx: StepContext) -> None:
+        """Monitor, Attention Controller and eq. (1) for this goal and its active path.
+
+        Children are evaluated first (bottom-up). A sequence evaluates only its
+        current step (its other steps rest); a selector evaluates every child.
+        """
+        config = ctx.config
+        if self.spec.kind == "sequence":
+            self.current_step = next(
+                (child for child in self.children if holds(child.spec.when, ctx.situation)), None
+            )
+            for child in self.children:
+                if child is self.current_step:
+                    child.evaluate(ctx)
+                else:
+                    child.rest()
+                    child.state = GoalState.INACTIVE
+        else:
+            for child in self.children:
+                child.evaluate(ctx)
+
+        raw_sensory = raw_motor = 0.0
+        done = bool(self.spec.complete_when) and holds(self.spec.complete_when, ctx.situation)
+        if self.behaviour is not None:
+            if self.behaviour.is_complete(ctx):
+                done = True
+                self.sensory = self.motor = 0.0
+                self.behaviour.on_complete()
+            raw_sensory, raw_motor = self.behaviour.raw_attention(ctx)
+        if self.spec.motor_attention == "children":
+            raw_motor = max((child.raw_motor for child in self.children), default=0.0)
+        self.raw_motor = raw_motor
+        self.sensory = decayed(raw_sensory, self.sensory, config.decay, config.decay_floor)
+        self.motor = decayed(raw_motor, self.motor, config.decay, config.decay_floor)
+        self.boundary = 0.0
+        if self.spec.boundary_map is not None:
+            value = float(ctx.maps[self.spec.boundary_map][ctx.percept.energy, 0])
+            self.boundary = boundary_attention(value)
+        contributing_children = [
+            child.action_index for child in self.children if child.contributing
+        ]
+        self.action_index = action_index(
+            self.weight, self.sensory, self.motor, self.boundary, contributing_children
+        )
+        self.contributing = bool(
+            self.sensory or self.motor or self.boundary or contributing_children
+        )
+        if done:
+            self.state = GoalState.COMPLETED
+        elif self.state == GoalState.COMPLETED:
+            self.state = GoalState.INACTIVE
+
+    @property
+    def is_finished(self) -> bool:
+        """Completed this step."""
+        return self.state == GoalState.COMPLETED
+
+    def descend(self) -> Goal | None:
+        """The leaf that acts for this goal (SPEC 3.4).
+
+        A sequence goes to its current step; a selector to its child of highest
+        action index (kept while unfinished and still contributing; its first
+        child when none contributes).
+        """
+        if self.is_leaf:
+            return self
+        if self.spec.kind == "sequence":
+            return self.current_step.descend() if self.current_step is not None else None
+        kept = self.chosen
+        if kept is None or kept.is_finished or not kept.contributing:
+            if any(child.contributing for child in self.children):
+                kept = max(self.children, key=lambda child: child.action_index)
+            else:
+                kept = self.children[0]
+        self.chosen = kept
+        return kept.descend()
+
+
+def build_goals(tree: TreeSpec) -> list[Goal]:
+    """The top-level goals of a tree description, in description order, with fresh state."""
+    weights = tree.intrinsic_weights()
+    goals: dict[str, Goal] = {}
+    top: list[Goal] = []
+    for spec in tree.goal:
+        behaviour = None
+        if spec.kind == "leaf" and spec.behaviour is not None:
+            behaviour = BEHAVIOURS[spec.behaviour](spec.map, spec.target)
+        goal = Goal(spec, weights[spec.id], behaviour=behaviour)
+        goals[spec.id] = goal
+        if spec.parent is None:
+            top.append(goal)
+        else:
+            parent = goals[spec.parent]
+            goal.parent = parent
+            parent.children.append(goal)
+    return top

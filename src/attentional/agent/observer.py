@@ -1,0 +1,160 @@
+"""The Observer: the agent's estimate of the world from its observations (SPEC 3.2, 3.5).
+
+It tracks the moving objects in sensor range, feeds their observed
+transitions to the forward models with attention-gated weights, predicts
+their next cells, and remembers which static objects it has seen and which
+Obj+ it believes charged. The static layout is known (the value maps were
+trained on it); everything that changes is learned from observations only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from attentional.agent.attention import novelty_of_moving
+from attentional.agent.forward_models import Displacement, ForwardModelBank, learning_weight
+from attentional.world.grid import Cell
+from attentional.world.layout import Layout
+from attentional.world.objects import CellKind, ObservedClass
+
+
+@dataclass(frozen=True)
+class TrackedObject:
+    """A moving object as the agent sees it at one step.
+
+    Attributes:
+        id: The object's id.
+        cell: Where it is now, ``p_o(t)``.
+        last_displacement: Its last observed move, or None when not seen the step before.
+        predicted_next: ``p̂_o(t+1)``, the forward model's prediction.
+        novelty: ``n_o`` of SPEC 3.3 (only meaningful when in range).
+        in_range: Closer than R to the agent.
+    """
+
+    id: int
+    cell: Cell
+    last_displacement: Displacement | None
+    predicted_next: Cell
+    novelty: float
+    in_range: bool
+
+
+@dataclass(frozen=True)
+class Percept:
+    """What the agent knows at one step: its own state and its estimate of the world.
+
+    Attributes:
+        step: Steps since the session started.
+        cell: The agent's cell.
+        energy: Its energy.
+        carrying: Whether it carries the item.
+        deliveries: Deliveries so far.
+        moving: The moving objects in sensor range.
+        new_static: Static objects in range observed for the first time, by kind.
+        charged_plus: Obj+ cells believed charged.
+    """
+
+    step: int
+    cell: Cell
+    energy: int
+    carrying: bool
+    deliveries: int
+    moving: tuple[TrackedObject, ...]
+    new_static: dict[CellKind, tuple[Cell, ...]]
+    charged_plus: frozenset[Cell]
+
+    def predicted_cells(self) -> set[Cell]:
+        """Cells predicted occupied by a moving object at ``t + 1``."""
+        return {obj.predicted_next for obj in self.moving}
+
+
+_STATIC_KINDS = (CellKind.SOBJ, CellKind.PLUS, CellKind.MINUS)
+
+
+@dataclass
+class Observer:
+    """Builds a :class:`Percept` from each observation and trains the forward models.
+
+    Args:
+        layout: The static map.
+        models: The forward models it trains.
+        attention_range: R (objects at Chebyshev distance below R are in range).
+        background_weight: ``w_bg`` of SPEC 3.5.
+    """
+
+    layout: Layout
+    models: ForwardModelBank
+    attention_range: int = 3
+    background_weight: float = 0.1
+    step: int = 0
+    _tracked: dict[int, TrackedObject] = field(default_factory=dict)
+    _seen_ids: set[int] = field(default_factory=set)
+    _charged: dict[Cell, bool] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self._charged = {cell: True for cell in self.layout.plus_cells}
+        self._is_static = np.isin(self.layout.cells, [int(kind) for kind in _STATIC_KINDS])
+        self._seen = np.zeros(self.layout.shape, dtype=bool)
+
+    def observe(self, observation: dict[str, Any]) -> Percept:
+        """Update the estimate with one observation of the env and return the percept."""
+        row, col = (int(v) for v in observation["position"])
+        here = (row, col)
+        window = np.asarray(observation["window"])
+        radius = window.shape[0] // 2
+        reach = self.attention_range - 1
+        moving: list[TrackedObject] = []
+        tracked: dict[int, TrackedObject] = {}
+        ids = observation["mobj_ids"][observation["mobj_mask"].astype(bool)].tolist()
+        cells = observation["mobj_positions"][observation["mobj_mask"].astype(bool)].tolist()
+        for object_id, (r, c) in zip(ids, cells, strict=True):
+            cell = (int(r), int(c))
+            in_range = max(abs(r - row), abs(c - col)) <= reach
+            previous = self._tracked.get(object_id)
+            model = self.models.model(object_id)
+            last: Displacement | None = None
+            if previous is not None:
+                novelty = novelty_of_moving(cell, previous.predicted_next, seen_before=True)
+                last = (cell[0] - previous.cell[0], cell[1] - previous.cell[1])
+                if previous.last_displacement is not None:
+                    weight = learning_weight(in_range, novelty, self.background_weight)
+                    model.learn(previous.cell, previous.last_displacement, last, weight)
+            else:
+                novelty = novelty_of_moving(cell, None, seen_before=object_id in self._seen_ids)
+            self._seen_ids.add(object_id)
+            obj = TrackedObject(object_id, cell, last, model.predict(cell, last), novelty, in_range)
+            tracked[object_id] = obj
+            moving.append(obj)
+        self._tracked = tracked
+
+        # Static objects: which are seen for the first time, and the state of each Obj+.
+        r0, r1 = max(0, row - radius), min(self.layout.num_rows, row + radius + 1)
+        c0, c1 = max(0, col - radius), min(self.layout.num_cols, col + radius + 1)
+        fresh = self._is_static[r0:r1, c0:c1] & ~self._seen[r0:r1, c0:c1]
+        new_static: dict[CellKind, list[Cell]] = {kind: [] for kind in _STATIC_KINDS}
+        for d_row, d_col in zip(*np.nonzero(fresh), strict=True):
+            r, c = r0 + int(d_row), c0 + int(d_col)
+            if max(abs(r - row), abs(c - col)) <= reach:
+                new_static[CellKind(int(self.layout.cells[r, c]))].append((r, c))
+        self._seen[r0:r1, c0:c1] |= self._is_static[r0:r1, c0:c1]
+        for cell in self._charged:
+            d_row, d_col = cell[0] - row, cell[1] - col
+            if abs(d_row) <= radius and abs(d_col) <= radius:
+                seen_class = int(window[d_row + radius, d_col + radius])
+                if seen_class != ObservedClass.MOBJ:
+                    self._charged[cell] = seen_class == ObservedClass.PLUS
+        percept = Percept(
+            step=self.step,
+            cell=here,
+            energy=int(observation["energy"][0]),
+            carrying=bool(observation["carrying"]),
+            deliveries=int(observation["deliveries"]),
+            moving=tuple(moving),
+            new_static={kind: tuple(found) for kind, found in new_static.items()},
+            charged_plus=frozenset(cell for cell, charged in self._charged.items() if charged),
+        )
+        self.step += 1
+        return percept

@@ -1,0 +1,87 @@
+"""Route planning and the Move primitive (SPEC 3.4; paper section 2).
+
+Every motor leaf takes the best action of its value map among the moves the
+Move primitive allows: not into a cell predicted occupied by a moving object
+at t+1, and not a predicted swap with one. Avoid leaves also refuse static
+objects, the border and Obj- cells. Ties (actions within a tolerance of the
+best) are broken by a guide map where one is given, then at random.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from attentional.agent.observer import Percept
+from attentional.world.grid import Cell
+from attentional.world.layout import Layout
+from attentional.world.objects import CellKind
+
+STAY = 0
+
+
+def allowed_moves(
+    percept: Percept,
+    moves: Sequence[Cell],
+    layout: Layout,
+    refuse_hazards: bool = False,
+) -> list[int]:
+    """Motor actions the Move primitive allows from the agent's cell.
+
+    Args:
+        percept: The agent's estimate (its cell, the predicted MObj cells).
+        moves: The ``(d_row, d_col)`` of each motor action.
+        layout: The static map.
+        refuse_hazards: Also refuse SObj, border and Obj- cells (avoid leaves).
+
+    Returns:
+        The allowed action indices, in action order (possibly empty).
+    """
+    here = percept.cell
+    predicted = percept.predicted_cells()
+    # A swap: an object now at the target cell is predicted to move onto the agent's cell.
+    swapping = {obj.cell for obj in percept.moving if obj.predicted_next == here}
+    allowed = []
+    for action, (d_row, d_col) in enumerate(moves):
+        target = (here[0] + d_row, here[1] + d_col)
+        if target in predicted or (target != here and target in swapping):
+            continue
+        if (
+            refuse_hazards
+            and target != here
+            and (layout.is_blocked(target) or layout.kind_at(target) == CellKind.MINUS)
+        ):
+            continue
+        allowed.append(action)
+    return allowed
+
+
+def best_action(
+    values: np.ndarray,
+    allowed: Sequence[int],
+    rng: np.random.Generator,
+    tolerance: float = 1e-9,
+    guide: np.ndarray | None = None,
+) -> int:
+    """The allowed action of highest value; STAY when none is allowed.
+
+    Args:
+        values: The value map's action values at the current state.
+        allowed: The allowed actions.
+        rng: The agent's generator, for random tie-breaking.
+        tolerance: Actions within this of the best tie.
+        guide: Action values of another map that break ties first (avoid leaves:
+            the map of the motor goal that would win without the avoid goals).
+    """
+    if not allowed:
+        return STAY
+    candidates = np.asarray(allowed)
+    scores = values[candidates]
+    tied = candidates[scores >= scores.max() - tolerance]
+    if guide is not None and len(tied) > 1:
+        guide_scores = guide[tied]
+        tied = tied[guide_scores >= guide_scores.max() - tolerance]
+    if len(tied) == 1:
+        return int(tied[0])
+    return int(tied[int(rng.integers(len(tied)))])

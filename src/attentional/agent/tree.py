@@ -1,0 +1,182 @@
+"""The goals tree as data: its TOML description, checks and intrinsic weights (SPEC 3.1).
+
+The shipped description is ``attentional/data/goals.toml``; a user adds,
+removes or reweights a goal by editing a copy and passing its path.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from attentional.agent.conditions import check_condition
+from attentional.errors import InputError
+from attentional.world.scenario import locate_toml_key
+
+GoalKind = Literal["sequence", "selector", "leaf"]
+
+
+class GoalSpec(BaseModel):
+    """One goal of the tree, as written in the TOML description."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    id: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", description="Unique identifier.")
+    label: str = Field("", description="Display name (the id when empty).")
+    parent: str | None = Field(None, description="The parent's id; none for a top-level goal.")
+    kind: GoalKind = Field("leaf", description="sequence, selector or leaf.")
+    value: float | None = Field(
+        None, description="The goal's value; W = |value| / sum |value| (paper section 4)."
+    )
+    behaviour: str | None = Field(None, description="A leaf's behaviour (see BEHAVIOURS).")
+    target: Literal["A", "B", "C"] | None = Field(None, description="A goto leaf's terminal.")
+    map: str | None = Field(None, description="The value map a leaf acts with.")
+    when: tuple[str, ...] = Field((), description="Conditions that make a step current.")
+    complete_when: tuple[str, ...] = Field((), description="Conditions under which it is done.")
+    boundary_map: str | None = Field(None, description="Map whose value gives its B-AI (eq. 2).")
+    motor_attention: Literal["children"] | None = Field(
+        None, description='"children": own M-AI is the max of its children\'s raw M-AI.'
+    )
+
+    @property
+    def name(self) -> str:
+        """The label, or the id when there is none."""
+        return self.label or self.id
+
+
+class CommitmentSpec(BaseModel):
+    """Which switch suspends which goal, and until when (SPEC 3.4 commitment)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    goal: str
+    suspends: str
+    until: tuple[str, ...] = ()
+
+
+class TreeSpec(BaseModel):
+    """The whole TOML description of a goals tree."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    tie_order: tuple[str, ...] = ()
+    commitment: CommitmentSpec | None = None
+    goal: tuple[GoalSpec, ...] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _check_structure(self) -> TreeSpec:
+        from attentional.agent.behaviours import BEHAVIOURS
+
+        seen: dict[str, GoalSpec] = {}
+        for index, spec in enumerate(self.goal):
+            where = f"goal.{index}"
+            if spec.id in seen:
+                raise ValueError(f"{where}: duplicate goal id {spec.id!r}")
+            if spec.parent is not None:
+                parent = seen.get(spec.parent)
+                if parent is None:
+                    raise ValueError(f"{where}: parent {spec.parent!r} is not listed before it")
+                if parent.kind == "leaf":
+                    raise ValueError(f"{where}: parent {spec.parent!r} is a leaf")
+            if spec.kind == "leaf":
+                if spec.behaviour is None:
+                    raise ValueError(f"{where}: a leaf needs a behaviour")
+                factory = BEHAVIOURS.get(spec.behaviour)
+                if factory is None:
+                    known = ", ".join(sorted(BEHAVIOURS))
+                    raise ValueError(
+                        f"{where}: unknown behaviour {spec.behaviour!r} (known: {known})"
+                    )
+                if factory.needs_map and spec.map is None:
+                    raise ValueError(f"{where}: behaviour {spec.behaviour!r} needs a map")
+                if factory.needs_target and spec.target is None:
+                    raise ValueError(f"{where}: behaviour {spec.behaviour!r} needs a target")
+            elif spec.behaviour is not None:
+                raise ValueError(f"{where}: a {spec.kind} has children, not a behaviour")
+            for condition in (*spec.when, *spec.complete_when):
+                problem = check_condition(condition)
+                if problem:
+                    raise ValueError(f"{where}: {problem}")
+            seen[spec.id] = spec
+        for spec in self.goal:
+            if spec.kind != "leaf" and not any(child.parent == spec.id for child in self.goal):
+                raise ValueError(f"goal {spec.id!r}: a {spec.kind} needs children")
+        for goal_id in self.tie_order:
+            if goal_id not in seen or seen[goal_id].parent is not None:
+                raise ValueError(f"tie_order: {goal_id!r} is not a top-level goal")
+        if self.commitment is not None:
+            for goal_id in (self.commitment.goal, self.commitment.suspends):
+                if goal_id not in seen or seen[goal_id].parent is not None:
+                    raise ValueError(f"commitment: {goal_id!r} is not a top-level goal")
+            for condition in self.commitment.until:
+                problem = check_condition(condition)
+                if problem:
+                    raise ValueError(f"commitment: {problem}")
+        if not any(spec.value for spec in self.goal):
+            raise ValueError("no goal has a non-zero value, so no weights can be computed")
+        return self
+
+    def intrinsic_weights(self) -> dict[str, float]:
+        """W of every goal: ``|value| / sum |value|``, inherited from the parent when unset."""
+        total = sum(abs(spec.value) for spec in self.goal if spec.value is not None)
+        weights: dict[str, float] = {}
+        for spec in self.goal:
+            if spec.value is not None:
+                weights[spec.id] = abs(spec.value) / total
+            elif spec.parent is not None:
+                weights[spec.id] = weights[spec.parent]
+            else:
+                weights[spec.id] = 0.0
+        return weights
+
+
+DEFAULT_TREE = "goals.toml"
+
+
+def load_tree(path: str | Path | None = None) -> TreeSpec:
+    """Load and check a goals tree description (the shipped one when ``path`` is None).
+
+    Raises:
+        InputError: ``FILE:LINE:COL: what is wrong`` for the first fault.
+    """
+    if path is None:
+        source = f"<package>/{DEFAULT_TREE}"
+        text = resources.files("attentional.data").joinpath(DEFAULT_TREE).read_text("utf-8")
+    else:
+        source = str(path)
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise InputError(source, "no such goals tree file") from None
+        except (OSError, UnicodeDecodeError) as error:
+            raise InputError(source, f"cannot read the goals tree: {error}") from None
+    return parse_tree(text, source)
+
+
+def parse_tree(text: str, source: str = "<string>") -> TreeSpec:
+    """Parse a goals tree description from TOML text.
+
+    Raises:
+        InputError: Naming the file, line and column of the first fault.
+    """
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(source, f"invalid TOML: {error}") from None
+    try:
+        return TreeSpec.model_validate(document)
+    except ValidationError as error:
+        first = error.errors()[0]
+        loc = tuple(first["loc"])
+        message = str(first["msg"]).removeprefix("Value error, ")
+        if not loc and message.startswith("goal."):
+            index = int(message.split(":")[0].split(".")[1])
+            loc = ("goal", index, "id")
+        where = ".".join(str(part) for part in loc)
+        line, col = locate_toml_key(text, loc) if loc else (None, None)
+        prefix = f"{where}: " if where else ""
+        raise InputError(source, f"{prefix}{message}", line, col) from None
