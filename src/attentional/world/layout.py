@@ -183,7 +183,9 @@ def check_layout(layout: Layout, line_numbers: list[int] | None = None) -> None:
     """Check the rules every map must meet (SPEC 1.6).
 
     Exactly one A, B and C; each terminal reaches the others without entering
-    an Obj- or a static object.
+    an Obj- or a static object. Reachability uses 4-connected moves, so that a
+    valid map serves both connectivities (a gap passable only diagonally does
+    not count).
 
     Args:
         layout: The layout to check.
@@ -222,7 +224,8 @@ def check_layout(layout: Layout, line_numbers: list[int] | None = None) -> None:
         if reach[row, col] < 0:
             raise InputError(
                 source,
-                f"terminal {label} cannot be reached from A without entering Obj- or SObj",
+                f"terminal {label} cannot be reached from A without entering Obj- or SObj"
+                " (4-connected moves)",
                 line_of(row),
                 col + 1,
             )

@@ -37,7 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.errors import InputError
 from attentional.world.grid import Cell
-from attentional.world.layout import Layout, load_map
+from attentional.world.layout import Layout, load_map, shipped_maps
 from attentional.world.moving import MovingObject, loop_path, path_fault, patrol_path
 
 CellField = Annotated[list[int], Field(min_length=2, max_length=2)]
@@ -147,18 +147,19 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
         spec = ScenarioSpec.model_validate(document)
     except ValidationError as error:
         first = error.errors()[0]
-        loc = tuple(part for part in first["loc"] if not _is_union_tag(part))
-        line, col = locate_toml_key(text, loc)
+        loc = _without_union_tag(first["loc"])
         where = ".".join(str(part) for part in loc) or "document"
+        if first["type"] == "union_tag_invalid":
+            loc = (*loc, "kind")  # point at the bad kind, not at the table header
+        line, col = locate_toml_key(text, loc)
         raise InputError(source, f"{where}: {first['msg']}", line, col) from None
     if spec.moving and spec.generate is not None:
         raise InputError(source, "give [[moving]] objects or [generate], not both",
                          *locate_toml_key(text, ("generate",)))
     map_ref = spec.map
-    base = Path(source).parent
-    candidate = base / map_ref
+    # A shipped name, else a path relative to the scenario's folder (never to the working folder).
     try:
-        layout = load_map(candidate if candidate.suffix and candidate.exists() else map_ref)
+        layout = load_map(map_ref if map_ref in shipped_maps() else Path(source).parent / map_ref)
     except InputError as error:
         line, col = locate_toml_key(text, ("map",))
         raise InputError(source, f"map {map_ref!r}: {error.one_line()}", line, col) from None
@@ -168,14 +169,17 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
     objects: list[MovingObject] = []
     seen_ids: set[int] = set()
     for index, item in enumerate(spec.moving):
+        _check_ends_on_grid(item, layout, source, text, index)
         path, key = _path_of(item, source, text, index)
         fault = path_fault(layout, path)
         if fault is not None:
             cell_index, message = fault
-            loc: tuple[Any, ...] = ("moving", index, key)
+            fault_loc: tuple[Any, ...] = ("moving", index, key)
             if key == "cells":
-                loc = (*loc, cell_index)
-            raise InputError(source, f"moving object {index}: {message}", *locate_toml_key(text, loc))
+                fault_loc = (*fault_loc, cell_index)
+            raise InputError(
+                source, f"moving object {index}: {message}", *locate_toml_key(text, fault_loc)
+            )
         object_id = item.id if item.id is not None else index
         if object_id in seen_ids:
             raise InputError(source, f"moving object {index}: duplicate id {object_id}",
@@ -187,6 +191,27 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
     return Scenario(layout, tuple(objects), None, source)
 
 
+def _check_ends_on_grid(
+    item: PatrolSpec | LoopSpec | CellsSpec, layout: Layout, source: str, text: str, index: int
+) -> None:
+    # A patrol or loop lies on the grid when its two end cells do; checking them first also
+    # keeps a far-off end (``end = [0, 10000000000]``) from building a huge path.
+    if isinstance(item, PatrolSpec):
+        ends = (("start", item.start), ("end", item.end))
+    elif isinstance(item, LoopSpec):
+        ends = (("top_left", item.top_left), ("bottom_right", item.bottom_right))
+    else:
+        return
+    for key, pair in ends:
+        if not layout.in_bounds(_cell(pair)):
+            raise InputError(
+                source,
+                f"moving object {index}: path cell {pair} is off the "
+                f"{layout.num_cols}x{layout.num_rows} grid",
+                *locate_toml_key(text, ("moving", index, key)),
+            )
+
+
 def _path_of(
     item: PatrolSpec | LoopSpec | CellsSpec, source: str, text: str, index: int
 ) -> tuple[tuple[Cell, ...], str]:
@@ -194,7 +219,8 @@ def _path_of(
         if isinstance(item, PatrolSpec):
             return patrol_path(_cell(item.start), _cell(item.end)), "start"
         if isinstance(item, LoopSpec):
-            return loop_path(_cell(item.top_left), _cell(item.bottom_right), item.clockwise), "top_left"
+            corners = _cell(item.top_left), _cell(item.bottom_right)
+            return loop_path(*corners, item.clockwise), "top_left"
         return tuple(_cell(cell) for cell in item.cells), "cells"
     except ValueError as error:
         raise InputError(source, f"moving object {index}: {error}",
@@ -205,8 +231,14 @@ def _cell(pair: list[int]) -> Cell:
     return int(pair[0]), int(pair[1])
 
 
-def _is_union_tag(part: object) -> bool:
-    return isinstance(part, str) and part in {"patrol", "loop", "cells"}
+def _without_union_tag(loc: tuple[int | str, ...]) -> tuple[int | str, ...]:
+    # Pydantic puts the kind of a [[moving]] entry after its index: ("moving", 0, "cells",
+    # "cells", 1). Drop only that tag, not a field of the same name.
+    return tuple(
+        part
+        for i, part in enumerate(loc)
+        if not (i > 0 and isinstance(loc[i - 1], int) and part in {"patrol", "loop", "cells"})
+    )
 
 
 _HEADER = re.compile(r"^\s*\[\[?\s*([A-Za-z0-9_.\-]+)\s*\]\]?")
@@ -222,14 +254,15 @@ def locate_toml_key(text: str, loc: tuple[Any, ...]) -> tuple[int | None, int | 
     None)`` when nothing matches.
     """
     lines = text.splitlines()
-    table: tuple[str, ...] = ()
+    table: tuple[Any, ...] = ()
     counts: dict[str, int] = {}
     header_line: int | None = None
     parts = [part for part in loc if isinstance(part, str | int)]
     want_table: tuple[Any, ...] = ()
     key: Any = None
     if parts and len(parts) >= 2 and isinstance(parts[1], int):
-        want_table, key, rest = (parts[0], parts[1]), (parts[2] if len(parts) > 2 else None), parts[3:]
+        want_table, rest = (parts[0], parts[1]), parts[3:]
+        key = parts[2] if len(parts) > 2 else None
     elif len(parts) >= 2:
         want_table, key, rest = (parts[0],), parts[1], parts[2:]
     else:

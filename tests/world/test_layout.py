@@ -1,0 +1,184 @@
+"""The ASCII map format and its checks (SPEC 1.6): one error class per test, with its position."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attentional.errors import InputError
+from attentional.world.layout import load_map, parse_map, shipped_maps
+from attentional.world.objects import CellKind
+from tests.conftest import OPEN_5X5, WALLED_7X7
+
+
+def error_of(text: str, source: str = "m.txt") -> InputError:
+    with pytest.raises(InputError) as caught:
+        parse_map(text, source)
+    return caught.value
+
+
+def test_a_good_map_parses() -> None:
+    layout = parse_map(WALLED_7X7, "walled.txt")
+    assert layout.name == "walled"
+    assert layout.shape == (7, 7)
+    assert layout.terminal_a == (1, 1)
+    assert layout.terminal_b == (5, 1)
+    assert layout.terminal_c == (5, 5)
+    assert layout.plus_cells == ((3, 3),)
+    assert layout.minus_cells == ((4, 3),)
+    assert layout.kind_at((1, 2)) == CellKind.SOBJ
+    assert layout.is_blocked((1, 2))
+    assert layout.is_blocked((-1, 0))
+    assert layout.is_blocked((0, 7))
+    assert not layout.is_blocked((0, 6))
+    assert layout.to_text() == WALLED_7X7
+
+
+def test_comments_trailing_blank_lines_and_crlf_are_accepted() -> None:
+    text = "; a comment\r\nA....\r\n; another\r\n.....\r\n.....\r\n.....\r\nB...C\r\n\r\n\n"
+    layout = parse_map(text)
+    assert layout.to_text() == OPEN_5X5
+
+
+def test_the_content_hash_ignores_the_name() -> None:
+    assert parse_map(OPEN_5X5, name="x").content_hash() == parse_map(OPEN_5X5).content_hash()
+    assert parse_map(OPEN_5X5).content_hash() != parse_map(WALLED_7X7).content_hash()
+
+
+@pytest.mark.parametrize("size", [(5, 5), (200, 200), (5, 200), (200, 5)])
+def test_sizes_from_5_to_200_work(size: tuple[int, int]) -> None:
+    rows, cols = size
+    grid = np.full(size, ".")
+    grid[0, 0], grid[rows - 1, 0], grid[rows - 1, cols - 1] = "A", "B", "C"
+    layout = parse_map("\n".join("".join(row) for row in grid))
+    assert layout.shape == size
+
+
+def test_unknown_symbol() -> None:
+    error = error_of("A....\n..x..\n.....\n.....\nB...C\n")
+    assert str(error).startswith("m.txt:2:3: unknown symbol 'x'")
+    assert (error.line, error.col) == (2, 3)
+
+
+def test_unknown_symbol_line_counts_comment_lines() -> None:
+    error = error_of("; header\nA....\n.....\n....?\n.....\nB...C\n")
+    assert str(error).startswith("m.txt:4:5: unknown symbol '?'")
+
+
+def test_tab_is_an_unknown_symbol() -> None:
+    error = error_of("A....\n.....\n\t....\n.....\nB...C\n")
+    assert str(error).startswith("m.txt:3:1: unknown symbol '\\t'")
+
+
+def test_ragged_row_shorter() -> None:
+    error = error_of("A....\n.....\n...\n.....\nB...C\n")
+    assert str(error) == "m.txt:3:4: ragged rows: this row has 3 cells, the first has 5"
+
+
+def test_ragged_row_longer() -> None:
+    error = error_of("A....\n.....\n.....\n.......\nB...C\n")
+    assert str(error) == "m.txt:4:6: ragged rows: this row has 7 cells, the first has 5"
+
+
+def test_blank_line_inside_the_map_is_a_ragged_row() -> None:
+    error = error_of("A....\n.....\n\n.....\n.....\nB...C\n")
+    assert str(error) == "m.txt:3:1: ragged rows: this row has 0 cells, the first has 5"
+
+
+@pytest.mark.parametrize("missing", ["A", "B", "C"])
+def test_missing_terminal_has_no_position(missing: str) -> None:
+    error = error_of(OPEN_5X5.replace(missing, "."))
+    assert str(error) == f"m.txt: missing terminal {missing}"
+    assert error.line is None and error.col is None
+
+
+def test_duplicate_terminal() -> None:
+    error = error_of("A....\n.....\n.....\n.A...\nB...C\n")
+    assert str(error) == "m.txt:4:2: duplicate terminal A (the first is at line 1, column 1)"
+
+
+def test_duplicate_terminal_after_a_comment() -> None:
+    error = error_of("; two Cs\nA....\n....C\n.....\n.....\nB...C\n")
+    assert str(error) == "m.txt:6:5: duplicate terminal C (the first is at line 3, column 5)"
+
+
+def test_unreachable_terminal() -> None:
+    # B (4, 0) is walled in by (3, 0), (3, 1) and (4, 1).
+    error = error_of("A....\n.....\n.....\n##...\nB#..C\n")
+    assert str(error).startswith("m.txt:5:1: terminal B cannot be reached from A")
+    assert (error.line, error.col) == (5, 1)
+
+
+def test_terminal_reachable_only_through_obj_minus() -> None:
+    # The only way to B (4, 0) is through the Obj- at (3, 0).
+    error = error_of("A....\n.....\n.....\n-#...\nB#..C\n")
+    assert str(error).startswith("m.txt:5:1: terminal B cannot be reached from A without entering")
+
+
+def test_unreachable_c() -> None:
+    error = error_of("A....\n.....\n.....\n...##\nB..#C\n")
+    assert str(error).startswith("m.txt:5:5: terminal C cannot be reached from A")
+
+
+def test_a_diagonal_only_gap_does_not_count() -> None:
+    # B (4, 0) -> (3, 0) -> (2, 1) needs a diagonal move: the check uses 4-connected moves
+    # so that a map serves both connectivities (documented in check_layout).
+    error = error_of("A....\n.....\n#....\n.#...\nB#..C\n")
+    assert "terminal B cannot be reached" in str(error)
+    assert "4-connected" in str(error)
+
+
+def test_obj_minus_beside_the_route_is_fine() -> None:
+    layout = parse_map("A....\n.....\n.....\n-....\nB.-.C\n")
+    assert layout.minus_cells == ((3, 0), (4, 2))
+
+
+@pytest.mark.parametrize(
+    ("rows", "cols"), [(4, 5), (5, 4), (201, 5), (5, 201), (1, 3)]
+)
+def test_map_too_small_or_too_large(rows: int, cols: int) -> None:
+    grid = np.full((rows, cols), ".")
+    grid[0, 0], grid[0, cols - 1], grid[rows - 1, cols - 1] = "A", "B", "C"
+    error = error_of("\n".join("".join(row) for row in grid))
+    assert str(error) == (
+        f"m.txt: the map is {cols}x{rows} (columns x rows); each side must be 5 to 200"
+    )
+
+
+@pytest.mark.parametrize("text", ["", "\n\n", "; only a comment\n", "   \n"])
+def test_empty_map(text: str) -> None:
+    error = error_of(text)
+    assert str(error) == "m.txt: the map is empty"
+
+
+def test_load_map_by_path_names_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "bad.txt"
+    path.write_text("A....\n.....\n..x..\n.....\nB...C\n")
+    with pytest.raises(InputError) as caught:
+        load_map(path)
+    assert str(caught.value).startswith(f"{path}:3:3: unknown symbol 'x'")
+    good = tmp_path / "good.txt"
+    good.write_text(OPEN_5X5)
+    assert load_map(good).name == "good"
+    assert load_map(str(good)).shape == (5, 5)
+
+
+def test_load_map_missing_file(tmp_path: Path) -> None:
+    path = tmp_path / "nope.txt"
+    with pytest.raises(InputError) as caught:
+        load_map(path)
+    assert str(caught.value) == f"{path}: no such map file (shipped maps: fig2)"
+
+
+def test_load_map_not_utf8(tmp_path: Path) -> None:
+    path = tmp_path / "binary.txt"
+    path.write_bytes(b"A\xff\xfe..\n")
+    with pytest.raises(InputError, match="cannot read the map"):
+        load_map(path)
+
+
+def test_fig2_is_shipped() -> None:
+    assert "fig2" in shipped_maps()
+    assert load_map("fig2").name == "fig2"

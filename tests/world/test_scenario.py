@@ -1,0 +1,313 @@
+"""Scenario files (SPEC 1.6): the good ones load, each error class names its line and column.
+
+The map of these scenarios is fig2: A at (5, 1), B at (5, 48), C at (25, 25); its row 0
+has a wall at column 20.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from attentional.errors import InputError
+from attentional.world.scenario import load_scenario, parse_scenario
+from tests.conftest import OPEN_5X5
+
+
+def error_of(text: str, source: str = "s.toml") -> InputError:
+    with pytest.raises(InputError) as caught:
+        parse_scenario(text, source)
+    return caught.value
+
+
+GOOD = """\
+map = "fig2"
+
+[[moving]]
+kind = "patrol"
+start = [3, 3]
+end = [3, 6]
+phase = 2
+
+[[moving]]
+kind = "loop"
+id = 10
+top_left = [12, 30]
+bottom_right = [14, 33]
+clockwise = false
+erratic = true
+
+[[moving]]
+kind = "cells"
+cells = [[3, 10], [3, 11], [3, 11], [4, 11]]
+"""
+
+
+def test_a_good_scenario_loads() -> None:
+    scenario = parse_scenario(GOOD, "good.toml")
+    assert scenario.layout.name == "fig2"
+    assert scenario.generate_count is None
+    objects = scenario.moving_objects
+    assert objects is not None
+    patrol, loop, cells = objects
+    assert patrol.id == 0  # the default id is the entry's index
+    assert patrol.path == ((3, 3), (3, 4), (3, 5), (3, 6), (3, 5), (3, 4))
+    assert patrol.start == 2
+    assert not patrol.erratic
+    assert loop.id == 10
+    assert loop.erratic
+    # Counter-clockwise from the top-left: down the left side first.
+    assert loop.path[:4] == ((12, 30), (13, 30), (14, 30), (14, 31))
+    assert len(loop.path) == 10  # perimeter of a 3x4 rectangle
+    assert cells.id == 2
+    assert cells.path == ((3, 10), (3, 11), (3, 11), (4, 11))
+
+
+def test_phase_wraps_around_the_cycle() -> None:
+    text = 'map = "fig2"\n[[moving]]\nkind = "patrol"\nstart = [3, 3]\nend = [3, 4]\nphase = 5\n'
+    objects = parse_scenario(text).moving_objects
+    assert objects is not None
+    assert objects[0].start == 1  # the cycle has 2 cells
+
+
+def test_generate_section() -> None:
+    scenario = parse_scenario('map = "fig2"\n\n[generate]\ncount = 7\n')
+    assert scenario.moving_objects is None
+    assert scenario.generate_count == 7
+    scenario = parse_scenario('map = "fig2"\n\n[generate]\n')
+    assert (scenario.moving_objects, scenario.generate_count) == (None, None)
+    scenario = parse_scenario('map = "fig2"\n')
+    assert (scenario.moving_objects, scenario.generate_count) == (None, None)
+
+
+def test_map_path_is_relative_to_the_scenario(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    folder = tmp_path / "scenarios"
+    folder.mkdir()
+    (folder / "tiny.txt").write_text(OPEN_5X5)
+    (folder / "tiny.toml").write_text('map = "tiny.txt"\n')
+    monkeypatch.chdir(tmp_path)
+    scenario = load_scenario(folder / "tiny.toml")
+    assert scenario.layout.shape == (5, 5)
+    assert scenario.source == str(folder / "tiny.toml")
+
+
+def test_map_path_is_not_looked_up_in_the_working_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "tiny.txt").write_text(OPEN_5X5)
+    folder = tmp_path / "scenarios"
+    folder.mkdir()
+    (folder / "s.toml").write_text('map = "tiny.txt"\n')
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(InputError) as caught:
+        load_scenario(folder / "s.toml")
+    message = str(caught.value)
+    assert message.startswith(f"{folder / 's.toml'}:1:7: map 'tiny.txt': ")
+    assert f"{folder / 'tiny.txt'}: no such map file" in message
+
+
+def test_map_path_without_suffix(tmp_path: Path) -> None:
+    (tmp_path / "tinymap").write_text(OPEN_5X5)
+    (tmp_path / "s.toml").write_text('map = "tinymap"\n')
+    assert load_scenario(tmp_path / "s.toml").layout.name == "tinymap"
+
+
+def test_invalid_toml() -> None:
+    error = error_of('map = "fig2"\n[[moving]\nkind = "patrol"\n')
+    assert str(error).startswith("s.toml:2:9: invalid TOML: ")
+    assert "at line" not in str(error)  # the position is not repeated
+
+
+def test_invalid_toml_value() -> None:
+    error = error_of('map = "fig2"\n\n[[moving]]\nkind = patrol\n')
+    assert str(error).startswith("s.toml:4:8: invalid TOML: ")
+
+
+def test_unknown_top_level_key() -> None:
+    error = error_of('map = "fig2"\nspeed = 3\n')
+    assert str(error) == "s.toml:2:9: speed: Extra inputs are not permitted"
+
+
+def test_unknown_key_in_a_moving_object() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [1, 1]\nend = [1, 5]\nspeed = 2\n'
+    error = error_of(text)
+    assert str(error) == "s.toml:7:9: moving.0.speed: Extra inputs are not permitted"
+
+
+def test_unknown_key_in_the_second_moving_object() -> None:
+    text = (
+        'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [1, 1]\nend = [1, 5]\n'
+        '\n[[moving]]\nkind = "loop"\ntop_left = [1, 1]\nbottom_right = [3, 3]\nclock = 1\n'
+    )
+    error = error_of(text)
+    assert str(error) == "s.toml:12:9: moving.1.clock: Extra inputs are not permitted"
+
+
+def test_bad_kind() -> None:
+    error = error_of('map = "fig2"\n\n[[moving]]\nkind = "zigzag"\nstart = [1, 1]\n')
+    assert str(error).startswith("s.toml:4:8: moving.0: Input tag 'zigzag'")
+
+
+def test_missing_kind_points_at_the_entry() -> None:
+    error = error_of('map = "fig2"\n\n[[moving]]\nstart = [1, 1]\n')
+    assert str(error).startswith("s.toml:3:1: moving.0: Unable to extract tag")
+
+
+def test_missing_field() -> None:
+    error = error_of('map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [1, 1]\n')
+    assert str(error) == "s.toml:3:1: moving.0.end: Field required"
+
+
+def test_a_cell_needs_two_coordinates() -> None:
+    error = error_of('map = "fig2"\n\n[[moving]]\nkind = "cells"\ncells = [[3, 3], [3]]\n')
+    assert str(error).startswith("s.toml:5:18: moving.0.cells.1: List should have at least 2")
+
+
+def test_missing_map() -> None:
+    error = error_of('[generate]\ncount = 3\n')
+    assert str(error) == "s.toml: map: Field required"
+
+
+def test_path_through_a_wall() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [0, 18]\nend = [0, 22]\n'
+    error = error_of(text)
+    assert str(error) == "s.toml:5:9: moving object 0: path cell [0, 20] goes through a wall (SObj)"
+
+
+def test_path_entering_a_terminal() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [5, 0]\nend = [5, 4]\n'
+    error = error_of(text)
+    assert str(error) == "s.toml:5:9: moving object 0: path cell [5, 1] enters terminal A"
+
+
+def test_cells_path_entering_a_terminal_points_at_the_cell() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "cells"\ncells = [[24, 25], [25, 25]]\n'
+    error = error_of(text)
+    assert str(error) == "s.toml:5:20: moving object 0: path cell [25, 25] enters terminal C"
+
+
+@pytest.mark.parametrize(
+    ("ends", "line", "col", "cell"),
+    [
+        ("start = [29, 45]\nend = [29, 55]", 6, 7, "[29, 55]"),
+        ("start = [-1, 3]\nend = [2, 3]", 5, 9, "[-1, 3]"),
+        ("start = [3, 3]\nend = [3, 100000000000]", 6, 7, "[3, 100000000000]"),
+    ],
+)
+def test_path_off_the_grid(ends: str, line: int, col: int, cell: str) -> None:
+    error = error_of(f'map = "fig2"\n\n[[moving]]\nkind = "patrol"\n{ends}\n')
+    assert str(error) == (
+        f"s.toml:{line}:{col}: moving object 0: path cell {cell} is off the 50x30 grid"
+    )
+
+
+def test_loop_off_the_grid() -> None:
+    text = (
+        'map = "fig2"\n\n[[moving]]\nkind = "loop"\n'
+        "top_left = [26, 45]\nbottom_right = [32, 49]\n"
+    )
+    error = error_of(text)
+    assert str(error) == "s.toml:6:16: moving object 0: path cell [32, 49] is off the 50x30 grid"
+
+
+def test_cells_off_the_grid() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "cells"\ncells = [[29, 0], [30, 0]]\n'
+    error = error_of(text)
+    assert str(error) == "s.toml:5:19: moving object 0: path cell [30, 0] is off the 50x30 grid"
+
+
+def test_non_adjacent_path_cells() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "cells"\ncells = [[3, 3], [3, 4], [3, 6]]\n'
+    error = error_of(text)
+    assert str(error) == (
+        "s.toml:5:26: moving object 0: path cells [3, 4] and [3, 6] are not adjacent"
+    )
+
+
+def test_cells_path_must_close_its_cycle() -> None:
+    # The last cell must be adjacent to the first: [3, 5] -> [3, 3] is not.
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "cells"\ncells = [[3, 3], [3, 4], [3, 5]]\n'
+    error = error_of(text)
+    assert str(error) == (
+        "s.toml:5:10: moving object 0: path cells [3, 5] and [3, 3] are not adjacent"
+    )
+
+
+def test_non_straight_patrol() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [3, 3]\nend = [4, 6]\n'
+    error = error_of(text)
+    assert str(error) == (
+        "s.toml:4:8: moving object 0: a patrol must be horizontal, vertical or diagonal"
+    )
+
+
+def test_patrol_of_one_cell() -> None:
+    text = 'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [3, 3]\nend = [3, 3]\n'
+    error = error_of(text)
+    assert str(error) == "s.toml:4:8: moving object 0: a patrol needs two different end cells"
+
+
+@pytest.mark.parametrize(
+    ("top_left", "bottom_right"), [("[5, 5]", "[3, 8]"), ("[5, 5]", "[8, 5]"), ("[5, 5]", "[5, 9]")]
+)
+def test_bad_loop_rectangle(top_left: str, bottom_right: str) -> None:
+    text = (
+        f'map = "fig2"\n\n[[moving]]\nkind = "loop"\ntop_left = {top_left}\n'
+        f"bottom_right = {bottom_right}\n"
+    )
+    error = error_of(text)
+    assert str(error) == (
+        "s.toml:4:8: moving object 0: a loop needs top_left above and left of bottom_right"
+    )
+
+
+def test_both_moving_and_generate() -> None:
+    text = (
+        'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [3, 3]\nend = [3, 6]\n'
+        "\n[generate]\ncount = 3\n"
+    )
+    error = error_of(text)
+    assert str(error) == "s.toml:8:1: give [[moving]] objects or [generate], not both"
+
+
+def test_bad_map_reference() -> None:
+    error = error_of('map = "nosuch"\n')
+    assert str(error).startswith("s.toml:1:7: map 'nosuch': ")
+    assert "no such map file (shipped maps: fig2)" in str(error)
+
+
+def test_map_reference_to_a_bad_map(tmp_path: Path) -> None:
+    (tmp_path / "bad.txt").write_text("A....\n.....\n.....\n.....\nB....\n")
+    (tmp_path / "s.toml").write_text('\nmap = "bad.txt"\n')
+    with pytest.raises(InputError) as caught:
+        load_scenario(tmp_path / "s.toml")
+    assert str(caught.value) == (
+        f"{tmp_path / 's.toml'}:2:7: map 'bad.txt': {tmp_path / 'bad.txt'}: missing terminal C"
+    )
+
+
+def test_duplicate_ids() -> None:
+    text = (
+        'map = "fig2"\n\n[[moving]]\nid = 4\nkind = "patrol"\nstart = [3, 3]\nend = [3, 6]\n'
+        '\n[[moving]]\nkind = "patrol"\nid = 4\nstart = [2, 3]\nend = [2, 6]\n'
+    )
+    error = error_of(text)
+    assert str(error) == "s.toml:11:6: moving object 1: duplicate id 4"
+
+
+def test_explicit_id_clashing_with_a_default_id() -> None:
+    text = (
+        'map = "fig2"\n\n[[moving]]\nid = 1\nkind = "patrol"\nstart = [3, 3]\nend = [3, 6]\n'
+        '\n[[moving]]\nkind = "patrol"\nstart = [2, 3]\nend = [2, 6]\n'
+    )
+    error = error_of(text)
+    assert str(error) == "s.toml:9:1: moving object 1: duplicate id 1"
+
+
+def test_missing_scenario_file(tmp_path: Path) -> None:
+    with pytest.raises(InputError) as caught:
+        load_scenario(tmp_path / "none.toml")
+    assert str(caught.value) == f"{tmp_path / 'none.toml'}: no such scenario file"
