@@ -20,7 +20,9 @@ def show(
     scenario: Annotated[
         Path | None, typer.Option(help="A scenario file (overrides --map).")
     ] = None,
-    png: Annotated[Path | None, typer.Option(help="Also write the picture to this PNG file.")] = None,
+    png: Annotated[
+        Path | None, typer.Option(help="Also write the picture to this PNG file.")
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed for generated moving objects.")] = 0,
 ) -> None:
     """Draw a map (and its moving objects) in the terminal, and optionally as a PNG."""
@@ -39,7 +41,8 @@ def show(
     console.print(
         f"[bold]{layout.name}[/]: {layout.num_cols}x{layout.num_rows}, "
         f"{len(layout.plus_cells)} Obj+, {len(layout.minus_cells)} Obj-, "
-        f"{len(world.moving_objects)} moving objects; shortest A->B {shortest_length(layout, a, b)}, "
+        f"{len(world.moving_objects)} moving objects; "
+        f"shortest A->B {shortest_length(layout, a, b)}, "
         f"B->C {shortest_length(layout, b, c)}, C->A {shortest_length(layout, c, a)}, "
         f"round trip A->B->C->A {tour_length(layout, [a, b, c, a])}"
     )

@@ -32,7 +32,9 @@ class WorldConfig(BaseModel):
     transport_commands: int = Field(
         10, gt=0, description="Deliveries that end a session successfully [paper]."
     )
-    max_steps: int = Field(5000, gt=0, description="Steps after which a session is truncated [ours].")
+    max_steps: int = Field(
+        5000, gt=0, description="Steps after which a session is truncated [ours]."
+    )
     sensor_range: int = Field(
         5, ge=1, le=20, description="Half-width of the observation window, cells [ours]."
     )

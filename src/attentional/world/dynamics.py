@@ -117,7 +117,9 @@ class World:
         self.deliveries = 0
         self.steps = 0
         self.path_index = [obj.start % len(obj.path) for obj in self.moving_objects]
-        self.mobj_cells: list[Cell] = [p[i] for p, i in zip(self._paths, self.path_index, strict=True)]
+        self.mobj_cells: list[Cell] = [
+            path[i] for path, i in zip(self._paths, self.path_index, strict=True)
+        ]
         # Step number from which each used-up Obj+ is charged again.
         self.ready_at: dict[Cell, int] = {}
         self._stay_rewarded = False

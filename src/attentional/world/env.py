@@ -58,7 +58,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
     ``deliveries``, ``steps``.
     """
 
-    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 10}
+    # Gymnasium declares ``metadata`` as an instance attribute, so no ClassVar here.
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 10}  # noqa: RUF012
 
     def __init__(
         self,

@@ -86,7 +86,8 @@ def path_fault(layout: Layout, path: Sequence[Cell]) -> tuple[int, str] | None:
         return 0, "the path has no cells"
     for index, cell in enumerate(path):
         if not layout.in_bounds(cell):
-            return index, f"path cell {list(cell)} is off the {layout.num_cols}x{layout.num_rows} grid"
+            size = f"{layout.num_cols}x{layout.num_rows}"
+            return index, f"path cell {list(cell)} is off the {size} grid"
         obj = CELL_OBJECTS[layout.cells[cell]]
         if obj.blocks_movement:
             return index, f"path cell {list(cell)} goes through a wall ({obj.name})"
@@ -197,7 +198,9 @@ def _corridor_cells(dist_from_src: np.ndarray, dist_from_dst: np.ndarray) -> lis
     return list(zip(rows.tolist(), cols.tolist(), strict=True))
 
 
-def _random_path_through(anchor: Cell, rng: np.random.Generator) -> tuple[tuple[Cell, ...], PathKind]:
+def _random_path_through(
+    anchor: Cell, rng: np.random.Generator
+) -> tuple[tuple[Cell, ...], PathKind]:
     if rng.random() < 0.6:
         directions = ((0, 1), (1, 0), (1, 1), (1, -1))
         d_row, d_col = directions[int(rng.integers(len(directions)))]

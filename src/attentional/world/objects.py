@@ -127,6 +127,6 @@ def capability_table(attribute: str, dtype: type = np.float64) -> np.ndarray:
     Returns:
         A read-only array of length ``len(CellKind)``.
     """
-    table = np.array([getattr(obj, attribute) for obj in CELL_OBJECTS], dtype=dtype)
+    table: np.ndarray = np.array([getattr(obj, attribute) for obj in CELL_OBJECTS], dtype=dtype)
     table.setflags(write=False)
     return table

@@ -7,6 +7,7 @@ border block; moving objects are ignored.
 
 from __future__ import annotations
 
+import itertools
 from collections import deque
 from collections.abc import Sequence
 
@@ -73,7 +74,7 @@ def tour_length(layout: Layout, waypoints: Sequence[Cell], connectivity: int = 8
     Example: ``tour_length(layout, [a, b, c, a])`` is the A->B->C->A round trip.
     """
     total = 0
-    for here, there in zip(waypoints[:-1], waypoints[1:], strict=True):
+    for here, there in itertools.pairwise(waypoints):
         leg = shortest_length(layout, here, there, connectivity)
         if leg < 0:
             return UNREACHABLE
