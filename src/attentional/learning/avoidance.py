@@ -1,0 +1,228 @@
+"""The sub-problems of the three avoidance maps (SPEC 2 table).
+
+Each is a small MDP over the local state the map sees, not over a layout:
+
+- ``avoid_sobj`` and ``avoid_minus`` live in *random clutter* [ours]: every
+  cell the state does not show is, independently, a hazard with the
+  configured density (``sobj_clutter_density``, ``minus_clutter_density``).
+  After a move, the cells that were visible stay as they were and the newly
+  visible ones are drawn; the probabilities of the next states are computed
+  exactly, so Q-learning samples and value iteration sums the same model.
+- ``avoid_mobj``: one moving object passes near on a straight path, at
+  constant velocity (its displacement never changes), in an open arena; the
+  collision rules are SPEC 1.5's. An object that leaves the 5x5 window does
+  not come back: "none" is absorbing with reward 0.
+
+Episodes last ``avoid_episode_cap`` steps (20) and have no terminal state.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from attentional.learning.config import TrainingConfig
+from attentional.learning.states import (
+    DISPLACEMENTS,
+    NEIGHBOURS,
+    NO_MINUS,
+    NO_MOBJ,
+    NUM_DISPLACEMENTS,
+    NUM_MINUS_STATES,
+    NUM_MOBJ_STATES,
+    NUM_OFFSETS,
+    NUM_SOBJ_STATES,
+    OFFSET_ORDER,
+    WINDOW_RADIUS,
+    chebyshev,
+    index_offset,
+    mobj_state_of,
+    offset_index,
+)
+from attentional.learning.subproblems import SubProblem
+from attentional.world.config import WorldConfig
+from attentional.world.grid import Cell, moves
+from attentional.world.objects import BUMP_REWARD, CELL_OBJECTS, MOVING_COLLISION_REWARD, CellKind
+
+Outcome = tuple[int, float, float]
+"""``(next_state, reward, probability)`` of one outcome."""
+
+_STAY = (0, 0)
+
+
+def _add(a: Cell, b: Cell) -> Cell:
+    return a[0] + b[0], a[1] + b[1]
+
+
+def _pack(
+    goal: str,
+    encoding: str,
+    outcomes: list[list[list[Outcome]]],
+    episode_cap: int,
+    exact_method: str,
+) -> SubProblem:
+    """Pad per-(state, action) outcome lists into the flat tables of a :class:`SubProblem`."""
+    num_states, num_actions = len(outcomes), len(outcomes[0])
+    width = max(len(cell) for row in outcomes for cell in row)
+    shape = (num_states, num_actions, width)
+    next_state = np.zeros(shape, dtype=np.int64)
+    reward = np.zeros(shape)
+    probability = np.zeros(shape)
+    for state, row in enumerate(outcomes):
+        for action, cell in enumerate(row):
+            next_state[state, action, :] = cell[-1][0]  # padding repeats the last outcome
+            for k, (following, r, p) in enumerate(cell):
+                next_state[state, action, k] = following
+                reward[state, action, k] = r
+                probability[state, action, k] = p
+    return SubProblem(
+        goal=goal,
+        encoding=encoding,  # type: ignore[arg-type]
+        next_state=next_state,
+        reward=reward,
+        is_terminal=np.zeros(shape, dtype=np.bool_),
+        probability=probability,
+        start_states=np.arange(num_states, dtype=np.int64),
+        episode_cap=episode_cap,
+        exact_method=exact_method,  # type: ignore[arg-type]
+    )
+
+
+def sobj_outcomes(mask: int, move: Cell, density: float) -> list[Outcome]:
+    """Outcomes of ``move`` from neighbour mask ``mask`` in static clutter of ``density``.
+
+    A move into a set bit is a bump (-5, nothing changes); STAY changes
+    nothing; any other move shifts the neighbourhood: cells that were visible
+    keep their state, the old cell is free, the new ones are drawn.
+    """
+    if move == _STAY:
+        return [(mask, 0.0, 1.0)]
+    if mask >> NEIGHBOURS.index(move) & 1:
+        return [(mask, BUMP_REWARD, 1.0)]
+    known = 0
+    fresh: list[int] = []
+    for bit, neighbour in enumerate(NEIGHBOURS):
+        old = _add(move, neighbour)
+        if old == _STAY:
+            continue
+        if chebyshev(old) <= 1:
+            known |= (mask >> NEIGHBOURS.index(old) & 1) << bit
+        else:
+            fresh.append(bit)
+    result: list[Outcome] = []
+    for drawn in itertools.product((0, 1), repeat=len(fresh)):
+        following = known
+        p = 1.0
+        for bit, is_blocked in zip(fresh, drawn, strict=True):
+            following |= is_blocked << bit
+            p *= density if is_blocked else 1.0 - density
+        if p > 0:
+            result.append((following, 0.0, p))
+    return result
+
+
+def avoid_sobj(config: TrainingConfig, world: WorldConfig) -> SubProblem:
+    """``avoid_sobj``: 256 neighbour masks x the motor moves; -5 on a bump."""
+    steps = moves(world.connectivity)
+    outcomes = [
+        [sobj_outcomes(mask, move, config.sobj_clutter_density) for move in steps]
+        for mask in range(NUM_SOBJ_STATES)
+    ]
+    return _pack("avoid_sobj", "sobj_mask", outcomes, config.avoid_episode_cap, "immediate_reward")
+
+
+def minus_outcomes(state: int, move: Cell, density: float) -> list[Outcome]:
+    """Outcomes of ``move`` in ``avoid_minus`` state ``state`` in Obj- clutter of ``density``.
+
+    The state tells that the window cells before the nearest Obj- (in
+    :data:`~attentional.learning.states.OFFSET_ORDER`) are free and that one
+    is an Obj-; the cells after it are unknown. After the move, the nearest
+    Obj- of the new window is the first, in that order, of its cells that is
+    a known Obj- or an unknown one drawn as Obj-. Entering an Obj- earns its
+    ``reward_on_enter`` (-1); the agent then stands on it (offset 0, 0).
+    """
+    if move == _STAY:
+        return [(state, 0.0, 1.0)]
+    status: dict[Cell, str] = {}
+    nearest = None if state == NO_MINUS else index_offset(state)
+    seen = nearest is None
+    for offset in OFFSET_ORDER:
+        if offset == nearest:
+            status[offset], seen = "minus", True
+        else:
+            status[offset] = "unknown" if seen and nearest is not None else "free"
+    entering = CELL_OBJECTS[CellKind.MINUS].reward_on_enter
+    result: list[Outcome] = []
+    remaining = 1.0
+    for offset in OFFSET_ORDER:
+        old = _add(move, offset)
+        here = status[old] if chebyshev(old) <= WINDOW_RADIUS else "unknown"
+        if here == "free":
+            continue
+        p = remaining if here == "minus" else remaining * density
+        r = entering if offset == _STAY else 0.0
+        if p > 0:
+            result.append((offset_index(offset), r, p))
+        remaining -= p
+        if here == "minus":
+            remaining = 0.0
+            break
+    if remaining > 0:
+        result.append((NO_MINUS, 0.0, remaining))
+    return result
+
+
+def avoid_minus(config: TrainingConfig, world: WorldConfig) -> SubProblem:
+    """``avoid_minus``: nearest Obj- offset (or none) x the motor moves; -1 on entering one."""
+    steps = moves(world.connectivity)
+    outcomes = [
+        [minus_outcomes(state, move, config.minus_clutter_density) for move in steps]
+        for state in range(NUM_MINUS_STATES)
+    ]
+    return _pack(
+        "avoid_minus", "minus_offset", outcomes, config.avoid_episode_cap, "immediate_reward"
+    )
+
+
+def mobj_outcome(offset: Cell, displacement: Cell, move: Cell) -> Outcome:
+    """The one outcome of ``move`` with an object at ``offset`` moving by ``displacement``.
+
+    SPEC 1.5 step 4, with the agent at the origin X: the object goes to
+    ``N = offset + displacement``; a move onto ``N``, or a swap (``N = X``
+    while the agent moves onto the object's old cell), is a collision and
+    the agent stays; an agent that stays (for any reason) is hit when
+    ``N = X``; an agent that leaves X is not. One collision at most.
+    """
+    new_object = _add(offset, displacement)
+    agent = _STAY
+    if move == _STAY:
+        collided = new_object == _STAY
+    else:
+        collided = move == new_object or (new_object == _STAY and move == offset)
+        if not collided:
+            agent = move
+    relative = (new_object[0] - agent[0], new_object[1] - agent[1])
+    following = (
+        mobj_state_of(relative, displacement) if chebyshev(relative) <= WINDOW_RADIUS else NO_MOBJ
+    )
+    return following, MOVING_COLLISION_REWARD if collided else 0.0, 1.0
+
+
+def avoid_mobj(config: TrainingConfig, world: WorldConfig) -> SubProblem:
+    """``avoid_mobj``: 25 offsets x 9 displacements (+ none) x motor moves; -10 on a collision."""
+    steps = moves(world.connectivity)
+    outcomes: list[list[list[Outcome]]] = [[] for _ in range(NUM_MOBJ_STATES)]
+    for index in range(NUM_OFFSETS):
+        for d_index in range(NUM_DISPLACEMENTS):
+            state = index * NUM_DISPLACEMENTS + d_index
+            offset, displacement = index_offset(index), DISPLACEMENTS[d_index]
+            outcomes[state] = [[mobj_outcome(offset, displacement, move)] for move in steps]
+    outcomes[NO_MOBJ] = [[(NO_MOBJ, 0.0, 1.0)] for _ in steps]
+    return _pack(
+        "avoid_mobj",
+        "mobj_offset_displacement",
+        outcomes,
+        config.avoid_episode_cap,
+        "value_iteration",
+    )

@@ -1,0 +1,126 @@
+"""Settings of value-map training: every [paper] and [ours] choice of SPEC 2, with its default.
+
+The world's own numbers (rewards, energy per Obj+/Obj-, the battery size,
+the move cost, connectivity) are not repeated here: the sub-problems read
+them from :mod:`attentional.world.objects` and
+:class:`~attentional.world.config.WorldConfig`.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+IterationUnit = Literal["update", "episode"]
+
+
+class TrainingConfig(BaseModel):
+    """How value maps are learned and judged (SPEC 2). Defaults are SPEC.md's."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    alpha: float = Field(0.1, gt=0.0, le=1.0, description="Q-learning step size [paper].")
+    gamma: float = Field(0.9, ge=0.0, lt=1.0, description="Discount factor [paper].")
+    epsilon: float = Field(
+        0.1,
+        ge=0.0,
+        le=1.0,
+        description="Probability of a uniformly random action (epsilon-greedy) [ours].",
+    )
+    tie_tolerance: float = Field(
+        1e-9,
+        ge=0.0,
+        description=(
+            "Actions whose value is within this of the best tie; greedy choices break ties"
+            " uniformly at random from the seeded generator [ours]."
+        ),
+    )
+    iteration_unit: IterationUnit = Field(
+        "update",
+        description=(
+            "What one training iteration is: one Q update, or one episode [ours; the paper"
+            " says 'training sessions' and 'iterations']."
+        ),
+    )
+    iterations: int = Field(
+        1_000_000, gt=0, description="Iterations of a full training run [paper: a million]."
+    )
+    snapshots: tuple[int, ...] = Field(
+        (250_000, 500_000, 750_000),
+        description=(
+            "Iteration counts at which the map is also saved [paper, Fig. 3]; the final"
+            " count is always a snapshot."
+        ),
+    )
+    episode_cap: int = Field(
+        500,
+        gt=0,
+        description="Steps after which a goto or collect episode is cut (a time limit) [ours].",
+    )
+    avoid_episode_cap: int = Field(
+        20, gt=0, description="Steps of an avoid_mobj, avoid_sobj or avoid_minus episode [ours]."
+    )
+    energy_episode_cap: int = Field(
+        20,
+        gt=0,
+        description=(
+            "Steps of an energy episode [ours]; long episodes leave the states near full"
+            " energy untrained (SPEC 2)."
+        ),
+    )
+    energy_p_minus: float = Field(
+        0.02,
+        ge=0.0,
+        le=1.0,
+        description="Per-step probability of an Obj- touch in the energy sub-problem [ours].",
+    )
+    energy_p_plus: float = Field(
+        0.02,
+        ge=0.0,
+        le=1.0,
+        description="Per-step probability of an Obj+ pick-up in the energy sub-problem [ours].",
+    )
+    energy_depletion_reward: float = Field(
+        -10.0, description="Reward of the step that empties the battery (terminal) [ours]."
+    )
+    sobj_clutter_density: float = Field(
+        0.15,
+        ge=0.0,
+        lt=1.0,
+        description=(
+            "avoid_sobj: probability that a cell the state does not show is a static"
+            " object ('random clutter') [ours]."
+        ),
+    )
+    minus_clutter_density: float = Field(
+        0.1,
+        ge=0.0,
+        lt=1.0,
+        description=(
+            "avoid_minus: probability that a cell the state does not show is an Obj-"
+            " ('random clutter') [ours]."
+        ),
+    )
+    quality_max_steps: int = Field(
+        500,
+        gt=0,
+        description="Greedy walks of the quality measure stop after this many steps (SPEC 2).",
+    )
+    vi_tolerance: float = Field(
+        1e-12,
+        ge=0.0,
+        description="Value iteration stops when no Q value changes by more than this.",
+    )
+    vi_max_sweeps: int = Field(100_000, gt=0, description="Value iteration gives up after this.")
+
+    @field_validator("snapshots")
+    @classmethod
+    def _positive_snapshots(cls, value: tuple[int, ...]) -> tuple[int, ...]:
+        if any(count <= 0 for count in value):
+            raise ValueError("snapshot iteration counts must be positive")
+        return tuple(sorted(set(value)))
+
+    def checkpoints(self) -> tuple[int, ...]:
+        """The snapshot counts up to ``iterations``, ending with ``iterations`` itself."""
+        return tuple(sorted({c for c in self.snapshots if c < self.iterations} | {self.iterations}))

@@ -1,0 +1,304 @@
+"""Value-map files: ``{goal}-{iterations}.npz``, ``{goal}-optimal.npz``, JSON sidecars (SPEC 2).
+
+The ``.npz`` holds one array, ``q`` (float64, states x actions), and is
+read with ``allow_pickle=False``. The sidecar of the same stem records where
+the map comes from: goal, map name and layout hash, iterations, seed,
+alpha, gamma, epsilon, package version, the state encoding, the full
+training settings, and a SHA-256 of ``q`` that ties the two files together.
+Both are written atomically (the ``.npz`` first). Every way a pair can be
+wrong on loading (missing, truncated, corrupt, object arrays, another
+layout, a mixed-up pair) is one :class:`~attentional.errors.InputError`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import zipfile
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from attentional.errors import InputError
+from attentional.io import atomic_path, write_json_atomic
+from attentional.world.layout import Layout
+
+FORMAT: Literal["attentional-value-map/1"] = "attentional-value-map/1"
+OPTIMAL = "optimal"
+"""The level name of exact maps, in file names and in ``quality.json``."""
+Method = Literal["q_learning", "value_iteration", "immediate_reward"]
+
+
+@dataclass(frozen=True, eq=False)
+class ValueMap:
+    """A goal's Q table and where it comes from.
+
+    Read ``Q(state, action)`` as ``value_map.q[state, action]``, with the
+    state numbered by the encoder of :mod:`attentional.learning.states` that
+    ``encoding`` names.
+
+    Attributes:
+        goal: The map's name, e.g. ``"goto_B"``.
+        q: ``(num_states, num_actions)`` float64, read-only.
+        encoding: The state encoding (``"cell"``, ``"sobj_mask"``, ...).
+        map_name: The layout's name.
+        layout_hash: :meth:`Layout.content_hash` of the layout it was made for.
+        iterations: Training iterations; None for an exact map.
+        seed: The training seed; None for an exact map.
+        method: ``"q_learning"``, ``"value_iteration"`` or ``"immediate_reward"``.
+        alpha: Step size of training.
+        gamma: Discount.
+        epsilon: Exploration of training.
+        version: Package version that made it.
+        map_source: Where the layout was read from (a shipped name or a path).
+        training: All training settings, as a dict.
+    """
+
+    goal: str
+    q: np.ndarray
+    encoding: str
+    map_name: str
+    layout_hash: str
+    iterations: int | None
+    seed: int | None
+    method: Method
+    alpha: float
+    gamma: float
+    epsilon: float
+    version: str
+    map_source: str = ""
+    training: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        q = np.array(self.q, dtype=np.float64)
+        q.setflags(write=False)
+        object.__setattr__(self, "q", q)
+
+    @property
+    def level(self) -> str:
+        """``"250000"`` for a learned map, ``"optimal"`` for an exact one."""
+        return OPTIMAL if self.iterations is None else str(self.iterations)
+
+    @property
+    def stem(self) -> str:
+        """The file stem, e.g. ``goto_B-250000``."""
+        return f"{self.goal}-{self.level}"
+
+    @property
+    def num_states(self) -> int:
+        """Rows of the Q table."""
+        return int(self.q.shape[0])
+
+    @property
+    def num_actions(self) -> int:
+        """Columns of the Q table."""
+        return int(self.q.shape[1])
+
+
+class _Sidecar(BaseModel):
+    """The sidecar's fields, validated on loading."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    format: Literal["attentional-value-map/1"]
+    goal: str
+    encoding: str
+    map: str
+    map_source: str
+    layout_hash: str
+    iterations: int | None
+    seed: int | None
+    method: Method
+    alpha: float
+    gamma: float
+    epsilon: float
+    version: str
+    num_states: int
+    num_actions: int
+    q_sha256: str
+    training: dict[str, Any]
+
+
+def _q_digest(q: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(q, dtype=np.float64).tobytes()).hexdigest()
+
+
+def map_paths(directory: str | Path, goal: str, level: int | str) -> tuple[Path, Path]:
+    """The ``.npz`` and ``.json`` paths of a goal's map at a level (iterations or ``"optimal"``)."""
+    stem = f"{goal}-{level}"
+    return Path(directory) / f"{stem}.npz", Path(directory) / f"{stem}.json"
+
+
+def save_value_map(value_map: ValueMap, directory: str | Path) -> Path:
+    """Write a map's ``.npz`` and sidecar into ``directory`` (atomically, ``.npz`` first).
+
+    Returns:
+        The ``.npz`` path.
+    """
+    npz_path, json_path = map_paths(directory, value_map.goal, value_map.level)
+    with atomic_path(npz_path, suffix=".npz") as tmp, tmp.open("wb") as handle:
+        np.savez(handle, q=value_map.q)
+    sidecar = _Sidecar(
+        format=FORMAT,
+        goal=value_map.goal,
+        encoding=value_map.encoding,
+        map=value_map.map_name,
+        map_source=value_map.map_source,
+        layout_hash=value_map.layout_hash,
+        iterations=value_map.iterations,
+        seed=value_map.seed,
+        method=value_map.method,
+        alpha=value_map.alpha,
+        gamma=value_map.gamma,
+        epsilon=value_map.epsilon,
+        version=value_map.version,
+        num_states=value_map.num_states,
+        num_actions=value_map.num_actions,
+        q_sha256=_q_digest(value_map.q),
+        training=value_map.training,
+    )
+    write_json_atomic(json_path, sidecar.model_dump(mode="json"))
+    return npz_path
+
+
+def _read_sidecar(json_path: Path) -> _Sidecar:
+    try:
+        text = json_path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(
+            json_path, "missing sidecar (every value map has a .json of the same stem)"
+        ) from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(json_path, f"cannot read the sidecar: {error}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise InputError(
+            json_path, f"not valid JSON: {error.msg}", error.lineno, error.colno
+        ) from None
+    try:
+        return _Sidecar.model_validate(data)
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(part) for part in first["loc"]) or "the sidecar"
+        raise InputError(json_path, f"bad sidecar field {where!r}: {first['msg']}") from None
+
+
+def _corrupt(npz_path: Path, error: Exception) -> InputError:
+    text = str(error)
+    if "Object arrays" in text or "pickle" in text:
+        return InputError(
+            npz_path, "holds object (pickled) data; value maps are plain float arrays (refused)"
+        )
+    return InputError(npz_path, f"truncated or corrupt .npz file ({type(error).__name__}: {text})")
+
+
+_READ_ERRORS = (ValueError, zipfile.BadZipFile, zlib.error, EOFError, OSError, KeyError)
+
+
+def _read_q(npz_path: Path) -> np.ndarray:
+    try:
+        data = np.load(npz_path, allow_pickle=False)
+    except _READ_ERRORS as error:
+        raise _corrupt(npz_path, error) from None
+    if not isinstance(data, np.lib.npyio.NpzFile):
+        raise InputError(npz_path, "not an .npz archive (a bare .npy array)")
+    try:
+        names = sorted(data.files)
+        if names != ["q"]:
+            raise InputError(npz_path, f"holds arrays {names}; a value map holds exactly one, 'q'")
+        return np.asarray(data["q"])
+    except _READ_ERRORS as error:
+        raise _corrupt(npz_path, error) from None
+    finally:
+        data.close()
+
+
+def load_value_map(
+    path: str | Path, layout: Layout | None = None, goal: str | None = None
+) -> ValueMap:
+    """Load a map pair, checking it from end to end.
+
+    Args:
+        path: The ``.npz`` (or its ``.json`` sidecar, or the stem).
+        layout: If given, the map must have been made for this layout.
+        goal: If given, the map must be this goal's.
+
+    Raises:
+        InputError: One line naming the file and what is wrong.
+    """
+    path = Path(path)
+    stem = path.with_suffix("") if path.suffix in (".npz", ".json") else path
+    npz_path, json_path = stem.with_name(stem.name + ".npz"), stem.with_name(stem.name + ".json")
+    if not npz_path.is_file():
+        raise InputError(
+            npz_path, "no such value-map file" if not npz_path.exists() else "not a file"
+        )
+    sidecar = _read_sidecar(json_path)
+    q = _read_q(npz_path)
+    if q.dtype != np.float64 or q.ndim != 2:
+        raise InputError(npz_path, f"'q' is a {q.ndim}-d {q.dtype} array; expected 2-d float64")
+    if q.shape != (sidecar.num_states, sidecar.num_actions):
+        raise InputError(
+            npz_path,
+            f"'q' has shape {q.shape}, "
+            f"its sidecar says {(sidecar.num_states, sidecar.num_actions)}",
+        )
+    if _q_digest(q) != sidecar.q_sha256:
+        raise InputError(
+            npz_path, "contents do not match the sidecar's checksum (corrupt or mixed-up files)"
+        )
+    if not np.all(np.isfinite(q)):
+        raise InputError(npz_path, "'q' holds NaN or infinite values")
+    if layout is not None and sidecar.layout_hash != layout.content_hash():
+        raise InputError(
+            npz_path,
+            f"made for layout {sidecar.map!r} (hash {sidecar.layout_hash[:12]}), "
+            f"not for {layout.name!r} (hash {layout.content_hash()[:12]})",
+        )
+    if goal is not None and sidecar.goal != goal:
+        raise InputError(npz_path, f"is the map of {sidecar.goal!r}, not of {goal!r}")
+    return ValueMap(
+        goal=sidecar.goal,
+        q=q,
+        encoding=sidecar.encoding,
+        map_name=sidecar.map,
+        layout_hash=sidecar.layout_hash,
+        iterations=sidecar.iterations,
+        seed=sidecar.seed,
+        method=sidecar.method,
+        alpha=sidecar.alpha,
+        gamma=sidecar.gamma,
+        epsilon=sidecar.epsilon,
+        version=sidecar.version,
+        map_source=sidecar.map_source,
+        training=sidecar.training,
+    )
+
+
+def load_level(
+    directory: str | Path, layout: Layout, level: int | str, goals: list[str] | None = None
+) -> dict[str, ValueMap]:
+    """Load every goal's map at one level (iterations or ``"optimal"``) for ``layout``.
+
+    Args:
+        directory: Where ``attentional train`` wrote the maps.
+        layout: The layout the maps must match.
+        level: An iteration count or ``"optimal"``.
+        goals: The goals to load; all of :func:`~.subproblems.goal_names` by default.
+
+    Raises:
+        InputError: If any of them is missing or wrong.
+    """
+    from attentional.learning.subproblems import goal_names
+
+    wanted = goals if goals is not None else goal_names(layout)
+    maps = {}
+    for goal in wanted:
+        npz_path, _ = map_paths(directory, goal, level)
+        maps[goal] = load_value_map(npz_path, layout=layout, goal=goal)
+    return maps

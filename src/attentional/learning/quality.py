@@ -1,0 +1,150 @@
+"""Quality of a goto or collect map: greedy success and path ratio (SPEC 2).
+
+From every start cell that can reach the target, the greedy policy of the
+map (random ties from a seeded generator) walks the static layout for at
+most ``max_steps`` steps. Greedy success is the share of starts that reach
+the target; the path ratio is BFS shortest length / greedy length, averaged
+over the successful starts (so at most 1, and exactly 1 for a map whose
+greedy paths are all shortest).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from attentional.learning.subproblems import SubProblem
+from attentional.world.layout import Layout
+from attentional.world.shortest import distances_from
+
+FAILED = -1
+
+
+@dataclass(frozen=True)
+class MapQuality:
+    """How well a map's greedy policy reaches its target.
+
+    Attributes:
+        greedy_success: Share of the start cells from which the target is reached.
+        path_ratio: Mean of BFS length / greedy length over the successful
+            starts; None when there are none.
+        num_starts: Start cells tried (free cells that can reach the target).
+        num_successes: Of which the greedy walk reached the target.
+    """
+
+    greedy_success: float
+    path_ratio: float | None
+    num_starts: int
+    num_successes: int
+
+    def as_json(self) -> dict[str, float | None]:
+        """The two figures of ``quality.json``."""
+        return {"greedy_success": self.greedy_success, "path_ratio": self.path_ratio}
+
+
+@njit(cache=True)
+def _greedy_walks(
+    next_state: np.ndarray,
+    is_terminal: np.ndarray,
+    q: np.ndarray,
+    starts: np.ndarray,
+    uniforms: np.ndarray,
+    tolerance: float,
+) -> np.ndarray:
+    num_actions = q.shape[1]
+    max_steps = uniforms.shape[1]
+    lengths = np.full(starts.shape[0], -1, dtype=np.int64)
+    for i in range(starts.shape[0]):
+        state = starts[i]
+        for step in range(max_steps):
+            best = q[state, 0]
+            for b in range(1, num_actions):
+                if q[state, b] > best:
+                    best = q[state, b]
+            threshold = best - tolerance
+            count = 0
+            for b in range(num_actions):
+                if q[state, b] >= threshold:
+                    count += 1
+            pick = int(uniforms[i, step] * count)
+            action = 0
+            for b in range(num_actions):
+                if q[state, b] >= threshold:
+                    if pick == 0:
+                        action = b
+                        break
+                    pick -= 1
+            if is_terminal[state, action]:
+                lengths[i] = step + 1
+                break
+            state = next_state[state, action]
+    return lengths
+
+
+def greedy_lengths(
+    problem: SubProblem,
+    q: np.ndarray,
+    starts: np.ndarray,
+    rng: np.random.Generator,
+    max_steps: int = 500,
+    tolerance: float = 1e-9,
+) -> np.ndarray:
+    """Steps of the greedy walk from each start to the target; -1 if not within ``max_steps``.
+
+    Raises:
+        ValueError: For a stochastic sub-problem (greedy walks need one outcome per move).
+    """
+    if problem.num_outcomes != 1:
+        raise ValueError(f"{problem.goal} is stochastic; greedy walks need a deterministic map")
+    uniforms = rng.random((len(starts), max_steps))
+    return np.asarray(
+        _greedy_walks(
+            np.ascontiguousarray(problem.next_state[:, :, 0]),
+            np.ascontiguousarray(problem.is_terminal[:, :, 0]),
+            np.ascontiguousarray(q, dtype=np.float64),
+            np.asarray(starts, dtype=np.int64),
+            uniforms,
+            tolerance,
+        )
+    )
+
+
+def map_quality(
+    problem: SubProblem,
+    q: np.ndarray,
+    layout: Layout,
+    rng: np.random.Generator,
+    max_steps: int = 500,
+    connectivity: int = 8,
+    tolerance: float = 1e-9,
+) -> MapQuality:
+    """Greedy success and path ratio of a goto or collect map (SPEC 2).
+
+    Args:
+        problem: The map's sub-problem (``encoding == "cell"``).
+        q: Its Q table, ``(S, A)``.
+        layout: The layout the sub-problem was built from.
+        rng: Breaks greedy ties.
+        max_steps: A walk fails after this many steps.
+        connectivity: Of the BFS reference (the world's).
+        tolerance: Tie tolerance of the greedy choice.
+
+    Raises:
+        ValueError: If the map is not a goto or collect map.
+    """
+    if problem.encoding != "cell" or problem.target is None:
+        raise ValueError(f"{problem.goal} is not a goto or collect map")
+    shortest = distances_from(layout, problem.target, connectivity).ravel()
+    starts = problem.start_states[shortest[problem.start_states] > 0]
+    lengths = greedy_lengths(problem, q, starts, rng, max_steps, tolerance)
+    reached = lengths != FAILED
+    num_successes = int(reached.sum())
+    ratio = float(np.mean(shortest[starts[reached]] / lengths[reached])) if num_successes else None
+    return MapQuality(
+        greedy_success=num_successes / len(starts) if len(starts) else 0.0,
+        path_ratio=ratio,
+        num_starts=len(starts),
+        num_successes=num_successes,
+    )

@@ -1,0 +1,316 @@
+"""The sub-problem of every goal's value map, as flat tables (SPEC 2).
+
+A :class:`SubProblem` is a finite MDP over ``num_states x num_actions``: for
+each state and action, up to ``num_outcomes`` outcomes, each with its
+probability, next state, reward and whether it ends the episode. Both the
+Q-learning kernels (which sample an outcome) and value iteration (which sums
+over them) read the same tables, so the learned and the exact maps solve
+the same problem.
+
+This module builds the maps over the static layout (``goto_*``,
+``collect_plus_R_C``) and the ``energy`` map; :mod:`.avoidance` builds the
+three avoidance maps. :func:`build_subproblem` dispatches by goal name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from attentional.learning.config import TrainingConfig
+from attentional.learning.states import cell_state
+from attentional.world.config import WorldConfig
+from attentional.world.grid import Cell, moves
+from attentional.world.layout import Layout
+from attentional.world.objects import (
+    BUMP_REWARD,
+    CELL_OBJECTS,
+    CHARGE_REWARD,
+    DELIVERY_REWARD,
+    CellKind,
+)
+
+StateEncoding = Literal["cell", "sobj_mask", "minus_offset", "mobj_offset_displacement", "energy"]
+"""Which encoder of :mod:`attentional.learning.states` numbers a map's states."""
+ExactMethod = Literal["value_iteration", "immediate_reward"]
+"""How a map's exact reference is made (SPEC 2)."""
+
+GOTO_TARGETS: dict[str, CellKind] = {
+    "goto_A": CellKind.TERMINAL_A,
+    "goto_B": CellKind.TERMINAL_B,
+    "goto_C": CellKind.TERMINAL_C,
+}
+GOTO_REWARDS: dict[CellKind, float] = {
+    CellKind.TERMINAL_A: DELIVERY_REWARD,
+    CellKind.TERMINAL_B: DELIVERY_REWARD,
+    CellKind.TERMINAL_C: CHARGE_REWARD,
+}
+"""Reward on entering a goto map's target: +20 at A and B, +10 at C (SPEC 2 table)."""
+COLLECT_PREFIX = "collect_plus_"
+AVOID_GOALS = ("avoid_mobj", "avoid_sobj", "avoid_minus")
+ENERGY_GOAL = "energy"
+
+
+@dataclass(frozen=True, eq=False)
+class SubProblem:
+    """A goal's sub-problem as a finite MDP in flat arrays.
+
+    Outcome ``k`` of ``(state, action)`` happens with ``probability[s, a, k]``
+    (padding outcomes have probability 0); a sampler draws ``u`` uniform in
+    [0, 1) and takes the first ``k`` with ``u < cumulative[s, a, k]``.
+
+    Attributes:
+        goal: The map's name, e.g. ``"goto_B"``.
+        encoding: How states are numbered (see :mod:`attentional.learning.states`).
+        next_state: ``(S, A, K)`` int64.
+        reward: ``(S, A, K)`` float64.
+        is_terminal: ``(S, A, K)`` bool: the outcome ends the episode (no bootstrap).
+        probability: ``(S, A, K)`` float64, summing to 1 over ``K``.
+        start_states: The states an exploring start draws from, uniformly.
+        episode_cap: Steps after which an episode is cut; the last update bootstraps.
+        exact_method: How the exact reference map is computed.
+        target: The target cell of a goto or collect map, else None.
+        cumulative: Derived from ``probability`` (see above).
+    """
+
+    goal: str
+    encoding: StateEncoding
+    next_state: np.ndarray
+    reward: np.ndarray
+    is_terminal: np.ndarray
+    probability: np.ndarray
+    start_states: np.ndarray
+    episode_cap: int
+    exact_method: ExactMethod = "value_iteration"
+    target: Cell | None = None
+    cumulative: np.ndarray = field(init=False, repr=False)
+    """``(S, A, K)`` cumulative probabilities, exactly 1 from the last possible outcome on."""
+
+    def __post_init__(self) -> None:
+        shape = self.next_state.shape
+        if len(shape) != 3 or any(
+            a.shape != shape for a in (self.reward, self.is_terminal, self.probability)
+        ):
+            raise ValueError(
+                "next_state, reward, is_terminal and probability need one (S, A, K) shape"
+            )
+        cumulative = np.cumsum(self.probability, axis=2)
+        # From the last outcome that can happen on, the cumulative is exactly 1.
+        k = np.arange(shape[2])
+        last = shape[2] - 1 - np.argmax((self.probability > 0)[:, :, ::-1], axis=2)
+        cumulative[k[None, None, :] >= last[:, :, None]] = 1.0
+        arrays = {
+            "next_state": np.ascontiguousarray(self.next_state, dtype=np.int64),
+            "reward": np.ascontiguousarray(self.reward, dtype=np.float64),
+            "is_terminal": np.ascontiguousarray(self.is_terminal, dtype=np.bool_),
+            "probability": np.ascontiguousarray(self.probability, dtype=np.float64),
+            "start_states": np.ascontiguousarray(self.start_states, dtype=np.int64),
+            "cumulative": cumulative,
+        }
+        for name, array in arrays.items():
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
+    @property
+    def num_states(self) -> int:
+        """Number of states."""
+        return int(self.next_state.shape[0])
+
+    @property
+    def num_actions(self) -> int:
+        """Number of actions."""
+        return int(self.next_state.shape[1])
+
+    @property
+    def num_outcomes(self) -> int:
+        """Outcomes per state and action (1 for a deterministic problem)."""
+        return int(self.next_state.shape[2])
+
+
+def collect_goal_name(cell: Cell) -> str:
+    """The collect map of the Obj+ at ``cell``, e.g. ``collect_plus_12_30``."""
+    return f"{COLLECT_PREFIX}{cell[0]}_{cell[1]}"
+
+
+def goal_names(layout: Layout) -> list[str]:
+    """Every value map of a layout, in a fixed order: goto, collect (row-major), avoid, energy."""
+    collect = [collect_goal_name(cell) for cell in layout.plus_cells]
+    return [*GOTO_TARGETS, *collect, *AVOID_GOALS, ENERGY_GOAL]
+
+
+def is_cell_goal(goal: str) -> bool:
+    """Whether a map's states are grid cells (the goto and collect maps, judged by quality)."""
+    return goal in GOTO_TARGETS or goal.startswith(COLLECT_PREFIX)
+
+
+def goal_target(goal: str, layout: Layout) -> Cell:
+    """The target cell of a goto or collect map on ``layout``.
+
+    Raises:
+        ValueError: If the goal is not a goto or collect map of this layout.
+    """
+    if goal in GOTO_TARGETS:
+        return layout.terminal(GOTO_TARGETS[goal])
+    if goal in (collect_goal_name(cell) for cell in layout.plus_cells):
+        row, col = goal.removeprefix(COLLECT_PREFIX).split("_")
+        return int(row), int(col)
+    raise ValueError(f"{goal!r} is not a goto or collect map of layout {layout.name!r}")
+
+
+def build_subproblem(
+    goal: str,
+    layout: Layout,
+    config: TrainingConfig | None = None,
+    world: WorldConfig | None = None,
+) -> SubProblem:
+    """The sub-problem of one value map (SPEC 2 table).
+
+    Args:
+        goal: A name of :func:`goal_names`.
+        layout: The static map (used by the goto and collect maps).
+        config: Training settings (episode caps, clutter densities, energy events).
+        world: World settings (connectivity, battery, move cost).
+
+    Raises:
+        ValueError: For a goal that is not a map of this layout.
+    """
+    from attentional.learning import avoidance
+
+    config = config if config is not None else TrainingConfig()
+    world = world if world is not None else WorldConfig()
+    if is_cell_goal(goal):
+        target = goal_target(goal, layout)
+        kind = layout.kind_at(target)
+        target_reward = GOTO_REWARDS.get(kind, CELL_OBJECTS[kind].reward_on_enter)
+        return cell_subproblem(goal, layout, target, target_reward, config.episode_cap, world)
+    if goal == "avoid_sobj":
+        return avoidance.avoid_sobj(config, world)
+    if goal == "avoid_minus":
+        return avoidance.avoid_minus(config, world)
+    if goal == "avoid_mobj":
+        return avoidance.avoid_mobj(config, world)
+    if goal == ENERGY_GOAL:
+        return energy_subproblem(config, world)
+    raise ValueError(
+        f"unknown value map {goal!r} (maps of {layout.name}: {', '.join(goal_names(layout))})"
+    )
+
+
+def cell_subproblem(
+    goal: str,
+    layout: Layout,
+    target: Cell,
+    target_reward: float,
+    episode_cap: int,
+    world: WorldConfig,
+) -> SubProblem:
+    """A goto or collect map: reach ``target`` over the static layout.
+
+    States are cells (:func:`~attentional.learning.states.cell_state`); moves
+    are the world's motor actions. Entering the target earns
+    ``target_reward`` and ends the episode; a move into a static object or the
+    border earns -5 and leaves the agent in place; entering a cell with a
+    negative ``reward_on_enter`` (Obj-) earns it (-1); STAY earns 0. Other
+    Obj+ cells are plain floor here. Static-object cells and the target are
+    absorbing (never started from, never updated).
+    """
+    num_rows, num_cols = layout.shape
+    num_states = num_rows * num_cols
+    steps = moves(world.connectivity)
+    blocked = np.array([obj.blocks_movement for obj in CELL_OBJECTS])[layout.cells]
+    penalty = np.array([min(0.0, obj.reward_on_enter) for obj in CELL_OBJECTS])[layout.cells]
+    next_state = np.zeros((num_states, len(steps), 1), dtype=np.int64)
+    reward = np.zeros((num_states, len(steps), 1))
+    is_terminal = np.zeros((num_states, len(steps), 1), dtype=np.bool_)
+    target_state = cell_state(target, num_cols)
+    starts: list[int] = []
+    for row in range(num_rows):
+        for col in range(num_cols):
+            state = cell_state((row, col), num_cols)
+            if blocked[row, col] or state == target_state:
+                next_state[state, :, 0] = state
+                is_terminal[state, :, 0] = state == target_state
+                continue
+            starts.append(state)
+            for action, (d_row, d_col) in enumerate(steps):
+                r, c = row + d_row, col + d_col
+                if (d_row, d_col) == (0, 0):
+                    next_state[state, action, 0] = state
+                elif not (0 <= r < num_rows and 0 <= c < num_cols) or blocked[r, c]:
+                    next_state[state, action, 0] = state
+                    reward[state, action, 0] = BUMP_REWARD
+                else:
+                    entered = cell_state((r, c), num_cols)
+                    next_state[state, action, 0] = entered
+                    reward[state, action, 0] = float(penalty[r, c])
+                    if entered == target_state:
+                        reward[state, action, 0] += target_reward
+                        is_terminal[state, action, 0] = True
+    return SubProblem(
+        goal=goal,
+        encoding="cell",
+        next_state=next_state,
+        reward=reward,
+        is_terminal=is_terminal,
+        probability=np.ones((num_states, len(steps), 1)),
+        start_states=np.array(starts, dtype=np.int64),
+        episode_cap=episode_cap,
+        target=target,
+    )
+
+
+def energy_reward(energy: int, max_energy: int) -> float:
+    """Per-step reward of the energy map: ``(E - Emax/2) / (Emax/2)``, from -1 to +1 (SPEC 2)."""
+    half = max_energy / 2
+    return (energy - half) / half
+
+
+def energy_subproblem(config: TrainingConfig, world: WorldConfig) -> SubProblem:
+    """The ``energy`` map: a battery draining by one per step, with random Obj- and Obj+ events.
+
+    States are the energy levels 0 .. max; there is one action ("carry on").
+    A step from ``E`` drains the move cost, then with ``energy_p_minus`` adds
+    the Obj- energy (-10), with ``energy_p_plus`` the Obj+ energy (+10), and
+    else nothing (outcomes in that order), clamped to ``0 .. max``. Its
+    reward is :func:`energy_reward` of ``E`` plus ``energy_depletion_reward``
+    when the step ends at 0, which is terminal. State 0 is that terminal
+    state: never started from, its values stay 0.
+    """
+    max_energy = world.max_energy
+    drain = world.move_cost
+    events = (
+        (config.energy_p_minus, CELL_OBJECTS[CellKind.MINUS].energy_on_enter),
+        (config.energy_p_plus, CELL_OBJECTS[CellKind.PLUS].energy_on_enter),
+        (1.0 - config.energy_p_minus - config.energy_p_plus, 0),
+    )
+    if events[2][0] < 0:
+        raise ValueError("energy_p_minus + energy_p_plus must not exceed 1")
+    num_states = max_energy + 1
+    shape = (num_states, 1, len(events))
+    next_state = np.zeros(shape, dtype=np.int64)
+    reward = np.zeros(shape)
+    is_terminal = np.zeros(shape, dtype=np.bool_)
+    probability = np.zeros(shape)
+    probability[0, 0, 0] = 1.0
+    is_terminal[0, 0, :] = True
+    for energy in range(1, num_states):
+        for k, (p, delta) in enumerate(events):
+            after = min(max(energy - drain + delta, 0), max_energy)
+            next_state[energy, 0, k] = after
+            probability[energy, 0, k] = p
+            reward[energy, 0, k] = energy_reward(energy, max_energy)
+            if after == 0:
+                reward[energy, 0, k] += config.energy_depletion_reward
+                is_terminal[energy, 0, k] = True
+    return SubProblem(
+        goal=ENERGY_GOAL,
+        encoding="energy",
+        next_state=next_state,
+        reward=reward,
+        is_terminal=is_terminal,
+        probability=probability,
+        start_states=np.arange(1, num_states, dtype=np.int64),
+        episode_cap=config.energy_episode_cap,
+    )
