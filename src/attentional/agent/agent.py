@@ -85,11 +85,10 @@ class AttentionalAgent:
         self.world = world if world is not None else WorldConfig()
         self.moves = moves(self.world.connectivity)
         self.rng = np.random.default_rng(seed)
-        self.goals = build_goals(self.tree)
+        self._build_goals()
         self._check_maps()
         order = list(self.tree.tie_order) + [g.id for g in self.goals]
         self._tie_rank = {goal.id: order.index(goal.id) for goal in self.goals}
-        self._by_id = {goal.id: goal for top in self.goals for goal in top.walk()}
         self.forward_models = ForwardModelBank()
         self.observer = self._new_observer()
         self.suspended: set[str] = set()
@@ -99,7 +98,7 @@ class AttentionalAgent:
     @property
     def all_goals(self) -> list[Goal]:
         """Every goal, parents first, in description order."""
-        return [goal for top in self.goals for goal in top.walk()]
+        return self._all
 
     def goal(self, goal_id: str) -> Goal:
         """The goal with this id."""
@@ -107,8 +106,7 @@ class AttentionalAgent:
 
     def reset(self) -> None:
         """Start a new session: fresh goal states and observer; forward models are kept."""
-        self.goals = build_goals(self.tree)
-        self._by_id = {goal.id: goal for top in self.goals for goal in top.walk()}
+        self._build_goals()
         self.observer = self._new_observer()
         self.suspended = set()
         self.last_percept = None
@@ -136,10 +134,9 @@ class AttentionalAgent:
             self.suspended.discard(commitment.suspends)
 
         # The competition without the avoid goals gives c' (SPEC 3.3 M-AI).
-        plain = [goal for goal in self.goals if not goal.is_avoidance]
-        for goal in plain:
+        for goal in self._plain:
             goal.evaluate(ctx)
-        first_winner = self._winner(self._motor_candidates(plain))
+        first_winner = self._winner(self._motor_candidates(self._plain))
         first_leaf = first_winner.descend() if first_winner is not None else None
         first_motor = self._motor_of(first_leaf, ctx)
         intended = (
@@ -154,9 +151,8 @@ class AttentionalAgent:
             and first_leaf.behaviour.subspace == "motor"
         ):
             ctx.guide = first_leaf.behaviour.values(ctx)
-        for goal in self.goals:
-            if goal.is_avoidance:
-                goal.evaluate(ctx)
+        for goal in self._avoiding:
+            goal.evaluate(ctx)
 
         # The motor sub-space.
         winner = self._winner(self._motor_candidates(self.goals))
@@ -201,6 +197,13 @@ class AttentionalAgent:
             frozenset(self.suspended),
         )
         return np.array([motor, gripper], dtype=np.int64)
+
+    def _build_goals(self) -> None:
+        self.goals = build_goals(self.tree)
+        self._all = [goal for top in self.goals for goal in top.walk()]
+        self._by_id = {goal.id: goal for goal in self._all}
+        self._plain = [goal for goal in self.goals if not goal.is_avoidance]
+        self._avoiding = [goal for goal in self.goals if goal.is_avoidance]
 
     def _motor_candidates(self, goals: list[Goal]) -> list[Goal]:
         return [g for g in goals if not g.is_finished and g.id not in self.suspended]
@@ -251,7 +254,7 @@ class AttentionalAgent:
 
     def _check_maps(self) -> None:
         num_cells = self.layout.num_rows * self.layout.num_cols
-        for goal in (g for top in self.goals for g in top.walk()):
+        for goal in self._all:
             needed: list[str] = []
             if goal.behaviour is not None:
                 needed = goal.behaviour.required_maps(self.layout.plus_cells)

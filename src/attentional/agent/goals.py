@@ -7,6 +7,7 @@ Composites (sequence, selector) have children; leaves carry a
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -67,6 +68,7 @@ class Goal:
     current_step: Goal | None = None
     chosen: Goal | None = None
     raw_motor: float = 0.0
+    _subtree: list[Goal] | None = field(default=None, repr=False)
 
     @property
     def id(self) -> str:
@@ -84,17 +86,19 @@ class Goal:
         return self.behaviour is not None
 
     def walk(self) -> list[Goal]:
-        """This goal and all below it, parents first."""
-        found = [self]
-        for child in self.children:
-            found.extend(child.walk())
-        return found
+        """This goal and all below it, parents first (the tree is fixed once built)."""
+        if self._subtree is None:
+            found = [self]
+            for child in self.children:
+                found.extend(child.walk())
+            self._subtree = found
+        return self._subtree
 
     def leaves(self) -> list[Goal]:
         """Its leaves (itself for a leaf)."""
         return [goal for goal in self.walk() if goal.is_leaf]
 
-    @property
+    @functools.cached_property
     def is_avoidance(self) -> bool:
         """All its leaves are avoid behaviours (left out when finding ``c'``)."""
         return all(

@@ -11,6 +11,7 @@ import sys
 import typer
 
 from attentional.cli.demo import demo
+from attentional.cli.simulate import simulate
 from attentional.cli.world import world_app
 from attentional.errors import AttentionalError
 
@@ -23,6 +24,7 @@ app = typer.Typer(
 )
 app.add_typer(world_app, name="world")
 app.command("demo")(demo)
+app.command("simulate")(simulate)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,150 @@
+"""``attentional simulate``: one session of the Attentional Agent with saved value maps."""
+
+from __future__ import annotations
+
+import re
+import sys
+import time
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from attentional.errors import InputError
+
+_MAP_FILE = re.compile(r"^(?P<goal>.+)-(?P<level>\d+|optimal)\.npz$")
+
+
+def available_levels(directory: Path) -> list[int | str]:
+    """The levels of the value maps in a folder: iteration counts ascending, then ``optimal``."""
+    if not directory.is_dir():
+        raise InputError(directory, "no such folder of value maps")
+    found: set[int | str] = set()
+    for path in directory.iterdir():
+        match = _MAP_FILE.match(path.name)
+        if match:
+            level = match.group("level")
+            found.add("optimal" if level == "optimal" else int(level))
+    counts = sorted(level for level in found if isinstance(level, int))
+    return [*counts, *(["optimal"] if "optimal" in found else [])]
+
+
+def default_level(directory: Path) -> int | str:
+    """The largest iteration count in the folder, or ``optimal`` when it holds only exact maps."""
+    levels = available_levels(directory)
+    if not levels:
+        raise InputError(directory, "holds no value maps (run `attentional train` first)")
+    counts = [level for level in levels if isinstance(level, int)]
+    return counts[-1] if counts else "optimal"
+
+
+def parse_level(text: str) -> int | str:
+    """``optimal`` or a positive iteration count."""
+    if text == "optimal":
+        return text
+    if text.isdigit() and int(text) > 0:
+        return int(text)
+    raise InputError("--level", f"expected an iteration count or 'optimal', not {text!r}")
+
+
+def simulate(
+    maps: Annotated[Path, typer.Option("--maps", help="Folder written by `attentional train`.")],
+    out: Annotated[Path, typer.Option("--out", help="Folder for summary.json and trace.npz.")],
+    map: Annotated[str, typer.Option("--map", help="Shipped map name or map file.")] = "fig2",
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the world and the agent.")] = 0,
+    level: Annotated[
+        str | None, typer.Option(help="Iteration count or 'optimal' (default: the largest).")
+    ] = None,
+    moving: Annotated[
+        int | None, typer.Option(min=0, help="Moving objects (default: 5-15 by seed).")
+    ] = None,
+    pretrain: Annotated[int, typer.Option(min=0, help="Forward-model pre-training steps.")] = 0,
+    no_commitment: Annotated[
+        bool, typer.Option("--no-commitment", help="Pure per-step competition (ablation).")
+    ] = False,
+    goals: Annotated[
+        Path | None, typer.Option(help="A goals tree TOML (default: the shipped one).")
+    ] = None,
+    render: Annotated[str | None, typer.Option(help="'ansi': show the run live.")] = None,
+    delay: Annotated[float, typer.Option(min=0.0, help="Seconds between live frames.")] = 0.02,
+) -> None:
+    """Run one session of 10 transport commands and write its summary and trace."""
+    import gymnasium as gym
+
+    from attentional import ENV_ID
+    from attentional.agent.agent import AttentionalAgent
+    from attentional.agent.config import AgentConfig
+    from attentional.agent.trace import save_trace
+    from attentional.experiments.session import run_session
+    from attentional.io import write_json_atomic
+    from attentional.learning.files import load_level
+    from attentional.world.layout import load_map
+
+    if render not in (None, "ansi"):
+        raise InputError("--render", f"unknown mode {render!r} (known: ansi)")
+    layout = load_map(map)
+    chosen = parse_level(level) if level is not None else default_level(maps)
+    value_maps = {goal: vm.q for goal, vm in load_level(maps, layout, chosen).items()}
+    from attentional.agent.tree import load_tree
+
+    tree = load_tree(goals)
+    env = gym.make(ENV_ID, map=layout, moving=moving)
+    agent = AttentionalAgent(
+        layout,
+        value_maps,
+        tree=tree,
+        config=AgentConfig(commitment=not no_commitment, forward_model_pretrain_steps=pretrain),
+        seed=seed,
+    )
+    on_step = _live_view(delay) if render == "ansi" else None
+    result = run_session(env, agent, seed=seed, pretrain_steps=pretrain, on_step=on_step)
+    summary: dict[str, Any] = {
+        **result.summary,
+        "map": layout.name,
+        "seed": seed,
+        "level": chosen,
+        "moving_objects": len(env.unwrapped.moving_objects),  # type: ignore[attr-defined]
+        "pretrain_steps": pretrain,
+        "commitment": not no_commitment,
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    assert result.trace is not None
+    save_trace(result.trace.arrays(), out / "trace.npz")
+    write_json_atomic(out / "summary.json", summary)
+    table = Table(title=f"{layout.name}, seed {seed}, maps at {chosen}")
+    table.add_column("measure")
+    table.add_column("value", justify="right")
+    for key, value in summary.items():
+        table.add_row(key, str(value))
+    Console().print(table)
+    Console().print(f"wrote {out / 'summary.json'} and {out / 'trace.npz'}")
+
+
+def _live_view(delay: float) -> Any:
+    from attentional.viz.ansi import render_ansi
+
+    def show(env: Any, agent: Any, info: dict[str, Any]) -> None:
+        decision = agent.last_decision
+        lines = [
+            f"motor:   {decision.motor_goal.name if decision.motor_goal else '-'}"
+            f" / {decision.motor_leaf.name if decision.motor_leaf else '-'}",
+            f"gripper: {decision.gripper_leaf.name if decision.gripper_leaf else '-'}",
+            "",
+        ]
+        for goal in agent.all_goals:
+            depth = 0
+            parent = goal.parent
+            while parent is not None:
+                depth, parent = depth + 1, parent.parent
+            lines.append(
+                f"{'  ' * depth}{goal.name:<{22 - 2 * depth}} {goal.action_index:5.3f}"
+                f"  S{goal.sensory:4.2f} M{goal.motor:4.2f} B{goal.boundary:4.2f}"
+            )
+        sys.stdout.write("\x1b[H\x1b[2J" + render_ansi(env.world, lines))
+        sys.stdout.flush()
+        if delay:
+            time.sleep(delay)
+
+    return show

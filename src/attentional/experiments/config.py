@@ -1,0 +1,141 @@
+"""Experiment configuration (SPEC 4): one validated TOML file, overridable from the CLI.
+
+Every [ours] choice of SPEC.md is a field of one of the sections: ``world``
+(:class:`~attentional.world.config.WorldConfig`), ``training``
+(:class:`~attentional.learning.config.TrainingConfig`) and ``agent``
+(:class:`~attentional.agent.config.AgentConfig`); ``experiment`` holds the
+run itself. Unknown keys are refused. ``--set section.key=value`` overrides a
+field (the value is read as TOML: ``--set agent.commitment=false``).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from attentional.agent.config import AgentConfig
+from attentional.errors import InputError
+from attentional.learning.config import TrainingConfig
+from attentional.world.config import WorldConfig
+from attentional.world.scenario import locate_toml_key
+
+
+class RunConfig(BaseModel):
+    """The run: how many simulations, on which map, with which seeds and levels."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    map: str = Field("fig2", description="A shipped map name or a map file.")
+    simulations: int = Field(50, ge=1, le=10_000, description="Simulations [paper: 50].")
+    seed: int = Field(0, ge=0, description="Simulation i uses seed `seed + i` for world and maps.")
+    moving: int | None = Field(
+        None, ge=0, le=200, description="Moving objects per world (None: 5-15 by seed) [paper]."
+    )
+    pretrain_steps: tuple[int, ...] = Field(
+        (0, 50, 200, 1000),
+        description="Forward-model pre-training lengths of the forward-models experiment [ours].",
+    )
+    trace_simulation: int = Field(
+        0, ge=0, description="The simulation whose trace and plots are kept."
+    )
+    bootstrap_resamples: int = Field(
+        10_000, ge=100, description="Resamples of the 95% bootstrap intervals."
+    )
+    goals: str | None = Field(None, description="A goals tree TOML file (the shipped one if unset).")
+
+
+class ExperimentConfig(BaseModel):
+    """Everything an experiment run depends on; written back resolved as ``config.toml``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    experiment: RunConfig = RunConfig()
+    world: WorldConfig = WorldConfig()
+    training: TrainingConfig = TrainingConfig()
+    agent: AgentConfig = AgentConfig()
+
+    def levels(self) -> list[int | str]:
+        """The training levels of Fig. 3: each checkpoint, then ``"optimal"``."""
+        return [*self.training.checkpoints(), "optimal"]
+
+    def to_toml(self) -> str:
+        """The resolved configuration as TOML (None fields left out)."""
+        return tomli_w.dumps(self.model_dump(mode="json", exclude_none=True))
+
+
+def load_config(
+    path: str | Path | None = None,
+    overrides: list[str] | None = None,
+    defaults: dict[str, dict[str, Any]] | None = None,
+) -> ExperimentConfig:
+    """Read a config file (or the defaults), apply ``--set`` overrides, validate.
+
+    Args:
+        path: A TOML file; None for the defaults.
+        overrides: ``section.key=value`` strings, the value in TOML syntax.
+        defaults: Values applied under the file (e.g. a command's own defaults).
+
+    Raises:
+        InputError: ``FILE:LINE:COL: what is wrong`` for the file, ``--set ...: what is
+            wrong`` for an override.
+    """
+    document: dict[str, Any] = {key: dict(value) for key, value in (defaults or {}).items()}
+    text = ""
+    source = str(path) if path is not None else "<defaults>"
+    if path is not None:
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise InputError(source, "no such config file") from None
+        except (OSError, UnicodeDecodeError) as error:
+            raise InputError(source, f"cannot read the config: {error}") from None
+        try:
+            loaded = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as error:
+            raise InputError(source, f"invalid TOML: {error}") from None
+        for section, values in loaded.items():
+            if isinstance(values, dict) and isinstance(document.get(section), dict):
+                document[section].update(values)
+            else:
+                document[section] = values
+    for override in overrides or []:
+        section, key, value = _parse_override(override)
+        table = document.setdefault(section, {})
+        if not isinstance(table, dict):
+            raise InputError(f"--set {override}", f"{section!r} is not a section")
+        table[key] = value
+    try:
+        return ExperimentConfig.model_validate(document)
+    except ValidationError as error:
+        first = error.errors()[0]
+        loc = tuple(first["loc"])
+        where = ".".join(str(part) for part in loc)
+        message = f"{where}: {first['msg']}"
+        dotted = ".".join(str(part) for part in loc[:2])
+        for override in overrides or []:
+            if override.split("=", 1)[0].strip() == dotted:
+                raise InputError(f"--set {override}", message) from None
+        line, col = locate_toml_key(text, loc[:2]) if text else (None, None)
+        raise InputError(source, message, line, col) from None
+
+
+def _parse_override(override: str) -> tuple[str, str, Any]:
+    where = f"--set {override}"
+    if "=" not in override:
+        raise InputError(where, "expected section.key=value")
+    name, raw = (part.strip() for part in override.split("=", 1))
+    if name.count(".") != 1:
+        raise InputError(where, "expected section.key=value (one dot in the name)")
+    section, key = name.split(".")
+    if section not in ExperimentConfig.model_fields:
+        known = ", ".join(ExperimentConfig.model_fields)
+        raise InputError(where, f"unknown section {section!r} (sections: {known})")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw  # a bare word: a string
+    return section, key, value
