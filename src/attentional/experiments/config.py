@@ -45,7 +45,9 @@ class RunConfig(BaseModel):
     bootstrap_resamples: int = Field(
         10_000, ge=100, description="Resamples of the 95% bootstrap intervals."
     )
-    goals: str | None = Field(None, description="A goals tree TOML file (the shipped one if unset).")
+    goals: str | None = Field(
+        None, description="A goals tree TOML file (the shipped one if unset)."
+    )
 
 
 class ExperimentConfig(BaseModel):

@@ -7,6 +7,7 @@ A cycle's *length* is the number of steps in which the agent's cell changed.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,7 +44,7 @@ def cycles_of(trace: dict[str, np.ndarray]) -> list[Cycle]:
     charged = trace["charged"] > 0
     delivered = trace["delivered"].astype(bool)
     cycles = []
-    for start, end in zip(picks[:-1], picks[1:], strict=True):
+    for start, end in itertools.pairwise(picks):
         span = slice(int(start), int(end))
         first_c = _first(charged[span])
         first_b = _first(delivered[span])
