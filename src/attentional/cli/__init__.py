@@ -11,7 +11,10 @@ import sys
 import typer
 
 from attentional.cli.demo import demo
+from attentional.cli.experiment import experiment_app
+from attentional.cli.maps import maps_app
 from attentional.cli.simulate import simulate
+from attentional.cli.train import train
 from attentional.cli.world import world_app
 from attentional.errors import AttentionalError
 
@@ -25,6 +28,9 @@ app = typer.Typer(
 app.add_typer(world_app, name="world")
 app.command("demo")(demo)
 app.command("simulate")(simulate)
+app.add_typer(experiment_app, name="experiment")
+app.command("train")(train)
+app.add_typer(maps_app, name="maps")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -18,9 +18,7 @@ def demo(
         int | None, typer.Option(help="Number of moving objects (default: 5-15 from the seed).")
     ] = None,
     steps: Annotated[int, typer.Option(min=1, help="Steps to run at most.")] = 5000,
-    every: Annotated[
-        int, typer.Option(min=0, help="Show a frame every N steps (0: none).")
-    ] = 250,
+    every: Annotated[int, typer.Option(min=0, help="Show a frame every N steps (0: none).")] = 250,
     delay: Annotated[float, typer.Option(min=0.0, help="Seconds to pause after a frame.")] = 0.0,
 ) -> None:
     """Run one seeded session on a map with the shortest-path baseline, shown as ANSI frames."""
@@ -33,8 +31,14 @@ def demo(
     observation, _ = env.reset(seed=seed)
     world_env = env.unwrapped
     policy = ShortestPathPolicy(world_env.layout)  # type: ignore[attr-defined]
-    totals = {"reward": 0.0, "collisions_mobj": 0, "collisions_sobj": 0, "touched_plus": 0,
-              "touched_minus": 0, "recharges": 0}
+    totals = {
+        "reward": 0.0,
+        "collisions_mobj": 0,
+        "collisions_sobj": 0,
+        "touched_plus": 0,
+        "touched_minus": 0,
+        "recharges": 0,
+    }
     min_energy = int(observation["energy"][0])
     outcome = "truncated"
     for step in range(1, steps + 1):

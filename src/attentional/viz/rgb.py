@@ -44,21 +44,25 @@ def render_rgb(world: World, cell_px: int = CELL_PX) -> np.ndarray:
     )
 
     def cell_view(row: int, col: int) -> np.ndarray:
-        return image[row * cell_px:(row + 1) * cell_px, col * cell_px:(col + 1) * cell_px]
+        return image[row * cell_px : (row + 1) * cell_px, col * cell_px : (col + 1) * cell_px]
 
     # Thin grid lines help count cells.
-    image[: num_rows * cell_px : cell_px, :] = (image[: num_rows * cell_px : cell_px, :] * 0.9).astype(
-        np.uint8
-    )
+    image[: num_rows * cell_px : cell_px, :] = (
+        image[: num_rows * cell_px : cell_px, :] * 0.9
+    ).astype(np.uint8)
     image[: num_rows * cell_px, ::cell_px] = (image[: num_rows * cell_px, ::cell_px] * 0.9).astype(
         np.uint8
     )
     scale = max(1, cell_px // 6)
     for kind, pattern in _LETTERS.items():
         row, col = layout.terminal(kind)
-        glyph = np.kron(np.array([[c == "1" for c in line] for line in pattern]), np.ones((scale, scale)))
+        glyph = np.kron(
+            np.array([[c == "1" for c in line] for line in pattern]), np.ones((scale, scale))
+        )
         offset = (cell_px - glyph.shape[0]) // 2
-        view = cell_view(row, col)[offset:offset + glyph.shape[0], offset:offset + glyph.shape[1]]
+        view = cell_view(row, col)[
+            offset : offset + glyph.shape[0], offset : offset + glyph.shape[1]
+        ]
         view[glyph.astype(bool)] = 255
     for (row, col), ready in world.ready_at.items():
         if ready > world.steps + 1:
@@ -73,7 +77,9 @@ def render_rgb(world: World, cell_px: int = CELL_PX) -> np.ndarray:
         view[_disc(cell_px, cell_px * 0.2)] = ITEM_RGB
     # Energy bar: green above half, orange above a quarter, red below.
     fraction = world.energy / world.config.max_energy
-    colour = (60, 180, 75) if fraction > 0.5 else (240, 160, 20) if fraction > 0.25 else (230, 60, 60)
+    colour = (
+        (60, 180, 75) if fraction > 0.5 else (240, 160, 20) if fraction > 0.25 else (230, 60, 60)
+    )
     top = num_rows * cell_px + 1
-    image[top:top + BAR_PX, : int(round(fraction * num_cols * cell_px))] = colour
+    image[top : top + BAR_PX, : round(fraction * num_cols * cell_px)] = colour
     return image

@@ -1,0 +1,128 @@
+"""Running simulations in parallel processes, resumably, with a progress bar (SPEC 4.4).
+
+Each finished simulation is written atomically to ``OUT/simulations/NAME.json``
+with a fingerprint of the configuration; a later run with the same ``--out``
+skips the simulations whose file is there and matches. Final files are built
+from these records in simulation order, so they do not depend on the number
+of workers or on interruptions.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing
+import os
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any
+
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from attentional.errors import InputError
+from attentional.experiments.config import ExperimentConfig
+from attentional.io import write_json_atomic
+
+Task = Callable[[ExperimentConfig, int], dict[str, Any]]
+"""``task(config, index) -> record``: one simulation, run in a worker process."""
+
+
+def fingerprint(config: ExperimentConfig, kind: str) -> str:
+    """A hash of everything a simulation's result depends on (the worker count excluded)."""
+    from attentional import __version__
+
+    text = json.dumps(
+        {"kind": kind, "config": config.model_dump(mode="json"), "version": __version__},
+        sort_keys=True,
+    )
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def default_workers() -> int:
+    """All cores."""
+    return max(1, os.cpu_count() or 1)
+
+
+def record_path(out: Path, index: int) -> Path:
+    """Where simulation ``index``'s record lives."""
+    return out / "simulations" / f"sim-{index:05d}.json"
+
+
+def _load_record(path: Path, expected: str) -> dict[str, Any] | None:
+    if not path.exists():
+        return None
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError):
+        return None  # an unreadable record is redone
+    if not isinstance(record, dict) or record.get("fingerprint") != expected:
+        raise InputError(
+            path,
+            "was written by a run with another configuration; use another --out or delete it",
+        )
+    return record
+
+
+def run_all(
+    config: ExperimentConfig,
+    out: Path,
+    kind: str,
+    task: Task,
+    workers: int,
+    show_progress: bool = True,
+    limit: int | None = None,
+) -> list[dict[str, Any]]:
+    """Run (or resume) every simulation of an experiment; return their records in order.
+
+    Args:
+        config: The experiment's configuration.
+        out: The results folder.
+        kind: The experiment's name (part of the fingerprint).
+        task: ``task(config, index) -> record``; runs in a worker process.
+        workers: Processes to use (1: in this process).
+        show_progress: Draw a progress bar.
+        limit: Stop after this many new simulations (for tests of resuming).
+    """
+    expected = fingerprint(config, kind)
+    total = config.experiment.simulations
+    records: dict[int, dict[str, Any]] = {}
+    for index in range(total):
+        found = _load_record(record_path(out, index), expected)
+        if found is not None:
+            records[index] = found
+    todo = [index for index in range(total) if index not in records]
+    if limit is not None:
+        todo = todo[:limit]
+
+    def finish(index: int, record: dict[str, Any]) -> None:
+        record = {"fingerprint": expected, **record}
+        write_json_atomic(record_path(out, index), record)
+        records[index] = record
+
+    progress = Progress(
+        TextColumn(f"{kind}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        disable=not show_progress,
+        transient=False,
+    )
+    with progress:
+        bar = progress.add_task(kind, total=total, completed=len(records))
+        if workers <= 1 or len(todo) <= 1:
+            for index in todo:
+                finish(index, task(config, index))
+                progress.advance(bar)
+        else:
+            context = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+                pending: dict[Future[dict[str, Any]], int] = {
+                    pool.submit(task, config, index): index for index in todo
+                }
+                while pending:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        finish(pending.pop(future), future.result())
+                        progress.advance(bar)
+    return [records[index] for index in sorted(records)]

@@ -1,0 +1,232 @@
+"""The paper's experiments, each writing one results folder (SPEC 4.4).
+
+Fig. 3 with switching and collisions (SPEC 4.1, 4.2), and the forward-model
+experiment (SPEC 4.3).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from attentional.agent.trace import save_trace
+from attentional.experiments.config import ExperimentConfig
+from attentional.experiments.executor import run_all
+from attentional.experiments.metrics import bootstrap_interval
+from attentional.experiments.simulation import (
+    level_maps,
+    run_level,
+    run_pretrain_simulation,
+    run_simulation,
+)
+from attentional.io import write_json_atomic, write_text_atomic
+
+CSV_COLUMNS = (
+    "simulation",
+    "seed",
+    "level",
+    "moving_objects",
+    "outcome",
+    "deliveries",
+    "depleted",
+    "steps",
+    "recharges",
+    "switches_to_power",
+    "switch_success",
+    "avoidance_activations",
+    "collisions_mobj",
+    "bumps_sobj",
+    "touches_minus",
+    "collected_plus",
+    "min_energy",
+    "cycles",
+    "recharge_cycles",
+    "mean_recharge_cycle_length",
+    "shortest_length_sum",
+    "recharge_cycle_length_sum",
+)
+
+
+def _fig3_task(config: ExperimentConfig, index: int) -> dict[str, Any]:
+    record, _ = run_simulation(config, index)
+    return record
+
+
+def _pretrain_task(config: ExperimentConfig, index: int) -> dict[str, Any]:
+    return run_pretrain_simulation(
+        config, index, config.levels()[-2] if len(config.levels()) > 1 else "optimal"
+    )
+
+
+def trace_level(config: ExperimentConfig) -> int | str:
+    """The level whose session is traced and drawn: the last learned one."""
+    return config.levels()[-2]
+
+
+def run_fig3(
+    config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
+) -> dict[str, Any]:
+    """Run (or resume) the Fig. 3 experiment and write its results folder.
+
+    Returns:
+        The summary written to ``summary.json``.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "config.toml", config.to_toml())
+    records = run_all(config, out, "fig3", _fig3_task, workers, show_progress)
+    levels = [str(level) for level in config.levels()]
+    rows = [
+        {"simulation": r["simulation"], "seed": r["seed"], "level": level, **r["levels"][level]}
+        for r in records
+        for level in levels
+    ]
+    write_text_atomic(out / "simulations.csv", _csv(rows))
+    summary = summarise_fig3(config, records)
+    write_json_atomic(out / "summary.json", summary)
+
+    # One simulation's trace and pictures, recomputed here (deterministic) so that a
+    # resumed run draws the same as an uninterrupted one.
+    index = min(config.experiment.trace_simulation, config.experiment.simulations - 1)
+    seed = config.experiment.seed + index
+    maps = level_maps(config, seed)
+    level = trace_level(config)
+    _, trace = run_level(config, seed, maps[level], record_trace=True)
+    assert trace is not None
+    save_trace(trace, out / "trace.npz")
+    from attentional.experiments.simulation import _layout
+    from attentional.viz import plots
+
+    layout = _layout(config.experiment.map)
+    plots.fig3(summary, out / "fig3.png")
+    plots.collisions(summary, out / "collisions.png")
+    plots.trajectory(layout, trace, out / "trajectory.png", title=f"simulation {index}, {level}")
+    plots.attention(trace, out / "attention.png")
+    plots.value_maps(layout, maps, out / "value_maps.png")
+    return summary
+
+
+def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> dict[str, Any]:
+    """The numbers of SPEC 4.1 and 4.2 from the simulation records."""
+    levels = config.levels()
+    rng = np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=(43,)))
+    resamples = config.experiment.bootstrap_resamples
+    fig3_rows = []
+    switching, probability, per_1000, health = {}, {}, {}, {}
+    for level in levels:
+        key = str(level)
+        ratios, shortest = [], []
+        for record in records:
+            row, best = record["levels"][key], record["levels"]["optimal"]
+            mine, theirs = row["mean_recharge_cycle_length"], best["mean_recharge_cycle_length"]
+            if mine is not None and theirs is not None:
+                ratios.append(theirs / mine)
+            if row["recharge_cycle_length_sum"] > 0:
+                shortest.append(row["shortest_length_sum"] / row["recharge_cycle_length_sum"])
+        low, high = bootstrap_interval(np.array(ratios), rng, resamples)
+        level_rows = [record["levels"][key] for record in records]
+        fig3_rows.append(
+            {
+                "iterations": level,
+                "mean_ratio": _mean(ratios),
+                "ci_low": _finite(low),
+                "ci_high": _finite(high),
+                "mean_ratio_shortest": _mean(shortest),
+                "simulations_with_recharge": len(ratios),
+                "mean_deliveries": _mean([r["deliveries"] for r in level_rows]),
+            }
+        )
+        switching[key] = _mean([float(r["switch_success"]) for r in level_rows])
+        probability[key] = _mean([float(r["collisions_mobj"] > 0) for r in level_rows])
+        steps = sum(r["steps"] for r in level_rows)
+        collisions = sum(r["collisions_mobj"] for r in level_rows)
+        per_1000[key] = 1000.0 * collisions / steps if steps else None
+        health[key] = {
+            "success": sum(r["outcome"] == "success" for r in level_rows),
+            "truncated": sum(r["outcome"] == "truncated" for r in level_rows),
+            "depleted": sum(r["outcome"] == "depleted" for r in level_rows),
+            "mean_steps": _mean([r["steps"] for r in level_rows]),
+            "mean_recharges": _mean([r["recharges"] for r in level_rows]),
+            "mean_switches_to_power": _mean([r["switches_to_power"] for r in level_rows]),
+            "mean_bumps_sobj": _mean([r["bumps_sobj"] for r in level_rows]),
+            "mean_touches_minus": _mean([r["touches_minus"] for r in level_rows]),
+        }
+    return {
+        "simulations": len(records),
+        "map": config.experiment.map,
+        "fig3": fig3_rows,
+        "switching_success": switching,
+        "collision_probability": probability,
+        "collisions_per_1000_steps": per_1000,
+        "sessions": health,
+    }
+
+
+def run_forward_models(
+    config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
+) -> dict[str, Any]:
+    """Run (or resume) the forward-model experiment of SPEC 4.3 and write its folder."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "config.toml", config.to_toml())
+    records = run_all(config, out, "forward-models", _pretrain_task, workers, show_progress)
+    lengths = [str(steps) for steps in config.experiment.pretrain_steps]
+    rows = [
+        {
+            "simulation": r["simulation"],
+            "seed": r["seed"],
+            "level": f"pretrain {steps}",
+            **r["pretrain"][steps],
+        }
+        for r in records
+        for steps in lengths
+    ]
+    write_text_atomic(out / "simulations.csv", _csv(rows))
+    per_1000, probability = {}, {}
+    for steps in lengths:
+        level_rows = [r["pretrain"][steps] for r in records]
+        total_steps = sum(r["steps"] for r in level_rows)
+        per_1000[steps] = 1000.0 * sum(r["collisions_mobj"] for r in level_rows) / total_steps
+        probability[steps] = _mean([float(r["collisions_mobj"] > 0) for r in level_rows])
+    summary = {
+        "simulations": len(records),
+        "map": config.experiment.map,
+        "maps_level": str(config.levels()[-2]),
+        "collisions_per_1000_steps": per_1000,
+        "collision_probability": probability,
+    }
+    write_json_atomic(out / "summary.json", summary)
+    from attentional.viz import plots
+
+    plots.forward_models(summary, out / "forward_models.png")
+    return summary
+
+
+def _csv(rows: list[dict[str, Any]]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(
+        buffer, fieldnames=CSV_COLUMNS, extrasaction="ignore", lineterminator="\n"
+    )
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _cell(row.get(k)) for k in CSV_COLUMNS})
+    return buffer.getvalue()
+
+
+def _cell(value: Any) -> Any:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(round(value, 10))
+    return value
+
+
+def _mean(values: list[float]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+def _finite(value: float) -> float | None:
+    return None if math.isnan(value) else value

@@ -1,0 +1,154 @@
+"""One simulation of the Fig. 3 experiment (SPEC 4.1, 4.2): its own maps, world and sessions.
+
+Simulation ``i`` uses seed ``seed + i`` for everything: the generated moving
+objects, the training of every value map (snapshots at each checkpoint), the
+agent's tie-breaking and the world's pauses. It runs one session per level,
+the exact maps included (the "best" policy of the paper's ratio).
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from attentional import ENV_ID
+from attentional.agent.agent import AttentionalAgent
+from attentional.agent.tree import load_tree
+from attentional.experiments.config import ExperimentConfig
+from attentional.experiments.metrics import (
+    cycles_of,
+    mean_recharge_cycle_length,
+    shortest_totals,
+    switches_followed_by_docking,
+)
+from attentional.experiments.session import run_session
+from attentional.learning.config import TrainingConfig
+from attentional.learning.subproblems import build_subproblem, goal_names
+from attentional.learning.training import exact_map, learned_maps
+from attentional.world.config import WorldConfig
+from attentional.world.layout import Layout, load_map
+
+Level = int | str
+Maps = dict[str, np.ndarray]
+
+
+@cache
+def _layout(map_ref: str) -> Layout:
+    return load_map(map_ref)
+
+
+def _training_key(training: TrainingConfig, world: WorldConfig) -> str:
+    return training.model_dump_json() + world.model_dump_json()
+
+
+_EXACT: dict[tuple[str, str], Maps] = {}
+
+
+def exact_maps(layout: Layout, training: TrainingConfig, world: WorldConfig) -> Maps:
+    """The exact maps of a layout (the same for every seed; computed once per process)."""
+    key = (layout.content_hash(), _training_key(training, world))
+    if key not in _EXACT:
+        _EXACT[key] = {
+            goal: exact_map(build_subproblem(goal, layout, training, world), layout, training).q
+            for goal in goal_names(layout)
+        }
+    return _EXACT[key]
+
+
+def trained_maps(
+    layout: Layout, training: TrainingConfig, world: WorldConfig, seed: int
+) -> dict[int, Maps]:
+    """Every map learned with ``seed``, by checkpoint: ``{iterations: {goal: Q}}``."""
+    by_level: dict[int, Maps] = {}
+    for goal in goal_names(layout):
+        problem = build_subproblem(goal, layout, training, world)
+        for value_map in learned_maps(problem, layout, training, seed):
+            assert value_map.iterations is not None
+            by_level.setdefault(value_map.iterations, {})[goal] = value_map.q
+    return by_level
+
+
+def level_maps(config: ExperimentConfig, seed: int) -> dict[Level, Maps]:
+    """The maps of every level for one simulation seed, ``"optimal"`` last."""
+    layout = _layout(config.experiment.map)
+    maps: dict[Level, Maps] = {}
+    for count, learned in trained_maps(layout, config.training, config.world, seed).items():
+        maps[count] = learned
+    maps["optimal"] = exact_maps(layout, config.training, config.world)
+    return maps
+
+
+def run_level(
+    config: ExperimentConfig,
+    seed: int,
+    maps: Maps,
+    pretrain_steps: int = 0,
+    record_trace: bool = False,
+) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """One session at one level; its summary with the cycle measures, and its trace if asked."""
+    layout = _layout(config.experiment.map)
+    tree = load_tree(config.experiment.goals)
+    env = gym.make(ENV_ID, map=layout, moving=config.experiment.moving, config=config.world)
+    agent = AttentionalAgent(
+        layout, maps, tree=tree, config=config.agent, world=config.world, seed=seed
+    )
+    result = run_session(env, agent, seed=seed, pretrain_steps=pretrain_steps)
+    assert result.trace is not None
+    trace = result.trace.arrays()
+    cycles = cycles_of(trace)
+    shortest, actual = shortest_totals(cycles, layout, config.world.connectivity)
+    mean_length = mean_recharge_cycle_length(cycles)
+    row = {
+        **result.summary,
+        "moving_objects": len(env.unwrapped.moving_objects),  # type: ignore[attr-defined]
+        "cycles": len(cycles),
+        "recharge_cycles": sum(c.has_recharge for c in cycles),
+        "mean_recharge_cycle_length": mean_length,
+        "shortest_length_sum": shortest,
+        "recharge_cycle_length_sum": actual,
+        "switch_success": bool(
+            switches_followed_by_docking(trace) and not result.summary["depleted"]
+        ),
+    }
+    return row, (trace if record_trace else None)
+
+
+def run_simulation(
+    config: ExperimentConfig, index: int, keep_trace_at: Level | None = None
+) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """Simulation ``index`` of Fig. 3: train its maps, run a session at every level.
+
+    Returns:
+        ``{"simulation", "seed", "levels": {level: row}}`` and the trace of the
+        level ``keep_trace_at`` (None if not asked).
+    """
+    seed = config.experiment.seed + index
+    rows: dict[str, dict[str, Any]] = {}
+    kept = None
+    for level, maps in level_maps(config, seed).items():
+        row, trace = run_level(config, seed, maps, record_trace=level == keep_trace_at)
+        rows[str(level)] = row
+        if trace is not None:
+            kept = trace
+    return {"simulation": index, "seed": seed, "levels": rows}, kept
+
+
+def run_pretrain_simulation(config: ExperimentConfig, index: int, level: Level) -> dict[str, Any]:
+    """Simulation ``index`` of the forward-model experiment (SPEC 4.3).
+
+    One session per pre-training length, all with the maps of ``level``.
+    """
+    seed = config.experiment.seed + index
+    layout = _layout(config.experiment.map)
+    if level == "optimal":
+        maps = exact_maps(layout, config.training, config.world)
+    else:
+        maps = trained_maps(layout, config.training, config.world, seed)[int(level)]
+    rows = {}
+    for steps in config.experiment.pretrain_steps:
+        row, _ = run_level(config, seed, maps, pretrain_steps=steps)
+        rows[str(steps)] = row
+    return {"simulation": index, "seed": seed, "pretrain": rows}
