@@ -1,0 +1,81 @@
+"""``attentional maps``: look at value-map files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from pydantic import ValidationError
+from rich.console import Console
+
+from attentional.errors import InputError
+from attentional.learning.config import TrainingConfig
+from attentional.learning.files import ValueMap, load_value_map
+from attentional.world.layout import Layout, load_map
+
+maps_app = typer.Typer(help="Show value-map files.", no_args_is_help=True)
+
+
+def _layout_of(value_map: ValueMap, path: Path, map_option: str | None) -> Layout | None:
+    """The layout to draw on: ``--map``, else the one the sidecar names (goto/collect maps only)."""
+    if map_option is not None:
+        return load_map(map_option)
+    if value_map.encoding != "cell":
+        return None
+    try:
+        return load_map(value_map.map_source or value_map.map_name)
+    except InputError:
+        raise InputError(
+            path, f"cannot find its layout {value_map.map_name!r}; pass --map NAME|PATH"
+        ) from None
+
+
+@maps_app.command("show")
+def show(
+    file: Annotated[Path, typer.Argument(help="A value-map file (.npz, with its .json).")],
+    png: Annotated[
+        Path | None, typer.Option(help="Write a picture of the map to this PNG.")
+    ] = None,
+    map: Annotated[
+        str | None, typer.Option("--map", help="The layout (default: the one it was made for).")
+    ] = None,
+) -> None:
+    """Describe a value map; with --png, draw its values and greedy moves."""
+    from attentional.learning.subproblems import build_subproblem
+    from attentional.learning.training import judge
+
+    value_map = load_value_map(file)
+    layout = _layout_of(value_map, file, map)
+    if layout is not None:
+        value_map = load_value_map(file, layout=layout)
+    console = Console(soft_wrap=True)
+    level = "exact" if value_map.iterations is None else f"{value_map.iterations} iterations"
+    values = value_map.q.max(axis=1)
+    console.print(
+        f"[bold]{value_map.goal}[/] on {value_map.map_name}: {level}, {value_map.method}, "
+        f"{'' if value_map.seed is None else f'seed {value_map.seed}, '}"
+        f"{value_map.num_states} states x {value_map.num_actions} actions, "
+        f"max_a Q from {values.min():.4g} to {values.max():.4g}"
+    )
+    if value_map.encoding == "cell" and layout is not None:
+        try:
+            training = TrainingConfig.model_validate(value_map.training)
+        except ValidationError:
+            training = TrainingConfig()
+        from attentional.world.config import WorldConfig
+
+        world = WorldConfig()
+        problem = build_subproblem(value_map.goal, layout, training, world)
+        seed = value_map.seed if value_map.seed is not None else 0
+        quality = judge(value_map, problem, layout, training, world, seed=seed)
+        ratio = "-" if quality.path_ratio is None else f"{quality.path_ratio:.4f}"
+        console.print(
+            f"greedy success {quality.greedy_success:.4f} "
+            f"({quality.num_successes}/{quality.num_starts} starts), path ratio {ratio}"
+        )
+    if png is not None:
+        from attentional.viz.valuemap import draw_value_map
+
+        draw_value_map(value_map, png, layout=layout)
+        console.print(f"wrote {png}")

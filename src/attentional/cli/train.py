@@ -1,0 +1,240 @@
+"""``attentional train``: learn (or solve exactly) the value maps of a layout and judge them.
+
+Everything is checked before anything is written: a bad flag, map, config
+or an unreadable ``quality.json`` in the output folder is one line on
+stderr and exit status 2, and the folder is left as it was. Every file is
+written atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from pydantic import ValidationError
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from attentional.errors import InputError
+from attentional.io import write_json_atomic
+from attentional.learning.config import TrainingConfig
+from attentional.learning.files import OPTIMAL, save_value_map
+from attentional.learning.subproblems import build_subproblem, goal_names, is_cell_goal
+from attentional.world.config import WorldConfig
+from attentional.world.layout import Layout, load_map
+
+QUALITY_FILE = "quality.json"
+Quality = dict[str, dict[str, dict[str, float | None]]]
+
+
+def load_training_config(path: Path) -> TrainingConfig:
+    """Read a TOML file of :class:`TrainingConfig` fields.
+
+    Raises:
+        InputError: If it cannot be read, is not TOML, or has a bad field.
+    """
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(path, "no such config file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(path, f"cannot read the config: {error}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(path, f"not valid TOML: {error}") from None
+    try:
+        return TrainingConfig.model_validate(data)
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(part) for part in first["loc"])
+        raise InputError(path, f"{where}: {first['msg']}") from None
+
+
+def parse_counts(text: str, flag: str) -> list[int]:
+    """Parse ``"250000,500000"`` into positive integers (underscores allowed).
+
+    Raises:
+        InputError: Naming the flag and the bad item.
+    """
+    counts = []
+    for item in text.split(","):
+        item = item.strip()
+        try:
+            count = int(item)
+        except ValueError:
+            raise InputError(flag, f"{item!r} is not a whole number") from None
+        if count <= 0:
+            raise InputError(flag, f"{count} is not a positive iteration count")
+        counts.append(count)
+    return counts
+
+
+def parse_goals(text: str | None, layout: Layout) -> list[str]:
+    """The goals to train: a comma list of :func:`goal_names`, or all of them.
+
+    Raises:
+        InputError: For an unknown or empty goal.
+    """
+    known = goal_names(layout)
+    if text is None:
+        return known
+    chosen: list[str] = []
+    for goal in (item.strip() for item in text.split(",")):
+        if goal not in known:
+            raise InputError(
+                "--goals", f"unknown goal {goal!r} (maps of {layout.name}: {', '.join(known)})"
+            )
+        if goal not in chosen:
+            chosen.append(goal)
+    return chosen
+
+
+def read_quality(path: Path) -> Quality:
+    """An existing ``quality.json`` to merge into (empty if absent).
+
+    Raises:
+        InputError: If it exists but is not a quality file.
+    """
+    if not path.exists():
+        return {}
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as error:
+        raise InputError(
+            path,
+            f"not valid JSON ({error.msg}); move it away or choose another --out",
+            error.lineno,
+            error.colno,
+        ) from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(path, f"cannot read it: {error}") from None
+    if not isinstance(data, dict) or not all(
+        isinstance(levels, dict) and all(isinstance(v, dict) for v in levels.values())
+        for levels in data.values()
+    ):
+        raise InputError(path, "not a quality file ({goal: {iterations: {...}}})")
+    return data
+
+
+def _training_config(
+    config_path: Path | None, iterations: int | None, snapshots: str | None, console: Console
+) -> TrainingConfig:
+    config = load_training_config(config_path) if config_path is not None else TrainingConfig()
+    total = iterations if iterations is not None else config.iterations
+    if snapshots is not None:
+        counts = parse_counts(snapshots, "--snapshots")
+        above = [c for c in counts if c > total]
+        if above:
+            raise InputError(
+                "--snapshots",
+                f"{', '.join(map(str, above))} above --iterations {total} (snapshots must not"
+                " exceed the run)",
+            )
+    else:
+        counts = list(config.snapshots)
+        dropped = [c for c in counts if c > total]
+        if dropped:
+            console.print(
+                f"note: default snapshots {', '.join(map(str, dropped))} are above {total}"
+                " iterations; dropped"
+            )
+        counts = [c for c in counts if c <= total]
+    return config.model_copy(update={"iterations": total, "snapshots": tuple(sorted(set(counts)))})
+
+
+def train(
+    out: Annotated[Path, typer.Option("--out", help="Folder for the map files and quality.json.")],
+    map: Annotated[str, typer.Option("--map", help="A shipped map name or a map file.")] = "fig2",
+    iterations: Annotated[
+        int | None, typer.Option(min=1, help="Training iterations [default 1000000].")
+    ] = None,
+    snapshots: Annotated[
+        str | None,
+        typer.Option(
+            help="Comma list of iteration counts to save too [default 250000,500000,750000]."
+        ),
+    ] = None,
+    seed: Annotated[int, typer.Option(min=0, help="Training seed.")] = 0,
+    goals: Annotated[
+        str | None, typer.Option(help="Comma list of maps (goto_A, ..., energy) [default all].")
+    ] = None,
+    exact: Annotated[
+        bool, typer.Option("--exact", help="Write the exact reference maps instead.")
+    ] = False,
+    config: Annotated[
+        Path | None, typer.Option("--config", help="A TOML file of training settings.")
+    ] = None,
+) -> None:
+    """Train value maps (SPEC 2) and write {goal}-{iterations}.npz + .json and quality.json."""
+    from attentional.learning.training import exact_map, judge, learned_maps
+
+    console = Console(soft_wrap=True)
+    if exact and (iterations is not None or snapshots is not None):
+        raise InputError("--exact", "exact maps take no --iterations or --snapshots")
+    training = _training_config(config, iterations, snapshots, console)
+    layout = load_map(map)
+    chosen = parse_goals(goals, layout)
+    if out.exists() and not out.is_dir():
+        raise InputError(out, "--out is not a folder")
+    quality_path = out / QUALITY_FILE
+    quality = read_quality(quality_path)
+    world = WorldConfig()
+    problems = {goal: build_subproblem(goal, layout, training, world) for goal in chosen}
+
+    rows: list[tuple[str, str, dict[str, float | None]]] = []
+    columns = (
+        TextColumn("{task.description:<20}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns, console=Console(stderr=True)) as progress:
+        for goal, problem in problems.items():
+            if exact:
+                task = progress.add_task(f"{goal} (exact)", total=1)
+                value_maps = [exact_map(problem, layout, training)]
+                progress.update(task, completed=1)
+            else:
+                task = progress.add_task(goal, total=training.iterations)
+
+                def advance(done: int, task: Any = task) -> None:
+                    progress.update(task, completed=done)
+
+                value_maps = learned_maps(problem, layout, training, seed, on_progress=advance)
+            for value_map in value_maps:
+                save_value_map(value_map, out)
+                if is_cell_goal(goal):
+                    figures = judge(value_map, problem, layout, training, world, seed).as_json()
+                    quality.setdefault(goal, {})[value_map.level] = figures
+                    rows.append((goal, value_map.level, figures))
+            if is_cell_goal(goal):
+                write_json_atomic(quality_path, quality)
+    _print_summary(console, layout, out, chosen, rows, exact, training.iterations)
+
+
+def _print_summary(
+    console: Console,
+    layout: Layout,
+    out: Path,
+    goals: list[str],
+    rows: list[tuple[str, str, dict[str, float | None]]],
+    exact: bool,
+    iterations: int,
+) -> None:
+    what = "exact maps" if exact else f"maps after up to {iterations} iterations"
+    console.print(f"wrote {len(goals)} {what} of {layout.name} to {out}")
+    if not rows:
+        return
+    table = Table("goal", "iterations", "greedy success", "path ratio")
+    for goal, level, figures in rows:
+        ratio = figures["path_ratio"]
+        table.add_row(
+            goal,
+            level if level != OPTIMAL else "exact",
+            f"{figures['greedy_success']:.4f}",
+            "-" if ratio is None else f"{ratio:.4f}",
+        )
+    console.print(table)
