@@ -26,6 +26,7 @@ from attentional.agent.attention import danger_of_moving, opportunity_of_plus
 from attentional.agent.context import StepContext
 from attentional.agent.route_planning import STAY, allowed_moves, best_action
 from attentional.learning.states import cell_state, minus_state, mobj_state, sobj_mask_state
+from attentional.learning.subproblems import collect_goal_name
 from attentional.world.grid import Cell, Gripper, distance
 from attentional.world.objects import CellKind
 
@@ -66,6 +67,9 @@ class Behaviour:
 
     def on_complete(self) -> None:
         """Forget what the finished goal was after (Monitor hook)."""
+
+    def on_idle(self) -> None:
+        """The goal has stopped contributing (Monitor hook)."""
 
     # Rules
     def values(self, ctx: StepContext) -> np.ndarray | None:
@@ -151,8 +155,11 @@ class Drop(Pick):
 class CollectPlus(Behaviour):
     """Collect the nearest charged Obj+ in range, with that Obj+'s own collect map.
 
-    The target is fixed when the Obj+ raises the goal's M-AI and kept until
-    it is collected (completion) or out of range (the goal fails and lets go).
+    The target is fixed when the Obj+ raises the goal's M-AI and kept until it
+    is collected (completion) or the goal stops contributing (its M-AI has
+    decayed to 0 away from the target: the goal failed and lets go). Keeping it
+    while the agent steps out of range for a moment lets a learned map's
+    roundabout greedy path reach it.
     """
 
     def __init__(self, map_name: str | None = None, target: str | None = None) -> None:
@@ -161,18 +168,7 @@ class CollectPlus(Behaviour):
 
     def required_maps(self, ctx_layout_plus: tuple[Cell, ...]) -> list[str]:
         """One collect map per Obj+ of the layout."""
-        return [collect_map_name(self.map_name or "collect_plus", cell) for cell in ctx_layout_plus]
-
-    def _update_target(self, ctx: StepContext) -> None:
-        percept, reach = ctx.percept, ctx.config.attention_range
-        if self.plus is not None and (
-            self.plus not in percept.charged_plus or distance(percept.cell, self.plus) >= reach
-        ):
-            self.plus = None
-        if self.plus is None:
-            near = [c for c in sorted(percept.charged_plus) if distance(percept.cell, c) < reach]
-            if near:
-                self.plus = min(near, key=lambda c: distance(percept.cell, c))
+        return [collect_goal_name(cell) for cell in ctx_layout_plus]
 
     def is_complete(self, ctx: StepContext) -> bool:
         """The agent stands on the Obj+ it was after (it has just collected it)."""
@@ -182,21 +178,29 @@ class CollectPlus(Behaviour):
         """Let go of the collected Obj+."""
         self.plus = None
 
+    def on_idle(self) -> None:
+        """The goal stopped contributing: it failed, so let go of its target."""
+        self.plus = None
+
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
-        """S-AI: a never-seen Obj+ in range; M-AI: closeness of the nearest charged Obj+."""
-        self._update_target(ctx)
+        """S-AI: a never-seen Obj+ in range; M-AI: closeness of its (nearest charged) Obj+."""
+        percept, reach = ctx.percept, ctx.config.attention_range
+        if self.plus is not None and self.plus not in percept.charged_plus:
+            self.plus = None
+        if self.plus is None:
+            near = [c for c in sorted(percept.charged_plus) if distance(percept.cell, c) < reach]
+            if near:
+                self.plus = min(near, key=lambda c: distance(percept.cell, c))
         sensory = 1.0 if ctx.percept.new_static[CellKind.PLUS] else 0.0
         if self.plus is None:
             return sensory, 0.0
-        distance_to = distance(ctx.percept.cell, self.plus)
-        return sensory, opportunity_of_plus(distance_to, ctx.config.attention_range)
+        return sensory, opportunity_of_plus(distance(percept.cell, self.plus), reach)
 
     def values(self, ctx: StepContext) -> np.ndarray | None:
         """The collect map of the current target."""
         if self.plus is None:
             return None
-        name = collect_map_name(self.map_name or "collect_plus", self.plus)
-        return ctx.maps[name][self.map_state(ctx)]
+        return ctx.maps[collect_goal_name(self.plus)][self.map_state(ctx)]
 
 
 class AvoidMobj(Behaviour):
@@ -282,11 +286,6 @@ BEHAVIOURS: dict[str, type[Behaviour]] = {
     "avoid_minus": AvoidMinus,
 }
 """Behaviour names usable in a goals tree description."""
-
-
-def collect_map_name(prefix: str, cell: Cell) -> str:
-    """The name of the collect map of the Obj+ at ``cell``: ``collect_plus_ROW_COL``."""
-    return f"{prefix}_{cell[0]}_{cell[1]}"
 
 
 def _terminal(ctx: StepContext, letter: str | None) -> Cell:

@@ -158,6 +158,8 @@ class Goal:
         self.contributing = bool(
             self.sensory or self.motor or self.boundary or contributing_children
         )
+        if self.behaviour is not None and not self.contributing:
+            self.behaviour.on_idle()
         if done:
             self.state = GoalState.COMPLETED
         elif self.state == GoalState.COMPLETED:
