@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from attentional.agent.behaviours import STAY, CollectPlus
-from attentional.agent.conditions import Situation, holds
+from attentional.agent.conditions import Situation, compile_conditions, holds
 from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.agent.forward_models import ForwardModelBank
@@ -87,6 +87,9 @@ class AttentionalAgent:
         self.rng = np.random.default_rng(seed)
         self._build_goals()
         self._check_maps()
+        self._release_when = compile_conditions(
+            self.tree.commitment.until if self.tree.commitment is not None else ()
+        )
         order = list(self.tree.tie_order) + [g.id for g in self.goals]
         self._tie_rank = {goal.id: order.index(goal.id) for goal in self.goals}
         self.forward_models = ForwardModelBank()

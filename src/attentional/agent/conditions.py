@@ -2,7 +2,8 @@
 
 A sequence's current step is its first child whose ``when`` conditions all
 hold; ``complete_when`` says when a goal is done. Each condition may be
-negated with a leading ``not ``.
+negated with a leading ``not ``. Names are compiled once, when the goals are
+built (:func:`compile_conditions`), and evaluated every step (:func:`holds`).
 """
 
 from __future__ import annotations
@@ -43,11 +44,21 @@ def check_condition(name: str) -> str | None:
     return None
 
 
-def holds(conditions: Sequence[str], situation: Situation) -> bool:
-    """Whether every condition holds (an empty list always holds)."""
-    for name in conditions:
-        negated = name.startswith("not ")
-        value = CONDITIONS[name.removeprefix("not ").strip()](situation)
-        if value == negated:
+Compiled = tuple[tuple[Callable[[Situation], bool], bool], ...]
+"""Conditions as ``(test, negated)`` pairs, ready to evaluate."""
+
+
+def compile_conditions(conditions: Sequence[str]) -> Compiled:
+    """Turn condition names into ``(test, negated)`` pairs (names must be known)."""
+    return tuple(
+        (CONDITIONS[name.removeprefix("not ").strip()], name.startswith("not "))
+        for name in conditions
+    )
+
+
+def holds(conditions: Compiled, situation: Situation) -> bool:
+    """Whether every compiled condition holds (an empty list always holds)."""
+    for test, negated in conditions:
+        if test(situation) == negated:
             return False
     return True

@@ -13,7 +13,7 @@ from enum import Enum
 
 from attentional.agent.attention import action_index, boundary_attention, decayed
 from attentional.agent.behaviours import BEHAVIOURS, Behaviour
-from attentional.agent.conditions import holds
+from attentional.agent.conditions import Compiled, compile_conditions, holds
 from attentional.agent.context import StepContext
 from attentional.agent.tree import GoalSpec, TreeSpec
 
@@ -69,6 +69,12 @@ class Goal:
     chosen: Goal | None = None
     raw_motor: float = 0.0
     _subtree: list[Goal] | None = field(default=None, repr=False)
+    _when: Compiled = field(default=(), repr=False)
+    _complete_when: Compiled = field(default=(), repr=False)
+
+    def __post_init__(self) -> None:
+        self._when = compile_conditions(self.spec.when)
+        self._complete_when = compile_conditions(self.spec.complete_when)
 
     @property
     def id(self) -> str:
@@ -120,7 +126,7 @@ class Goal:
         config = ctx.config
         if self.spec.kind == "sequence":
             self.current_step = next(
-                (child for child in self.children if holds(child.spec.when, ctx.situation)), None
+                (child for child in self.children if holds(child._when, ctx.situation)), None
             )
             for child in self.children:
                 if child is self.current_step:
@@ -133,7 +139,7 @@ class Goal:
                 child.evaluate(ctx)
 
         raw_sensory = raw_motor = 0.0
-        done = bool(self.spec.complete_when) and holds(self.spec.complete_when, ctx.situation)
+        done = bool(self._complete_when) and holds(self._complete_when, ctx.situation)
         if self.behaviour is not None:
             if self.behaviour.is_complete(ctx):
                 done = True

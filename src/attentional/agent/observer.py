@@ -98,6 +98,7 @@ class Observer:
         self._charged = {cell: True for cell in self.layout.plus_cells}
         self._is_static = np.isin(self.layout.cells, [int(kind) for kind in _STATIC_KINDS])
         self._seen = np.zeros(self.layout.shape, dtype=bool)
+        self._all_seen_from: set[Cell] = set()
 
     def observe(self, observation: dict[str, Any]) -> Percept:
         """Update the estimate with one observation of the env and return the percept."""
@@ -130,16 +131,19 @@ class Observer:
             moving.append(obj)
         self._tracked = tracked
 
-        # Static objects: which are seen for the first time, and the state of each Obj+.
-        r0, r1 = max(0, row - radius), min(self.layout.num_rows, row + radius + 1)
-        c0, c1 = max(0, col - radius), min(self.layout.num_cols, col + radius + 1)
-        fresh = self._is_static[r0:r1, c0:c1] & ~self._seen[r0:r1, c0:c1]
+        # Static objects seen for the first time. Once every static object around a
+        # cell has been seen, the cell is skipped for the rest of the session.
         new_static: dict[CellKind, list[Cell]] = {kind: [] for kind in _STATIC_KINDS}
-        for d_row, d_col in zip(*np.nonzero(fresh), strict=True):
-            r, c = r0 + int(d_row), c0 + int(d_col)
-            if max(abs(r - row), abs(c - col)) <= reach:
-                new_static[CellKind(int(self.layout.cells[r, c]))].append((r, c))
-        self._seen[r0:r1, c0:c1] |= self._is_static[r0:r1, c0:c1]
+        if here not in self._all_seen_from:
+            r0, r1 = max(0, row - radius), min(self.layout.num_rows, row + radius + 1)
+            c0, c1 = max(0, col - radius), min(self.layout.num_cols, col + radius + 1)
+            fresh = self._is_static[r0:r1, c0:c1] & ~self._seen[r0:r1, c0:c1]
+            for d_row, d_col in zip(*np.nonzero(fresh), strict=True):
+                r, c = r0 + int(d_row), c0 + int(d_col)
+                if max(abs(r - row), abs(c - col)) <= reach:
+                    new_static[CellKind(int(self.layout.cells[r, c]))].append((r, c))
+            self._seen[r0:r1, c0:c1] |= self._is_static[r0:r1, c0:c1]
+            self._all_seen_from.add(here)
         for cell in self._charged:
             d_row, d_col = cell[0] - row, cell[1] - col
             if abs(d_row) <= radius and abs(d_col) <= radius:
