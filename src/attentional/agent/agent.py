@@ -132,7 +132,7 @@ class AttentionalAgent:
         if (
             commitment is not None
             and commitment.suspends in self.suspended
-            and holds(commitment.until, situation)
+            and holds(self._release_when, situation)
         ):
             self.suspended.discard(commitment.suspends)
 

@@ -58,7 +58,4 @@ def compile_conditions(conditions: Sequence[str]) -> Compiled:
 
 def holds(conditions: Compiled, situation: Situation) -> bool:
     """Whether every compiled condition holds (an empty list always holds)."""
-    for test, negated in conditions:
-        if test(situation) == negated:
-            return False
-    return True
+    return all(test(situation) != negated for test, negated in conditions)
