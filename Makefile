@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/attentional demo
+	$(BIN)/attentional experiment fig3 --out runs/demo
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

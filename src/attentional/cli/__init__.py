@@ -10,8 +10,8 @@ import sys
 
 import typer
 
-from attentional.cli.demo import demo
 from attentional.cli.experiment import experiment_app
+from attentional.cli.rollout import rollout
 from attentional.cli.maps import maps_app
 from attentional.cli.simulate import simulate
 from attentional.cli.train import train
@@ -25,8 +25,8 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+world_app.command("rollout")(rollout)
 app.add_typer(world_app, name="world")
-app.command("demo")(demo)
 app.command("simulate")(simulate)
 app.add_typer(experiment_app, name="experiment")
 app.command("train")(train)

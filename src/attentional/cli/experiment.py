@@ -79,18 +79,18 @@ def fig3(
     started = time.perf_counter()
     summary = run_fig3(resolved, out, _workers(workers))
     elapsed = time.perf_counter() - started
-    console = Console()
+    console = Console(width=max(100, Console().width))
     table = Table(title=f"Fig. 3: {summary['simulations']} simulations on {summary['map']}")
     for column in (
         "level",
-        "ratio (best/current)",
+        "ratio",
         "95% interval",
-        "ratio to shortest",
-        "with recharge",
+        "vs shortest",
+        "n",
         "deliveries",
-        "switching ok",
-        "P(collision)",
-        "collisions/1000",
+        "switching",
+        "P(coll.)",
+        "coll./1000",
     ):
         table.add_column(column, justify="right")
     for row in summary["fig3"]:
@@ -112,6 +112,11 @@ def fig3(
             _number(summary["collisions_per_1000_steps"][key], 2),
         )
     console.print(table)
+    console.print(
+        "ratio: mean recharge-cycle length with exact maps / at this level (the paper's Fig. 3);"
+        " vs shortest: BFS shortest / actual;\nn: simulations with a recharge cycle; switching:"
+        " share whose every switch to Power Monitor ended docked at C, never depleted."
+    )
     console.print(f"results in {out}/ ({elapsed:.1f} s)")
 
 

@@ -1,4 +1,4 @@
-"""``attentional demo``: the main job of ``make demo``."""
+"""``attentional world rollout``: one seeded session of the shortest-path baseline, as ANSI frames."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 
-def demo(
+def rollout(
     map: Annotated[str, typer.Option("--map", help="A shipped map name or a map file.")] = "fig2",
     seed: Annotated[int, typer.Option(help="Seed of the world (moving objects, pauses).")] = 0,
     moving: Annotated[
