@@ -11,8 +11,8 @@ import sys
 import typer
 
 from attentional.cli.experiment import experiment_app
-from attentional.cli.rollout import rollout
 from attentional.cli.maps import maps_app
+from attentional.cli.rollout import rollout
 from attentional.cli.simulate import simulate
 from attentional.cli.train import train
 from attentional.cli.world import world_app

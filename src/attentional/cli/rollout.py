@@ -1,4 +1,4 @@
-"""``attentional world rollout``: one seeded session of the shortest-path baseline, as ANSI frames."""
+"""``attentional world rollout``: a seeded shortest-path baseline session, as ANSI frames."""
 
 from __future__ import annotations
 
