@@ -189,12 +189,7 @@ def _read_sidecar(json_path: Path) -> _Sidecar:
 
 
 def _corrupt(npz_path: Path, error: Exception) -> InputError:
-    text = str(error)
-    if "Object arrays" in text or "pickle" in text:
-        return InputError(
-            npz_path, "holds object (pickled) data; value maps are plain float arrays (refused)"
-        )
-    return InputError(npz_path, f"truncated or corrupt .npz file ({type(error).__name__}: {text})")
+    return InputError(npz_path, f"truncated or corrupt .npz file ({type(error).__name__}: {error})")
 
 
 _READ_ERRORS = (ValueError, zipfile.BadZipFile, zlib.error, EOFError, OSError, KeyError)
@@ -203,6 +198,12 @@ _READ_ERRORS = (ValueError, zipfile.BadZipFile, zlib.error, EOFError, OSError, K
 def _read_q(npz_path: Path) -> np.ndarray:
     try:
         data = np.load(npz_path, allow_pickle=False)
+    except ValueError as error:
+        if "pickle" in str(error):  # neither a zip nor an .npy: numpy would unpickle it
+            raise InputError(
+                npz_path, "not an .npz archive (nor an array file; pickles are refused)"
+            ) from None
+        raise _corrupt(npz_path, error) from None
     except _READ_ERRORS as error:
         raise _corrupt(npz_path, error) from None
     if not isinstance(data, np.lib.npyio.NpzFile):
@@ -212,6 +213,12 @@ def _read_q(npz_path: Path) -> np.ndarray:
         if names != ["q"]:
             raise InputError(npz_path, f"holds arrays {names}; a value map holds exactly one, 'q'")
         return np.asarray(data["q"])
+    except ValueError as error:
+        if "Object arrays" in str(error) or "pickle" in str(error):
+            raise InputError(
+                npz_path, "holds object (pickled) data; value maps are plain float arrays (refused)"
+            ) from None
+        raise _corrupt(npz_path, error) from None
     except _READ_ERRORS as error:
         raise _corrupt(npz_path, error) from None
     finally:

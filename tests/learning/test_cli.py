@@ -1,0 +1,268 @@
+"""``attentional train`` and ``attentional maps show``, run in-process on tiny maps."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attentional.cli import main
+from attentional.learning.files import load_value_map
+from attentional.learning.subproblems import goal_names
+from tests.learning.conftest import ROOMS_15X10, TINY_5X5, layout_of
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture
+def map_file(tmp_path: Path) -> Path:
+    path = tmp_path / "tiny.txt"
+    path.write_text(TINY_5X5)
+    return path
+
+
+def _train(map_file: Path, out: Path, *extra: str) -> int:
+    return main(
+        [
+            "train",
+            "--map",
+            str(map_file),
+            "--iterations",
+            "3000",
+            "--snapshots",
+            "1000,2000",
+            "--seed",
+            "4",
+            "--out",
+            str(out),
+            *extra,
+        ]
+    )
+
+
+def _contents(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())} if folder.exists() else {}
+
+
+def test_train_writes_every_map_and_quality(map_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    assert _train(map_file, out) == 0
+    layout = layout_of(TINY_5X5)
+    goals = goal_names(layout)
+    for goal in goals:
+        for level in ("1000", "2000", "3000"):
+            loaded = load_value_map(out / f"{goal}-{level}.npz", layout=layout)
+            assert loaded.iterations == int(level) and loaded.seed == 4
+    quality = json.loads((out / "quality.json").read_text())
+    assert sorted(quality) == ["goto_A", "goto_B", "goto_C"]  # tiny has no Obj+
+    for levels in quality.values():
+        assert sorted(levels) == ["1000", "2000", "3000"]
+        for figures in levels.values():
+            assert sorted(figures) == ["greedy_success", "path_ratio"]
+            assert 0.0 <= figures["greedy_success"] <= 1.0
+    assert "goto_B" in capsys.readouterr().out
+    # Same seed, same bytes.
+    again = tmp_path / "again"
+    assert _train(map_file, again) == 0
+    assert _contents(out) == _contents(again)
+
+
+def test_exact_maps_merge_into_quality(map_file, tmp_path):
+    out = tmp_path / "maps"
+    assert _train(map_file, out) == 0
+    assert main(["train", "--exact", "--map", str(map_file), "--out", str(out)]) == 0
+    quality = json.loads((out / "quality.json").read_text())
+    assert sorted(quality["goto_B"]) == ["1000", "2000", "3000", "optimal"]
+    assert quality["goto_B"]["optimal"] == {"greedy_success": 1.0, "path_ratio": 1.0}
+    assert load_value_map(out / "energy-optimal.npz").method == "value_iteration"
+    assert load_value_map(out / "avoid_sobj-optimal.npz").method == "immediate_reward"
+
+
+def test_a_goal_alone_gets_the_same_map(map_file, tmp_path):
+    assert _train(map_file, tmp_path / "all") == 0
+    assert _train(map_file, tmp_path / "one", "--goals", "goto_C,energy") == 0
+    assert sorted(p.name for p in (tmp_path / "one").iterdir())[:2] == [
+        "energy-1000.json",
+        "energy-1000.npz",
+    ]
+    for name in ("goto_C-3000.npz", "energy-2000.npz"):
+        assert np.array_equal(
+            load_value_map(tmp_path / "all" / name).q, load_value_map(tmp_path / "one" / name).q
+        )
+    assert not (tmp_path / "one" / "goto_B-3000.npz").exists()
+
+
+def test_default_snapshots_above_the_run_are_dropped(map_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    assert (
+        main(
+            [
+                "train",
+                "--map",
+                str(map_file),
+                "--iterations",
+                "2000",
+                "--goals",
+                "goto_B",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert "default snapshots 250000, 500000, 750000 are above 2000 iterations; dropped" in (
+        capsys.readouterr().out
+    )
+    assert sorted(p.name for p in out.iterdir()) == [
+        "goto_B-2000.json",
+        "goto_B-2000.npz",
+        "quality.json",
+    ]
+
+
+def test_a_training_config_file(map_file, tmp_path):
+    config = tmp_path / "training.toml"
+    config.write_text('epsilon = 0.2\niteration_unit = "episode"\n')
+    out = tmp_path / "maps"
+    assert (
+        main(
+            [
+                "train",
+                "--map",
+                str(map_file),
+                "--iterations",
+                "50",
+                "--goals",
+                "goto_B",
+                "--config",
+                str(config),
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    loaded = load_value_map(out / "goto_B-50.npz")
+    assert loaded.epsilon == 0.2 and loaded.training["iteration_unit"] == "episode"
+
+
+BAD = [
+    (["--goals", "goto_B,goto_Z"], "--goals: unknown goal 'goto_Z'"),
+    (["--snapshots", "1000,9000"], "--snapshots: 9000 above --iterations 3000"),
+    (["--snapshots", "10k"], "--snapshots: '10k' is not a whole number"),
+    (["--snapshots", "0"], "--snapshots: 0 is not a positive iteration count"),
+    (["--iterations", "0"], "Invalid value for '--iterations'"),
+    (["--seed", "-1"], "Invalid value for '--seed'"),
+    (["--exact"], "--exact: exact maps take no --iterations or --snapshots"),
+    (["--frobnicate"], "No such option"),
+]
+
+
+@pytest.mark.parametrize(("flags", "message"), BAD, ids=[m for _, m in BAD])
+def test_bad_flags_are_one_line_and_write_nothing(flags, message, map_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    assert _train(map_file, out) == 0
+    before = _contents(out)
+    capsys.readouterr()
+    args = ["train", "--map", str(map_file), "--iterations", "3000", "--out", str(out)]
+    assert main([*args, *flags]) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert _contents(out) == before
+
+
+def test_bad_inputs_are_one_line_and_write_nothing(map_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    assert _train(map_file, out) == 0
+    before = _contents(out)
+    capsys.readouterr()
+    ragged = tmp_path / "ragged.txt"
+    ragged.write_text("A....\n..B\n.....\n.....\n....C\n")
+    bad_config = tmp_path / "bad.toml"
+    bad_config.write_text("epsilon = 2.0\n")
+    unknown_config = tmp_path / "unknown.toml"
+    unknown_config.write_text("epsilom = 0.2\n")
+    broken_config = tmp_path / "broken.toml"
+    broken_config.write_text("epsilon = = 1\n")
+    a_file = tmp_path / "a-file"
+    a_file.write_text("")
+    cases = [
+        (["--map", str(tmp_path / "nope.txt")], "no such map file"),
+        (["--map", str(ragged)], f"{ragged}:2:4: ragged rows"),
+        (["--config", str(bad_config)], f"{bad_config}: epsilon:"),
+        (["--config", str(unknown_config)], f"{unknown_config}: epsilom: Extra inputs"),
+        (["--config", str(broken_config)], f"{broken_config}: not valid TOML"),
+    ]
+    for flags, message in cases:
+        assert (
+            main(["train", "--map", str(map_file), "--out", str(out), "--iterations", "10", *flags])
+            == 2
+        )
+        err = capsys.readouterr().err
+        assert message in err, err
+        assert err.count("\n") == 1
+    assert main(["train", "--map", str(map_file), "--out", str(a_file), "--iterations", "10"]) == 2
+    assert "--out is not a folder" in capsys.readouterr().err
+    (out / "quality.json").write_text("{not json")
+    before["quality.json"] = b"{not json"
+    assert main(["train", "--map", str(map_file), "--out", str(out), "--iterations", "10"]) == 2
+    err = capsys.readouterr().err
+    assert "quality.json:1:2: not valid JSON" in err and err.count("\n") == 1
+    assert _contents(out) == before
+
+
+def test_maps_show_draws_every_kind_of_map(map_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    assert main(["train", "--exact", "--map", str(map_file), "--out", str(out)]) == 0
+    assert _train(map_file, out, "--goals", "goto_B") == 0
+    capsys.readouterr()
+    for name in (
+        "goto_B-3000",
+        "goto_B-optimal",
+        "energy-optimal",
+        "avoid_mobj-optimal",
+        "avoid_sobj-optimal",
+        "avoid_minus-optimal",
+    ):
+        png = tmp_path / f"{name}.png"
+        assert (
+            main(
+                [
+                    "maps",
+                    "show",
+                    str(out / f"{name}.npz"),
+                    "--png",
+                    str(png),
+                    "--map",
+                    str(map_file),
+                ]
+            )
+            == 0
+        ), name
+        assert png.read_bytes()[:8] == PNG
+    text = capsys.readouterr().out
+    assert "goto_B on tiny: 3000 iterations" in text
+    assert "greedy success 1.0000 (21/21 starts), path ratio 1.0000" in text
+
+
+def test_maps_show_errors(map_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    assert (
+        main(["train", "--exact", "--goals", "goto_B", "--map", str(map_file), "--out", str(out)])
+        == 0
+    )
+    capsys.readouterr()
+    other = tmp_path / "rooms.txt"
+    other.write_text(ROOMS_15X10)
+    assert main(["maps", "show", str(out / "goto_B-optimal.npz"), "--map", str(other)]) == 2
+    err = capsys.readouterr().err
+    assert "made for layout 'tiny'" in err and err.count("\n") == 1
+    (out / "goto_B-optimal.npz").write_bytes(b"PK\x03\x04broken")
+    assert main(["maps", "show", str(out / "goto_B-optimal.npz")]) == 2
+    err = capsys.readouterr().err
+    assert "truncated or corrupt" in err and err.count("\n") == 1
+    assert main(["maps", "show", str(tmp_path / "nothing.npz")]) == 2
+    assert "no such value-map file" in capsys.readouterr().err

@@ -1,0 +1,193 @@
+"""Map files: round trip, and one clear one-line error for every way a pair can be wrong."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attentional.errors import InputError
+from attentional.learning.config import TrainingConfig
+from attentional.learning.files import (
+    ValueMap,
+    load_level,
+    load_value_map,
+    map_paths,
+    save_value_map,
+)
+from attentional.learning.subproblems import build_subproblem, goal_names
+from attentional.learning.training import exact_map, make_value_map
+from attentional.world.layout import Layout
+from tests.learning.conftest import ROOMS_15X10, layout_of
+
+
+@pytest.fixture
+def saved(tmp_path: Path, tiny: Layout, config: TrainingConfig) -> tuple[ValueMap, Path]:
+    problem = build_subproblem("goto_B", tiny, config)
+    q = np.arange(problem.num_states * problem.num_actions, dtype=np.float64).reshape(25, 9) / 7
+    value_map = make_value_map(problem, q, tiny, config, 250_000, 3, "q_learning")
+    return value_map, save_value_map(value_map, tmp_path)
+
+
+def _error(path: Path, **kwargs) -> str:
+    with pytest.raises(InputError) as caught:
+        load_value_map(path, **kwargs)
+    message = str(caught.value)
+    assert "\n" not in message
+    return message
+
+
+def test_round_trip(saved, tiny, tmp_path):
+    value_map, path = saved
+    assert path == tmp_path / "goto_B-250000.npz"
+    assert (tmp_path / "goto_B-250000.json").exists()
+    back = load_value_map(path, layout=tiny, goal="goto_B")
+    assert np.array_equal(back.q, value_map.q)
+    assert (back.goal, back.iterations, back.seed, back.level) == ("goto_B", 250_000, 3, "250000")
+    assert (back.alpha, back.gamma, back.epsilon) == (0.1, 0.9, 0.1)
+    assert back.layout_hash == tiny.content_hash() and back.map_name == "tiny"
+    assert back.encoding == "cell" and back.method == "q_learning"
+    assert back.training["episode_cap"] == 500
+    assert not back.q.flags.writeable
+    sidecar = json.loads((tmp_path / "goto_B-250000.json").read_text())
+    for key in ("map", "layout_hash", "iterations", "seed", "alpha", "gamma", "epsilon", "version"):
+        assert key in sidecar
+    # The stem and the sidecar name the same pair.
+    assert np.array_equal(load_value_map(tmp_path / "goto_B-250000.json").q, value_map.q)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["goto_B-250000.json", "goto_B-250000.npz"]
+
+
+def test_exact_map_files(tmp_path, tiny, config):
+    problem = build_subproblem("energy", tiny, config)
+    path = save_value_map(exact_map(problem, tiny, config), tmp_path)
+    assert path.name == "energy-optimal.npz"
+    back = load_value_map(path)
+    assert back.iterations is None and back.seed is None and back.level == "optimal"
+    assert back.method == "value_iteration"
+
+
+def test_another_layout_is_refused(saved):
+    _, path = saved
+    other = layout_of(ROOMS_15X10, "rooms")
+    message = _error(path, layout=other)
+    assert message.startswith(str(path))
+    assert "made for layout 'tiny'" in message and "not for 'rooms'" in message
+
+
+def test_another_goal_is_refused(saved):
+    assert "not of 'goto_A'" in _error(saved[1], goal="goto_A")
+
+
+def test_missing_files(tmp_path, saved):
+    assert "no such value-map file" in _error(tmp_path / "goto_C-5.npz")
+    saved[1].with_suffix(".json").unlink()
+    assert "missing sidecar" in _error(saved[1])
+
+
+def test_truncated_npz(saved):
+    path = saved[1]
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    assert "truncated or corrupt" in _error(path)
+
+
+def test_corrupted_bytes(saved):
+    path = saved[1]
+    data = bytearray(path.read_bytes())
+    middle = len(data) // 2
+    data[middle : middle + 16] = bytes(16)
+    path.write_bytes(bytes(data))
+    message = _error(path)
+    assert "corrupt" in message
+
+
+def test_not_an_archive(saved):
+    path = saved[1]
+    path.write_text("hello, I am not a value map\n")
+    assert "not an .npz archive (nor an array file" in _error(path)
+    with path.open("wb") as handle:
+        np.save(handle, np.zeros((25, 9)))
+    assert "not an .npz archive" in _error(path)
+
+
+def _rewrite(path: Path, **arrays: np.ndarray) -> None:
+    with path.open("wb") as handle:
+        np.savez(handle, **arrays)
+
+
+def test_object_arrays_are_refused(saved):
+    path = saved[1]
+    _rewrite(path, q=np.array([{"a": 1}, None], dtype=object))
+    assert "object (pickled) data" in _error(path)
+
+
+def test_wrong_arrays(saved):
+    path = saved[1]
+    q = saved[0].q
+    _rewrite(path, q=q, extra=q)
+    assert "holds arrays ['extra', 'q']" in _error(path)
+    _rewrite(path, values=q)
+    assert "holds arrays ['values']" in _error(path)
+    _rewrite(path, q=q.astype(np.float32))
+    assert "float32" in _error(path)
+    _rewrite(path, q=q[:10])
+    assert "its sidecar says (25, 9)" in _error(path)
+
+
+def test_a_mixed_up_pair_is_refused(saved):
+    path = saved[1]
+    _rewrite(path, q=saved[0].q + 1.0)
+    assert "checksum" in _error(path)
+
+
+def test_non_finite_values(tmp_path, tiny, config):
+    problem = build_subproblem("goto_B", tiny, config)
+    q = np.zeros((25, 9))
+    q[3, 3] = np.nan
+    path = save_value_map(make_value_map(problem, q, tiny, config, 10, 0, "q_learning"), tmp_path)
+    assert "NaN" in _error(path)
+
+
+def test_bad_sidecars(saved):
+    json_path = saved[1].with_suffix(".json")
+    good = json.loads(json_path.read_text())
+    json_path.write_text('{"goal": "goto_B",\n  "map": }\n')
+    message = _error(saved[1])
+    assert message.startswith(f"{json_path}:2:")
+    assert "not valid JSON" in message
+    json_path.write_text(json.dumps({k: v for k, v in good.items() if k != "layout_hash"}))
+    assert "'layout_hash'" in _error(saved[1])
+    json_path.write_text(json.dumps({**good, "iterations": "many"}))
+    assert "'iterations'" in _error(saved[1])
+    json_path.write_text(json.dumps({**good, "surprise": 1}))
+    assert "'surprise'" in _error(saved[1])
+    json_path.write_text(json.dumps([1, 2]))
+    assert "bad sidecar" in _error(saved[1])
+
+
+def test_a_folder_is_not_a_map(tmp_path):
+    (tmp_path / "goto_B-1.npz").mkdir()
+    assert "not a file" in _error(tmp_path / "goto_B-1.npz")
+
+
+def test_saving_replaces_a_pair_atomically(saved, tmp_path, tiny, config):
+    value_map, path = saved
+    problem = build_subproblem("goto_B", tiny, config)
+    newer = make_value_map(problem, value_map.q * 2, tiny, config, 250_000, 3, "q_learning")
+    save_value_map(newer, tmp_path)
+    assert np.array_equal(load_value_map(path).q, value_map.q * 2)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["goto_B-250000.json", "goto_B-250000.npz"]
+
+
+def test_load_level(tmp_path, tiny, config):
+    for goal in goal_names(tiny):
+        save_value_map(exact_map(build_subproblem(goal, tiny, config), tiny, config), tmp_path)
+    maps = load_level(tmp_path, tiny, "optimal")
+    assert list(maps) == goal_names(tiny)
+    assert maps["energy"].q.shape == (1001, 1)
+    npz, _ = map_paths(tmp_path, "avoid_mobj", "optimal")
+    npz.unlink()
+    with pytest.raises(InputError, match=r"avoid_mobj-optimal\.npz: no such value-map file"):
+        load_level(tmp_path, tiny, "optimal")
