@@ -124,21 +124,17 @@ def run_kernel(
         else:
             position += 1
             best = q[state, 0]
+            action = 0
             for b in range(1, num_actions):
                 if q[state, b] > best:
                     best = q[state, b]
+                    action = b
             threshold = best - tie_tolerance
             count = 0
             for b in range(num_actions):
                 if q[state, b] >= threshold:
                     count += 1
-            action = 0
-            if count == 1:
-                for b in range(num_actions):
-                    if q[state, b] >= threshold:
-                        action = b
-                        break
-            else:
+            if count > 1:
                 pick = int(uniforms[position] * count)
                 position += 1
                 for b in range(num_actions):
