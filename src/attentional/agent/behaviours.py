@@ -68,7 +68,7 @@ class Behaviour:
     def on_complete(self) -> None:
         """Forget what the finished goal was after (Monitor hook)."""
 
-    def on_idle(self) -> None:
+    def on_idle(self, ctx: StepContext) -> None:
         """The goal has stopped contributing (Monitor hook)."""
 
     # Rules
@@ -157,14 +157,18 @@ class CollectPlus(Behaviour):
 
     The target is fixed when the Obj+ raises the goal's M-AI and kept until it
     is collected (completion) or the goal stops contributing (its M-AI has
-    decayed to 0 away from the target: the goal failed and lets go). Keeping it
-    while the agent steps out of range for a moment lets a learned map's
-    roundabout greedy path reach it.
+    decayed to 0 away from the target: the goal failed). Keeping it while the
+    agent steps out of range for a moment lets a learned map's roundabout
+    greedy path reach it; after a failure that Obj+ is left alone for
+    ``AgentConfig.collect_retry_steps`` steps, so that a map whose greedy path
+    circles near the Obj+ cannot hold the robot there (it would otherwise trade
+    the motor with Goto C until the battery is empty).
     """
 
     def __init__(self, map_name: str | None = None, target: str | None = None) -> None:
         super().__init__(map_name, target)
         self.plus: Cell | None = None
+        self.ignored_until: dict[Cell, int] = {}
 
     def required_maps(self, ctx_layout_plus: tuple[Cell, ...]) -> list[str]:
         """One collect map per Obj+ of the layout."""
@@ -178,8 +182,10 @@ class CollectPlus(Behaviour):
         """Let go of the collected Obj+."""
         self.plus = None
 
-    def on_idle(self) -> None:
-        """The goal stopped contributing: it failed, so let go of its target."""
+    def on_idle(self, ctx: StepContext) -> None:
+        """The goal stopped contributing: it failed, so let go of its target for a while."""
+        if self.plus is not None:
+            self.ignored_until[self.plus] = ctx.percept.step + ctx.config.collect_retry_steps
         self.plus = None
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
@@ -188,7 +194,12 @@ class CollectPlus(Behaviour):
         if self.plus is not None and self.plus not in percept.charged_plus:
             self.plus = None
         if self.plus is None:
-            near = [c for c in sorted(percept.charged_plus) if distance(percept.cell, c) < reach]
+            near = [
+                c
+                for c in sorted(percept.charged_plus)
+                if distance(percept.cell, c) < reach
+                and self.ignored_until.get(c, -1) <= percept.step
+            ]
             if near:
                 self.plus = min(near, key=lambda c: distance(percept.cell, c))
         sensory = 1.0 if ctx.percept.new_static[CellKind.PLUS] else 0.0

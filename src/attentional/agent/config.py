@@ -38,6 +38,14 @@ class AgentConfig(BaseModel):
         le=1.0,
         description="w_bg: forward-model learning weight of an object outside range [ours].",
     )
+    collect_retry_steps: int = Field(
+        50,
+        ge=0,
+        description=(
+            "Steps a Collect Obj+ goal that failed (its M-AI decayed to 0 before it reached"
+            " the Obj+) leaves that Obj+ alone [ours]."
+        ),
+    )
     forward_model_pretrain_steps: int = Field(
         0, ge=0, description="Steps of watching all MObjs before the session, weight 1 [ours]."
     )

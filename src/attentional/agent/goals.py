@@ -165,7 +165,7 @@ class Goal:
             self.sensory or self.motor or self.boundary or contributing_children
         )
         if self.behaviour is not None and not self.contributing:
-            self.behaviour.on_idle()
+            self.behaviour.on_idle(ctx)
         if done:
             self.state = GoalState.COMPLETED
         elif self.state == GoalState.COMPLETED:
