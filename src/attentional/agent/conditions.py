@@ -9,7 +9,7 @@ built (:func:`compile_conditions`), and evaluated every step (:func:`holds`).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from attentional.agent.observer import Percept
 from attentional.world.layout import Layout
@@ -17,12 +17,21 @@ from attentional.world.layout import Layout
 
 @dataclass(frozen=True)
 class Situation:
-    """What conditions are evaluated against: the percept plus fixed facts of the session."""
+    """What conditions are evaluated against: the percept plus fixed facts of the session.
+
+    Every condition is worked out once per step, when the situation is made.
+    """
 
     percept: Percept
     layout: Layout
     max_energy: int
     transport_commands: int
+    facts: dict[str, bool] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "facts", {name: test(self) for name, test in CONDITIONS.items()}
+        )
 
 
 CONDITIONS: dict[str, Callable[[Situation], bool]] = {
@@ -33,7 +42,7 @@ CONDITIONS: dict[str, Callable[[Situation], bool]] = {
     "full": lambda s: s.percept.energy >= s.max_energy,
     "all_delivered": lambda s: s.percept.deliveries >= s.transport_commands,
 }
-"""Every condition a goals tree may name."""
+"""Every condition a goals tree may name. To add one, add its test here."""
 
 
 def check_condition(name: str) -> str | None:
@@ -44,18 +53,21 @@ def check_condition(name: str) -> str | None:
     return None
 
 
-Compiled = tuple[tuple[Callable[[Situation], bool], bool], ...]
-"""Conditions as ``(test, negated)`` pairs, ready to evaluate."""
+Compiled = tuple[tuple[str, bool], ...]
+"""Conditions as ``(name, negated)`` pairs, ready to evaluate."""
 
 
 def compile_conditions(conditions: Sequence[str]) -> Compiled:
-    """Turn condition names into ``(test, negated)`` pairs (names must be known)."""
+    """Turn condition texts into ``(name, negated)`` pairs (names must be known)."""
     return tuple(
-        (CONDITIONS[name.removeprefix("not ").strip()], name.startswith("not "))
-        for name in conditions
+        (name.removeprefix("not ").strip(), name.startswith("not ")) for name in conditions
     )
 
 
 def holds(conditions: Compiled, situation: Situation) -> bool:
     """Whether every compiled condition holds (an empty list always holds)."""
-    return all(test(situation) != negated for test, negated in conditions)
+    facts = situation.facts
+    for name, negated in conditions:  # noqa: SIM110  (a plain loop: this runs every step)
+        if facts[name] == negated:
+            return False
+    return True

@@ -75,6 +75,9 @@ class Goal:
     def __post_init__(self) -> None:
         self._when = compile_conditions(self.spec.when)
         self._complete_when = compile_conditions(self.spec.complete_when)
+        self._is_sequence = self.spec.kind == "sequence"
+        self._aggregates_motor = self.spec.motor_attention == "children"
+        self._boundary_map = self.spec.boundary_map
 
     @property
     def id(self) -> str:
@@ -124,48 +127,49 @@ class Goal:
         current step (its other steps rest); a selector evaluates every child.
         """
         config = ctx.config
-        if self.spec.kind == "sequence":
-            self.current_step = next(
-                (child for child in self.children if holds(child._when, ctx.situation)), None
-            )
+        situation = ctx.situation
+        if self._is_sequence:
+            current = None
             for child in self.children:
-                if child is self.current_step:
+                if current is None and holds(child._when, situation):
+                    current = child
                     child.evaluate(ctx)
                 else:
                     child.rest()
                     child.state = GoalState.INACTIVE
+            self.current_step = current
         else:
             for child in self.children:
                 child.evaluate(ctx)
 
         raw_sensory = raw_motor = 0.0
-        done = bool(self._complete_when) and holds(self._complete_when, ctx.situation)
-        if self.behaviour is not None:
-            if self.behaviour.is_complete(ctx):
+        done = bool(self._complete_when) and holds(self._complete_when, situation)
+        behaviour = self.behaviour
+        if behaviour is not None:
+            if behaviour.is_complete(ctx):
                 done = True
                 self.sensory = self.motor = 0.0
-                self.behaviour.on_complete()
-            raw_sensory, raw_motor = self.behaviour.raw_attention(ctx)
-        if self.spec.motor_attention == "children":
+                behaviour.on_complete()
+            raw_sensory, raw_motor = behaviour.raw_attention(ctx)
+        if self._aggregates_motor:
             raw_motor = max((child.raw_motor for child in self.children), default=0.0)
         self.raw_motor = raw_motor
         self.sensory = decayed(raw_sensory, self.sensory, config.decay, config.decay_floor)
         self.motor = decayed(raw_motor, self.motor, config.decay, config.decay_floor)
-        self.boundary = 0.0
-        if self.spec.boundary_map is not None:
-            value = float(ctx.maps[self.spec.boundary_map][ctx.percept.energy, 0])
-            self.boundary = boundary_attention(value)
+        boundary = 0.0
+        if self._boundary_map is not None:
+            value = float(ctx.maps[self._boundary_map][ctx.percept.energy, 0])
+            boundary = boundary_attention(value)
+        self.boundary = boundary
         contributing_children = [
             child.action_index for child in self.children if child.contributing
         ]
         self.action_index = action_index(
-            self.weight, self.sensory, self.motor, self.boundary, contributing_children
+            self.weight, self.sensory, self.motor, boundary, contributing_children
         )
-        self.contributing = bool(
-            self.sensory or self.motor or self.boundary or contributing_children
-        )
-        if self.behaviour is not None and not self.contributing:
-            self.behaviour.on_idle(ctx)
+        self.contributing = bool(self.sensory or self.motor or boundary or contributing_children)
+        if behaviour is not None and not self.contributing:
+            behaviour.on_idle(ctx)
         if done:
             self.state = GoalState.COMPLETED
         elif self.state == GoalState.COMPLETED:

@@ -16,7 +16,7 @@ import numpy as np
 
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
-from attentional.agent.tree import load_tree
+from attentional.agent.tree import TreeSpec, load_tree
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.metrics import (
     cycles_of,
@@ -38,6 +38,11 @@ Maps = dict[str, np.ndarray]
 @cache
 def _layout(map_ref: str) -> Layout:
     return load_map(map_ref)
+
+
+@cache
+def _tree(path: str | None) -> TreeSpec:
+    return load_tree(path)
 
 
 def _training_key(training: TrainingConfig, world: WorldConfig) -> str:
@@ -90,7 +95,7 @@ def run_level(
 ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
     """One session at one level; its summary with the cycle measures, and its trace if asked."""
     layout = _layout(config.experiment.map)
-    tree = load_tree(config.experiment.goals)
+    tree = _tree(config.experiment.goals)
     env = gym.make(ENV_ID, map=layout, moving=config.experiment.moving, config=config.world)
     agent = AttentionalAgent(
         layout, maps, tree=tree, config=config.agent, world=config.world, seed=seed

@@ -115,8 +115,18 @@ class PlacementPools:
     free: tuple[Cell, ...]
 
 
+_POOLS: dict[str, PlacementPools] = {}
+
+
 def placement_pools(layout: Layout) -> PlacementPools:
-    """Compute the anchor cells of :func:`generate_moving_objects` (a few BFS; cache it)."""
+    """The anchor cells of :func:`generate_moving_objects` (six BFS, kept per layout content)."""
+    key = layout.content_hash()
+    if key not in _POOLS:
+        _POOLS[key] = _placement_pools(layout)
+    return _POOLS[key]
+
+
+def _placement_pools(layout: Layout) -> PlacementPools:
     from attentional.world.shortest import distances_from
 
     a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
