@@ -148,12 +148,16 @@ class AttentionalAgent:
             else percept.cell
         )
         ctx.intended = intended
-        if (
-            first_leaf is not None
-            and first_leaf.behaviour is not None
-            and first_leaf.behaviour.subspace == "motor"
-        ):
-            ctx.guide = first_leaf.behaviour.values(ctx)
+        if first_leaf is not None and first_leaf.behaviour is not None:
+            guide = None
+            if first_leaf.behaviour.subspace == "motor":
+                guide = first_leaf.behaviour.values(ctx)
+            if guide is None:
+                # A map-less step (Dock, or a gripper step offering STAY) prefers its own
+                # motor action, so a dodge with nothing to dodge does not leave C or A.
+                guide = np.zeros(len(self.moves))
+                guide[first_motor] = 1.0
+            ctx.guide = guide
         for goal in self._avoiding:
             goal.evaluate(ctx)
 
