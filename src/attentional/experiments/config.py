@@ -10,6 +10,7 @@ field (the value is read as TOML: ``--set agent.commitment=false``).
 
 from __future__ import annotations
 
+import re
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -98,7 +99,8 @@ def load_config(
         try:
             loaded = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
-            raise InputError(source, f"invalid TOML: {error}") from None
+            message, line, col = _toml_error_position(str(error), text)
+            raise InputError(source, f"invalid TOML: {message}", line, col) from None
         for section, values in loaded.items():
             if isinstance(values, dict) and isinstance(document.get(section), dict):
                 document[section].update(values)
@@ -123,6 +125,20 @@ def load_config(
                 raise InputError(f"--set {override}", message) from None
         line, col = locate_toml_key(text, loc[:2]) if text else (None, None)
         raise InputError(source, message, line, col) from None
+
+
+_TOML_POSITION = re.compile(r"^(?P<message>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$")
+_TOML_END = " (at end of document)"
+
+
+def _toml_error_position(error: str, text: str) -> tuple[str, int | None, int | None]:
+    """Split tomllib's ``... (at line L, column C)`` into the message and its position."""
+    match = _TOML_POSITION.match(error)
+    if match:
+        return match["message"], int(match["line"]), int(match["col"])
+    if error.endswith(_TOML_END):
+        return error[: -len(_TOML_END)], text.count("\n") + 1, len(text) - text.rfind("\n")
+    return error, None, None
 
 
 def _parse_override(override: str) -> tuple[str, str, Any]:
