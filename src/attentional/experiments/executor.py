@@ -2,9 +2,10 @@
 
 Each finished simulation is written atomically to ``OUT/simulations/NAME.json``
 with a fingerprint of the configuration; a later run with the same ``--out``
-skips the simulations whose file is there and matches. Final files are built
-from these records in simulation order, so they do not depend on the number
-of workers or on interruptions.
+skips the simulations whose file is there and matches, and refuses to run
+(leaving the folder as it was) when one was written with another
+configuration. Final files are built from these records in simulation order,
+so they do not depend on the number of workers or on interruptions.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from attentional.errors import InputError
 from attentional.experiments.config import ExperimentConfig
-from attentional.io import write_json_atomic
+from attentional.io import write_json_atomic, write_text_atomic
 
 Task = Callable[[ExperimentConfig, int], dict[str, Any]]
 """``task(config, index) -> record``: one simulation, run in a worker process."""
@@ -91,6 +92,8 @@ def run_all(
         found = _load_record(record_path(out, index), expected)
         if found is not None:
             records[index] = found
+    # Written only once the records found are known to be this configuration's.
+    write_text_atomic(out / "config.toml", config.to_toml())
     todo = [index for index in range(total) if index not in records]
     if limit is not None:
         todo = todo[:limit]

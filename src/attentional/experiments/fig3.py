@@ -76,8 +76,6 @@ def run_fig3(
     Returns:
         The summary written to ``summary.json``.
     """
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out / "config.toml", config.to_toml())
     records = run_all(config, out, "fig3", _fig3_task, workers, show_progress)
     levels = [str(level) for level in config.levels()]
     rows = [
@@ -170,8 +168,6 @@ def run_forward_models(
     config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
 ) -> dict[str, Any]:
     """Run (or resume) the forward-model experiment of SPEC 4.3 and write its folder."""
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out / "config.toml", config.to_toml())
     records = run_all(config, out, "forward-models", _pretrain_task, workers, show_progress)
     lengths = [str(steps) for steps in config.experiment.pretrain_steps]
     rows = [
