@@ -15,10 +15,12 @@ from typing import Any
 import numpy as np
 
 from attentional.agent.trace import save_trace
+from attentional.agent.tree import load_tree
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import run_all
 from attentional.experiments.metrics import bootstrap_interval
 from attentional.experiments.simulation import (
+    _layout,
     level_maps,
     run_level,
     run_pretrain_simulation,
@@ -68,6 +70,18 @@ def trace_level(config: ExperimentConfig) -> int | str:
     return config.levels()[-2]
 
 
+def check_inputs(config: ExperimentConfig) -> None:
+    """Load the map and the goals tree here, so that a bad one is one clear error.
+
+    In a worker process the same error would break the process pool instead.
+
+    Raises:
+        InputError: If the map or the goals tree file is missing or invalid.
+    """
+    _layout(config.experiment.map)
+    load_tree(config.experiment.goals)
+
+
 def run_fig3(
     config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
 ) -> dict[str, Any]:
@@ -76,6 +90,7 @@ def run_fig3(
     Returns:
         The summary written to ``summary.json``.
     """
+    check_inputs(config)
     records = run_all(config, out, "fig3", _fig3_task, workers, show_progress)
     levels = [str(level) for level in config.levels()]
     rows = [
@@ -96,7 +111,6 @@ def run_fig3(
     _, trace = run_level(config, seed, maps[level], record_trace=True)
     assert trace is not None
     save_trace(trace, out / "trace.npz")
-    from attentional.experiments.simulation import _layout
     from attentional.viz import plots
 
     layout = _layout(config.experiment.map)
@@ -168,6 +182,7 @@ def run_forward_models(
     config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
 ) -> dict[str, Any]:
     """Run (or resume) the forward-model experiment of SPEC 4.3 and write its folder."""
+    check_inputs(config)
     records = run_all(config, out, "forward-models", _pretrain_task, workers, show_progress)
     lengths = [str(steps) for steps in config.experiment.pretrain_steps]
     rows = [
