@@ -1,0 +1,148 @@
+"""The measures of SPEC 4.1 and 4.2 on hand-built traces, against numbers counted by hand."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+import pytest
+
+from attentional.experiments.metrics import (
+    Cycle,
+    bootstrap_interval,
+    cycles_of,
+    mean_recharge_cycle_length,
+    shortest_totals,
+    switches_followed_by_docking,
+)
+from tests.conftest import layout_of
+
+
+def trace_of(
+    steps: int,
+    picked: Iterable[int] = (),
+    delivered: Iterable[int] = (),
+    charged: Iterable[int] = (),
+    still: Iterable[int] = (),
+    switched: Iterable[int] = (),
+) -> dict[str, np.ndarray]:
+    """A trace of ``steps`` steps with the given events; every step moves except ``still``."""
+
+    def flags(at: Iterable[int], value: int = 1) -> np.ndarray:
+        out = np.zeros(steps, dtype=np.int64)
+        out[list(at)] = value
+        return out
+
+    moved = np.ones(steps, dtype=np.int64)
+    moved[list(still)] = 0
+    return {
+        "picked": flags(picked),
+        "delivered": flags(delivered),
+        "charged": flags(charged, 100),
+        "moved": moved,
+        "switched": flags(switched).astype(bool),
+    }
+
+
+# A (0, 0), B (2, 4), C (4, 0); a wall down column 2 from row 0 to row 2.
+WALL_MAP = """\
+A.#..
+..#..
+..#.B
+.....
+C....
+"""
+
+
+def test_a_cycle_runs_from_pick_to_pick_and_the_last_is_dropped() -> None:
+    # Two steps before the first PICK, three PICKs, a tail after the last one.
+    trace = trace_of(30, picked=[2, 10, 21], delivered=[6, 15])
+    cycles = cycles_of(trace)
+    assert [(c.start, c.end) for c in cycles] == [(2, 10), (10, 21)]
+    assert [c.length for c in cycles] == [8, 11]
+    assert not any(c.has_recharge for c in cycles)
+    assert [c.waypoints for c in cycles] == [("A", "B", "A"), ("A", "B", "A")]
+
+
+def test_no_cycle_before_a_second_pick() -> None:
+    assert cycles_of(trace_of(12)) == []
+    assert cycles_of(trace_of(12, picked=[3], delivered=[8])) == []
+
+
+def test_length_counts_only_the_steps_that_moved() -> None:
+    # Steps 0..9 of the cycle: 2 bumps or waits and 4 docked steps on C do not move.
+    trace = trace_of(12, picked=[0, 10], delivered=[3], charged=[5, 6, 7, 8], still=[1, 2])
+    trace["moved"][[5, 6, 7, 8]] = 0
+    (cycle,) = cycles_of(trace)
+    assert cycle.length == 10 - 2 - 4
+    assert cycle.has_recharge
+
+
+def test_a_charge_outside_every_cycle_is_no_recharge_cycle() -> None:
+    # Charging before the first PICK and after the last one belongs to no complete cycle.
+    trace = trace_of(20, picked=[4, 12], delivered=[8], charged=[1, 2, 15])
+    (cycle,) = cycles_of(trace)
+    assert not cycle.has_recharge
+    assert mean_recharge_cycle_length([cycle]) is None
+
+
+def test_waypoint_order_follows_the_first_delivery_and_the_first_charge() -> None:
+    abca = trace_of(20, picked=[0, 19], delivered=[5], charged=[9, 10, 11])
+    acba = trace_of(20, picked=[0, 19], delivered=[12], charged=[4, 5])
+    assert cycles_of(abca)[0].waypoints == ("A", "B", "C", "A")
+    assert cycles_of(acba)[0].waypoints == ("A", "C", "B", "A")
+
+
+def test_mean_recharge_cycle_length_averages_recharge_cycles_only() -> None:
+    cycles = [
+        Cycle(0, 10, 10, True, ("A", "B", "C", "A")),
+        Cycle(10, 14, 4, False, ("A", "B", "A")),
+        Cycle(14, 30, 15, True, ("A", "C", "B", "A")),
+    ]
+    assert mean_recharge_cycle_length(cycles) == pytest.approx(12.5)
+    assert mean_recharge_cycle_length(cycles[1:2]) is None
+    assert mean_recharge_cycle_length([]) is None
+
+
+def test_shortest_totals_sum_the_bfs_tours_of_recharge_cycles() -> None:
+    layout = layout_of(WALL_MAP, "wall")
+    assert (layout.terminal_a, layout.terminal_b, layout.terminal_c) == ((0, 0), (2, 4), (4, 0))
+    # King moves: A -> B must pass under the wall at (3, 2):
+    #   (0,0) (1,1) (2,1) (3,2) (2,3) (2,4) = 5; B -> C = 4 ((3,3) (4,2) (4,1) (4,0)); C -> A = 4.
+    # Rook moves: A -> B = 3 down + 4 right + 1 up = 8; B -> C = 2 + 4 = 6; C -> A = 4.
+    cycles = [
+        Cycle(0, 40, 30, True, ("A", "B", "C", "A")),
+        Cycle(40, 50, 9, False, ("A", "B", "A")),  # not a recharge cycle: left out
+        Cycle(50, 80, 20, True, ("A", "C", "B", "A")),
+    ]
+    assert shortest_totals(cycles, layout) == (13 + 13, 30 + 20)
+    assert shortest_totals(cycles, layout, connectivity=4) == (18 + 18, 30 + 20)
+    assert shortest_totals(cycles[1:2], layout) == (0, 0)
+
+
+def test_every_switch_must_be_followed_by_a_docking() -> None:
+    assert switches_followed_by_docking(trace_of(10))
+    assert switches_followed_by_docking(trace_of(10, switched=[2], charged=[6]))
+    assert switches_followed_by_docking(trace_of(10, switched=[2, 4], charged=[6]))
+    assert not switches_followed_by_docking(trace_of(10, switched=[2, 7], charged=[6]))
+    assert not switches_followed_by_docking(trace_of(10, switched=[5], charged=[1]))
+
+
+def test_bootstrap_interval_contains_the_mean_and_is_seeded() -> None:
+    values = np.array([0.62, 0.71, 0.55, 0.9, 0.83, 0.68, 0.77])
+
+    def interval(seed: int) -> tuple[float, float]:
+        return bootstrap_interval(values, np.random.default_rng(seed), resamples=2_000)
+
+    low, high = interval(3)
+    assert low <= values.mean() <= high
+    assert values.min() <= low < high <= values.max()
+    assert interval(3) == (low, high)
+    assert interval(4) != (low, high)
+
+
+def test_bootstrap_interval_of_constant_and_empty_values() -> None:
+    rng = np.random.default_rng(0)
+    assert bootstrap_interval(np.ones(5), rng, resamples=500) == (1.0, 1.0)
+    low, high = bootstrap_interval(np.array([]), rng)
+    assert np.isnan(low) and np.isnan(high)
