@@ -1,0 +1,120 @@
+"""Small experiment runs shared by the end-to-end tests.
+
+Each run is made once per test session, even under ``pytest -n 2``: the
+folders live in the directory that all xdist workers share, and a file lock
+makes the second worker that asks for a run wait for the first one's result
+instead of repeating it.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from attentional.cli import main
+from attentional.experiments.config import ExperimentConfig, load_config
+from attentional.experiments.executor import run_all
+from attentional.experiments.fig3 import _fig3_task
+
+SIMULATIONS = 3
+ITERATIONS = 20_000
+SMALL = ["--simulations", str(SIMULATIONS), "--iterations", str(ITERATIONS)]
+"""3 simulations, maps trained for 20K iterations (snapshots 5K, 10K, 15K)."""
+
+LEVELS = [5_000, 10_000, 15_000, 20_000, "optimal"]
+
+RESULT_FILES = (
+    "config.toml",
+    "simulations.csv",
+    "summary.json",
+    "trace.npz",
+    "fig3.png",
+    "collisions.png",
+    "trajectory.png",
+    "attention.png",
+    "value_maps.png",
+)
+
+
+def small_config() -> ExperimentConfig:
+    """The configuration that ``fig3 SMALL`` resolves to."""
+    return load_config(
+        None,
+        [
+            f"experiment.simulations={SIMULATIONS}",
+            f"training.iterations={ITERATIONS}",
+            "training.snapshots=[5000, 10000, 15000]",
+        ],
+    )
+
+
+class SharedRuns:
+    """Result folders made at most once per session, whichever worker asks first."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+
+    def get(self, name: str, build: Callable[[Path], None]) -> Path:
+        folder = self.root / name
+        done = self.root / f"{name}.done"
+        with (self.root / f"{name}.lock").open("w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not done.exists():
+                shutil.rmtree(folder, ignore_errors=True)
+                build(folder)
+                done.touch()
+        return folder
+
+
+@pytest.fixture(scope="session")
+def shared_runs(tmp_path_factory: pytest.TempPathFactory) -> SharedRuns:
+    base = tmp_path_factory.getbasetemp()
+    root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    root = root / "experiment-runs"
+    root.mkdir(exist_ok=True)
+    return SharedRuns(root)
+
+
+def _fig3_cli(workers: int) -> Callable[[Path], None]:
+    def build(folder: Path) -> None:
+        status = main(
+            ["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", str(workers)]
+        )
+        assert status == 0
+
+    return build
+
+
+@pytest.fixture(scope="session")
+def fig3_one_worker(shared_runs: SharedRuns) -> Path:
+    """``attentional experiment fig3`` straight through with 1 worker."""
+    return shared_runs.get("fig3-1", _fig3_cli(1))
+
+
+@pytest.fixture(scope="session")
+def fig3_two_workers(shared_runs: SharedRuns) -> Path:
+    """The same command with 2 workers."""
+    return shared_runs.get("fig3-2", _fig3_cli(2))
+
+
+@pytest.fixture(scope="session")
+def fig3_resumed(shared_runs: SharedRuns) -> Path:
+    """Stopped after 2 simulations (run in 2 processes), then resumed by the same command.
+
+    The third simulation's record is left truncated, as by a writer that died
+    mid-file: it must be redone, not trusted.
+    """
+
+    def build(folder: Path) -> None:
+        records = run_all(small_config(), folder, "fig3", _fig3_task, 2, False, limit=2)
+        assert [r["simulation"] for r in records] == [0, 1]
+        assert not (folder / "summary.json").exists()
+        (folder / "simulations" / "sim-00002.json").write_text('{"fingerprint": "', "utf-8")
+        _fig3_cli(1)(folder)
+
+    return shared_runs.get("fig3-resumed", build)

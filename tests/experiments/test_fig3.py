@@ -1,0 +1,236 @@
+"""``attentional experiment fig3`` end to end, in-process, on 3 simulations with 20K iterations.
+
+At 20K iterations the learned maps are poor (sessions deplete without a
+delivery), so the learned levels mostly have no recharge cycle; the exact
+level always has some.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from attentional.agent.trace import load_trace
+from attentional.cli import main
+from attentional.experiments.config import load_config
+from attentional.experiments.fig3 import CSV_COLUMNS
+from tests.experiments.conftest import LEVELS, RESULT_FILES, SIMULATIONS, SMALL, small_config
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+FIG3_KEYS = {
+    "iterations",
+    "mean_ratio",
+    "ci_low",
+    "ci_high",
+    "mean_ratio_shortest",
+    "simulations_with_recharge",
+    "mean_deliveries",
+}
+
+
+def _summary(folder: Path) -> dict[str, Any]:
+    summary: dict[str, Any] = json.loads((folder / "summary.json").read_text("utf-8"))
+    return summary
+
+
+def _rows(folder: Path) -> list[dict[str, str]]:
+    with (folder / "simulations.csv").open(encoding="utf-8", newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def _bytes(folder: Path) -> dict[str, bytes]:
+    files = [*RESULT_FILES, *(f"simulations/sim-{i:05d}.json" for i in range(SIMULATIONS))]
+    return {name: (folder / name).read_bytes() for name in files}
+
+
+def test_every_result_file_is_written(fig3_one_worker: Path) -> None:
+    for name in RESULT_FILES:
+        assert (fig3_one_worker / name).stat().st_size > 0, name
+    for name in RESULT_FILES:
+        if name.endswith(".png"):
+            assert (fig3_one_worker / name).read_bytes()[:8] == PNG_MAGIC, name
+    records = sorted((fig3_one_worker / "simulations").glob("sim-*.json"))
+    assert [p.name for p in records] == [f"sim-{i:05d}.json" for i in range(SIMULATIONS)]
+
+
+def test_config_toml_is_the_resolved_config(fig3_one_worker: Path) -> None:
+    written = load_config(fig3_one_worker / "config.toml")
+    assert written == small_config()
+    assert written.levels() == LEVELS
+
+
+def test_summary_fig3_rows_hold_numbers_in_range(fig3_one_worker: Path) -> None:
+    summary = _summary(fig3_one_worker)
+    assert summary["simulations"] == SIMULATIONS
+    assert summary["map"] == "fig2"
+    rows = summary["fig3"]
+    assert [row["iterations"] for row in rows] == LEVELS
+    for row in rows:
+        assert set(row) >= FIG3_KEYS
+        assert 0 <= row["simulations_with_recharge"] <= SIMULATIONS
+        assert 0.0 <= row["mean_deliveries"] <= 10.0
+        if row["simulations_with_recharge"] == 0:
+            assert row["mean_ratio"] is None
+            assert row["ci_low"] is None and row["ci_high"] is None
+        else:
+            assert row["mean_ratio"] > 0.0
+            assert row["ci_low"] <= row["mean_ratio"] <= row["ci_high"]
+        if row["mean_ratio_shortest"] is not None:
+            assert 0.0 < row["mean_ratio_shortest"] <= 1.0
+    optimal = rows[-1]
+    assert optimal["simulations_with_recharge"] == SIMULATIONS
+    assert optimal["mean_ratio"] == 1.0
+    assert optimal["ci_low"] == optimal["ci_high"] == 1.0
+    assert optimal["mean_deliveries"] == 10.0
+
+
+def test_summary_switching_and_collisions_per_level(fig3_one_worker: Path) -> None:
+    summary = _summary(fig3_one_worker)
+    keys = [str(level) for level in LEVELS]
+    for name in ("switching_success", "collision_probability"):
+        assert list(summary[name]) == keys or sorted(summary[name]) == sorted(keys)
+        assert all(0.0 <= summary[name][k] <= 1.0 for k in keys), name
+    assert sorted(summary["collisions_per_1000_steps"]) == sorted(keys)
+    assert all(summary["collisions_per_1000_steps"][k] >= 0.0 for k in keys)
+
+
+def test_summary_agrees_with_the_csv(fig3_one_worker: Path) -> None:
+    summary, rows = _summary(fig3_one_worker), _rows(fig3_one_worker)
+    by_level: dict[str, list[dict[str, str]]] = {}
+    for row in rows:
+        by_level.setdefault(row["level"], []).append(row)
+    optimal_length = {r["simulation"]: r["mean_recharge_cycle_length"] for r in by_level["optimal"]}
+    for entry in summary["fig3"]:
+        key = str(entry["iterations"])
+        level_rows = by_level[key]
+        deliveries = [int(r["deliveries"]) for r in level_rows]
+        assert entry["mean_deliveries"] == pytest.approx(np.mean(deliveries))
+        # The paper's ratio: best (exact maps) over this level's mean recharge-cycle length.
+        ratios = [
+            float(optimal_length[r["simulation"]]) / float(r["mean_recharge_cycle_length"])
+            for r in level_rows
+            if r["mean_recharge_cycle_length"] and optimal_length[r["simulation"]]
+        ]
+        assert entry["simulations_with_recharge"] == len(ratios)
+        if ratios:
+            assert entry["mean_ratio"] == pytest.approx(np.mean(ratios))
+        shortest = [
+            int(r["shortest_length_sum"]) / int(r["recharge_cycle_length_sum"])
+            for r in level_rows
+            if int(r["recharge_cycle_length_sum"]) > 0
+        ]
+        if shortest:
+            assert entry["mean_ratio_shortest"] == pytest.approx(np.mean(shortest))
+        steps = sum(int(r["steps"]) for r in level_rows)
+        collisions = sum(int(r["collisions_mobj"]) for r in level_rows)
+        assert summary["collisions_per_1000_steps"][key] == pytest.approx(
+            1000.0 * collisions / steps
+        )
+
+
+def test_simulations_csv_has_a_row_per_simulation_and_level(fig3_one_worker: Path) -> None:
+    text = (fig3_one_worker / "simulations.csv").read_text("utf-8")
+    assert text.splitlines()[0].split(",") == list(CSV_COLUMNS)
+    rows = _rows(fig3_one_worker)
+    pairs = [(int(r["simulation"]), r["level"]) for r in rows]
+    assert pairs == [(i, str(level)) for i in range(SIMULATIONS) for level in LEVELS]
+    for row in rows:
+        assert int(row["seed"]) == int(row["simulation"])
+        assert 5 <= int(row["moving_objects"]) <= 15
+        assert row["outcome"] in {"success", "truncated", "depleted"}
+        assert 0 <= int(row["deliveries"]) <= 10
+        assert (row["outcome"] == "success") == (int(row["deliveries"]) == 10)
+        assert (row["depleted"] == "True") == (row["outcome"] == "depleted")
+        assert 0 <= int(row["recharge_cycles"]) <= int(row["cycles"]) <= int(row["deliveries"])
+        assert 0 <= int(row["min_energy"]) <= 1000
+        if int(row["recharge_cycles"]):
+            assert float(row["mean_recharge_cycle_length"]) > 0
+            assert 0 < int(row["shortest_length_sum"]) <= int(row["recharge_cycle_length_sum"])
+        else:
+            assert row["mean_recharge_cycle_length"] == ""
+
+
+def test_trace_is_the_traced_simulation(fig3_one_worker: Path) -> None:
+    trace = load_trace(fig3_one_worker / "trace.npz")
+    traced = next(
+        r for r in _rows(fig3_one_worker) if r["simulation"] == "0" and r["level"] == "20000"
+    )
+    assert len(trace["energy"]) == int(traced["steps"])
+    assert int(trace["collisions_mobj"].sum()) == int(traced["collisions_mobj"])
+    assert math.isclose(trace["energy"][0], 1000)
+
+
+def test_one_and_two_workers_give_the_same_bytes(
+    fig3_one_worker: Path, fig3_two_workers: Path
+) -> None:
+    one, two = _bytes(fig3_one_worker), _bytes(fig3_two_workers)
+    assert one["simulations.csv"] == two["simulations.csv"]
+    assert one["summary.json"] == two["summary.json"]
+    assert [name for name in one if one[name] != two[name]] == []
+
+
+def test_a_stopped_then_resumed_run_equals_one_straight_through(
+    fig3_one_worker: Path, fig3_resumed: Path
+) -> None:
+    straight, resumed = _bytes(fig3_one_worker), _bytes(fig3_resumed)
+    assert straight["simulations.csv"] == resumed["simulations.csv"]
+    assert straight["summary.json"] == resumed["summary.json"]
+    assert [name for name in straight if straight[name] != resumed[name]] == []
+
+
+def test_rerunning_a_finished_run_changes_nothing(fig3_one_worker: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "again"
+    shutil.copytree(fig3_one_worker, folder)
+    before = _bytes(folder)
+    assert main(["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", "2"]) == 0
+    assert _bytes(folder) == before
+
+
+def test_resuming_with_another_config_is_refused(
+    fig3_one_worker: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "other"
+    shutil.copytree(fig3_one_worker, folder)
+    before = _bytes(folder)
+    capsys.readouterr()
+    status = main(["experiment", "fig3", "--out", str(folder), *SMALL, "--seed", "7"])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.count("\n") == 1
+    assert err.startswith(str(folder / "simulations" / "sim-00000.json") + ": ")
+    assert "another configuration" in err
+    assert _bytes(folder) == before  # config.toml included: the folder is left as it was
+
+
+def test_forward_models_writes_its_folder(tmp_path: Path) -> None:
+    out = tmp_path / "fm"
+    args = ["experiment", "forward-models", "--out", str(out), "--simulations", "2"]
+    args += ["--iterations", "20000", "--set", "experiment.pretrain_steps=[0, 50]"]
+    assert main([*args, "--workers", "2"]) == 0
+    summary = _summary(out)
+    assert summary["simulations"] == 2
+    assert summary["maps_level"] == "20000"
+    for name in ("collisions_per_1000_steps", "collision_probability"):
+        assert list(summary[name]) == ["0", "50"]
+    assert all(rate >= 0.0 for rate in summary["collisions_per_1000_steps"].values())
+    assert all(0.0 <= p <= 1.0 for p in summary["collision_probability"].values())
+    rows = _rows(out)
+    assert [(r["simulation"], r["level"]) for r in rows] == [
+        ("0", "pretrain 0"),
+        ("0", "pretrain 50"),
+        ("1", "pretrain 0"),
+        ("1", "pretrain 50"),
+    ]
+    assert load_config(out / "config.toml").experiment.pretrain_steps == (0, 50)
+    assert (out / "forward_models.png").read_bytes()[:8] == PNG_MAGIC
+    assert sorted(p.name for p in (out / "simulations").iterdir()) == [
+        "sim-00000.json",
+        "sim-00001.json",
+    ]
