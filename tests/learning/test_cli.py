@@ -187,6 +187,8 @@ def test_bad_inputs_are_one_line_and_write_nothing(map_file, tmp_path, capsys):
     unknown_config.write_text("epsilom = 0.2\n")
     broken_config = tmp_path / "broken.toml"
     broken_config.write_text("epsilon = = 1\n")
+    events_config = tmp_path / "events.toml"
+    events_config.write_text("energy_p_minus = 0.6\nenergy_p_plus = 0.6\n")
     a_file = tmp_path / "a-file"
     a_file.write_text("")
     cases = [
@@ -195,6 +197,7 @@ def test_bad_inputs_are_one_line_and_write_nothing(map_file, tmp_path, capsys):
         (["--config", str(bad_config)], f"{bad_config}: epsilon:"),
         (["--config", str(unknown_config)], f"{unknown_config}: epsilom: Extra inputs"),
         (["--config", str(broken_config)], f"{broken_config}: not valid TOML"),
+        (["--config", str(events_config)], "energy_p_minus + energy_p_plus must not exceed 1"),
     ]
     for flags, message in cases:
         assert (
@@ -206,6 +209,46 @@ def test_bad_inputs_are_one_line_and_write_nothing(map_file, tmp_path, capsys):
         assert err.count("\n") == 1
     assert main(["train", "--map", str(map_file), "--out", str(a_file), "--iterations", "10"]) == 2
     assert "--out is not a folder" in capsys.readouterr().err
+    under_a_file = a_file / "maps"
+    assert (
+        main(
+            [
+                "train",
+                "--map",
+                str(map_file),
+                "--out",
+                str(under_a_file),
+                "--goals",
+                "goto_B",
+                "--iterations",
+                "10",
+            ]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert f"{under_a_file}: cannot write the maps" in err and err.count("\n") == 1
+    few_sweeps = tmp_path / "few.toml"
+    few_sweeps.write_text("vi_max_sweeps = 2\n")
+    assert (
+        main(
+            [
+                "train",
+                "--exact",
+                "--map",
+                str(map_file),
+                "--out",
+                str(tmp_path / "x"),
+                "--goals",
+                "goto_B",
+                "--config",
+                str(few_sweeps),
+            ]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert "did not converge in 2 sweeps" in err and err.count("\n") == 1
     (out / "quality.json").write_text("{not json")
     before["quality.json"] = b"{not json"
     assert main(["train", "--map", str(map_file), "--out", str(out), "--iterations", "10"]) == 2
@@ -266,3 +309,13 @@ def test_maps_show_errors(map_file, tmp_path, capsys):
     assert "truncated or corrupt" in err and err.count("\n") == 1
     assert main(["maps", "show", str(tmp_path / "nothing.npz")]) == 2
     assert "no such value-map file" in capsys.readouterr().err
+    assert (
+        main(["train", "--exact", "--goals", "energy", "--map", str(map_file), "--out", str(out)])
+        == 0
+    )
+    capsys.readouterr()
+    (tmp_path / "a-file").write_text("")
+    png = tmp_path / "a-file" / "energy.png"
+    assert main(["maps", "show", str(out / "energy-optimal.npz"), "--png", str(png)]) == 2
+    err = capsys.readouterr().err
+    assert f"{png}: cannot write the picture" in err and err.count("\n") == 1

@@ -77,5 +77,8 @@ def show(
     if png is not None:
         from attentional.viz.valuemap import draw_value_map
 
-        draw_value_map(value_map, png, layout=layout)
+        try:
+            draw_value_map(value_map, png, layout=layout)
+        except OSError as error:
+            raise InputError(png, f"cannot write the picture: {error.strerror or error}") from None
         console.print(f"wrote {png}")

@@ -23,7 +23,12 @@ from attentional.errors import InputError
 from attentional.io import write_json_atomic
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import OPTIMAL, save_value_map
-from attentional.learning.subproblems import build_subproblem, goal_names, is_cell_goal
+from attentional.learning.subproblems import (
+    SubProblem,
+    build_subproblem,
+    goal_names,
+    is_cell_goal,
+)
 from attentional.world.config import WorldConfig
 from attentional.world.layout import Layout, load_map
 
@@ -169,8 +174,6 @@ def train(
     ] = None,
 ) -> None:
     """Train value maps (SPEC 2) and write {goal}-{iterations}.npz + .json and quality.json."""
-    from attentional.learning.training import exact_map, judge, learned_maps
-
     console = Console(soft_wrap=True)
     if exact and (iterations is not None or snapshots is not None):
         raise InputError("--exact", "exact maps take no --iterations or --snapshots")
@@ -179,19 +182,53 @@ def train(
     chosen = parse_goals(goals, layout)
     if out.exists() and not out.is_dir():
         raise InputError(out, "--out is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(out, f"cannot write the maps: {error.strerror or error}") from None
     quality_path = out / QUALITY_FILE
     quality = read_quality(quality_path)
     world = WorldConfig()
     problems = {goal: build_subproblem(goal, layout, training, world) for goal in chosen}
 
-    rows: list[tuple[str, str, dict[str, float | None]]] = []
+    try:
+        rows = _run(problems, layout, training, world, seed, exact, out, quality, quality_path)
+    except OSError as error:
+        raise InputError(out, f"cannot write the maps: {error.strerror or error}") from None
+    except RuntimeError as error:  # value iteration out of sweeps (vi_max_sweeps)
+        raise InputError(config or "--exact", str(error)) from None
+    _print_summary(console, layout, out, chosen, rows, exact, training.iterations)
+
+
+Row = tuple[str, str, dict[str, float | None]]
+
+
+def _run(
+    problems: dict[str, SubProblem],
+    layout: Layout,
+    training: TrainingConfig,
+    world: WorldConfig,
+    seed: int,
+    exact: bool,
+    out: Path,
+    quality: Quality,
+    quality_path: Path,
+) -> list[Row]:
+    """Train or solve each goal, save its maps and its quality (after each goal)."""
+    from attentional.learning.training import exact_map, judge, learned_maps
+
+    rows: list[Row] = []
     columns = (
         TextColumn("{task.description:<20}"),
         BarColumn(),
         MofNCompleteColumn(),
         TimeRemainingColumn(),
     )
-    with Progress(*columns, console=Console(stderr=True)) as progress:
+    # Bars only on a terminal, and transient: stderr ends up holding an error line only, if any.
+    errors = Console(stderr=True)
+    with Progress(
+        *columns, console=errors, transient=True, disable=not errors.is_terminal
+    ) as progress:
         for goal, problem in problems.items():
             if exact:
                 task = progress.add_task(f"{goal} (exact)", total=1)
@@ -212,7 +249,7 @@ def train(
                     rows.append((goal, value_map.level, figures))
             if is_cell_goal(goal):
                 write_json_atomic(quality_path, quality)
-    _print_summary(console, layout, out, chosen, rows, exact, training.iterations)
+    return rows
 
 
 def _print_summary(
@@ -220,7 +257,7 @@ def _print_summary(
     layout: Layout,
     out: Path,
     goals: list[str],
-    rows: list[tuple[str, str, dict[str, float | None]]],
+    rows: list[Row],
     exact: bool,
     iterations: int,
 ) -> None:

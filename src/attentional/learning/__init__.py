@@ -1,1 +1,30 @@
-"""learning."""
+"""Value maps (SPEC 2, the Rules module of every goal): sub-problems, Q-learning, exact maps, files.
+
+- :mod:`.states`: the state encoders shared by training and acting.
+- :mod:`.subproblems`, :mod:`.avoidance`: each goal's sub-problem as flat MDP tables.
+- :mod:`.qlearning`: the numba kernel and its plain-Python reference (bit-identical).
+- :mod:`.value_iteration`: the exact reference maps.
+- :mod:`.quality`: greedy success and path ratio of goto and collect maps.
+- :mod:`.files`: ``{goal}-{iterations}.npz`` / ``{goal}-optimal.npz`` with JSON sidecars.
+- :mod:`.training`: seeds to generators, and from a layout to saved maps.
+
+Reading a map: ``value_map = load_value_map(path, layout=layout)``, then
+``value_map.q[state, action]`` with ``state`` from :mod:`.states` (e.g.
+``cell_state(cell, layout.num_cols)`` for ``goto_B``). This package imports
+no numba until a kernel module is imported.
+"""
+
+from attentional.learning.config import TrainingConfig
+from attentional.learning.files import ValueMap, load_level, load_value_map, save_value_map
+from attentional.learning.subproblems import SubProblem, build_subproblem, goal_names
+
+__all__ = [
+    "SubProblem",
+    "TrainingConfig",
+    "ValueMap",
+    "build_subproblem",
+    "goal_names",
+    "load_level",
+    "load_value_map",
+    "save_value_map",
+]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 IterationUnit = Literal["update", "episode"]
 
@@ -120,6 +120,12 @@ class TrainingConfig(BaseModel):
         if any(count <= 0 for count in value):
             raise ValueError("snapshot iteration counts must be positive")
         return tuple(sorted(set(value)))
+
+    @model_validator(mode="after")
+    def _energy_events_are_a_distribution(self) -> TrainingConfig:
+        if self.energy_p_minus + self.energy_p_plus > 1.0:
+            raise ValueError("energy_p_minus + energy_p_plus must not exceed 1")
+        return self
 
     def checkpoints(self) -> tuple[int, ...]:
         """The snapshot counts up to ``iterations``, ending with ``iterations`` itself."""
