@@ -23,7 +23,7 @@ from attentional.agent.tree import TreeSpec
 from attentional.experiments.simulation import exact_maps
 from attentional.learning.config import TrainingConfig
 from attentional.world.config import WorldConfig
-from attentional.world.grid import Cell
+from attentional.world.grid import Cell, moves
 from attentional.world.layout import Layout, parse_map
 from attentional.world.moving import MovingObject
 
@@ -58,16 +58,23 @@ Every shortest path A->B or A->C runs along row 2, so it passes the Obj+ at
 distance 2 (columns 4..8) and never enters it.
 """
 
-HAZARDS = """\
+SOBJ_LANE = """\
 .........
 .........
 A...#...B
 .........
-...-.....
+......C..
+"""
+"""Open 5x9 with an SObj at (2, 4) on the straight line A (2, 0) -> B (2, 8)."""
+
+MINUS_LANE = """\
+.........
+.........
+A...-...B
 .........
 ......C..
 """
-"""Open 7x9 with an SObj at (2, 4) on the lane A (2, 0) -> B (2, 8) and an Obj- at (4, 3)."""
+"""Open 5x9 with an Obj- at (2, 4) on the straight line A (2, 0) -> B (2, 8)."""
 
 CROSSING = """\
 ...............
@@ -89,6 +96,23 @@ def layout_of(text: str, name: str = "tiny") -> Layout:
 def maps_of(layout: Layout, world: WorldConfig | None = None) -> dict[str, np.ndarray]:
     """The exact value maps of a layout (computed once per process)."""
     return exact_maps(layout, TrainingConfig(), world or WorldConfig())
+
+
+def beeline_map(layout: Layout, target: Cell) -> np.ndarray:
+    """A goto map that knows nothing of hazards (like a poorly trained one).
+
+    The value of a move is minus the Chebyshev distance from the cell it leads to
+    to ``target``, minus 0.1 per row off the target's row: it heads straight for
+    the target along its row, through SObj and Obj- alike.
+    """
+    q = np.zeros((layout.num_rows * layout.num_cols, len(moves(8))))
+    for row in range(layout.num_rows):
+        for col in range(layout.num_cols):
+            for action, (d_row, d_col) in enumerate(moves(8)):
+                r, c = row + d_row, col + d_col
+                off = abs(r - target[0])
+                q[row * layout.num_cols + col, action] = -(max(off, abs(c - target[1])) + 0.1 * off)
+    return q
 
 
 @dataclass(frozen=True)
