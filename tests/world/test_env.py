@@ -150,9 +150,10 @@ def test_more_moving_objects_than_slots_are_cut() -> None:
 
 def test_spent_obj_plus_is_shown_free_until_it_regenerates() -> None:
     # A (1, 1) -> SE (2, 2) -> SE onto the Obj+ (3, 3) in step 2, regen 3: it is empty in
-    # steps 3, 4, 5 and collectable in step 6, so it shows as FREE after steps 2..4.
+    # steps 3, 4, 5 and collectable from step 6 on, so it shows as FREE after steps 2..4.
     env = make_env(WALLED_7X7, sensor_range=2, plus_regen_steps=3)
     obs, _ = env.reset(seed=0)
+    assert obs["window"][4, 4] == ObservedClass.PLUS
     env.step([SE, NONE])
     obs, reward, _, _, info = env.step([SE, NONE])
     assert info["touched_plus"] and reward == 1.0
@@ -161,9 +162,11 @@ def test_spent_obj_plus_is_shown_free_until_it_regenerates() -> None:
     assert obs["window"][3, 2] == ObservedClass.FREE
     obs, *_ = env.step([STAY, NONE])  # step 4
     assert obs["window"][3, 2] == ObservedClass.FREE
-    obs, *_ = env.step([STAY, NONE])  # step 5: ready for step 6
-    assert obs["window"][3, 2] == ObservedClass.PLUS
-    obs, reward, _, _, info = env.step([S, NONE])  # step 6
+    obs, reward, _, _, info = env.step([S, NONE])  # step 5: shown FREE, so nothing
+    assert not info["touched_plus"] and reward == 0.0
+    assert obs["window"][2, 2] == ObservedClass.PLUS  # charged again for step 6
+    env.step([N, NONE])  # step 6
+    _, reward, _, _, info = env.step([S, NONE])  # step 7
     assert info["touched_plus"] and reward == 1.0
 
 
