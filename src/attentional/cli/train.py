@@ -154,17 +154,20 @@ def train(
     out: Annotated[Path, typer.Option("--out", help="Folder for the map files and quality.json.")],
     map: Annotated[str, typer.Option("--map", help="A shipped map name or a map file.")] = "fig2",
     iterations: Annotated[
-        int | None, typer.Option(min=1, help="Training iterations [default 1000000].")
+        int | None, typer.Option(min=1, help="Training iterations (default 1000000).")
     ] = None,
     snapshots: Annotated[
         str | None,
         typer.Option(
-            help="Comma list of iteration counts to save too [default 250000,500000,750000]."
+            help=(
+                "Comma list of iteration counts to save too (default 250000,500000,750000;"
+                " defaults above --iterations are dropped, explicit ones are an error)."
+            )
         ),
     ] = None,
     seed: Annotated[int, typer.Option(min=0, help="Training seed.")] = 0,
     goals: Annotated[
-        str | None, typer.Option(help="Comma list of maps (goto_A, ..., energy) [default all].")
+        str | None, typer.Option(help="Comma list of maps (goto_A, ..., energy; default all).")
     ] = None,
     exact: Annotated[
         bool, typer.Option("--exact", help="Write the exact reference maps instead.")
@@ -173,7 +176,11 @@ def train(
         Path | None, typer.Option("--config", help="A TOML file of training settings.")
     ] = None,
 ) -> None:
-    """Train value maps (SPEC 2) and write {goal}-{iterations}.npz + .json and quality.json."""
+    """Train value maps (SPEC 2): {goal}-{iterations}.npz + .json per snapshot, and quality.json.
+
+    quality.json gets greedy success and path ratio of the goto and collect
+    maps per level; entries already in it for other goals or levels are kept.
+    """
     console = Console(soft_wrap=True)
     if exact and (iterations is not None or snapshots is not None):
         raise InputError("--exact", "exact maps take no --iterations or --snapshots")
