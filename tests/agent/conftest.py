@@ -18,6 +18,7 @@ import numpy as np
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent, Decision
 from attentional.agent.config import AgentConfig
+from attentional.agent.goals import GoalState
 from attentional.agent.observer import Percept
 from attentional.agent.tree import TreeSpec
 from attentional.experiments.simulation import exact_maps
@@ -76,6 +77,17 @@ A...-...B
 """
 """Open 5x9 with an Obj- at (2, 4) on the straight line A (2, 0) -> B (2, 8)."""
 
+RECHARGE_TRIP = """\
+...............
+...............
+...............
+A.............B
+...............
+...............
+............C..
+"""
+"""Open 7x15: A (3, 0), B (3, 14), C (6, 12): a 12-move trip from A to C."""
+
 CROSSING = """\
 ...............
 ...............
@@ -128,6 +140,7 @@ class Step:
         info: The env's ``info`` of the step.
         mobj_cells: Where the moving objects were before the step.
         percept: The Observer's estimate the decision was made from.
+        states: Every goal's :class:`GoalState` after the decision.
     """
 
     position: Cell
@@ -138,6 +151,7 @@ class Step:
     info: dict[str, Any]
     mobj_cells: tuple[Cell, ...]
     percept: Percept
+    states: dict[str, GoalState]
 
     def predicted(self) -> list[Cell]:
         """The predicted next cells of the moving objects in sensor range."""
@@ -241,6 +255,7 @@ class Driver:
             info=info,
             mobj_cells=mobj_cells,
             percept=percept,
+            states={goal.id: goal.state for goal in self.agent.all_goals},
         )
         self.steps.append(step)
         return step

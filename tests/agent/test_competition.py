@@ -176,6 +176,7 @@ def test_collision_avoidance_of_a_built_percept(distance: int, expected: float) 
         (SOBJ_LANE, "avoid_sobj", W_SOBJ, 0.274, "collisions_sobj"),
         (MINUS_LANE, "avoid_minus", W_MINUS, 0.270, "touched_minus"),
     ],
+    ids=["sobj", "minus"],
 )
 def test_an_intended_move_into_a_hazard_is_taken_over_by_its_avoid_goal(
     text: str, leaf: str, weight: float, expected: float, event: str
