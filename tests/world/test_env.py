@@ -304,6 +304,11 @@ def test_moving_objects_through_walls_are_refused() -> None:
         make_env(WALLED_7X7, [mobj(0, (1, 3), (1, 2))])
 
 
+def test_moving_object_ids_must_fit_the_observation() -> None:
+    with pytest.raises(InputError, match="ids are 0 to 2147483647"):
+        make_env(WALLED_7X7, [mobj(2**31, (0, 3))])
+
+
 def test_layout_is_an_attribute() -> None:
     env = gym.make(attentional.ENV_ID, map="fig2", moving=0)
     assert env.unwrapped.layout.shape == (30, 50)

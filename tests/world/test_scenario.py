@@ -311,3 +311,19 @@ def test_missing_scenario_file(tmp_path: Path) -> None:
     with pytest.raises(InputError) as caught:
         load_scenario(tmp_path / "none.toml")
     assert str(caught.value) == f"{tmp_path / 'none.toml'}: no such scenario file"
+
+
+def test_deeply_nested_toml_is_an_input_error() -> None:
+    error = error_of('map = "fig2"\nx = ' + "[" * 5000 + "]" * 5000 + "\n")
+    assert str(error) == "s.toml: invalid TOML: arrays or tables nested too deeply"
+
+
+def test_ids_must_fit_the_observation() -> None:
+    text = (
+        'map = "fig2"\n\n[[moving]]\nkind = "patrol"\nstart = [3, 3]\nend = [3, 6]\n'
+        "id = 2147483648\n"
+    )
+    error = error_of(text)
+    assert str(error) == (
+        "s.toml:7:6: moving.0.id: Input should be less than or equal to 2147483647"
+    )

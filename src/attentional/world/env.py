@@ -16,6 +16,7 @@ from attentional.world.dynamics import StepEvents, World
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import Layout, load_map
 from attentional.world.moving import (
+    MAX_MOBJ_ID,
     MovingObject,
     PlacementPools,
     generate_moving_objects,
@@ -26,7 +27,6 @@ from attentional.world.objects import NUM_OBSERVED_CLASSES, ObservedClass
 from attentional.world.scenario import Scenario, load_scenario
 
 ObsType = dict[str, Any]
-MAX_MOBJ_ID = 2**31 - 1
 
 
 class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
@@ -87,6 +87,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         elif moving is not None:
             self._fixed_objects = tuple(moving)
             for obj in self._fixed_objects:
+                if not 0 <= obj.id <= MAX_MOBJ_ID:
+                    raise InputError(f"moving object {obj.id}", f"ids are 0 to {MAX_MOBJ_ID}")
                 fault = path_fault(layout, obj.path)
                 if fault is not None:
                     raise InputError(f"moving object {obj.id}", fault[1])

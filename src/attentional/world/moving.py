@@ -14,6 +14,9 @@ from attentional.world.objects import CELL_OBJECTS
 
 PathKind = Literal["patrol", "loop", "cells"]
 
+MAX_MOBJ_ID = 2**31 - 1
+"""The largest moving-object id (ids are observed as int64 within ``[0, MAX_MOBJ_ID]``)."""
+
 
 @dataclass(frozen=True)
 class MovingObject:

@@ -38,7 +38,13 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from attentional.errors import InputError
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout, load_map, shipped_maps
-from attentional.world.moving import MovingObject, loop_path, path_fault, patrol_path
+from attentional.world.moving import (
+    MAX_MOBJ_ID,
+    MovingObject,
+    loop_path,
+    path_fault,
+    patrol_path,
+)
 
 CellField = Annotated[list[int], Field(min_length=2, max_length=2)]
 
@@ -51,7 +57,7 @@ class PatrolSpec(_Strict):
     """A patrol: a straight segment walked back and forth."""
 
     kind: Literal["patrol"]
-    id: int | None = Field(None, ge=0)
+    id: int | None = Field(None, ge=0, le=MAX_MOBJ_ID)
     start: CellField
     end: CellField
     phase: int = Field(0, ge=0)
@@ -62,7 +68,7 @@ class LoopSpec(_Strict):
     """A loop: a rectangle's perimeter."""
 
     kind: Literal["loop"]
-    id: int | None = Field(None, ge=0)
+    id: int | None = Field(None, ge=0, le=MAX_MOBJ_ID)
     top_left: CellField
     bottom_right: CellField
     clockwise: bool = True
@@ -74,7 +80,7 @@ class CellsSpec(_Strict):
     """An explicit cycle of cells."""
 
     kind: Literal["cells"]
-    id: int | None = Field(None, ge=0)
+    id: int | None = Field(None, ge=0, le=MAX_MOBJ_ID)
     cells: list[CellField] = Field(min_length=1)
     phase: int = Field(0, ge=0)
     erratic: bool = False
@@ -138,6 +144,8 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
     source = str(source)
     try:
         document = tomllib.loads(text)
+    except RecursionError:
+        raise InputError(source, "invalid TOML: arrays or tables nested too deeply") from None
     except tomllib.TOMLDecodeError as error:
         match = re.search(r"\(at line (\d+), column (\d+)\)", str(error))
         message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(error))
