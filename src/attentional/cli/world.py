@@ -37,7 +37,7 @@ def show(
     layout = env.layout
     sys.stdout.write(render_ansi(world))
     a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
-    console = Console()
+    console = Console(soft_wrap=True)  # the summary stays one line, whatever the width
     console.print(
         f"[bold]{layout.name}[/]: {layout.num_cols}x{layout.num_rows}, "
         f"{len(layout.plus_cells)} Obj+, {len(layout.minus_cells)} Obj-, "

@@ -1,0 +1,176 @@
+"""``attentional world show|check``, run in-process through ``attentional.cli.main``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from attentional.cli import main
+from tests.conftest import OPEN_5X5, WALLED_7X7
+
+GOOD_SCENARIO = 'map = "tiny.txt"\n\n[[moving]]\nkind = "patrol"\nstart = [2, 1]\nend = [2, 3]\n'
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> dict[str, Path]:
+    """Good and bad map and scenario files, one fault each."""
+    texts = {
+        "tiny.txt": OPEN_5X5,
+        "walled.txt": WALLED_7X7,
+        "good.toml": GOOD_SCENARIO,
+        "symbol.txt": "A....\n..x..\n.....\n.....\nB...C\n",
+        "ragged.txt": "A....\n.....\n...\n.....\nB...C\n",
+        "missing.txt": "A....\n.....\n.....\n.....\nB....\n",
+        "small.txt": "A.B.C\n",
+        "empty.txt": "",
+        "wall.toml": 'map = "walled.txt"\n[[moving]]\nkind = "cells"\ncells = [[1, 3], [1, 2]]\n',
+        "syntax.toml": 'map = "tiny.txt"\n[[moving]\n',
+        "huge.toml": (
+            'map = "tiny.txt"\n[[moving]]\nkind = "patrol"\nstart = [0, 1]\n'
+            "end = [0, 100000000000]\n"
+        ),
+        "nomap.toml": 'map = "nowhere.txt"\n',
+    }
+    for name, text in texts.items():
+        (tmp_path / name).write_text(text)
+    return {name: tmp_path / name for name in texts}
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str | Path) -> tuple[int, str, str]:
+    status = main([str(arg) for arg in argv])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_check_good_files_exits_0(
+    capsys: pytest.CaptureFixture[str], files: dict[str, Path]
+) -> None:
+    status, out, err = run(
+        capsys, "world", "check", files["tiny.txt"], files["walled.txt"], files["good.toml"]
+    )
+    assert status == 0
+    assert err == ""
+    assert out.splitlines() == [
+        f"{files['tiny.txt']}: ok",
+        f"{files['walled.txt']}: ok",
+        f"{files['good.toml']}: ok",
+    ]
+
+
+@pytest.mark.parametrize(
+    ("name", "expected"),
+    [
+        ("symbol.txt", ":2:3: unknown symbol 'x'"),
+        ("ragged.txt", ":3:4: ragged rows"),
+        ("missing.txt", ": missing terminal C"),
+        ("small.txt", ": the map is 5x1 (columns x rows)"),
+        ("empty.txt", ": the map is empty"),
+        ("wall.toml", ":4:18: moving object 0: path cell [1, 2] goes through a wall"),
+        ("syntax.toml", ":2:9: invalid TOML"),
+        ("huge.toml", ":5:7: moving object 0: path cell [0, 100000000000] is off the 5x5 grid"),
+        ("nomap.toml", ":1:7: map 'nowhere.txt'"),
+    ],
+)
+def test_check_a_bad_file_exits_2_with_one_line(
+    capsys: pytest.CaptureFixture[str], files: dict[str, Path], name: str, expected: str
+) -> None:
+    status, out, err = run(capsys, "world", "check", files[name])
+    assert status == 2
+    assert out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith(f"{files[name]}{expected}")
+    assert "Traceback" not in err
+
+
+def test_check_reports_one_line_per_bad_file(
+    capsys: pytest.CaptureFixture[str], files: dict[str, Path], tmp_path: Path
+) -> None:
+    bad = [files["symbol.txt"], files["wall.toml"], tmp_path / "absent.txt", tmp_path]
+    status, out, err = run(capsys, "world", "check", files["tiny.txt"], *bad, files["good.toml"])
+    assert status == 2
+    assert out.splitlines() == [f"{files['tiny.txt']}: ok", f"{files['good.toml']}: ok"]
+    lines = err.splitlines()
+    assert len(lines) == len(bad)
+    for line, path in zip(lines, bad, strict=True):
+        assert line.startswith(f"{path}:")
+    assert lines[2] == f"{tmp_path / 'absent.txt'}: no such file"
+    assert "Traceback" not in err
+
+
+def test_check_missing_scenario_and_binary_map(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    binary = tmp_path / "binary.txt"
+    binary.write_bytes(b"\xff\xfe\x00A")
+    status, _, err = run(capsys, "world", "check", tmp_path / "absent.toml", binary)
+    assert status == 2
+    lines = err.splitlines()
+    assert lines[0] == f"{tmp_path / 'absent.toml'}: no such scenario file"
+    assert lines[1].startswith(f"{binary}: cannot read the map")
+    assert len(lines) == 2
+
+
+def test_check_shipped_fig2_file_is_ok(capsys: pytest.CaptureFixture[str]) -> None:
+    import attentional
+
+    fig2 = Path(attentional.__file__).parent / "data" / "maps" / "fig2.txt"
+    status, out, _ = run(capsys, "world", "check", fig2)
+    assert status == 0
+    assert out == f"{fig2}: ok\n"
+
+
+def test_check_without_files_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = run(capsys, "world", "check")
+    assert status == 2
+    assert len(err.splitlines()) == 1
+    assert "Missing argument" in err
+
+
+def test_unknown_option_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = run(capsys, "world", "check", "--bogus")
+    assert status == 2
+    assert err.splitlines() == ["attentional world check: No such option: --bogus"]
+
+
+def test_show_fig2(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, err = run(capsys, "world", "show", "--map", "fig2", "--seed", "3")
+    assert status == 0
+    assert err == ""
+    assert "fig2: 50x30, 4 Obj+, 4 Obj-" in out
+    assert "shortest A->B 47, B->C 31, C->A 33, round trip A->B->C->A 111" in out
+    assert len(out.splitlines()) >= 31  # 30 grid rows, the status line, the summary
+
+
+def test_show_a_map_file_and_png(
+    capsys: pytest.CaptureFixture[str], files: dict[str, Path], tmp_path: Path
+) -> None:
+    png = tmp_path / "out" / "tiny.png"
+    status, out, _ = run(capsys, "world", "show", "--map", files["tiny.txt"], "--png", png)
+    assert status == 0
+    assert "tiny: 5x5, 0 Obj+, 0 Obj-" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_show_a_scenario(capsys: pytest.CaptureFixture[str], files: dict[str, Path]) -> None:
+    status, out, _ = run(capsys, "world", "show", "--scenario", files["good.toml"])
+    assert status == 0
+    assert "1 moving objects" in out
+
+
+def test_show_a_bad_map_is_one_line(
+    capsys: pytest.CaptureFixture[str], files: dict[str, Path]
+) -> None:
+    status, out, err = run(capsys, "world", "show", "--map", files["symbol.txt"])
+    assert status == 2
+    assert out == ""
+    assert err.splitlines() == [
+        f"{files['symbol.txt']}:2:3: unknown symbol 'x' (known: '.' '#' '+' '-' 'A' 'B' 'C')"
+    ]
+
+
+def test_show_an_unknown_map_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = run(capsys, "world", "show", "--map", "no-such-map")
+    assert status == 2
+    assert err.splitlines() == ["no-such-map: no such map file (shipped maps: fig2)"]
