@@ -2,20 +2,24 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
+from pydantic import ValidationError
 
 import attentional
 from attentional.errors import InputError
 from attentional.viz.palette import AGENT_RGB
+from attentional.world.config import WorldConfig
 from attentional.world.env import GridWorldEnv
 from attentional.world.grid import Gripper, Motor
 from attentional.world.objects import ObservedClass
-from tests.conftest import OPEN_5X5, TERMINALS_ROW, WALLED_7X7, layout_of, mobj
+from tests.conftest import CORNER_B, OPEN_5X5, TERMINALS_ROW, WALLED_7X7, layout_of, mobj
 
 STAY, N, NE, E, SE, S, SW, W, NW = (int(m) for m in Motor)
 NONE, PICK, DROP = (int(g) for g in Gripper)
@@ -189,6 +193,18 @@ def test_info_carries_the_events() -> None:
     assert reward == -5.0
 
 
+def test_delivery_and_bump_through_the_env() -> None:
+    env = make_env(CORNER_B)  # B in the top-left corner
+    env.reset(seed=0)
+    env.world.agent, env.world.carrying = (0, 0), True
+    obs, reward, terminated, _, info = env.step([NW, DROP])
+    assert reward == 15.0
+    assert (info["delivered"], info["collisions_sobj"], info["deliveries"]) == (True, 1, 1)
+    assert obs["position"].tolist() == [0, 0]
+    assert obs["energy"].tolist() == [999]
+    assert not terminated
+
+
 def test_recharge_in_info() -> None:
     env = make_env(OPEN_5X5)
     env.reset(seed=0)
@@ -282,6 +298,26 @@ def test_reset_with_a_seed_is_reproducible() -> None:
     assert all(same_observation(a, b) for a, b in zip(first, second, strict=True))
     _, objects_other = rollout(12)
     assert objects_other != objects_first
+
+
+@pytest.mark.parametrize("render_mode", [None, "ansi", "rgb_array"])
+@pytest.mark.parametrize("connectivity", [4, 8])
+def test_check_env_passes_on_fig2(render_mode: str | None, connectivity: int) -> None:
+    env = gym.make(
+        attentional.ENV_ID, map="fig2", render_mode=render_mode,
+        config={"connectivity": connectivity},
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+    env.close()
+
+
+def test_config_checks_the_generated_count_range() -> None:
+    with pytest.raises(ValidationError, match="moving_count_min"):
+        WorldConfig(moving_count_min=9, moving_count_max=3)
+    env = make_env(OPEN_5X5, moving_count_min=2, moving_count_max=2)
+    assert env.config.moving_count_max == 2
 
 
 def test_step_before_reset_is_an_error() -> None:

@@ -36,6 +36,15 @@ def test_a_good_map_parses() -> None:
     assert layout.to_text() == WALLED_7X7
 
 
+def test_layouts_compare_and_hash_by_name_and_grid() -> None:
+    one, again = parse_map(OPEN_5X5, "a.txt"), parse_map(OPEN_5X5, "b/a.txt")
+    assert one == again
+    assert hash(one) == hash(again)
+    assert {one: 1}[again] == 1
+    assert one != parse_map(OPEN_5X5, "other.txt")
+    assert one != parse_map(OPEN_5X5.replace("A....", "A..#."), "a.txt")
+
+
 def test_comments_trailing_blank_lines_and_crlf_are_accepted() -> None:
     text = "; a comment\r\nA....\r\n; another\r\n.....\r\n.....\r\n.....\r\nB...C\r\n\r\n\n"
     layout = parse_map(text)

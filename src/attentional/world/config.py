@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class WorldConfig(BaseModel):
@@ -57,3 +57,12 @@ class WorldConfig(BaseModel):
             " battery) [ours]."
         ),
     )
+
+    @model_validator(mode="after")
+    def _check_count_range(self) -> WorldConfig:
+        if self.moving_count_min > self.moving_count_max:
+            raise ValueError(
+                f"moving_count_min ({self.moving_count_min}) is above moving_count_max"
+                f" ({self.moving_count_max})"
+            )
+        return self

@@ -48,6 +48,16 @@ class Layout:
             rows, cols = np.nonzero(cells == kind)
             self._positions[kind] = tuple(zip(rows.tolist(), cols.tolist(), strict=True))
 
+    def __eq__(self, other: object) -> bool:
+        # Compares the grid by value (the dataclass default compared arrays and raised);
+        # ``source`` only serves messages.
+        if not isinstance(other, Layout):
+            return NotImplemented
+        return self.name == other.name and np.array_equal(self.cells, other.cells)
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.shape, self.cells.tobytes()))
+
     @property
     def num_rows(self) -> int:
         """Number of grid rows."""
