@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from attentional.learning.config import TrainingConfig
-from attentional.learning.quality import greedy_lengths, map_quality
+from attentional.learning.quality import greedy_lengths, map_quality, optimal_lengths
 from attentional.learning.subproblems import build_subproblem, goal_names, is_cell_goal
 from attentional.learning.training import exact_map, judge, learned_maps
 from attentional.world.config import WorldConfig
@@ -119,3 +119,29 @@ def test_goto_b_on_fig2_after_a_million_iterations(config):
         ratios.append([quality[n].path_ratio for n in (500_000, 1_000_000)])
     mean_500k, mean_1m = np.mean(ratios, axis=0)
     assert mean_1m >= mean_500k
+
+
+def test_every_fig2_exact_map_scores_exactly_one_against_the_optimal_reference():
+    layout = load_map("fig2")
+    config = TrainingConfig()
+    assert config.quality_reference == "optimal"
+    bfs = TrainingConfig(quality_reference="bfs")
+    for goal in (g for g in goal_names(layout) if is_cell_goal(g)):
+        problem = build_subproblem(goal, layout, config)
+        exact = exact_map(problem, layout, config)
+        assert judge(exact, problem, layout, config, WORLD, 0).path_ratio == 1.0, goal
+        plain = judge(exact, problem, layout, bfs, WORLD, 0).path_ratio
+        if goal in ("goto_C", "collect_plus_28_14"):
+            assert plain is not None and plain < 1.0  # they step around the Obj- at (15, 22)
+        else:
+            assert plain == 1.0
+
+
+def test_optimal_lengths_count_the_detour_around_an_obj_minus(config):
+    layout = layout_of(DIAGONAL_10X12, "diagonal")
+    problem = build_subproblem("goto_B", layout, config)
+    q = exact_map(problem, layout, config).q
+    lengths = optimal_lengths(problem, q)
+    cols = layout.num_cols
+    # The same starts as above: the sidestep costs one move from (9, 2) and (8, 3).
+    assert lengths[[9 * cols + 2, 8 * cols + 3, 6 * cols + 5]].tolist() == [10, 9, 6]

@@ -102,6 +102,15 @@ class TrainingConfig(BaseModel):
             " ('random clutter') [ours]."
         ),
     )
+    quality_reference: Literal["optimal", "bfs"] = Field(
+        "optimal",
+        description=(
+            "Reference length of the path ratio: 'optimal', the length of the exact map's"
+            " optimal path (so the exact maps score exactly 1, SPEC 2's promise), or 'bfs', the"
+            " plain BFS shortest path (SPEC 2's definition, at most 1; an exact map that steps"
+            " around an Obj- scores a little below 1) [ours]."
+        ),
+    )
     quality_max_steps: int = Field(
         500,
         gt=0,

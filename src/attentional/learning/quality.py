@@ -3,9 +3,12 @@
 From every start cell that can reach the target, the greedy policy of the
 map (random ties from a seeded generator) walks the static layout for at
 most ``max_steps`` steps. Greedy success is the share of starts that reach
-the target; the path ratio is BFS shortest length / greedy length, averaged
-over the successful starts (so at most 1, and exactly 1 for a map whose
-greedy paths are all shortest).
+the target; the path ratio is reference length / greedy length, averaged
+over the successful starts. The reference is the BFS shortest length (SPEC
+2's definition), or the length of an optimal path of the sub-problem
+(:func:`optimal_lengths`): the two differ where the optimal policy steps
+around an Obj- (its -1 is worth a detour), and only the second gives the
+exact maps a ratio of exactly 1.
 """
 
 from __future__ import annotations
@@ -111,6 +114,28 @@ def greedy_lengths(
     )
 
 
+def optimal_lengths(
+    problem: SubProblem, exact_q: np.ndarray, tolerance: float = 1e-9, max_steps: int = 500
+) -> np.ndarray:
+    """Steps of the shortest optimal path from every state to the target; -1 if none.
+
+    Only actions within ``tolerance`` of the exact map's best count as optimal;
+    among optimal paths the shortest is taken (in a goto or collect map equal
+    values mean equal lengths, so all optimal paths have this length).
+    """
+    next_state = problem.next_state[:, :, 0]
+    terminal = problem.is_terminal[:, :, 0]
+    optimal = exact_q >= exact_q.max(axis=1, keepdims=True) - tolerance
+    lengths = np.full(problem.num_states, np.inf)
+    for _ in range(max_steps):
+        after = np.where(terminal, 0.0, lengths[next_state])
+        candidate = np.where(optimal, 1.0 + after, np.inf).min(axis=1)
+        if np.array_equal(candidate, lengths):
+            break
+        lengths = candidate
+    return np.where(np.isfinite(lengths), lengths, FAILED).astype(np.int64)
+
+
 def map_quality(
     problem: SubProblem,
     q: np.ndarray,
@@ -119,6 +144,7 @@ def map_quality(
     max_steps: int = 500,
     connectivity: int = 8,
     tolerance: float = 1e-9,
+    reference: np.ndarray | None = None,
 ) -> MapQuality:
     """Greedy success and path ratio of a goto or collect map (SPEC 2).
 
@@ -130,6 +156,8 @@ def map_quality(
         max_steps: A walk fails after this many steps.
         connectivity: Of the BFS reference (the world's).
         tolerance: Tie tolerance of the greedy choice.
+        reference: Reference length per state (e.g. :func:`optimal_lengths`); the BFS
+            shortest length when None.
 
     Raises:
         ValueError: If the map is not a goto or collect map.
@@ -141,7 +169,8 @@ def map_quality(
     lengths = greedy_lengths(problem, q, starts, rng, max_steps, tolerance)
     reached = lengths != FAILED
     num_successes = int(reached.sum())
-    ratio = float(np.mean(shortest[starts[reached]] / lengths[reached])) if num_successes else None
+    best = shortest if reference is None else reference
+    ratio = float(np.mean(best[starts[reached]] / lengths[reached])) if num_successes else None
     return MapQuality(
         greedy_success=num_successes / len(starts) if len(starts) else 0.0,
         path_ratio=ratio,

@@ -16,7 +16,7 @@ from attentional import __version__
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import OPTIMAL, Method, ValueMap
 from attentional.learning.qlearning import ProgressCallback, q_learning
-from attentional.learning.quality import MapQuality, map_quality
+from attentional.learning.quality import MapQuality, map_quality, optimal_lengths
 from attentional.learning.subproblems import SubProblem, build_subproblem
 from attentional.learning.value_iteration import exact_q
 from attentional.world.config import WorldConfig
@@ -100,6 +100,11 @@ def judge(
 ) -> MapQuality:
     """Greedy success and path ratio of a goto or collect map (its own tie-breaking stream)."""
     level = OPTIMAL if value_map.iterations is None else str(value_map.iterations)
+    reference = None
+    if config.quality_reference == "optimal":
+        reference = optimal_lengths(
+            problem, exact_q(problem, config), config.tie_tolerance, config.quality_max_steps
+        )
     return map_quality(
         problem,
         value_map.q,
@@ -108,6 +113,7 @@ def judge(
         max_steps=config.quality_max_steps,
         connectivity=world.connectivity,
         tolerance=config.tie_tolerance,
+        reference=reference,
     )
 
 
