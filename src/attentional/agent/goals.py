@@ -193,10 +193,11 @@ class Goal:
             return self.current_step.descend() if self.current_step is not None else None
         kept = self.chosen
         if kept is None or kept.is_finished or not kept.contributing:
-            if any(child.contributing for child in self.children):
-                kept = max(self.children, key=lambda child: child.action_index)
-            else:
-                kept = self.children[0]
+            if not any(child.contributing for child in self.children):
+                # A default, not a choice: it is not kept once its siblings contribute.
+                self.chosen = None
+                return self.children[0].descend()
+            kept = max(self.children, key=lambda child: child.action_index)
         self.chosen = kept
         return kept.descend()
 

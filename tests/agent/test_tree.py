@@ -1,0 +1,224 @@
+"""The goals tree as data (SPEC 3.1): loading, checks with their position, and a goal
+added through the TOML description alone taking part in the competition.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import gymnasium as gym
+import pytest
+
+from attentional import ENV_ID
+from attentional.agent.agent import AttentionalAgent
+from attentional.agent.attention import danger_of_moving
+from attentional.agent.tree import load_tree, parse_tree
+from attentional.errors import InputError
+from attentional.experiments.session import run_session
+from attentional.world.config import WorldConfig
+from attentional.world.moving import MovingObject, patrol_path
+from tests.agent.conftest import CROSSING, Driver, layout_of, maps_of
+
+SHIPPED = resources.files("attentional.data").joinpath("goals.toml").read_text("utf-8")
+
+SECOND_AVOID = """
+[[goal]]
+id = "avoid_mobj_2"
+label = "Avoid MObj 2"
+parent = "collision_avoidance"
+behaviour = "avoid_mobj"
+map = "avoid_mobj"
+value = 10
+"""
+
+
+def _with_second_avoid_goal_first() -> str:
+    """The shipped tree with ``avoid_mobj_2`` as Collision-Avoidance's first child."""
+    marker = '[[goal]]\nid = "avoid_mobj"\n'
+    assert SHIPPED.count(marker) == 1
+    return SHIPPED.replace(marker, SECOND_AVOID.lstrip() + "\n" + marker)
+
+
+def test_the_shipped_tree_is_the_papers_figure_1() -> None:
+    tree = load_tree()
+    parents = {goal.id: goal.parent for goal in tree.goal}
+    kinds = {goal.id: goal.kind for goal in tree.goal}
+    assert [g for g, p in parents.items() if p is None] == [
+        "transport",
+        "power_monitor",
+        "collision_avoidance",
+    ]
+    assert [g for g, p in parents.items() if p == "transport"] == [
+        "goto_a",
+        "get_item",
+        "goto_b",
+        "leave_item",
+    ]
+    assert [g for g, p in parents.items() if p == "power_monitor"] == ["recharge", "collect_plus"]
+    assert [g for g, p in parents.items() if p == "recharge"] == ["goto_c", "dock"]
+    assert [g for g, p in parents.items() if p == "collision_avoidance"] == [
+        "avoid_mobj",
+        "avoid_sobj",
+        "avoid_minus",
+    ]
+    assert kinds["transport"] == kinds["recharge"] == "sequence"
+    assert kinds["power_monitor"] == kinds["collision_avoidance"] == "selector"
+    assert tree.tie_order == ("collision_avoidance", "power_monitor", "transport")
+
+
+def test_load_tree_reads_a_file(tmp_path: Path) -> None:
+    path = tmp_path / "goals.toml"
+    path.write_text(SHIPPED + SECOND_AVOID, encoding="utf-8")
+    tree = load_tree(path)
+    assert tree.goal[-1].id == "avoid_mobj_2"
+    with pytest.raises(InputError, match="no such goals tree file"):
+        load_tree(tmp_path / "missing.toml")
+
+
+def _id_line(text: str, goal_id: str, occurrence: int = 1) -> int:
+    """The 1-based line of the ``occurrence``-th ``id = "goal_id"`` in a tree's text."""
+    lines = [i for i, line in enumerate(text.splitlines(), 1) if line == f'id = "{goal_id}"']
+    return lines[occurrence - 1]
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message", "goal_id", "occurrence"),
+    [
+        ('behaviour = "avoid_minus"', 'behaviour = "avoid_plus"', "unknown behaviour",
+         "avoid_minus", 1),
+        ('id = "dock"', 'id = "recharge"', "duplicate goal id 'recharge'", "recharge", 2),
+        ('parent = "recharge"\nbehaviour = "dock"', 'parent = "nowhere"\nbehaviour = "dock"',
+         "parent 'nowhere' is not listed before it", "dock", 1),
+        ('when = ["at_C"]', 'when = ["docked"]', "unknown condition 'docked'", "dock", 1),
+        ('map = "goto_C"\n', "", "behaviour 'goto' needs a map", "goto_c", 1),
+    ],
+    ids=["behaviour", "duplicate", "parent", "condition", "map"],
+)
+def test_a_bad_tree_is_one_error_at_its_goal(
+    old: str, new: str, message: str, goal_id: str, occurrence: int
+) -> None:
+    assert SHIPPED.count(old) == 1
+    text = SHIPPED.replace(old, new)
+    with pytest.raises(InputError, match=message) as raised:
+        parse_tree(text, "goals.toml")
+    error = raised.value
+    assert error.source == "goals.toml"
+    assert error.line == _id_line(text, goal_id, occurrence)
+    assert error.col == 1 + len("id = ")
+    assert str(error).startswith(f"goals.toml:{error.line}:{error.col}: ")
+    assert "\n" not in str(error)
+
+
+def test_other_bad_trees() -> None:
+    with pytest.raises(InputError, match="invalid TOML"):
+        parse_tree("[[goal]\n")
+    with pytest.raises(InputError, match=r"goal\.0\.wieght"):
+        parse_tree('[[goal]]\nid = "g"\nbehaviour = "dock"\nwieght = 1\nvalue = 1\n')
+    with pytest.raises(InputError, match="a leaf needs a behaviour"):
+        parse_tree('[[goal]]\nid = "g"\nvalue = 1\n')
+    with pytest.raises(InputError, match="a selector needs children"):
+        parse_tree('[[goal]]\nid = "g"\nkind = "selector"\nvalue = 1\n')
+    with pytest.raises(InputError, match="no goal has a non-zero value"):
+        parse_tree('[[goal]]\nid = "g"\nbehaviour = "dock"\n')
+    with pytest.raises(InputError, match="tie_order: 'dock' is not a top-level goal"):
+        parse_tree(SHIPPED.replace('tie_order = ["collision_avoidance"', 'tie_order = ["dock"'))
+
+
+def test_a_missing_map_is_an_input_error() -> None:
+    layout = layout_of(CROSSING, "crossing")
+    maps = dict(maps_of(layout))
+    del maps["goto_C"]
+    with pytest.raises(InputError, match="no map 'goto_C' for goal 'Goto C'"):
+        AttentionalAgent(layout, maps)
+    tree = parse_tree(SHIPPED + SECOND_AVOID.replace('map = "avoid_mobj"', 'map = "avoid_mobj_2"'))
+    with pytest.raises(InputError, match="no map 'avoid_mobj_2'"):
+        AttentionalAgent(layout, maps_of(layout), tree=tree)
+
+
+# --- a goal added through the TOML description alone -------------------------------------------
+
+
+def test_a_second_avoid_goal_changes_every_weight() -> None:
+    weights = parse_tree(SHIPPED + SECOND_AVOID).intrinsic_weights()
+    assert weights["avoid_mobj_2"] == pytest.approx(10 / 62)
+    assert weights["transport"] == pytest.approx(20 / 62)
+    assert weights["power_monitor"] == pytest.approx(10 / 62)
+    assert weights["collision_avoidance"] == pytest.approx(5 / 62)
+    assert weights["avoid_minus"] == pytest.approx(1 / 62)
+    assert weights["goto_b"] == pytest.approx(20 / 62)
+    assert sum(weights[g] for g in (
+        "transport", "power_monitor", "collect_plus", "collision_avoidance",
+        "avoid_mobj", "avoid_sobj", "avoid_minus", "avoid_mobj_2",
+    )) == pytest.approx(1.0)
+
+
+def test_a_second_avoid_goal_takes_part_in_the_competition_and_wins_the_motor() -> None:
+    tree = parse_tree(_with_second_avoid_goal_first())
+    layout = layout_of(CROSSING, "crossing")
+    mobj = MovingObject(1, patrol_path((0, 7), (6, 7)), start=0)
+    won, clean = [], []
+    for seed in (1, 2, 3):
+        driver = Driver(layout, moving=[mobj], tree=tree, seed=seed)
+        driver.run(40)
+        assert "avoid_mobj_2" in [goal.id for goal in driver.agent.all_goals]
+        assert driver.agent.goal("transport").weight == pytest.approx(20 / 62)
+        for step in driver.steps:
+            assert step.indices["avoid_mobj_2"] == step.indices["avoid_mobj"]
+            if step.motor_goal == "collision_avoidance":
+                won.append(step.motor_leaf)
+            k = max(
+                (danger_of_moving(step.decision.intended, c) for c in step.predicted()),
+                default=0.0,
+            )
+            _, sensory, motor, _ = step.indices["avoid_mobj_2"]
+            if k and not sensory and motor == pytest.approx(k):
+                clean.append(step)
+                # Two alarmed children now: (5/62 + k + 2 (10/62 + k) / 4) / 6.
+                leaf = (10 / 62 + k) / 4
+                assert step.action_index("avoid_mobj_2") == pytest.approx(leaf)
+                assert step.action_index("collision_avoidance") == pytest.approx(
+                    (5 / 62 + k + 2 * leaf) / 6
+                )
+    assert clean
+    assert won and set(won) == {"avoid_mobj_2"}  # the selector's first child of the best
+
+
+def test_a_second_avoid_goal_is_in_the_trace() -> None:
+    tree = parse_tree(SHIPPED + SECOND_AVOID)
+    layout = layout_of(CROSSING, "crossing")
+    world = WorldConfig(transport_commands=1)
+    mobj = MovingObject(1, patrol_path((0, 7), (6, 7)), start=0)
+    env = gym.make(ENV_ID, map=layout, moving=[mobj], config=world)
+    agent = AttentionalAgent(layout, maps_of(layout), tree=tree, world=world, seed=1)
+    result = run_session(env, agent, seed=1)
+    assert result.trace is not None
+    trace = result.trace.arrays()
+    ids = list(trace["goal_ids"])
+    assert ids[-1] == "avoid_mobj_2"
+    column = trace["action_index"][:, ids.index("avoid_mobj_2")]
+    assert column.max() > 10 / 62 / 4  # it was alarmed at some step
+    assert result.summary["deliveries"] == 1
+
+
+@pytest.mark.parametrize(
+    ("text", "leaf"),
+    [
+        (SHIPPED + SECOND_AVOID, "avoid_mobj"),  # equal indices: the first-listed child
+        (SHIPPED + SECOND_AVOID.replace("value = 10", "value = 20"), "avoid_mobj_2"),
+    ],
+    ids=["equal", "heavier"],
+)
+def test_collision_avoidance_descends_to_its_best_avoid_goal(text: str, leaf: str) -> None:
+    tree = parse_tree(text)
+    layout = layout_of(CROSSING, "crossing")
+    mobj = MovingObject(1, patrol_path((0, 7), (6, 7)), start=0)
+    driver = Driver(layout, moving=[mobj], tree=tree, seed=1)
+    driver.run(40)
+    won = [step for step in driver.steps if step.motor_goal == "collision_avoidance"]
+    assert won
+    assert {step.motor_leaf for step in won} == {leaf}
+    for step in won:
+        assert step.action_index(leaf) == max(
+            step.action_index("avoid_mobj"), step.action_index("avoid_mobj_2")
+        )
