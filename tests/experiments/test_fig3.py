@@ -95,7 +95,7 @@ def test_summary_switching_and_collisions_per_level(fig3_one_worker: Path) -> No
     summary = _summary(fig3_one_worker)
     keys = [str(level) for level in LEVELS]
     for name in ("switching_success", "collision_probability"):
-        assert list(summary[name]) == keys or sorted(summary[name]) == sorted(keys)
+        assert sorted(summary[name]) == sorted(keys), name
         assert all(0.0 <= summary[name][k] <= 1.0 for k in keys), name
     assert sorted(summary["collisions_per_1000_steps"]) == sorted(keys)
     assert all(summary["collisions_per_1000_steps"][k] >= 0.0 for k in keys)
