@@ -185,7 +185,7 @@ class Driver:
 
     Args:
         layout: The map.
-        moving: The moving objects.
+        moving: The moving objects, or how many to generate at reset.
         maps: Value maps (the layout's exact maps by default).
         world: World settings, shared by the env and the agent.
         config: Agent settings.
@@ -196,7 +196,7 @@ class Driver:
     def __init__(
         self,
         layout: Layout,
-        moving: Sequence[MovingObject] = (),
+        moving: Sequence[MovingObject] | int = (),
         maps: dict[str, np.ndarray] | None = None,
         world: WorldConfig | None = None,
         config: AgentConfig | None = None,
@@ -204,7 +204,8 @@ class Driver:
         seed: int = 0,
     ) -> None:
         self.world_config = world or WorldConfig()
-        self.env = gym.make(ENV_ID, map=layout, moving=list(moving), config=self.world_config)
+        objects = moving if isinstance(moving, int) else list(moving)
+        self.env = gym.make(ENV_ID, map=layout, moving=objects, config=self.world_config)
         self.agent = AttentionalAgent(
             layout,
             maps if maps is not None else maps_of(layout, self.world_config),
