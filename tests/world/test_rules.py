@@ -523,3 +523,25 @@ def test_pick_and_obj_plus(make_world: WorldFactory) -> None:
     assert events.touched_plus
     assert events.reward == 1.0
     assert world.energy == 509
+
+
+# --- the end of a session (SPEC 1.5 step 6) -----------------------------------------------------
+
+
+def test_world_success_after_transport_commands(make_world: WorldFactory) -> None:
+    world = make_world(TERMINALS_ROW, transport_commands=2)  # A (1, 1) next to B (1, 2)
+    done = []
+    for motor, gripper in ((E, PICK), (W, DROP), (E, PICK), (STAY, DROP)):
+        world.step(motor, gripper)
+        done.append(world.is_success)
+    assert done == [False, False, False, True]
+    assert world.deliveries == 2
+
+
+def test_world_truncation_at_max_steps(make_world: WorldFactory) -> None:
+    world = make_world(OPEN_5X5, max_steps=4)
+    truncated = []
+    for _ in range(4):
+        world.step(STAY, NONE)
+        truncated.append(world.is_truncated)
+    assert truncated == [False, False, False, True]
