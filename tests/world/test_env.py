@@ -367,3 +367,15 @@ def test_map_file_and_scenario_file(tmp_path: Path) -> None:
     assert len(objects) == 1
     assert objects[0].path == ((2, 1), (2, 2), (2, 3), (2, 2))
     assert env.unwrapped.world.mobj_cells == [(2, 2)]
+
+
+def test_moving_objects_with_duplicate_ids_are_refused():
+    import pytest
+
+    from attentional.errors import InputError
+    from attentional.world.env import GridWorldEnv
+    from attentional.world.moving import MovingObject
+
+    cell = (2, 25)
+    with pytest.raises(InputError, match="moving object 3: duplicate id"):
+        GridWorldEnv(map="fig2", moving=[MovingObject(3, (cell,)), MovingObject(3, (cell,))])

@@ -86,6 +86,10 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
             self._fixed_objects, self._generate_count = None, moving
         elif moving is not None:
             self._fixed_objects = tuple(moving)
+            ids = [obj.id for obj in self._fixed_objects]
+            if len(set(ids)) != len(ids):
+                duplicate = next(i for i in ids if ids.count(i) > 1)
+                raise InputError(f"moving object {duplicate}", "duplicate id")
             for obj in self._fixed_objects:
                 if not 0 <= obj.id <= MAX_MOBJ_ID:
                     raise InputError(f"moving object {obj.id}", f"ids are 0 to {MAX_MOBJ_ID}")
