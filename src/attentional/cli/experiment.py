@@ -17,13 +17,17 @@ SetOption = Annotated[
     list[str] | None,
     typer.Option("--set", help="Override a field: section.key=value (repeatable)."),
 ]
-SimulationsOption = Annotated[int | None, typer.Option(min=1, help="Simulations [50].")]
+SimulationsOption = Annotated[int | None, typer.Option(min=1, help="Simulations (default 50).")]
 IterationsOption = Annotated[
     int | None,
-    typer.Option(min=4, help="Final training iterations; snapshots at its quarters [1000000]."),
+    typer.Option(
+        min=4, help="Final training iterations; snapshots at its quarters (default 1000000)."
+    ),
 ]
-SeedOption = Annotated[int | None, typer.Option(min=0, help="Seed of simulation 0 [0].")]
-WorkersOption = Annotated[int | None, typer.Option(min=1, help="Processes [all cores].")]
+SeedOption = Annotated[int | None, typer.Option(min=0, help="Seed of simulation 0 (default 0).")]
+WorkersOption = Annotated[
+    int | None, typer.Option(min=1, help="Worker processes (default: all cores).")
+]
 OutOption = Annotated[Path, typer.Option("--out", help="Results folder (a rerun resumes).")]
 
 
