@@ -149,7 +149,7 @@ def test_simulate_writes_the_summary_and_the_trace(
     trace = load_trace(out / "trace.npz")
     assert len(trace["energy"]) == summary["steps"]
     assert trace["delivered"].sum() == 10
-    assert "summary.json" in capsys.readouterr().out
+    assert "deliveries" in capsys.readouterr().out  # the printed summary
     # Same seed, same summary.
     again = tmp_path / "again"
     assert _simulate(map_file, maps, again, "--seed", "3", "--moving", "2") == 0
