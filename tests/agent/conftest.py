@@ -267,7 +267,7 @@ class Driver:
 
     def run_until(self, predicate: Callable[[Driver], bool], limit: int = 500) -> list[Step]:
         """Steps until ``predicate(self)`` holds before a step; fails after ``limit`` steps."""
-        taken = []
+        taken: list[Step] = []
         for _ in range(limit):
             if predicate(self):
                 return taken

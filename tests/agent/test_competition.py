@@ -8,6 +8,7 @@ percept and evaluated through the goals tree.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from importlib import resources
 
 import numpy as np
@@ -42,7 +43,7 @@ from tests.agent.conftest import (
 IDLE_TRANSPORT = W_TRANSPORT / 4
 
 
-def _boundary(maps: dict[str, np.ndarray], energy: int) -> float:
+def _boundary(maps: Mapping[str, np.ndarray], energy: int) -> float:
     return boundary_attention(float(maps["energy"][energy, 0]))
 
 

@@ -80,7 +80,7 @@ def test_energy_below_580_switches_to_power_monitor_which_docks_then_transport_r
     layout = layout_of(LANE, "lane")
     driver = Driver(layout, seed=1)
     driver.set_energy(585)
-    before = driver.run_until(lambda d: d.steps and d.steps[-1].energy == 580, limit=20)
+    before = driver.run_until(lambda d: bool(d.steps) and d.steps[-1].energy == 580, limit=20)
     # Get Item at A (STAY costs nothing), then Goto B from 585 down to 581.
     assert [step.energy for step in before] == [585, 585, 584, 583, 582, 581, 580]
     assert all(step.motor_goal == "transport" for step in before[:-1])
