@@ -8,28 +8,32 @@ checks that the two folders hold the same ``simulations.csv`` and
 computes the exact maps once, so that neither timed run pays them alone
 (its time is printed too).
 
-Then the shares of training (``level_maps``: every learned map of a
-simulation, snapshots included), simulation (``run_level`` at every level)
-and plotting (the PNGs of a results folder), each timed directly on a few
-simulations in this process and scaled to the whole run, as shares of the
-1-worker run. Shares use CPU time (``time.process_time``), so that other load
-on the machine does not skew them; the rest is "other" (records, CSV,
-summary). The wall-time ratio, by its nature, needs a quiet machine.
+During the 1-worker run (all of it in this process) the pieces are timed
+directly: training (``level_maps``: every learned map of a simulation,
+snapshots included, for each simulation and once more for the traced one),
+simulation (``run_level``: the sessions at every level, and the traced one)
+and plotting (the PNGs). They are printed as shares of that run's CPU time
+(``time.process_time``, which other load on the machine does not inflate);
+the rest is "other" (records, CSV, summary, the trace file). The wall-time
+ratio, by its nature, needs a quiet machine: the load average is printed.
 
-Run: ``.venv/bin/python benchmarks/experiment.py [--simulations N] [--iterations N]
-[--profiled K]`` (defaults: 50 simulations, 1,000,000 iterations, 3 profiled).
+Run: ``.venv/bin/python benchmarks/experiment.py [--simulations N] [--iterations N]``
+(defaults: 50 simulations, 1,000,000 iterations, as ``make demo``).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import tempfile
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 from attentional.experiments.config import ExperimentConfig, load_config
-from attentional.experiments.fig3 import run_fig3, trace_level
+from attentional.experiments.fig3 import run_fig3
 from attentional.experiments.simulation import _layout, exact_maps, level_maps, run_level
 
 
@@ -70,49 +74,47 @@ def warm_up(config: ExperimentConfig) -> float:
     return time.perf_counter() - start
 
 
-def piece_times(config: ExperimentConfig, profiled: int) -> tuple[float, float, float]:
-    """CPU seconds per simulation of training and of simulation, and of plotting."""
+PLOTS = ("fig3", "collisions", "trajectory", "attention", "value_maps")
+
+
+@contextlib.contextmanager
+def timing_pieces() -> Iterator[dict[str, float]]:
+    """Accumulate the CPU seconds of training, simulation and plotting while in effect.
+
+    Wraps the module attributes through which ``run_fig3`` reaches them:
+    ``level_maps`` (training), ``run_level`` (simulation) and the plot functions.
+    Only calls in this process are counted (use it with 1 worker).
+    """
+    from attentional.experiments import fig3, simulation
     from attentional.viz import plots
 
-    training = simulation = 0.0
-    count = min(profiled, config.experiment.simulations)
-    trace = summary = maps = None
-    for index in range(count):
-        seed = config.experiment.seed + index
-        start = time.process_time()
-        maps = level_maps(config, seed)
-        middle = time.process_time()
-        for level, level_map in maps.items():
-            _, kept = run_level(config, seed, level_map, record_trace=level == trace_level(config))
-            trace = kept if kept is not None else trace
-        end = time.process_time()
-        training += middle - start
-        simulation += end - middle
-    assert trace is not None and maps is not None
-    # A summary of the right shape for the plots (its numbers do not change their cost).
-    levels = [str(level) for level in config.levels()]
-    row = {"mean_ratio": 0.8, "ci_low": 0.7, "ci_high": 0.9, "mean_ratio_shortest": 0.7}
-    summary = {
-        "simulations": config.experiment.simulations,
-        "map": config.experiment.map,
-        "fig3": [
-            {"iterations": level, **row, "simulations_with_recharge": 1}
-            for level in config.levels()
-        ],
-        "collisions_per_1000_steps": dict.fromkeys(levels, 1.0),
-        "collision_probability": dict.fromkeys(levels, 0.5),
-    }
-    layout = _layout(config.experiment.map)
-    with tempfile.TemporaryDirectory(prefix="plots-") as folder:
-        out = Path(folder)
-        start = time.process_time()
-        plots.fig3(summary, out / "fig3.png")
-        plots.collisions(summary, out / "collisions.png")
-        plots.trajectory(layout, trace, out / "trajectory.png")
-        plots.attention(trace, out / "attention.png")
-        plots.value_maps(layout, maps, out / "value_maps.png")
-        plotting = time.process_time() - start
-    return training / count, simulation / count, plotting
+    seconds = {"training": 0.0, "simulation": 0.0, "plotting": 0.0}
+
+    def timed(piece: str, function: Callable[..., Any]) -> Callable[..., Any]:
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            start = time.process_time()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                seconds[piece] += time.process_time() - start
+
+        return wrapper
+
+    targets: list[tuple[Any, str, str]] = [
+        (simulation, "level_maps", "training"),
+        (fig3, "level_maps", "training"),
+        (simulation, "run_level", "simulation"),
+        (fig3, "run_level", "simulation"),
+        *((plots, name, "plotting") for name in PLOTS),
+    ]
+    originals = [(module, name, getattr(module, name)) for module, name, _ in targets]
+    for module, name, piece in targets:
+        setattr(module, name, timed(piece, getattr(module, name)))
+    try:
+        yield seconds
+    finally:
+        for module, name, function in originals:
+            setattr(module, name, function)
 
 
 def main() -> None:
@@ -120,9 +122,6 @@ def main() -> None:
     parser.add_argument("--simulations", type=int, default=50, help="simulations [50]")
     parser.add_argument(
         "--iterations", type=int, default=1_000_000, help="final training iterations [1000000]"
-    )
-    parser.add_argument(
-        "--profiled", type=int, default=3, help="simulations timed piece by piece [3]"
     )
     args = parser.parse_args()
     config = config_for(args.simulations, args.iterations)
@@ -132,30 +131,17 @@ def main() -> None:
     )
     print(f"warm-up (numba compilation, exact maps): {warm_up(config):7.1f} s")
 
-    one, cpu, csv_one, summary_one = timed_run(config, 1)
+    with timing_pieces() as pieces:
+        one, cpu, csv_one, summary_one = timed_run(config, 1)
     print(f"1 worker:  {one:7.1f} s wall ({cpu:.1f} s CPU)")
     two, _, csv_two, summary_two = timed_run(config, 2)
     print(f"2 workers: {two:7.1f} s wall")
     same = csv_one == csv_two and summary_one == summary_two
     print(f"speed-up: {one / two:.2f}x (goal: >= 1.7x); same bytes: {same}")
 
-    training, simulation, plotting = piece_times(config, args.profiled)
-    n = args.simulations
-    # run_fig3 trains and runs the traced simulation's last learned level once more.
-    total_training = (n + 1) * training
-    total_simulation = n * simulation + simulation / len(config.levels())
-    other = cpu - total_training - total_simulation - plotting
-    print(
-        f"CPU per simulation ({min(args.profiled, n)} timed): training {training:.2f} s, "
-        f"sessions at {len(config.levels())} levels {simulation:.2f} s; plotting {plotting:.2f} s"
-    )
-    for name, seconds in (
-        ("training", total_training),
-        ("simulation", total_simulation),
-        ("plotting", plotting),
-        ("other", other),
-    ):
-        print(f"  {name:<10} {seconds:7.1f} s  {100 * seconds / cpu:5.1f}% of the 1-worker CPU")
+    other = cpu - sum(pieces.values())
+    for name, seconds in (*pieces.items(), ("other", other)):
+        print(f"  {name:<10} {seconds:7.1f} s CPU  {100 * seconds / cpu:5.1f}% of the 1-worker run")
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
 
