@@ -18,6 +18,7 @@ from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import boundary_attention, danger_of_moving
 from attentional.agent.conditions import Situation
 from attentional.agent.context import StepContext
+from attentional.agent.goals import GoalState
 from attentional.agent.observer import Percept, TrackedObject
 from attentional.agent.tree import parse_tree
 from attentional.world.moving import MovingObject, patrol_path
@@ -196,6 +197,10 @@ def test_an_intended_move_into_a_hazard_is_taken_over_by_its_avoid_goal(
         assert step.position == (2, 3)
         assert step.motor_goal == "collision_avoidance"
         assert step.motor_leaf == leaf
+        # Transport lost the motor but keeps its place (SPEC 3.2).
+        assert step.states["transport"] == GoalState.SUSPENDED
+        assert step.states["goto_b"] == GoalState.INACTIVE
+        assert step.states["collision_avoidance"] == step.states[leaf] == GoalState.ACTIVE
         assert step.indices[leaf] == pytest.approx(((weight + 1) / 4, 0.0, 1.0, 0.0))
         assert step.action_index("collision_avoidance") == pytest.approx(expected, abs=5e-4)
         assert step.action_index("collision_avoidance") == pytest.approx(
