@@ -10,14 +10,18 @@ import gymnasium as gym
 import pytest
 
 from attentional import ENV_ID
+from attentional.agent.agent import AttentionalAgent
+from attentional.agent.config import AgentConfig
 from attentional.agent.forward_models import (
     ForwardModel,
     ForwardModelBank,
     learning_weight,
 )
 from attentional.agent.observer import Observer, Percept
-from attentional.world.moving import MovingObject
-from tests.agent.conftest import LANE, NONE, STAY, layout_of
+from attentional.experiments.session import run_session
+from attentional.world.config import WorldConfig
+from attentional.world.moving import MovingObject, patrol_path
+from tests.agent.conftest import LANE, NONE, STAY, layout_of, maps_of
 
 # --- predictions -------------------------------------------------------------------------------
 
@@ -156,3 +160,39 @@ def test_an_unseen_object_teaches_nothing() -> None:
     bank, percepts = _watch(((2, 9), (2, 10)), steps=6)  # 9 and 10 cells away
     assert all(p.moving == () for p in percepts)
     assert bank.model(1).counts == {}
+
+
+# --- pre-training before a session -------------------------------------------------------------
+
+FAR_EAST = """\
+....................
+....................
+A.....B.............
+....................
+......C.............
+"""
+
+
+@pytest.mark.parametrize(
+    ("config_steps", "argument", "expected"),
+    [(0, None, 0.0), (30, None, 29.0), (30, 10, 9.0), (0, 12, 11.0)],
+)
+def test_a_session_pretrains_for_the_agents_setting_unless_told(
+    config_steps: int, argument: int | None, expected: float
+) -> None:
+    # An object 9 or more cells east of A (2, 0) and B (2, 6), never in sensor range: only
+    # pre-training teaches its model. Watching n steps gives n + 1 cells and n - 1
+    # transitions with a known last move, each of weight 1.
+    layout = layout_of(FAR_EAST, "far-east")
+    far = MovingObject(1, patrol_path((0, 15), (2, 15)), start=0)
+    world = WorldConfig(transport_commands=1)
+    env = gym.make(ENV_ID, map=layout, moving=[far], config=world)
+    agent = AttentionalAgent(
+        layout,
+        maps_of(layout),
+        config=AgentConfig(forward_model_pretrain_steps=config_steps),
+        world=world,
+        seed=0,
+    )
+    run_session(env, agent, seed=0, pretrain_steps=argument, record_trace=False)
+    assert agent.forward_models.model(1).num_observations == pytest.approx(expected)

@@ -67,7 +67,7 @@ def run_session(
     env: gym.Env[Any, Any],
     agent: AttentionalAgent,
     seed: int,
-    pretrain_steps: int = 0,
+    pretrain_steps: int | None = None,
     record_trace: bool = True,
     on_step: Any = None,
 ) -> SessionResult:
@@ -77,7 +77,8 @@ def run_session(
         env: An env made by ``gymnasium.make("attentional/GridWorld-v0", ...)``.
         agent: The agent (reset here; its forward models persist).
         seed: The env's reset seed.
-        pretrain_steps: Forward-model pre-training steps before the session.
+        pretrain_steps: Forward-model pre-training steps before the session (None: the
+            agent's ``forward_model_pretrain_steps``).
         record_trace: Keep the step-by-step trace.
         on_step: Optional callback ``(env, agent, step_info)`` after each step (live view).
     """
@@ -85,6 +86,8 @@ def run_session(
     base = env.unwrapped
     assert isinstance(base, GridWorldEnv)
     agent.reset()
+    if pretrain_steps is None:
+        pretrain_steps = agent.config.forward_model_pretrain_steps
     if pretrain_steps:
         agent.pretrain(watch_moving_objects(base, pretrain_steps, seed=seed + 7_919))
     goals = agent.all_goals
