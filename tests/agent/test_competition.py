@@ -93,6 +93,19 @@ def test_power_monitor_takes_the_motor_at_580_as_its_b_ai_passes_0_192() -> None
     assert all(step.motor_goal == "transport" for step in driver.steps[:-1])
 
 
+def test_near_depletion_power_monitor_reaches_0_298() -> None:
+    layout = layout_of(LANE, "lane")
+    driver = Driver(layout)
+    driver.set_energy(5)
+    step = driver.step()
+    boundary = _boundary(driver.agent.maps, 5)
+    assert boundary == pytest.approx(1.0, abs=1e-4)
+    assert step.indices["power_monitor"][3] == boundary
+    assert step.action_index("power_monitor") == pytest.approx(0.298, abs=5e-4)
+    assert step.motor_goal == "power_monitor"
+    assert step.decision.switched
+
+
 def _danger(step: Step) -> float:
     return max(
         (danger_of_moving(step.decision.intended, cell) for cell in step.predicted()), default=0.0
