@@ -1,10 +1,13 @@
-"""Whole sessions on the shipped fig2 with exact maps (issue 4): 20 seeds, generated MObjs."""
+"""Whole sessions on the shipped fig2 with exact maps (issue 4): 20 seeds, generated MObjs.
+
+One test, so that the 20 sessions (a few seconds) run once even when pytest-xdist
+spreads the tests over workers.
+"""
 
 from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
-import pytest
 
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
@@ -12,47 +15,36 @@ from attentional.experiments.session import SUMMARY_KEYS, run_session
 from attentional.world.layout import load_map
 from tests.agent.conftest import maps_of
 
-SEEDS = range(20)
+
+def _assert_switches_end_docked_and_full(summary: dict, trace: dict[str, np.ndarray]) -> None:
+    terminal_c = load_map("fig2").terminal_c
+    switches = np.nonzero(trace["switched"])[0]
+    assert len(switches) == summary["switches_to_power"] >= 1
+    positions = [tuple(p) for p in trace["position"].tolist()]
+    for start in switches:
+        # Transport stays suspended until the robot stands on C with a full battery.
+        end = start + int(np.argmin(trace["suspended"][start:]))
+        assert end > start
+        assert positions[end] == terminal_c
+        assert trace["energy"][end] == 1000
+        assert trace["charged"][start:end].sum() > 0
 
 
-@pytest.fixture(scope="module")
-def sessions() -> list[tuple[dict, dict[str, np.ndarray]]]:
+def test_twenty_seeds_deliver_ten_items_never_deplete_and_recharge() -> None:
     layout = load_map("fig2")
     maps = maps_of(layout)
-    runs = []
-    for seed in SEEDS:
+    recharged = 0
+    for seed in range(20):
         env = gym.make(ENV_ID, map=layout)  # 5-15 generated moving objects by seed
         agent = AttentionalAgent(layout, maps, seed=seed)
         result = run_session(env, agent, seed=seed)
-        assert result.trace is not None
-        runs.append((result.summary, result.trace.arrays()))
-    return runs
-
-
-def test_ten_deliveries_and_no_depletion_in_every_run(sessions: list) -> None:
-    for summary, _ in sessions:
+        summary = result.summary
         assert set(SUMMARY_KEYS) <= set(summary)
-        assert summary["outcome"] == "success"
+        assert summary["outcome"] == "success", (seed, summary)
         assert summary["deliveries"] == 10
         assert not summary["depleted"]
         assert summary["min_energy"] > 0
-
-
-def test_at_least_one_recharge_in_19_of_20_runs(sessions: list) -> None:
-    recharged = [summary["recharges"] >= 1 for summary, _ in sessions]
-    assert sum(recharged) >= 19
-
-
-def test_every_switch_to_power_monitor_ends_docked_and_full(sessions: list) -> None:
-    layout = load_map("fig2")
-    for summary, trace in sessions:
-        switches = np.nonzero(trace["switched"])[0]
-        assert len(switches) == summary["switches_to_power"] >= 1
-        positions = [tuple(p) for p in trace["position"].tolist()]
-        for start in switches:
-            # Transport stays suspended until the robot stands on C with a full battery.
-            end = start + int(np.argmin(trace["suspended"][start:]))
-            assert end > start
-            assert positions[end] == layout.terminal_c
-            assert trace["energy"][end] == 1000
-            assert trace["charged"][start:end].sum() > 0
+        recharged += summary["recharges"] >= 1
+        assert result.trace is not None
+        _assert_switches_end_docked_and_full(summary, result.trace.arrays())
+    assert recharged >= 19
