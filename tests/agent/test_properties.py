@@ -1,7 +1,7 @@
 """Property tests: every attention index and every action index stays in [0, 1] (SPEC 3.3).
 
-Random runs: random small maps (or fig2) with generated moving objects, random
-energies, seeds and commitment, through the env step by step.
+Random runs: random small maps (8- or 4-connected) or fig2 with generated moving
+objects, random energies, seeds and commitment, through the env step by step.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from attentional.agent.config import AgentConfig
 from attentional.errors import InputError
+from attentional.world.config import WorldConfig
 from attentional.world.layout import Layout, load_map, parse_map
 from tests.agent.conftest import Driver, Step
 
@@ -87,13 +88,15 @@ def _run(driver: Driver, energy: int, steps: int) -> None:
     energy=st.integers(1, 1000),
     seed=st.integers(0, 2**16),
     commitment=st.booleans(),
+    connectivity=st.sampled_from([8, 4]),
 )
 def test_indices_stay_in_0_1_on_random_small_maps(
-    layout: Layout, moving: int, energy: int, seed: int, commitment: bool
+    layout: Layout, moving: int, energy: int, seed: int, commitment: bool, connectivity: int
 ) -> None:
     driver = Driver(
         layout,
         moving=moving,
+        world=WorldConfig(connectivity=connectivity),
         config=AgentConfig(commitment=commitment),
         seed=seed,
     )
