@@ -241,7 +241,7 @@ class AttentionalAgent:
                 active.add(id(goal))
                 goal = goal.parent
         for goal in self.all_goals:
-            if goal.state == GoalState.COMPLETED:
+            if goal.state in (GoalState.COMPLETED, GoalState.FAILED):
                 continue
             if id(goal) in active:
                 goal.state = GoalState.ACTIVE

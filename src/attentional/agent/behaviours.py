@@ -68,8 +68,9 @@ class Behaviour:
     def on_complete(self) -> None:
         """Forget what the finished goal was after (Monitor hook)."""
 
-    def on_idle(self, ctx: StepContext) -> None:
-        """The goal has stopped contributing (Monitor hook)."""
+    def on_idle(self, ctx: StepContext) -> bool:
+        """The goal has stopped contributing (Monitor hook); True if it gave up (failed)."""
+        return False
 
     # Rules
     def values(self, ctx: StepContext) -> np.ndarray | None:
@@ -182,11 +183,13 @@ class CollectPlus(Behaviour):
         """Let go of the collected Obj+."""
         self.plus = None
 
-    def on_idle(self, ctx: StepContext) -> None:
-        """The goal stopped contributing: it failed, so let go of its target for a while."""
-        if self.plus is not None:
-            self.ignored_until[self.plus] = ctx.percept.step + ctx.config.collect_retry_steps
+    def on_idle(self, ctx: StepContext) -> bool:
+        """The goal stopped contributing: if it had a target it failed; let go of it a while."""
+        if self.plus is None:
+            return False
+        self.ignored_until[self.plus] = ctx.percept.step + ctx.config.collect_retry_steps
         self.plus = None
+        return True
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: a never-seen Obj+ in range; M-AI: closeness of its (nearest charged) Obj+."""

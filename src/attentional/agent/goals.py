@@ -168,11 +168,12 @@ class Goal:
             self.weight, self.sensory, self.motor, boundary, contributing_children
         )
         self.contributing = bool(self.sensory or self.motor or boundary or contributing_children)
-        if behaviour is not None and not self.contributing:
-            behaviour.on_idle(ctx)
+        failed = behaviour is not None and not self.contributing and behaviour.on_idle(ctx)
         if done:
             self.state = GoalState.COMPLETED
-        elif self.state == GoalState.COMPLETED:
+        elif failed:
+            self.state = GoalState.FAILED
+        elif self.state in (GoalState.COMPLETED, GoalState.FAILED):
             self.state = GoalState.INACTIVE
 
     @property

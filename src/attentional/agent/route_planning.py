@@ -39,9 +39,15 @@ def allowed_moves(
         The allowed action indices, in action order (possibly empty).
     """
     here = percept.cell
-    predicted = percept.predicted_cells()
+    # Moving objects never enter the terminals (SPEC 1.4): a prediction there is ignored.
+    terminals = (layout.terminal_a, layout.terminal_b, layout.terminal_c)
+    predicted = percept.predicted_cells().difference(terminals)
     # A swap: an object now at the target cell is predicted to move onto the agent's cell.
-    swapping = {obj.cell for obj in percept.moving if obj.predicted_next == here}
+    swapping = (
+        set()
+        if here in terminals
+        else {obj.cell for obj in percept.moving if obj.predicted_next == here}
+    )
     allowed = []
     for action, (d_row, d_col) in enumerate(moves):
         target = (here[0] + d_row, here[1] + d_col)

@@ -174,8 +174,8 @@ def parse_tree(text: str, source: str = "<string>") -> TreeSpec:
         loc = tuple(first["loc"])
         message = str(first["msg"]).removeprefix("Value error, ")
         if not loc and message.startswith("goal."):
-            index = int(message.split(":")[0].split(".")[1])
-            loc = ("goal", index, "id")
+            place, message = message.split(": ", 1)
+            loc = ("goal", int(place.split(".")[1]), "id")
         where = ".".join(str(part) for part in loc)
         line, col = locate_toml_key(text, loc) if loc else (None, None)
         prefix = f"{where}: " if where else ""

@@ -90,7 +90,7 @@ def run_level(
     config: ExperimentConfig,
     seed: int,
     maps: Maps,
-    pretrain_steps: int = 0,
+    pretrain_steps: int | None = None,
     record_trace: bool = False,
 ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
     """One session at one level; its summary with the cycle measures, and its trace if asked."""
