@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import resource
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -53,15 +54,20 @@ def config_for(simulations: int, iterations: int) -> ExperimentConfig:
 def timed_run(config: ExperimentConfig, workers: int) -> tuple[float, float, bytes, bytes]:
     """Wall and CPU time of ``run_fig3`` on a fresh folder, and its CSV and summary bytes.
 
-    The CPU time is this process's only (all of it with 1 worker).
+    The CPU time is this process's and its finished worker processes'.
     """
     with tempfile.TemporaryDirectory(prefix=f"fig3-{workers}w-") as folder:
         out = Path(folder)
-        start, cpu_start = time.perf_counter(), time.process_time()
+        start, cpu_start = time.perf_counter(), _cpu_seconds()
         run_fig3(config, out, workers, show_progress=False)
-        elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu_start
+        elapsed, cpu = time.perf_counter() - start, _cpu_seconds() - cpu_start
         csv, summary = (out / "simulations.csv").read_bytes(), (out / "summary.json").read_bytes()
         return elapsed, cpu, csv, summary
+
+
+def _cpu_seconds() -> float:
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
 
 
 def warm_up(config: ExperimentConfig) -> float:
@@ -134,8 +140,11 @@ def main() -> None:
     with timing_pieces() as pieces:
         one, cpu, csv_one, summary_one = timed_run(config, 1)
     print(f"1 worker:  {one:7.1f} s wall ({cpu:.1f} s CPU)")
-    two, _, csv_two, summary_two = timed_run(config, 2)
-    print(f"2 workers: {two:7.1f} s wall")
+    two, cpu_two, csv_two, summary_two = timed_run(config, 2)
+    print(
+        f"2 workers: {two:7.1f} s wall ({cpu_two:.1f} s CPU, {cpu_two / two:.2f} cores on"
+        " average: the serial end and other load on the machine keep it below 2)"
+    )
     same = csv_one == csv_two and summary_one == summary_two
     print(f"speed-up: {one / two:.2f}x (goal: >= 1.7x); same bytes: {same}")
 
