@@ -82,21 +82,34 @@ def _id_line(text: str, goal_id: str, occurrence: int = 1) -> int:
     return lines[occurrence - 1]
 
 
+def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
+    """The line of ``key = ...`` in the ``occurrence``-th goal with this id (the id line itself
+    for ``key == "id"``)."""
+    start = _id_line(text, goal_id, occurrence)
+    if key == "id":
+        return start
+    lines = text.splitlines()
+    for number in range(start, len(lines) + 1):
+        if lines[number - 1].startswith(f"{key} ="):
+            return number
+    raise AssertionError(f"no {key} after line {start}")
+
+
 @pytest.mark.parametrize(
-    ("old", "new", "message", "goal_id", "occurrence"),
+    ("old", "new", "message", "goal_id", "occurrence", "key"),
     [
         ('behaviour = "avoid_minus"', 'behaviour = "avoid_plus"', "unknown behaviour",
-         "avoid_minus", 1),
-        ('id = "dock"', 'id = "recharge"', "duplicate goal id 'recharge'", "recharge", 2),
+         "avoid_minus", 1, "behaviour"),
+        ('id = "dock"', 'id = "recharge"', "duplicate goal id 'recharge'", "recharge", 2, "id"),
         ('parent = "recharge"\nbehaviour = "dock"', 'parent = "nowhere"\nbehaviour = "dock"',
-         "parent 'nowhere' is not listed before it", "dock", 1),
-        ('when = ["at_C"]', 'when = ["docked"]', "unknown condition 'docked'", "dock", 1),
-        ('map = "goto_C"\n', "", "behaviour 'goto' needs a map", "goto_c", 1),
+         "parent 'nowhere' is not listed before it", "dock", 1, "parent"),
+        ('when = ["at_C"]', 'when = ["docked"]', "unknown condition 'docked'", "dock", 1, "when"),
+        ('map = "goto_C"\n', "", "behaviour 'goto' needs a map", "goto_c", 1, "behaviour"),
     ],
     ids=["behaviour", "duplicate", "parent", "condition", "map"],
 )
 def test_a_bad_tree_is_one_error_at_its_goal(
-    old: str, new: str, message: str, goal_id: str, occurrence: int
+    old: str, new: str, message: str, goal_id: str, occurrence: int, key: str
 ) -> None:
     assert SHIPPED.count(old) == 1
     text = SHIPPED.replace(old, new)
@@ -104,8 +117,8 @@ def test_a_bad_tree_is_one_error_at_its_goal(
         parse_tree(text, "goals.toml")
     error = raised.value
     assert error.source == "goals.toml"
-    assert error.line == _id_line(text, goal_id, occurrence)
-    assert error.col == 1 + len("id = ")
+    assert error.line == _key_line(text, goal_id, key, occurrence)
+    assert error.col == 1 + len(f"{key} = ")
     assert str(error).startswith(f"goals.toml:{error.line}:{error.col}: ")
     assert "\n" not in str(error)
 

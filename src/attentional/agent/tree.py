@@ -75,32 +75,37 @@ class TreeSpec(BaseModel):
         for index, spec in enumerate(self.goal):
             where = f"goal.{index}"
             if spec.id in seen:
-                raise ValueError(f"{where}: duplicate goal id {spec.id!r}")
+                raise ValueError(f"{where}.id: duplicate goal id {spec.id!r}")
             if spec.parent is not None:
                 parent = seen.get(spec.parent)
                 if parent is None:
-                    raise ValueError(f"{where}: parent {spec.parent!r} is not listed before it")
+                    raise ValueError(
+                        f"{where}.parent: parent {spec.parent!r} is not listed before it"
+                    )
                 if parent.kind == "leaf":
-                    raise ValueError(f"{where}: parent {spec.parent!r} is a leaf")
+                    raise ValueError(f"{where}.parent: parent {spec.parent!r} is a leaf")
             if spec.kind == "leaf":
                 if spec.behaviour is None:
-                    raise ValueError(f"{where}: a leaf needs a behaviour")
+                    raise ValueError(f"{where}.id: a leaf needs a behaviour")
                 factory = BEHAVIOURS.get(spec.behaviour)
                 if factory is None:
                     known = ", ".join(sorted(BEHAVIOURS))
                     raise ValueError(
-                        f"{where}: unknown behaviour {spec.behaviour!r} (known: {known})"
+                        f"{where}.behaviour: unknown behaviour {spec.behaviour!r} (known: {known})"
                     )
                 if factory.needs_map and spec.map is None:
-                    raise ValueError(f"{where}: behaviour {spec.behaviour!r} needs a map")
+                    raise ValueError(f"{where}.behaviour: behaviour {spec.behaviour!r} needs a map")
                 if factory.needs_target and spec.target is None:
-                    raise ValueError(f"{where}: behaviour {spec.behaviour!r} needs a target")
+                    raise ValueError(
+                        f"{where}.behaviour: behaviour {spec.behaviour!r} needs a target"
+                    )
             elif spec.behaviour is not None:
-                raise ValueError(f"{where}: a {spec.kind} has children, not a behaviour")
-            for condition in (*spec.when, *spec.complete_when):
-                problem = check_condition(condition)
-                if problem:
-                    raise ValueError(f"{where}: {problem}")
+                raise ValueError(f"{where}.behaviour: a {spec.kind} has children, not a behaviour")
+            for key, conditions in (("when", spec.when), ("complete_when", spec.complete_when)):
+                for condition in conditions:
+                    problem = check_condition(condition)
+                    if problem:
+                        raise ValueError(f"{where}.{key}: {problem}")
             seen[spec.id] = spec
         for spec in self.goal:
             if spec.kind != "leaf" and not any(child.parent == spec.id for child in self.goal):
@@ -175,7 +180,8 @@ def parse_tree(text: str, source: str = "<string>") -> TreeSpec:
         message = str(first["msg"]).removeprefix("Value error, ")
         if not loc and message.startswith("goal."):
             place, message = message.split(": ", 1)
-            loc = ("goal", int(place.split(".")[1]), "id")
+            parts = place.split(".")
+            loc = ("goal", int(parts[1]), parts[2] if len(parts) > 2 else "id")
         where = ".".join(str(part) for part in loc)
         line, col = locate_toml_key(text, loc) if loc else (None, None)
         prefix = f"{where}: " if where else ""
