@@ -30,6 +30,10 @@ class InputError(AttentionalError):
         self.col = col
         super().__init__(self.one_line())
 
+    def __reduce__(self) -> tuple[type[InputError], tuple[str, str, int | None, int | None]]:
+        # Lets the error cross from a worker process to the parent intact.
+        return (type(self), (self.source, self.message, self.line, self.col))
+
     def one_line(self) -> str:
         """The error as a single line, ``FILE[:LINE[:COL]]: message``."""
         where = self.source

@@ -234,3 +234,13 @@ def test_forward_models_writes_its_folder(tmp_path: Path) -> None:
         "sim-00000.json",
         "sim-00001.json",
     ]
+
+
+def test_more_simulations_reuse_the_records_of_fewer(fig3_one_worker: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "grown"
+    fewer = ["--simulations", str(SIMULATIONS - 1), "--iterations", SMALL[3]]
+    assert main(["experiment", "fig3", "--out", str(folder), *fewer, "--workers", "1"]) == 0
+    first = (folder / "simulations" / "sim-00000.json").read_bytes()
+    assert main(["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", "1"]) == 0
+    assert (folder / "simulations" / "sim-00000.json").read_bytes() == first
+    assert _bytes(folder) == _bytes(fig3_one_worker)

@@ -29,12 +29,20 @@ Task = Callable[[ExperimentConfig, int], dict[str, Any]]
 """``task(config, index) -> record``: one simulation, run in a worker process."""
 
 
+NOT_IN_RECORDS = ("simulations", "trace_simulation", "bootstrap_resamples")
+"""Experiment fields that change the final files but no simulation's record: a run with
+more simulations, another traced simulation or more resamples reuses the records."""
+
+
 def fingerprint(config: ExperimentConfig, kind: str) -> str:
-    """A hash of everything a simulation's result depends on (the worker count excluded)."""
+    """A hash of everything a simulation's record depends on (the worker count excluded)."""
     from attentional import __version__
 
+    settings = config.model_dump(mode="json")
+    for name in NOT_IN_RECORDS:
+        settings["experiment"].pop(name, None)
     text = json.dumps(
-        {"kind": kind, "config": config.model_dump(mode="json"), "version": __version__},
+        {"kind": kind, "config": settings, "version": __version__},
         sort_keys=True,
     )
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
