@@ -36,6 +36,19 @@ NONE = -1
 """Index stored when no goal won a sub-space."""
 
 
+_STEP_FIELDS = (
+    "motor_goal",
+    "motor_leaf",
+    "gripper_leaf",
+    "action",
+    "position",
+    "energy",
+    "carrying",
+    "switched",
+    "suspended",
+)
+
+
 @dataclass
 class Trace:
     """A growing record of one session; :meth:`arrays` freezes it.
@@ -43,15 +56,22 @@ class Trace:
     Attributes:
         goal_ids: Every goal's id, in the order of the per-goal columns.
         goal_names: Their display names.
+        with_goals: Keep the per-goal indices (False: only the per-step fields and
+            events, enough for the experiments' measures and cheaper).
     """
 
     goal_ids: list[str]
     goal_names: list[str]
-    _rows: dict[str, list[Any]] = field(default_factory=dict)
+    with_goals: bool = True
+    _columns: dict[str, list[Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        names = (*_STEP_FIELDS, *EVENT_KEYS, *(GOAL_FIELDS if self.with_goals else ()))
+        self._columns = {name: [] for name in names}
 
     def record(
         self,
-        goal_values: dict[str, list[float]],
+        goal_values: dict[str, list[float]] | None,
         motor_goal: int,
         motor_leaf: int,
         gripper_leaf: int,
@@ -64,43 +84,44 @@ class Trace:
         events: dict[str, Any],
     ) -> None:
         """Append one step (the state *before* the action, the events it caused)."""
-        row: dict[str, Any] = {
-            "motor_goal": motor_goal,
-            "motor_leaf": motor_leaf,
-            "gripper_leaf": gripper_leaf,
-            "action": action,
-            "position": position,
-            "energy": energy,
-            "carrying": carrying,
-            "switched": switched,
-            "suspended": suspended,
-        }
-        row.update(goal_values)
+        columns = self._columns
+        for name, value in zip(
+            _STEP_FIELDS,
+            (motor_goal, motor_leaf, gripper_leaf, action, position, energy, carrying, switched,
+             suspended),
+            strict=True,
+        ):
+            columns[name].append(value)
         for key in EVENT_KEYS:
-            row[key] = int(events.get(key, 0))
-        for key, value in row.items():
-            self._rows.setdefault(key, []).append(value)
+            columns[key].append(int(events.get(key, 0)))
+        if self.with_goals:
+            if goal_values is None:
+                raise ValueError("this trace keeps the goals' indices: pass goal_values")
+            for name in GOAL_FIELDS:
+                columns[name].append(goal_values[name])
 
     def __len__(self) -> int:
-        return len(self._rows.get("energy", []))
+        return len(self._columns["energy"])
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The trace as named arrays."""
+        """The trace as named arrays (without the per-goal ones unless ``with_goals``)."""
+        columns = self._columns
         out: dict[str, np.ndarray] = {
             "goal_ids": np.array(self.goal_ids, dtype=np.str_),
             "goal_names": np.array(self.goal_names, dtype=np.str_),
         }
         steps = len(self)
-        for name in GOAL_FIELDS:
-            out[name] = np.array(self._rows.get(name, []), dtype=np.float64).reshape(
-                steps, len(self.goal_ids)
-            )
+        if self.with_goals:
+            for name in GOAL_FIELDS:
+                out[name] = np.array(columns[name], dtype=np.float64).reshape(
+                    steps, len(self.goal_ids)
+                )
         for name in ("motor_goal", "motor_leaf", "gripper_leaf", "energy", *EVENT_KEYS):
-            out[name] = np.array(self._rows.get(name, []), dtype=np.int64)
+            out[name] = np.array(columns[name], dtype=np.int64)
         for name in ("carrying", "switched", "suspended"):
-            out[name] = np.array(self._rows.get(name, []), dtype=np.bool_)
+            out[name] = np.array(columns[name], dtype=np.bool_)
         for name in ("action", "position"):
-            out[name] = np.array(self._rows.get(name, []), dtype=np.int64).reshape(steps, 2)
+            out[name] = np.array(columns[name], dtype=np.int64).reshape(steps, 2)
         return out
 
 

@@ -88,19 +88,19 @@ def fig3(
     for column in (
         "level",
         "ratio",
-        "95% interval",
+        "95% CI",
         "vs shortest",
         "n",
         "deliveries",
         "switching",
-        "P(coll.)",
-        "coll./1000",
+        "P(coll)",
+        "coll/1k",
     ):
         table.add_column(column, justify="right")
     for row in summary["fig3"]:
         key = str(row["iterations"])
         interval = (
-            f"[{_number(row['ci_low'])}, {_number(row['ci_high'])}]"
+            f"{_number(row['ci_low'])}-{_number(row['ci_high'])}"
             if row["ci_low"] is not None
             else "-"
         )

@@ -21,6 +21,7 @@ from attentional.experiments.executor import run_all
 from attentional.experiments.metrics import bootstrap_interval
 from attentional.experiments.simulation import (
     _layout,
+    exact_maps,
     level_maps,
     run_level,
     run_pretrain_simulation,
@@ -78,8 +79,10 @@ def check_inputs(config: ExperimentConfig) -> None:
     Raises:
         InputError: If the map or the goals tree file is missing or invalid.
     """
-    _layout(config.experiment.map)
+    layout = _layout(config.experiment.map)
     load_tree(config.experiment.goals)
+    # Worker processes are forked from this one: the exact maps computed here are shared.
+    exact_maps(layout, config.training, config.world)
 
 
 def run_fig3(

@@ -70,6 +70,7 @@ def run_session(
     pretrain_steps: int | None = None,
     record_trace: bool = True,
     on_step: Any = None,
+    trace_goals: bool = True,
 ) -> SessionResult:
     """Run one session of the agent in ``env`` until it ends.
 
@@ -80,6 +81,7 @@ def run_session(
         pretrain_steps: Forward-model pre-training steps before the session (None: the
             agent's ``forward_model_pretrain_steps``).
         record_trace: Keep the step-by-step trace.
+        trace_goals: Keep every goal's indices in it (False: steps and events only).
         on_step: Optional callback ``(env, agent, step_info)`` after each step (live view).
     """
     observation, info = env.reset(seed=seed)
@@ -92,7 +94,11 @@ def run_session(
         agent.pretrain(watch_moving_objects(base, pretrain_steps, seed=seed + 7_919))
     goals = agent.all_goals
     index_of = {id(goal): i for i, goal in enumerate(goals)}
-    trace = Trace([g.id for g in goals], [g.name for g in goals]) if record_trace else None
+    trace = (
+        Trace([g.id for g in goals], [g.name for g in goals], with_goals=trace_goals)
+        if record_trace
+        else None
+    )
     totals = dict.fromkeys(SUMMARY_KEYS, 0)
     totals["min_energy"] = int(observation["energy"][0])
     previous_motor_goal: str | None = None
@@ -118,12 +124,16 @@ def run_session(
         totals["recharges"] += int(info["recharge"])
         totals["min_energy"] = min(totals["min_energy"], int(observation["energy"][0]))
         if trace is not None:
-            goal_values = {
-                "action_index": [g.action_index for g in goals],
-                "sensory": [g.sensory for g in goals],
-                "motor": [g.motor for g in goals],
-                "boundary": [g.boundary for g in goals],
-            }
+            goal_values = (
+                {
+                    "action_index": [g.action_index for g in goals],
+                    "sensory": [g.sensory for g in goals],
+                    "motor": [g.motor for g in goals],
+                    "boundary": [g.boundary for g in goals],
+                }
+                if trace_goals
+                else None
+            )
             trace.record(
                 goal_values,
                 motor_goal=_index(index_of, decision.motor_goal),

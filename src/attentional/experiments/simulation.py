@@ -100,7 +100,9 @@ def run_level(
     agent = AttentionalAgent(
         layout, maps, tree=tree, config=config.agent, world=config.world, seed=seed
     )
-    result = run_session(env, agent, seed=seed, pretrain_steps=pretrain_steps)
+    result = run_session(
+        env, agent, seed=seed, pretrain_steps=pretrain_steps, trace_goals=record_trace
+    )
     assert result.trace is not None
     trace = result.trace.arrays()
     cycles = cycles_of(trace)
