@@ -64,7 +64,7 @@ def fig3(summary: dict[str, Any], path: Path) -> None:
     axes.set_ylabel("ratio of path lengths A-B-C-A")
     axes.set_ylim(0, 1.05)
     axes.set_title(f"Fig. 3: {summary['simulations']} simulations on {summary['map']}")
-    axes.legend(loc="lower right", fontsize=8)
+    axes.legend(loc="lower right", bbox_to_anchor=(1.0, 0.07), fontsize=8)
     axes.grid(alpha=0.3)
     figure.tight_layout()
     _save(figure, path)
@@ -220,25 +220,47 @@ def value_maps(
     path: Path,
     goals: tuple[str, ...] = ("goto_A", "goto_B", "goto_C"),
 ) -> None:
-    """Heatmaps of the greedy value of goto maps at every level (rows: goals, columns: levels)."""
+    """Heatmaps of ``max_a Q`` of the goto maps at every level (rows: goals, columns: levels).
+
+    Walls are white; cells with no positive value yet (``max_a Q <= 0``: the
+    map knows no way to the target from there) are grey, so the coverage of a
+    partly trained map shows. A power scale keeps the small values far from
+    the target visible.
+    """
+    import matplotlib.colors as colors
+
     plt = _pyplot()
     levels = list(maps)
     figure, grid = plt.subplots(
         len(goals), len(levels), figsize=(2.6 * len(levels), 1.7 * len(goals)), squeeze=False
     )
     blocked = layout.cells == 1
+    cmap = plt.get_cmap("viridis").with_extremes(bad="white")
     for row, goal in enumerate(goals):
         for col, level in enumerate(levels):
             axes = grid[row][col]
-            values = maps[level][goal].max(axis=1).reshape(layout.shape)
-            shown = np.ma.masked_where(blocked, values)
-            axes.imshow(shown, cmap="viridis", interpolation="nearest")
+            table = maps[level][goal]
+            values = np.clip(table.max(axis=1).reshape(layout.shape), 0.0, None)
+            untouched = (table.max(axis=1) <= 0.0).reshape(layout.shape) & ~blocked
+            axes.imshow(
+                np.ma.masked_where(blocked | untouched, values),
+                cmap=cmap,
+                norm=colors.PowerNorm(0.25, vmin=0.0, vmax=max(float(values.max()), 1e-9)),
+                interpolation="nearest",
+            )
+            grey = np.zeros((*layout.shape, 4))
+            grey[untouched] = (0.6, 0.6, 0.6, 1.0)
+            axes.imshow(grey, interpolation="nearest")
             axes.set_xticks([])
             axes.set_yticks([])
             if row == 0:
                 axes.set_title(_level_label(level), fontsize=9)
             if col == 0:
                 axes.set_ylabel(goal, fontsize=9)
-    figure.suptitle("max_a Q(s, a) of the goto maps (walls masked)", fontsize=10)
+            axes.set_xlabel(f"{untouched.sum() / (~blocked).sum():.0%} with no value", fontsize=7)
+    figure.suptitle(
+        "max_a Q(s, a) of the goto maps (power scale; white: walls, grey: no value yet)",
+        fontsize=10,
+    )
     figure.tight_layout()
     _save(figure, path)
