@@ -9,8 +9,9 @@ trained on it); everything that changes is learned from observations only.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -21,8 +22,7 @@ from attentional.world.layout import Layout
 from attentional.world.objects import CellKind, ObservedClass
 
 
-@dataclass(frozen=True)
-class TrackedObject:
+class TrackedObject(NamedTuple):
     """A moving object as the agent sees it at one step.
 
     Attributes:
@@ -42,7 +42,7 @@ class TrackedObject:
     in_range: bool
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Percept:
     """What the agent knows at one step: its own state and its estimate of the world.
 
@@ -66,9 +66,14 @@ class Percept:
     new_static: dict[CellKind, tuple[Cell, ...]]
     charged_plus: frozenset[Cell]
 
-    def predicted_cells(self) -> set[Cell]:
+    @functools.cached_property
+    def predicted(self) -> frozenset[Cell]:
         """Cells predicted occupied by a moving object at ``t + 1``."""
-        return {obj.predicted_next for obj in self.moving}
+        return frozenset(obj.predicted_next for obj in self.moving)
+
+    def predicted_cells(self) -> frozenset[Cell]:
+        """Cells predicted occupied by a moving object at ``t + 1`` (see :attr:`predicted`)."""
+        return self.predicted
 
 
 _STATIC_KINDS = (CellKind.SOBJ, CellKind.PLUS, CellKind.MINUS)
@@ -109,8 +114,9 @@ class Observer:
         reach = self.attention_range - 1
         moving: list[TrackedObject] = []
         tracked: dict[int, TrackedObject] = {}
-        ids = observation["mobj_ids"][observation["mobj_mask"].astype(bool)].tolist()
-        cells = observation["mobj_positions"][observation["mobj_mask"].astype(bool)].tolist()
+        seen = observation["mobj_mask"].astype(bool)
+        ids = observation["mobj_ids"][seen].tolist()
+        cells = observation["mobj_positions"][seen].tolist()
         for object_id, (r, c) in zip(ids, cells, strict=True):
             cell = (int(r), int(c))
             in_range = max(abs(r - row), abs(c - col)) <= reach

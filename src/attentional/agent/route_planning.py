@@ -21,6 +21,28 @@ from attentional.world.objects import CellKind
 STAY = 0
 
 
+_HAZARD_TABLES: dict[int, tuple[Layout, dict[tuple[Cell, tuple[Cell, ...]], list[bool]]]] = {}
+
+
+def _hazards(layout: Layout, here: Cell, moves: Sequence[Cell]) -> list[bool]:
+    """Per motor action from ``here``: whether its target is an SObj, the border or an Obj-."""
+    entry = _HAZARD_TABLES.get(id(layout))
+    if entry is None or entry[0] is not layout:
+        entry = _HAZARD_TABLES[id(layout)] = (layout, {})
+    key = (here, tuple(moves))
+    flags = entry[1].get(key)
+    if flags is None:
+        flags = []
+        for d_row, d_col in moves:
+            target = (here[0] + d_row, here[1] + d_col)
+            flags.append(
+                target != here
+                and (layout.is_blocked(target) or layout.kind_at(target) == CellKind.MINUS)
+            )
+        entry[1][key] = flags
+    return flags
+
+
 def allowed_moves(
     percept: Percept,
     moves: Sequence[Cell],
@@ -39,9 +61,12 @@ def allowed_moves(
         The allowed action indices, in action order (possibly empty).
     """
     here = percept.cell
+    hazards = _hazards(layout, here, moves) if refuse_hazards else None
+    if not percept.moving:
+        return [a for a in range(len(moves)) if hazards is None or not hazards[a]]
     # Moving objects never enter the terminals (SPEC 1.4): a prediction there is ignored.
     terminals = (layout.terminal_a, layout.terminal_b, layout.terminal_c)
-    predicted = percept.predicted_cells().difference(terminals)
+    predicted = percept.predicted.difference(terminals)
     # A swap: an object now at the target cell is predicted to move onto the agent's cell.
     swapping = (
         set()
@@ -53,11 +78,7 @@ def allowed_moves(
         target = (here[0] + d_row, here[1] + d_col)
         if target in predicted or (target != here and target in swapping):
             continue
-        if (
-            refuse_hazards
-            and target != here
-            and (layout.is_blocked(target) or layout.kind_at(target) == CellKind.MINUS)
-        ):
+        if hazards is not None and hazards[action]:
             continue
         allowed.append(action)
     return allowed
@@ -74,20 +95,21 @@ def best_action(
 
     Args:
         values: The value map's action values at the current state.
-        allowed: The allowed actions.
-        rng: The agent's generator, for random tie-breaking.
+        allowed: The allowed actions, in action order.
+        rng: The agent's generator, for random tie-breaking (drawn only on a tie).
         tolerance: Actions within this of the best tie.
         guide: Action values of another map that break ties first (avoid leaves:
             the map of the motor goal that would win without the avoid goals).
     """
     if not allowed:
         return STAY
-    candidates = np.asarray(allowed)
-    scores = values[candidates]
-    tied = candidates[scores >= scores.max() - tolerance]
+    row = values.tolist()
+    best = max(row[action] for action in allowed)
+    tied = [action for action in allowed if row[action] >= best - tolerance]
     if guide is not None and len(tied) > 1:
-        guide_scores = guide[tied]
-        tied = tied[guide_scores >= guide_scores.max() - tolerance]
+        steer = guide.tolist()
+        best_steer = max(steer[action] for action in tied)
+        tied = [action for action in tied if steer[action] >= best_steer - tolerance]
     if len(tied) == 1:
         return int(tied[0])
     return int(tied[int(rng.integers(len(tied)))])
