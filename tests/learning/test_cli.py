@@ -194,9 +194,9 @@ def test_bad_inputs_are_one_line_and_write_nothing(map_file, tmp_path, capsys):
     cases = [
         (["--map", str(tmp_path / "nope.txt")], "no such map file"),
         (["--map", str(ragged)], f"{ragged}:2:4: ragged rows"),
-        (["--config", str(bad_config)], f"{bad_config}: epsilon:"),
-        (["--config", str(unknown_config)], f"{unknown_config}: epsilom: Extra inputs"),
-        (["--config", str(broken_config)], f"{broken_config}: not valid TOML"),
+        (["--config", str(bad_config)], f"{bad_config}:1:11: epsilon:"),
+        (["--config", str(unknown_config)], f"{unknown_config}:1:11: epsilom: Extra inputs"),
+        (["--config", str(broken_config)], f"{broken_config}:1:11: invalid TOML"),
         (["--config", str(events_config)], "energy_p_minus + energy_p_plus must not exceed 1"),
     ]
     for flags, message in cases:

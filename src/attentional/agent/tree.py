@@ -6,7 +6,6 @@ removes or reweights a goal by editing a copy and passing its path.
 
 from __future__ import annotations
 
-import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Literal
@@ -15,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from attentional.agent.conditions import check_condition
 from attentional.errors import InputError
-from attentional.world.scenario import locate_toml_key
+from attentional.inputs import load_toml, locate_toml_key, read_text
 
 GoalKind = Literal["sequence", "selector", "leaf"]
 
@@ -153,12 +152,7 @@ def load_tree(path: str | Path | None = None) -> TreeSpec:
         text = resources.files("attentional.data").joinpath(DEFAULT_TREE).read_text("utf-8")
     else:
         source = str(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise InputError(source, "no such goals tree file") from None
-        except (OSError, UnicodeDecodeError) as error:
-            raise InputError(source, f"cannot read the goals tree: {error}") from None
+        text = read_text(path, "goals tree")
     return parse_tree(text, source)
 
 
@@ -168,10 +162,7 @@ def parse_tree(text: str, source: str = "<string>") -> TreeSpec:
     Raises:
         InputError: Naming the file, line and column of the first fault.
     """
-    try:
-        document = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(source, f"invalid TOML: {error}") from None
+    document = load_toml(text, source)
     try:
         return TreeSpec.model_validate(document)
     except ValidationError as error:

@@ -9,7 +9,6 @@ written atomically.
 from __future__ import annotations
 
 import json
-import tomllib
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -20,6 +19,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from attentional.errors import InputError
+from attentional.inputs import load_toml, locate_toml_key, read_text
 from attentional.io import write_json_atomic
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import OPTIMAL, save_value_map
@@ -42,20 +42,15 @@ def load_training_config(path: Path) -> TrainingConfig:
     Raises:
         InputError: If it cannot be read, is not TOML, or has a bad field.
     """
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(path, "no such config file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(path, f"cannot read the config: {error}") from None
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(path, f"not valid TOML: {error}") from None
+    text = read_text(path, "config")
+    data = load_toml(text, path)
     try:
         return TrainingConfig.model_validate(data)
     except ValidationError as error:
         first = error.errors()[0]
         where = ".".join(str(part) for part in first["loc"])
-        raise InputError(path, f"{where}: {first['msg']}") from None
+        line, col = locate_toml_key(text, tuple(first["loc"]))
+        raise InputError(path, f"{where}: {first['msg']}", line, col) from None
 
 
 def parse_counts(text: str, flag: str) -> list[int]:

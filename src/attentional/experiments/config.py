@@ -10,7 +10,6 @@ field (the value is read as TOML: ``--set agent.commitment=false``).
 
 from __future__ import annotations
 
-import re
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -20,9 +19,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.agent.config import AgentConfig
 from attentional.errors import InputError
+from attentional.inputs import load_toml, locate_toml_key, read_text
 from attentional.learning.config import TrainingConfig
 from attentional.world.config import WorldConfig
-from attentional.world.scenario import locate_toml_key
 
 
 class RunConfig(BaseModel):
@@ -90,17 +89,8 @@ def load_config(
     text = ""
     source = str(path) if path is not None else "<defaults>"
     if path is not None:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise InputError(source, "no such config file") from None
-        except (OSError, UnicodeDecodeError) as error:
-            raise InputError(source, f"cannot read the config: {error}") from None
-        try:
-            loaded = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as error:
-            message, line, col = _toml_error_position(str(error), text)
-            raise InputError(source, f"invalid TOML: {message}", line, col) from None
+        text = read_text(path, "config")
+        loaded = load_toml(text, source)
         for section, values in loaded.items():
             if isinstance(values, dict) and isinstance(document.get(section), dict):
                 document[section].update(values)
@@ -125,20 +115,6 @@ def load_config(
                 raise InputError(f"--set {override}", message) from None
         line, col = locate_toml_key(text, loc[:2]) if text else (None, None)
         raise InputError(source, message, line, col) from None
-
-
-_TOML_POSITION = re.compile(r"^(?P<message>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$")
-_TOML_END = " (at end of document)"
-
-
-def _toml_error_position(error: str, text: str) -> tuple[str, int | None, int | None]:
-    """Split tomllib's ``... (at line L, column C)`` into the message and its position."""
-    match = _TOML_POSITION.match(error)
-    if match:
-        return match["message"], int(match["line"]), int(match["col"])
-    if error.endswith(_TOML_END):
-        return error[: -len(_TOML_END)], text.count("\n") + 1, len(text) - text.rfind("\n")
-    return error, None, None
 
 
 def _parse_override(override: str) -> tuple[str, str, Any]:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from attentional.errors import InputError
+from attentional.inputs import read_text
 from attentional.world.grid import Cell
 from attentional.world.objects import CELL_OBJECTS, SYMBOL_TO_KIND, CellKind
 
@@ -258,11 +259,6 @@ def load_map(name_or_path: str | Path) -> Layout:
         resource = resources.files("attentional.data").joinpath("maps", f"{text_name}.txt")
         return parse_map(resource.read_text(encoding="utf-8"), f"{text_name}", name=text_name)
     path = Path(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        known = ", ".join(shipped_maps())
-        raise InputError(path, f"no such map file (shipped maps: {known})") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(path, f"cannot read the map: {error}") from None
+    known = ", ".join(shipped_maps())
+    text = read_text(path, "map", missing=f"no such map file (shipped maps: {known})")
     return parse_map(text, path)

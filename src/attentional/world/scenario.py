@@ -27,8 +27,6 @@ Instead of ``[[moving]]`` entries a scenario may ask for generated objects:
 
 from __future__ import annotations
 
-import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -36,6 +34,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.errors import InputError
+from attentional.inputs import load_toml, locate_toml_key, read_text
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout, load_map, shipped_maps
 from attentional.world.moving import (
@@ -124,13 +123,7 @@ def load_scenario(path: str | Path) -> Scenario:
         InputError: ``FILE:LINE:COL: what is wrong`` for the first fault.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(path, "no such scenario file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(path, f"cannot read the scenario: {error}") from None
-    return parse_scenario(text, path)
+    return parse_scenario(read_text(path, "scenario"), path)
 
 
 def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
@@ -142,15 +135,7 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
         InputError: Naming file, line and column of the first fault.
     """
     source = str(source)
-    try:
-        document = tomllib.loads(text)
-    except RecursionError:
-        raise InputError(source, "invalid TOML: arrays or tables nested too deeply") from None
-    except tomllib.TOMLDecodeError as error:
-        match = re.search(r"\(at line (\d+), column (\d+)\)", str(error))
-        message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(error))
-        line, col = (int(match.group(1)), int(match.group(2))) if match else (None, None)
-        raise InputError(source, f"invalid TOML: {message}", line, col) from None
+    document = load_toml(text, source)
     try:
         spec = ScenarioSpec.model_validate(document)
     except ValidationError as error:
@@ -247,73 +232,3 @@ def _without_union_tag(loc: tuple[int | str, ...]) -> tuple[int | str, ...]:
         for i, part in enumerate(loc)
         if not (i > 0 and isinstance(loc[i - 1], int) and part in {"patrol", "loop", "cells"})
     )
-
-
-_HEADER = re.compile(r"^\s*\[\[?\s*([A-Za-z0-9_.\-]+)\s*\]\]?")
-
-
-def locate_toml_key(text: str, loc: tuple[Any, ...]) -> tuple[int | None, int | None]:
-    """Best-effort 1-based ``(line, column)`` of a key path in a TOML document.
-
-    Handles what our files use: top-level keys, ``[table]`` keys,
-    ``[[array]]`` entries by index, and the elements of an inline array of
-    pairs (``cells = [[1, 2], [1, 3]]``) by index. Returns the position of the
-    value after ``key =``; the table header when the key is absent; ``(None,
-    None)`` when nothing matches.
-    """
-    lines = text.splitlines()
-    table: tuple[Any, ...] = ()
-    counts: dict[str, int] = {}
-    header_line: int | None = None
-    parts = [part for part in loc if isinstance(part, str | int)]
-    want_table: tuple[Any, ...] = ()
-    key: Any = None
-    if parts and len(parts) >= 2 and isinstance(parts[1], int):
-        want_table, rest = (parts[0], parts[1]), parts[3:]
-        key = parts[2] if len(parts) > 2 else None
-    elif len(parts) >= 2:
-        want_table, key, rest = (parts[0],), parts[1], parts[2:]
-    else:
-        want_table, key, rest = (), (parts[0] if parts else None), []
-    for number, line in enumerate(lines, start=1):
-        header = _HEADER.match(line)
-        if header:
-            name = header.group(1)
-            if line.lstrip().startswith("[["):
-                counts[name] = counts.get(name, -1) + 1
-                table = (name, counts[name])
-            else:
-                table = (name,)
-            if table == want_table:
-                header_line = number
-            continue
-        if table != want_table or key is None:
-            continue
-        match = re.match(rf"^\s*{re.escape(str(key))}\s*=\s*", line)
-        if match:
-            col = match.end() + 1
-            if rest and isinstance(rest[0], int):
-                col = _nth_pair_column(line, match.end(), rest[0]) or col
-            return number, col
-    if header_line is None and key is not None:
-        # A key that is really a table name (``[generate]``).
-        for number, line in enumerate(lines, start=1):
-            header = _HEADER.match(line)
-            if header and header.group(1) == str(key):
-                return number, 1
-    return header_line, (1 if header_line else None)
-
-
-def _nth_pair_column(line: str, start: int, index: int) -> int | None:
-    depth, seen = 0, -1
-    for position in range(start, len(line)):
-        char = line[position]
-        if char == "[":
-            depth += 1
-            if depth == 2:
-                seen += 1
-                if seen == index:
-                    return position + 1
-        elif char == "]":
-            depth -= 1
-    return None

@@ -1,0 +1,134 @@
+"""Reading the project's input files: text and TOML, with one-line errors that say where.
+
+Every reader of a user's file (maps, scenarios, goals trees, configs) goes
+through here, so that a missing file, an unreadable one and bad TOML give the
+same kind of message: ``FILE: no such ... file``, ``FILE: cannot read ...``,
+``FILE:LINE:COL: invalid TOML: ...``.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from attentional.errors import InputError
+
+
+def read_text(path: str | Path, what: str, missing: str | None = None) -> str:
+    """The UTF-8 text of a user's file.
+
+    Args:
+        path: The file.
+        what: What it is, for messages (``"scenario"``, ``"goals tree"``, ...).
+        missing: The message when it does not exist (``"no such {what} file"`` by default).
+
+    Raises:
+        InputError: If it is missing, unreadable or not UTF-8.
+    """
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(path, missing or f"no such {what} file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(path, f"cannot read the {what}: {error}") from None
+
+
+_TOML_POSITION = re.compile(r"^(?P<message>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$")
+_TOML_END = " (at end of document)"
+
+
+def load_toml(text: str, source: str | Path) -> dict[str, Any]:
+    """Parse TOML text.
+
+    Raises:
+        InputError: ``FILE:LINE:COL: invalid TOML: what`` (the position where tomllib gives one).
+    """
+    try:
+        return tomllib.loads(text)
+    except RecursionError:
+        raise InputError(source, "invalid TOML: arrays or tables nested too deeply") from None
+    except tomllib.TOMLDecodeError as error:
+        message, line, col = _toml_error_position(str(error), text)
+        raise InputError(source, f"invalid TOML: {message}", line, col) from None
+
+
+def _toml_error_position(error: str, text: str) -> tuple[str, int | None, int | None]:
+    """Split tomllib's ``... (at line L, column C)`` into the message and its position."""
+    match = _TOML_POSITION.match(error)
+    if match:
+        return match["message"], int(match["line"]), int(match["col"])
+    if error.endswith(_TOML_END):
+        return error[: -len(_TOML_END)], text.count("\n") + 1, len(text) - text.rfind("\n")
+    return error, None, None
+
+
+_HEADER = re.compile(r"^\s*\[\[?\s*([A-Za-z0-9_.\-]+)\s*\]\]?")
+
+
+def locate_toml_key(text: str, loc: tuple[Any, ...]) -> tuple[int | None, int | None]:
+    """Best-effort 1-based ``(line, column)`` of a key path in a TOML document.
+
+    Handles what our files use: top-level keys, ``[table]`` keys,
+    ``[[array]]`` entries by index, and the elements of an inline array of
+    pairs (``cells = [[1, 2], [1, 3]]``) by index. Returns the position of the
+    value after ``key =``; the table header when the key is absent; ``(None,
+    None)`` when nothing matches.
+    """
+    lines = text.splitlines()
+    table: tuple[Any, ...] = ()
+    counts: dict[str, int] = {}
+    header_line: int | None = None
+    parts = [part for part in loc if isinstance(part, str | int)]
+    want_table: tuple[Any, ...] = ()
+    key: Any = None
+    if parts and len(parts) >= 2 and isinstance(parts[1], int):
+        want_table, rest = (parts[0], parts[1]), parts[3:]
+        key = parts[2] if len(parts) > 2 else None
+    elif len(parts) >= 2:
+        want_table, key, rest = (parts[0],), parts[1], parts[2:]
+    else:
+        want_table, key, rest = (), (parts[0] if parts else None), []
+    for number, line in enumerate(lines, start=1):
+        header = _HEADER.match(line)
+        if header:
+            name = header.group(1)
+            if line.lstrip().startswith("[["):
+                counts[name] = counts.get(name, -1) + 1
+                table = (name, counts[name])
+            else:
+                table = (name,)
+            if table == want_table:
+                header_line = number
+            continue
+        if table != want_table or key is None:
+            continue
+        match = re.match(rf"^\s*{re.escape(str(key))}\s*=\s*", line)
+        if match:
+            col = match.end() + 1
+            if rest and isinstance(rest[0], int):
+                col = _nth_pair_column(line, match.end(), rest[0]) or col
+            return number, col
+    if header_line is None and key is not None:
+        # A key that is really a table name (``[generate]``).
+        for number, line in enumerate(lines, start=1):
+            header = _HEADER.match(line)
+            if header and header.group(1) == str(key):
+                return number, 1
+    return header_line, (1 if header_line else None)
+
+
+def _nth_pair_column(line: str, start: int, index: int) -> int | None:
+    depth, seen = 0, -1
+    for position in range(start, len(line)):
+        char = line[position]
+        if char == "[":
+            depth += 1
+            if depth == 2:
+                seen += 1
+                if seen == index:
+                    return position + 1
+        elif char == "]":
+            depth -= 1
+    return None
