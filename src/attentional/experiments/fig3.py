@@ -19,6 +19,7 @@ from attentional.agent.tree import load_tree
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import run_all
 from attentional.experiments.metrics import bootstrap_interval
+from attentional.experiments.session import SUMMARY_KEYS
 from attentional.experiments.simulation import (
     _layout,
     exact_maps,
@@ -35,24 +36,15 @@ CSV_COLUMNS = (
     "level",
     "moving_objects",
     "outcome",
-    "deliveries",
-    "depleted",
-    "steps",
-    "recharges",
-    "switches_to_power",
+    *SUMMARY_KEYS,
     "switch_success",
-    "avoidance_activations",
-    "collisions_mobj",
-    "bumps_sobj",
-    "touches_minus",
-    "collected_plus",
-    "min_energy",
     "cycles",
     "recharge_cycles",
     "mean_recharge_cycle_length",
     "shortest_length_sum",
     "recharge_cycle_length_sum",
 )
+"""The columns of ``simulations.csv``: a session's summary, then the cycle measures."""
 
 
 def _fig3_task(config: ExperimentConfig, index: int) -> dict[str, Any]:
