@@ -379,3 +379,20 @@ def test_moving_objects_with_duplicate_ids_are_refused():
     cell = (2, 25)
     with pytest.raises(InputError, match="moving object 3: duplicate id"):
         GridWorldEnv(map="fig2", moving=[MovingObject(3, (cell,)), MovingObject(3, (cell,))])
+
+
+def test_reset_options_start_the_agent_elsewhere():
+    import pytest
+
+    from attentional.world.env import GridWorldEnv
+
+    env = GridWorldEnv(map="fig2", moving=0)
+    obs, _ = env.reset(seed=0, options={"agent": [10, 3], "energy": 575, "carrying": True})
+    assert obs["position"].tolist() == [10, 3]
+    assert obs["energy"].tolist() == [575]
+    assert int(obs["carrying"]) == 1
+    obs, _ = env.reset(seed=0)
+    assert obs["energy"].tolist() == [1000]
+    for bad in ({"agent": [9, 6]}, {"energy": 0}, {"energy": 1001}, {"speed": 2}):
+        with pytest.raises(ValueError):
+            env.reset(seed=0, options=bad)

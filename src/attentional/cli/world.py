@@ -65,7 +65,7 @@ def check(
     bad = 0
     for path in files:
         try:
-            if path.suffix == ".toml":
+            if path.suffix.lower() == ".toml":
                 load_scenario(path)
             else:
                 if not path.exists():

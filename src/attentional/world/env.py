@@ -139,6 +139,15 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         """Start a session: agent at A, full energy, no item.
 
         With generated moving objects, a new set is drawn from the seeded generator.
+
+        Args:
+            seed: Seeds the env's generator (moving objects, erratic pauses).
+            options: Start somewhere else, for experiments and tests: ``"agent"``
+                (a ``(row, col)`` cell that is not an SObj), ``"energy"`` (1 to
+                ``max_energy``), ``"carrying"`` (bool).
+
+        Raises:
+            ValueError: For an unknown option or a value out of range.
         """
         super().reset(seed=seed)
         rng = self.np_random
@@ -147,7 +156,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         else:
             config = self.config
             if self._pools is None:
-                self._pools = placement_pools(self.layout)
+                self._pools = placement_pools(self.layout, self.config.connectivity)
             objects = generate_moving_objects(
                 self.layout,
                 rng,
@@ -158,10 +167,29 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
                 pools=self._pools,
             )
         self.world = World(self.layout, objects, self.config, rng)
+        self._apply_start_options(options or {})
         # The observation's MObj slots are filled in id order, whatever the order of the objects.
         self._id_order = sorted(range(len(objects)), key=lambda i: objects[i].id)
         self.last_events = StepEvents()
         return self._observation(), self._info(self.last_events)
+
+    def _apply_start_options(self, options: dict[str, Any]) -> None:
+        world = self._require_world()
+        unknown = set(options) - {"agent", "energy", "carrying"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)} (agent, energy, carrying)")
+        if "agent" in options:
+            cell = (int(options["agent"][0]), int(options["agent"][1]))
+            if self.layout.is_blocked(cell):
+                raise ValueError(f"reset option agent={list(cell)} is off the grid or an SObj")
+            world.agent = cell
+        if "energy" in options:
+            energy = int(options["energy"])
+            if not 1 <= energy <= self.config.max_energy:
+                raise ValueError(f"reset option energy={energy} is not 1..{self.config.max_energy}")
+            world.energy = energy
+        if "carrying" in options:
+            world.carrying = bool(options["carrying"])
 
     def step(
         self, action: np.ndarray | Sequence[int]

@@ -118,24 +118,31 @@ class PlacementPools:
     free: tuple[Cell, ...]
 
 
-_POOLS: dict[str, PlacementPools] = {}
+_POOLS: dict[tuple[str, int], PlacementPools] = {}
 
 
-def placement_pools(layout: Layout) -> PlacementPools:
-    """The anchor cells of :func:`generate_moving_objects` (six BFS, kept per layout content)."""
-    key = layout.content_hash()
+def placement_pools(layout: Layout, connectivity: int = 8) -> PlacementPools:
+    """The anchor cells of :func:`generate_moving_objects` (six BFS, kept per layout content).
+
+    The corridors are the shortest paths of the world's own moves (``connectivity``).
+    """
+    key = (layout.content_hash(), connectivity)
     if key not in _POOLS:
-        _POOLS[key] = _placement_pools(layout)
+        _POOLS[key] = _placement_pools(layout, connectivity)
     return _POOLS[key]
 
 
-def _placement_pools(layout: Layout) -> PlacementPools:
+def _placement_pools(layout: Layout, connectivity: int) -> PlacementPools:
     from attentional.world.shortest import distances_from
 
     a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
     corridor: set[Cell] = set()
     for src, dst in ((a, b), (b, c), (c, a)):
-        corridor.update(_corridor_cells(distances_from(layout, src), distances_from(layout, dst)))
+        corridor.update(
+            _corridor_cells(
+                distances_from(layout, src, connectivity), distances_from(layout, dst, connectivity)
+            )
+        )
     free = tuple(
         (r, col)
         for r in range(layout.num_rows)
@@ -173,7 +180,8 @@ def generate_moving_objects(
         pools: The layout's :func:`placement_pools`, if already computed.
 
     Returns:
-        The objects, ids ``first_id, first_id + 1, ...``.
+        The objects, ids ``first_id, first_id + 1, ...``; on a map so cramped that
+        no valid path is found in 200 tries, that object is left out.
     """
     if count is None:
         count = int(rng.integers(count_range[0], count_range[1] + 1))
@@ -190,7 +198,7 @@ def generate_moving_objects(
             if path_fault(layout, path) is None:
                 break
         else:
-            path, kind = (anchor,), "cells"
+            continue  # no valid path in 200 tries (a cramped map): this object is left out
         objects.append(
             MovingObject(
                 id=first_id + index,
