@@ -72,7 +72,8 @@ def decayed(raw: float, previous: float, factor: float = 0.5, floor: float = 0.0
 
     A value below ``floor`` is 0, so a goal stops contributing once its event is over.
     """
-    value = max(raw, factor * previous)
+    held = factor * previous
+    value = raw if raw > held else held  # max(), without its call: this runs for every goal
     return value if value >= floor else 0.0
 
 

@@ -103,7 +103,7 @@ class Behaviour:
 
 
 def _moving_novelty(ctx: StepContext) -> float:
-    return max((obj.novelty for obj in ctx.percept.moving if obj.in_range), default=0.0)
+    return ctx.percept.moving_novelty
 
 
 class Goto(Behaviour):

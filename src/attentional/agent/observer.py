@@ -67,6 +67,11 @@ class Percept:
     charged_plus: frozenset[Cell]
 
     @functools.cached_property
+    def moving_novelty(self) -> float:
+        """The largest novelty ``n_o`` of the moving objects in range (0 when none)."""
+        return max((obj.novelty for obj in self.moving if obj.in_range), default=0.0)
+
+    @functools.cached_property
     def predicted(self) -> frozenset[Cell]:
         """Cells predicted occupied by a moving object at ``t + 1``."""
         return frozenset(obj.predicted_next for obj in self.moving)
