@@ -20,8 +20,11 @@ from attentional.agent.attention import danger_of_moving
 from attentional.agent.config import AgentConfig
 from attentional.agent.goals import GoalState
 from attentional.experiments.session import run_session, watch_moving_objects
+from attentional.experiments.simulation import exact_maps
+from attentional.learning.config import TrainingConfig
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell
+from attentional.world.layout import load_map
 from attentional.world.moving import MovingObject, loop_path, patrol_path
 from tests.agent.conftest import (
     ALCOVE,
@@ -182,7 +185,7 @@ def _session(
 
 @pytest.mark.parametrize(
     ("ends", "seed"),
-    [(((3, 7), (6, 7)), 1), (((1, 7), (4, 7)), 2), (((0, 7), (3, 7)), 2)],
+    [(((3, 7), (6, 7)), 0), (((1, 7), (4, 7)), 1), (((0, 7), (3, 7)), 17)],
 )
 def test_a_forward_model_trained_on_a_reversing_patrol_removes_the_collision(
     ends: tuple[Cell, Cell], seed: int
@@ -339,3 +342,15 @@ def test_a_surprise_while_docked_does_not_move_the_robot_off_c() -> None:
     assert all(step.position == layout.terminal_c for step in docked)
     assert all(step.decision.motor == STAY for step in docked)
     assert driver.position == layout.terminal_c
+
+
+def test_with_an_idle_cost_docking_still_ends_and_transport_resumes() -> None:
+    # A docked STAY charges, then costs idle_cost: "full" allows for it (else the robot
+    # would wait on C for ever with Transport suspended).
+    layout = load_map("fig2")
+    world = WorldConfig(idle_cost=1)
+    maps = exact_maps(layout, TrainingConfig(), world)
+    env = gym.make(ENV_ID, map=layout, config=world)
+    result = run_session(env, AttentionalAgent(layout, maps, world=world, seed=0), seed=0)
+    assert result.summary["outcome"] == "success"
+    assert result.summary["recharges"] >= 1

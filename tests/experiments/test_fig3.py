@@ -244,3 +244,33 @@ def test_more_simulations_reuse_the_records_of_fewer(fig3_one_worker: Path, tmp_
     assert main(["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", "1"]) == 0
     assert (folder / "simulations" / "sim-00000.json").read_bytes() == first
     assert _bytes(folder) == _bytes(fig3_one_worker)
+
+
+def test_editing_the_goals_file_is_not_mistaken_for_the_same_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from importlib import resources
+
+    goals = tmp_path / "goals.toml"
+    shipped = resources.files("attentional.data").joinpath("goals.toml").read_text("utf-8")
+    goals.write_text(shipped, encoding="utf-8")
+    folder = tmp_path / "run"
+    args = [
+        "experiment",
+        "fig3",
+        "--out",
+        str(folder),
+        "--simulations",
+        "1",
+        "--iterations",
+        "400",
+        "--set",
+        f"experiment.goals={str(goals)!r}",
+        "--workers",
+        "1",
+    ]
+    assert main(args) == 0
+    goals.write_text(shipped.replace("value = 10  ", "value = 40  ", 1), encoding="utf-8")
+    capsys.readouterr()
+    assert main(args) == 2
+    assert "another configuration" in capsys.readouterr().err

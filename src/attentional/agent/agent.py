@@ -54,6 +54,17 @@ class Decision:
     suspended: frozenset[str]
 
 
+AGENT_STREAM = 1
+"""Spawn key of the agent's stream of a seed (the world's is the seed itself)."""
+WATCH_STREAM = 2
+"""Spawn key of the forward-model pre-training watch's stream of a seed."""
+
+
+def agent_stream(seed: int) -> np.random.SeedSequence:
+    """The agent's own seed sequence for a session seed (STYLE 2: a stream per part)."""
+    return np.random.SeedSequence(seed, spawn_key=(AGENT_STREAM,))
+
+
 class AttentionalAgent:
     """The agent of the paper's section 3 over a goals tree with value maps.
 
@@ -63,7 +74,9 @@ class AttentionalAgent:
         tree: The goals tree description (the shipped one by default).
         config: The agent's settings.
         world: The world's settings it knows (connectivity, battery, commands).
-        seed: Seed of its generator (tie-breaking).
+        seed: Seed of its generator (tie-breaking). An int gives the agent's own
+            stream of that seed (:func:`agent_stream`), independent of the world's,
+            which ``env.reset(seed=...)`` draws from the same number.
 
     Raises:
         InputError: If a map that a goal needs is missing or has the wrong shape.
@@ -76,7 +89,7 @@ class AttentionalAgent:
         tree: TreeSpec | None = None,
         config: AgentConfig | None = None,
         world: WorldConfig | None = None,
-        seed: int | np.random.SeedSequence | None = None,
+        seed: int | np.random.SeedSequence = 0,
     ) -> None:
         self.layout = layout
         self.maps = maps
@@ -84,7 +97,7 @@ class AttentionalAgent:
         self.config = config if config is not None else AgentConfig()
         self.world = world if world is not None else WorldConfig()
         self.moves = moves(self.world.connectivity)
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(agent_stream(seed) if isinstance(seed, int) else seed)
         self._build_goals()
         self._check_maps()
         self._release_when = compile_conditions(
@@ -123,7 +136,11 @@ class AttentionalAgent:
         """Choose ``(motor, gripper)`` for an observation of the environment."""
         percept = self.observer.observe(observation)
         situation = Situation(
-            percept, self.layout, self.world.max_energy, self.world.transport_commands
+            percept,
+            self.layout,
+            self.world.max_energy,
+            self.world.transport_commands,
+            self.world.idle_cost,
         )
         ctx = StepContext(
             percept, situation, self.layout, self.moves, self.maps, self.config, self.rng

@@ -126,8 +126,8 @@ class Dock(Behaviour):
     needs_map = False
 
     def is_complete(self, ctx: StepContext) -> bool:
-        """Full."""
-        return ctx.percept.energy >= ctx.situation.max_energy
+        """Full (the condition "full": max energy, less what a docked step costs)."""
+        return ctx.situation.facts["full"]
 
     def act(self, ctx: StepContext) -> int:
         """STAY."""

@@ -26,6 +26,7 @@ class Situation:
     layout: Layout
     max_energy: int
     transport_commands: int
+    idle_cost: int = 0
     facts: dict[str, bool] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -39,7 +40,9 @@ CONDITIONS: dict[str, Callable[[Situation], bool]] = {
     "at_B": lambda s: s.percept.cell == s.layout.terminal_b,
     "at_C": lambda s: s.percept.cell == s.layout.terminal_c,
     "carrying": lambda s: s.percept.carrying,
-    "full": lambda s: s.percept.energy >= s.max_energy,
+    # A docked STAY charges, then pays idle_cost: with idle_cost > 0 the battery
+    # never shows max_energy at the end of a step, so "full" allows for it.
+    "full": lambda s: s.percept.energy >= s.max_energy - s.idle_cost,
     "all_delivered": lambda s: s.percept.deliveries >= s.transport_commands,
 }
 """Every condition a goals tree may name. To add one, add its test here."""

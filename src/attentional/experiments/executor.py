@@ -34,15 +34,19 @@ NOT_IN_RECORDS = ("simulations", "trace_simulation", "bootstrap_resamples")
 more simulations, another traced simulation or more resamples reuses the records."""
 
 
-def fingerprint(config: ExperimentConfig, kind: str) -> str:
-    """A hash of everything a simulation's record depends on (the worker count excluded)."""
+def fingerprint(config: ExperimentConfig, kind: str, inputs: dict[str, Any] | None = None) -> str:
+    """A hash of everything a simulation's record depends on (the worker count excluded).
+
+    ``inputs`` adds what the config only names: the contents of the map and the
+    goals tree, so that editing either file is not mistaken for the same run.
+    """
     from attentional import __version__
 
     settings = config.model_dump(mode="json")
     for name in NOT_IN_RECORDS:
         settings["experiment"].pop(name, None)
     text = json.dumps(
-        {"kind": kind, "config": settings, "version": __version__},
+        {"kind": kind, "config": settings, "inputs": inputs or {}, "version": __version__},
         sort_keys=True,
     )
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
@@ -93,7 +97,9 @@ def run_all(
         show_progress: Draw a progress bar.
         limit: Stop after this many new simulations (for tests of resuming).
     """
-    expected = fingerprint(config, kind)
+    from attentional.experiments.simulation import input_digest
+
+    expected = fingerprint(config, kind, input_digest(config))
     total = config.experiment.simulations
     records: dict[int, dict[str, Any]] = {}
     for index in range(total):
@@ -119,18 +125,21 @@ def run_all(
         disable=not show_progress,
         transient=False,
     )
-    with progress:
-        bar = progress.add_task(kind, total=total, completed=len(records))
-        if workers <= 1 or len(todo) <= 1:
+    if workers <= 1 or len(todo) <= 1:
+        with progress:
+            bar = progress.add_task(kind, total=total, completed=len(records))
             for index in todo:
                 finish(index, task(config, index))
                 progress.advance(bar)
-        else:
-            context = multiprocessing.get_context("fork")
-            with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-                pending: dict[Future[dict[str, Any]], int] = {
-                    pool.submit(task, config, index): index for index in todo
-                }
+    else:
+        context = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            # Submitting forks the workers: before the progress bar starts its thread.
+            pending: dict[Future[dict[str, Any]], int] = {
+                pool.submit(task, config, index): index for index in todo
+            }
+            with progress:
+                bar = progress.add_task(kind, total=total, completed=len(records))
                 while pending:
                     done, _ = wait(pending, return_when=FIRST_COMPLETED)
                     for future in done:

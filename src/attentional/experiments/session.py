@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from attentional.agent.agent import AttentionalAgent
+from attentional.agent.agent import WATCH_STREAM, AttentionalAgent
 from attentional.agent.trace import NONE, Trace
 from attentional.world.dynamics import World
 from attentional.world.env import GridWorldEnv
@@ -46,13 +46,14 @@ def watch_moving_objects(env: GridWorldEnv, steps: int, seed: int) -> dict[int, 
     """Watch every moving object of the env's session for ``steps`` steps (SPEC 3.5 pre-training).
 
     A copy of the session's moving objects runs from their starting cells
-    with its own generator (seeded by ``seed``), so the watch does not touch
-    the session's randomness.
+    with its own generator (the watch stream of ``seed``), so the watch does
+    not touch the session's randomness.
     """
     world = env.world
     if world is None:
         raise RuntimeError("reset the environment before watching it")
-    copy = World(env.layout, world.moving_objects, env.config, np.random.default_rng(seed))
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(WATCH_STREAM,)))
+    copy = World(env.layout, world.moving_objects, env.config, rng)
     watched = {
         obj.id: [cell] for obj, cell in zip(copy.moving_objects, copy.mobj_cells, strict=True)
     }
@@ -91,7 +92,7 @@ def run_session(
     if pretrain_steps is None:
         pretrain_steps = agent.config.forward_model_pretrain_steps
     if pretrain_steps:
-        agent.pretrain(watch_moving_objects(base, pretrain_steps, seed=seed + 7_919))
+        agent.pretrain(watch_moving_objects(base, pretrain_steps, seed=seed))
     goals = agent.all_goals
     index_of = {id(goal): i for i, goal in enumerate(goals)}
     trace = (

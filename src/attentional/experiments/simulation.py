@@ -8,7 +8,9 @@ the exact maps included (the "best" policy of the paper's ratio).
 
 from __future__ import annotations
 
+import hashlib
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -35,14 +37,42 @@ Level = int | str
 Maps = dict[str, np.ndarray]
 
 
+def _stamp(ref: str | None) -> tuple[int, int] | None:
+    """When and how big a file is (None for a shipped name): a cache key that sees edits."""
+    if ref is None:
+        return None
+    try:
+        status = Path(ref).stat()
+    except OSError:
+        return None
+    return status.st_mtime_ns, status.st_size
+
+
 @cache
-def _layout(map_ref: str) -> Layout:
+def _cached_layout(map_ref: str, stamp: tuple[int, int] | None) -> Layout:
     return load_map(map_ref)
 
 
 @cache
-def _tree(path: str | None) -> TreeSpec:
+def _cached_tree(path: str | None, stamp: tuple[int, int] | None) -> TreeSpec:
     return load_tree(path)
+
+
+def _layout(map_ref: str) -> Layout:
+    return _cached_layout(map_ref, _stamp(map_ref))
+
+
+def _tree(path: str | None) -> TreeSpec:
+    return _cached_tree(path, _stamp(path))
+
+
+def input_digest(config: ExperimentConfig) -> dict[str, str]:
+    """What the records depend on beyond the config's text: the map's and the tree's contents."""
+    tree = _tree(config.experiment.goals)
+    return {
+        "layout": _layout(config.experiment.map).content_hash(),
+        "goals": hashlib.sha256(tree.model_dump_json().encode("utf-8")).hexdigest(),
+    }
 
 
 def _training_key(training: TrainingConfig, world: WorldConfig) -> str:
