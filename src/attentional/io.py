@@ -10,25 +10,37 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from attentional.errors import InputError
+
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
 
     On an exception the temporary file is removed and ``path`` is untouched.
+
+    Raises:
+        InputError: If the folder cannot be made or written (a file in the way, no
+            permission): one line naming the path, as for any bad output argument.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, name = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=suffix or ".tmp", dir=path.parent
-    )
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, name = tempfile.mkstemp(
+            prefix=f".{path.name}.", suffix=suffix or ".tmp", dir=path.parent
+        )
+    except OSError as error:
+        raise InputError(path, f"cannot write here: {error.strerror or error}") from None
     os.close(handle)
     tmp = Path(name)
     try:
         yield tmp
         # mkstemp makes the file private (0600); give it the mode a plain open() would.
         os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
+        try:
+            os.replace(tmp, path)
+        except OSError as error:
+            raise InputError(path, f"cannot write here: {error.strerror or error}") from None
     finally:
         if tmp.exists():
             tmp.unlink()

@@ -52,6 +52,13 @@ def _config(
     return load_config(config, [*(overrides or []), *flags])
 
 
+def _check_out(out: Path) -> None:
+    from attentional.errors import InputError
+
+    if out.exists() and not out.is_dir():
+        raise InputError(out, "--out is not a folder")
+
+
 def _workers(workers: int | None) -> int:
     from attentional.experiments.executor import default_workers
 
@@ -80,6 +87,7 @@ def fig3(
     from attentional.experiments.fig3 import run_fig3
 
     resolved = _config(config, set_, simulations, iterations, seed)
+    _check_out(out)
     started = time.perf_counter()
     summary = run_fig3(resolved, out, _workers(workers))
     elapsed = time.perf_counter() - started
@@ -138,6 +146,7 @@ def forward_models(
     from attentional.experiments.fig3 import run_forward_models
 
     resolved = _config(config, set_, simulations, iterations, seed)
+    _check_out(out)
     summary = run_forward_models(resolved, out, _workers(workers))
     table = Table(
         title=f"Forward models: {summary['simulations']} simulations, maps at "

@@ -84,6 +84,12 @@ def simulate(
 
     if render not in (None, "ansi"):
         raise InputError("--render", f"unknown mode {render!r} (known: ansi)")
+    if out.exists() and not out.is_dir():
+        raise InputError(out, "--out is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(out, f"cannot make the folder: {error.strerror or error}") from None
     layout = load_map(map)
     chosen = parse_level(level) if level is not None else default_level(maps)
     value_maps = {goal: vm.q for goal, vm in load_level(maps, layout, chosen).items()}
@@ -109,7 +115,6 @@ def simulate(
         "pretrain_steps": pretrain,
         "commitment": not no_commitment,
     }
-    out.mkdir(parents=True, exist_ok=True)
     assert result.trace is not None
     save_trace(result.trace.arrays(), out / "trace.npz")
     write_json_atomic(out / "summary.json", summary)
