@@ -318,4 +318,29 @@ def test_maps_show_errors(map_file, tmp_path, capsys):
     png = tmp_path / "a-file" / "energy.png"
     assert main(["maps", "show", str(out / "energy-optimal.npz"), "--png", str(png)]) == 2
     err = capsys.readouterr().err
-    assert f"{png}: cannot write the picture" in err and err.count("\n") == 1
+    assert f"{png}: cannot write here" in err and err.count("\n") == 1
+
+
+def test_train_refuses_a_folder_holding_another_layouts_maps(tmp_path, capsys):
+    other = tmp_path / "ok.txt"
+    other.write_text("A...B\n.....\n.....\n.....\n....C\n", encoding="utf-8")
+    out = tmp_path / "maps"
+    assert main(["train", "--exact", "--goals", "goto_A", "--out", str(out)]) == 0
+    before = sorted(p.name for p in out.iterdir())
+    capsys.readouterr()
+    assert main(["train", "--exact", "--map", str(other), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds value maps of layout 'fig2'" in err
+    assert sorted(p.name for p in out.iterdir()) == before
+
+
+def test_train_reads_the_training_section_of_an_experiment_config(tmp_path, capsys):
+    config = tmp_path / "experiment.toml"
+    config.write_text("[training]\nepsilon = 2.0\n\n[agent]\ncommitment = false\n", "utf-8")
+    args = ["train", "--config", str(config), "--iterations", "100", "--out", str(tmp_path / "o")]
+    assert main(args) == 2
+    assert capsys.readouterr().err == f"{config}:2:11: training.epsilon: " + (
+        "Input should be less than or equal to 1\n"
+    )
+    config.write_text("[training]\nepsilon = 0.2\n", "utf-8")
+    assert main([*args[:-1], str(tmp_path / "o"), "--goals", "goto_A"]) == 0

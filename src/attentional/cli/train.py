@@ -37,20 +37,48 @@ Quality = dict[str, dict[str, dict[str, float | None]]]
 
 
 def load_training_config(path: Path) -> TrainingConfig:
-    """Read a TOML file of :class:`TrainingConfig` fields.
+    """Read the :class:`TrainingConfig` fields of a TOML file.
+
+    The fields stand at the top level, or under ``[training]`` as in an
+    experiment config (whose other sections are then ignored), so one file
+    serves both commands.
 
     Raises:
         InputError: If it cannot be read, is not TOML, or has a bad field.
     """
     text = read_text(path, "config")
     data = load_toml(text, path)
+    prefix: tuple[str, ...] = ()
+    if isinstance(data.get("training"), dict):
+        data, prefix = data["training"], ("training",)
     try:
         return TrainingConfig.model_validate(data)
     except ValidationError as error:
         first = error.errors()[0]
-        where = ".".join(str(part) for part in first["loc"])
-        line, col = locate_toml_key(text, tuple(first["loc"]))
+        loc = (*prefix, *first["loc"])
+        where = ".".join(str(part) for part in loc)
+        line, col = locate_toml_key(text, loc)
         raise InputError(path, f"{where}: {first['msg']}", line, col) from None
+
+
+def _refuse_other_layouts(out: Path, layout: Layout) -> None:
+    """Maps of two layouts in one folder would mix in quality.json and in `simulate`."""
+    for sidecar in sorted(out.glob("*.json")):
+        if sidecar.name == QUALITY_FILE:
+            continue
+        try:
+            made_for = json.loads(sidecar.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue  # not a readable sidecar: loading it later says what is wrong
+        if isinstance(made_for, dict) and made_for.get("layout_hash") not in (
+            None,
+            layout.content_hash(),
+        ):
+            raise InputError(
+                out,
+                f"holds value maps of layout {made_for.get('map')!r} ({sidecar.name}); "
+                f"write the maps of {layout.name!r} to another --out",
+            )
 
 
 def parse_counts(text: str, flag: str) -> list[int]:
@@ -188,6 +216,7 @@ def train(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise InputError(out, f"cannot write the maps: {error.strerror or error}") from None
+    _refuse_other_layouts(out, layout)
     quality_path = out / QUALITY_FILE
     quality = read_quality(quality_path)
     world = WorldConfig()
