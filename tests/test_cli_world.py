@@ -174,3 +174,8 @@ def test_show_an_unknown_map_is_one_line(capsys: pytest.CaptureFixture[str]) -> 
     status, _, err = run(capsys, "world", "show", "--map", "no-such-map")
     assert status == 2
     assert err.splitlines() == ["no-such-map: no such map file (shipped maps: fig2)"]
+
+
+def test_world_check_takes_a_shipped_map_name(capsys):
+    assert main(["world", "check", "fig2"]) == 0
+    assert capsys.readouterr().out == "fig2: ok\n"

@@ -191,3 +191,13 @@ def test_load_map_not_utf8(tmp_path: Path) -> None:
 def test_fig2_is_shipped() -> None:
     assert "fig2" in shipped_maps()
     assert load_map("fig2").name == "fig2"
+
+
+def test_leading_blank_lines_are_skipped_and_a_tab_is_an_unknown_symbol():
+    from attentional.world.layout import parse_map
+
+    layout = parse_map("\n\nA...B\n.....\n.....\n.....\n....C\n", "lead.txt")
+    assert layout.shape == (5, 5)
+    with pytest.raises(InputError) as caught:
+        parse_map("A...B\n.....\n..\t..\n.....\n....C\n", "tab.txt")
+    assert str(caught.value).startswith("tab.txt:3:3: unknown symbol '\\t'")

@@ -56,10 +56,13 @@ def show(
 
 @world_app.command("check")
 def check(
-    files: Annotated[list[Path], typer.Argument(help="Map (.txt) or scenario (.toml) files.")],
+    files: Annotated[
+        list[Path],
+        typer.Argument(help="Map (.txt) or scenario (.toml) files, or shipped map names."),
+    ],
 ) -> None:
     """Check maps and scenarios: exit 0 when all are valid, 2 otherwise (one line per bad file)."""
-    from attentional.world.layout import load_map
+    from attentional.world.layout import load_map, shipped_maps
     from attentional.world.scenario import load_scenario
 
     bad = 0
@@ -67,6 +70,8 @@ def check(
         try:
             if path.suffix.lower() == ".toml":
                 load_scenario(path)
+            elif str(path) in shipped_maps():
+                load_map(str(path))
             else:
                 if not path.exists():
                     raise InputError(path, "no such file")

@@ -154,16 +154,8 @@ def parse_map(text: str, source: str | Path = "<string>", name: str | None = Non
         lines.pop()
     for line_no, raw in enumerate(lines, start=1):
         line = raw.rstrip("\r")
-        if line.startswith(COMMENT):
-            continue
-        if rows and len(line) != len(rows[0]):
-            col = min(len(line), len(rows[0])) + 1
-            raise InputError(
-                source,
-                f"ragged rows: this row has {len(line)} cells, the first has {len(rows[0])}",
-                line_no,
-                col,
-            )
+        if line.startswith(COMMENT) or (not rows and not line.strip()):
+            continue  # comments, and blank lines before the first row
         row: list[int] = []
         for col_no, symbol in enumerate(line, start=1):
             kind = SYMBOL_TO_KIND.get(symbol)
@@ -173,6 +165,14 @@ def parse_map(text: str, source: str | Path = "<string>", name: str | None = Non
                     source, f"unknown symbol {symbol!r} (known: {known})", line_no, col_no
                 )
             row.append(int(kind))
+        if rows and len(row) != len(rows[0]):
+            col = min(len(row), len(rows[0])) + 1
+            raise InputError(
+                source,
+                f"ragged rows: this row has {len(row)} cells, the first has {len(rows[0])}",
+                line_no,
+                col,
+            )
         rows.append(row)
         line_numbers.append(line_no)
     if not rows or not rows[0]:
