@@ -13,6 +13,7 @@ import pytest
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import danger_of_moving
+from attentional.agent.config import AgentConfig
 from attentional.agent.tree import load_tree, parse_tree
 from attentional.errors import InputError
 from attentional.experiments.session import run_session
@@ -98,11 +99,23 @@ def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
 @pytest.mark.parametrize(
     ("old", "new", "message", "goal_id", "occurrence", "key"),
     [
-        ('behaviour = "avoid_minus"', 'behaviour = "avoid_plus"', "unknown behaviour",
-         "avoid_minus", 1, "behaviour"),
+        (
+            'behaviour = "avoid_minus"',
+            'behaviour = "avoid_plus"',
+            "unknown behaviour",
+            "avoid_minus",
+            1,
+            "behaviour",
+        ),
         ('id = "dock"', 'id = "recharge"', "duplicate goal id 'recharge'", "recharge", 2, "id"),
-        ('parent = "recharge"\nbehaviour = "dock"', 'parent = "nowhere"\nbehaviour = "dock"',
-         "parent 'nowhere' is not listed before it", "dock", 1, "parent"),
+        (
+            'parent = "recharge"\nbehaviour = "dock"',
+            'parent = "nowhere"\nbehaviour = "dock"',
+            "parent 'nowhere' is not listed before it",
+            "dock",
+            1,
+            "parent",
+        ),
         ('when = ["at_C"]', 'when = ["docked"]', "unknown condition 'docked'", "dock", 1, "when"),
         ('map = "goto_C"\n', "", "behaviour 'goto' needs a map", "goto_c", 1, "behaviour"),
     ],
@@ -149,6 +162,24 @@ def test_a_missing_map_is_an_input_error() -> None:
         AttentionalAgent(layout, maps_of(layout), tree=tree)
 
 
+def test_a_map_of_the_wrong_shape_is_an_input_error() -> None:
+    layout = layout_of(CROSSING, "crossing")
+    four = WorldConfig(connectivity=4)
+    # 8-connected avoid maps (9 actions) for a 4-connected agent (5 actions).
+    with pytest.raises(InputError, match=r"map 'goto_A' has shape \(\d+, 9\), but goal 'Goto A'"):
+        AttentionalAgent(layout, maps_of(layout), world=four)
+    maps = dict(maps_of(layout))
+    maps["energy"] = maps["energy"][:600]
+    with pytest.raises(InputError, match=r"map 'energy' has shape \(600, 1\).*\(1001, 1\)"):
+        AttentionalAgent(layout, maps)
+    maps = dict(maps_of(layout))
+    maps["avoid_sobj"] = maps["avoid_minus"]
+    with pytest.raises(InputError, match=r"map 'avoid_sobj' has shape \(26, 9\).*\(256, 9\)"):
+        AttentionalAgent(layout, maps)
+    with pytest.raises(InputError, match=r"agent\.attention_range: is 4"):
+        AttentionalAgent(layout, maps_of(layout), config=AgentConfig(attention_range=4))
+
+
 # --- a goal added through the TOML description alone -------------------------------------------
 
 
@@ -160,10 +191,19 @@ def test_a_second_avoid_goal_changes_every_weight() -> None:
     assert weights["collision_avoidance"] == pytest.approx(5 / 62)
     assert weights["avoid_minus"] == pytest.approx(1 / 62)
     assert weights["goto_b"] == pytest.approx(20 / 62)
-    assert sum(weights[g] for g in (
-        "transport", "power_monitor", "collect_plus", "collision_avoidance",
-        "avoid_mobj", "avoid_sobj", "avoid_minus", "avoid_mobj_2",
-    )) == pytest.approx(1.0)
+    assert sum(
+        weights[g]
+        for g in (
+            "transport",
+            "power_monitor",
+            "collect_plus",
+            "collision_avoidance",
+            "avoid_mobj",
+            "avoid_sobj",
+            "avoid_minus",
+            "avoid_mobj_2",
+        )
+    ) == pytest.approx(1.0)
 
 
 def test_a_second_avoid_goal_takes_part_in_the_competition_and_wins_the_motor() -> None:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from attentional.agent.behaviours import STAY, CollectPlus
+from attentional.agent.behaviours import STAY
 from attentional.agent.conditions import Situation, compile_conditions, holds
 from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
@@ -22,6 +22,7 @@ from attentional.agent.goals import Goal, GoalState, build_goals
 from attentional.agent.observer import Observer, Percept
 from attentional.agent.tree import TreeSpec, load_tree
 from attentional.errors import InputError
+from attentional.learning.states import HAZARD_RANGE
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell, Gripper, moves
 from attentional.world.layout import Layout
@@ -277,29 +278,31 @@ class AttentionalAgent:
         )
 
     def _check_maps(self) -> None:
-        num_cells = self.layout.num_rows * self.layout.num_cols
+        """Every map a goal needs is there, states x actions as its encoding says."""
+        avoids = [g for g in self._all if g.behaviour is not None and g.behaviour.is_avoidance]
+        if avoids and self.config.attention_range != HAZARD_RANGE:
+            raise InputError(
+                "agent.attention_range",
+                f"is {self.config.attention_range}, but the avoid maps' states are the cells "
+                f"closer than R = {HAZARD_RANGE} (attentional.learning.states)",
+            )
         for goal in self._all:
-            needed: list[str] = []
+            shapes: dict[str, tuple[int, int]] = {}
             if goal.behaviour is not None:
-                needed = goal.behaviour.required_maps(self.layout.plus_cells)
+                rows = goal.behaviour.num_states(self.layout)
+                for name in goal.behaviour.required_maps(self.layout.plus_cells):
+                    shapes[name] = (rows, len(self.moves))
             if goal.spec.boundary_map is not None:
-                needed.append(goal.spec.boundary_map)
-            for name in needed:
+                shapes[goal.spec.boundary_map] = (self.world.max_energy + 1, 1)
+            for name, shape in shapes.items():
                 table = self.maps.get(name)
                 if table is None:
                     raise InputError("value maps", f"no map {name!r} for goal {goal.name!r}")
-                if table.ndim != 2:
-                    raise InputError("value maps", f"map {name!r} is not a states x actions table")
-                is_cell_map = (
-                    goal.behaviour is not None
-                    and (isinstance(goal.behaviour, CollectPlus) or goal.spec.behaviour == "goto")
-                    and name != goal.spec.boundary_map
-                )
-                if is_cell_map and table.shape != (num_cells, len(self.moves)):
+                if table.shape != shape:
                     raise InputError(
                         "value maps",
-                        f"map {name!r} has shape {table.shape}, expected "
-                        f"{(num_cells, len(self.moves))} for this layout",
+                        f"map {name!r} has shape {table.shape}, but goal {goal.name!r} needs "
+                        f"{shape} (states x actions) with this layout and world",
                     )
 
 

@@ -25,9 +25,18 @@ import numpy as np
 from attentional.agent.attention import danger_of_moving, opportunity_of_plus
 from attentional.agent.context import StepContext
 from attentional.agent.route_planning import STAY, allowed_moves, best_action
-from attentional.learning.states import cell_state, minus_state, mobj_state, sobj_mask_state
+from attentional.learning.states import (
+    NUM_MINUS_STATES,
+    NUM_MOBJ_STATES,
+    NUM_SOBJ_STATES,
+    cell_state,
+    minus_state,
+    mobj_state,
+    sobj_mask_state,
+)
 from attentional.learning.subproblems import collect_goal_name
 from attentional.world.grid import Cell, Gripper, distance
+from attentional.world.layout import Layout
 from attentional.world.objects import CellKind
 
 Subspace = Literal["motor", "gripper"]
@@ -55,6 +64,10 @@ class Behaviour:
     def required_maps(self, ctx_layout_plus: tuple[Cell, ...]) -> list[str]:
         """The value maps this leaf needs (checked when the agent is built)."""
         return [self.map_name] if self.map_name else []
+
+    def num_states(self, layout: Layout) -> int:
+        """Rows its maps must have: one per grid cell by default (goto and collect maps)."""
+        return layout.num_rows * layout.num_cols
 
     # State Evaluation
     def map_state(self, ctx: StepContext) -> int:
@@ -222,6 +235,10 @@ class AvoidMobj(Behaviour):
 
     is_avoidance = True
 
+    def num_states(self, layout: Layout) -> int:
+        """``NUM_MOBJ_STATES`` (the encoding of :mod:`attentional.learning.states`)."""
+        return NUM_MOBJ_STATES
+
     def map_state(self, ctx: StepContext) -> int:
         """``avoid_mobj`` state from the forward models' predictions."""
         pairs = [
@@ -254,6 +271,10 @@ class AvoidSobj(Behaviour):
 
     is_avoidance = True
 
+    def num_states(self, layout: Layout) -> int:
+        """``NUM_SOBJ_STATES`` (the encoding of :mod:`attentional.learning.states`)."""
+        return NUM_SOBJ_STATES
+
     def map_state(self, ctx: StepContext) -> int:
         """``avoid_sobj`` state."""
         return sobj_mask_state(ctx.layout, ctx.percept.cell)
@@ -270,6 +291,10 @@ class AvoidMinus(Behaviour):
     """Avoid Obj-: state = the nearest Obj- in range."""
 
     is_avoidance = True
+
+    def num_states(self, layout: Layout) -> int:
+        """``NUM_MINUS_STATES`` (the encoding of :mod:`attentional.learning.states`)."""
+        return NUM_MINUS_STATES
 
     def map_state(self, ctx: StepContext) -> int:
         """``avoid_minus`` state."""
