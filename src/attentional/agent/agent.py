@@ -208,7 +208,7 @@ class AttentionalAgent:
                 switched = True
                 if self.config.commitment:
                     self.suspended.add(held.id)
-        self._update_states(winner, leaf, gripper_goal, gripper_leaf)
+        self._update_states(leaf, gripper_leaf)
         self.last_percept = percept
         self.last_decision = Decision(
             motor,
@@ -245,13 +245,8 @@ class AttentionalAgent:
             return STAY
         return leaf.behaviour.act(ctx)
 
-    def _update_states(
-        self,
-        winner: Goal | None,
-        leaf: Goal | None,
-        gripper_goal: Goal | None,
-        gripper_leaf: Goal | None,
-    ) -> None:
+    def _update_states(self, leaf: Goal | None, gripper_leaf: Goal | None) -> None:
+        """ACTIVE on the acting paths; a top-level goal that lost (or is held) is SUSPENDED."""
         active: set[int] = set()
         for chosen in (leaf, gripper_leaf):
             goal = chosen
@@ -267,7 +262,6 @@ class AttentionalAgent:
                 goal.state = GoalState.SUSPENDED
             elif goal.state == GoalState.ACTIVE:
                 goal.state = GoalState.SUSPENDED if goal.parent is None else GoalState.INACTIVE
-        del winner, gripper_goal
 
     def _new_observer(self) -> Observer:
         return Observer(

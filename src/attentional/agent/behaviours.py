@@ -22,7 +22,7 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from attentional.agent.attention import danger_of_moving, opportunity_of_plus
+from attentional.agent.attention import danger_of_moving, novelty_of_static, opportunity_of_plus
 from attentional.agent.context import StepContext
 from attentional.agent.route_planning import STAY, allowed_moves, best_action
 from attentional.learning.states import (
@@ -113,6 +113,11 @@ class Behaviour:
             return ctx.percept.cell
         d_row, d_col = ctx.moves[action]
         return ctx.percept.cell[0] + d_row, ctx.percept.cell[1] + d_col
+
+
+def _static_novelty(ctx: StepContext, kind: CellKind) -> float:
+    """S-AI of a static class: 1 when an object of it in range is seen for the first time."""
+    return novelty_of_static(seen_before=not ctx.percept.new_static[kind])
 
 
 def _moving_novelty(ctx: StepContext) -> float:
@@ -218,7 +223,7 @@ class CollectPlus(Behaviour):
             ]
             if near:
                 self.plus = min(near, key=lambda c: distance(percept.cell, c))
-        sensory = 1.0 if ctx.percept.new_static[CellKind.PLUS] else 0.0
+        sensory = _static_novelty(ctx, CellKind.PLUS)
         if self.plus is None:
             return sensory, 0.0
         return sensory, opportunity_of_plus(distance(percept.cell, self.plus), reach)
@@ -251,11 +256,8 @@ class AvoidMobj(Behaviour):
         """S-AI: surprise at MObjs in range; M-AI: predicted closeness to ``c'``."""
         motor = 0.0
         intended = ctx.intended
-        if (
-            intended is not None
-            and ctx.layout.in_bounds(intended)
-            and not _is_terminal(ctx, intended)
-        ):
+        # Off the grid too: a bump leaves the robot where an MObj may still run into it.
+        if intended is not None and not _is_terminal(ctx, intended):
             motor = max(
                 (
                     danger_of_moving(intended, obj.predicted_next, ctx.config.attention_range)
@@ -281,7 +283,7 @@ class AvoidSobj(Behaviour):
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: a never-seen SObj in range; M-AI: 1 if ``c'`` is an SObj or off the grid."""
-        sensory = 1.0 if ctx.percept.new_static[CellKind.SOBJ] else 0.0
+        sensory = _static_novelty(ctx, CellKind.SOBJ)
         intended = ctx.intended
         motor = 1.0 if intended is not None and ctx.layout.is_blocked(intended) else 0.0
         return sensory, motor
@@ -302,7 +304,7 @@ class AvoidMinus(Behaviour):
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: a never-seen Obj- in range; M-AI: 1 if ``c'`` is an Obj-."""
-        sensory = 1.0 if ctx.percept.new_static[CellKind.MINUS] else 0.0
+        sensory = _static_novelty(ctx, CellKind.MINUS)
         intended = ctx.intended
         motor = (
             1.0

@@ -30,9 +30,7 @@ class Situation:
     facts: dict[str, bool] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "facts", {name: test(self) for name, test in CONDITIONS.items()}
-        )
+        object.__setattr__(self, "facts", {name: test(self) for name, test in CONDITIONS.items()})
 
 
 CONDITIONS: dict[str, Callable[[Situation], bool]] = {

@@ -76,10 +76,6 @@ class Percept:
         """Cells predicted occupied by a moving object at ``t + 1``."""
         return frozenset(obj.predicted_next for obj in self.moving)
 
-    def predicted_cells(self) -> frozenset[Cell]:
-        """Cells predicted occupied by a moving object at ``t + 1`` (see :attr:`predicted`)."""
-        return self.predicted
-
 
 _STATIC_KINDS = (CellKind.SOBJ, CellKind.PLUS, CellKind.MINUS)
 

@@ -87,8 +87,17 @@ class Trace:
         columns = self._columns
         for name, value in zip(
             _STEP_FIELDS,
-            (motor_goal, motor_leaf, gripper_leaf, action, position, energy, carrying, switched,
-             suspended),
+            (
+                motor_goal,
+                motor_leaf,
+                gripper_leaf,
+                action,
+                position,
+                energy,
+                carrying,
+                switched,
+                suspended,
+            ),
             strict=True,
         ):
             columns[name].append(value)

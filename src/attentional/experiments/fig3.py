@@ -47,6 +47,10 @@ CSV_COLUMNS = (
 """The columns of ``simulations.csv``: a session's summary, then the cycle measures."""
 
 
+BOOTSTRAP_STREAM = 43
+"""Spawn key of the bootstrap intervals' streams of the experiment seed."""
+
+
 def _fig3_task(config: ExperimentConfig, index: int) -> dict[str, Any]:
     record, _ = run_simulation(config, index)
     return record
@@ -120,11 +124,14 @@ def run_fig3(
 def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> dict[str, Any]:
     """The numbers of SPEC 4.1 and 4.2 from the simulation records."""
     levels = config.levels()
-    rng = np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=(43,)))
     resamples = config.experiment.bootstrap_resamples
     fig3_rows = []
     switching, probability, per_1000, health = {}, {}, {}, {}
-    for level in levels:
+    for position, level in enumerate(levels):
+        # Each level's interval has its own stream: adding a level changes no other interval.
+        rng = np.random.default_rng(
+            np.random.SeedSequence(config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position))
+        )
         key = str(level)
         ratios, shortest = [], []
         for record in records:

@@ -89,7 +89,10 @@ def shortest_totals(cycles: list[Cycle], layout: Layout, connectivity: int = 8) 
     best = actual = 0
     for cycle in cycles:
         if cycle.has_recharge:
-            best += tour_length(layout, [terminals[t] for t in cycle.waypoints], connectivity)
+            shortest = tour_length(layout, [terminals[t] for t in cycle.waypoints], connectivity)
+            if shortest < 0:
+                raise ValueError(f"no path through {'->'.join(cycle.waypoints)} on {layout.name}")
+            best += shortest
             actual += cycle.length
     return best, actual
 

@@ -25,8 +25,8 @@ def render_ansi(world: World, side_lines: list[str] | None = None) -> str:
         The frame, ending in a newline.
     """
     glyphs = [[ANSI_GLYPH[k] for k in row] for row in world.layout.cells.tolist()]
-    for (row, col), ready in world.ready_at.items():
-        if ready > world.steps + 1:
+    for row, col in world.ready_at:
+        if not world.is_charged((row, col)):
             glyphs[row][col] = SPENT_PLUS_GLYPH
     for row, col in world.mobj_cells:
         glyphs[row][col] = ANSI_GLYPH[ObservedClass.MOBJ]

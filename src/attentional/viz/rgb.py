@@ -64,8 +64,8 @@ def render_rgb(world: World, cell_px: int = CELL_PX) -> np.ndarray:
             offset : offset + glyph.shape[0], offset : offset + glyph.shape[1]
         ]
         view[glyph.astype(bool)] = 255
-    for (row, col), ready in world.ready_at.items():
-        if ready > world.steps + 1:
+    for row, col in world.ready_at:
+        if not world.is_charged((row, col)):
             cell_view(row, col)[:] = SPENT_PLUS_RGB
     disc = _disc(cell_px, cell_px * 0.42)
     for row, col in world.mobj_cells:

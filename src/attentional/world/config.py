@@ -47,7 +47,9 @@ class WorldConfig(BaseModel):
         0.2, ge=0.0, le=1.0, description="Share of generated MObjs that are erratic [ours]."
     )
     corridor_fraction: float = Field(
-        0.8, ge=0.0, le=1.0,
+        0.8,
+        ge=0.0,
+        le=1.0,
         description="Share of generated MObjs placed across an A-B, B-C or C-A corridor [ours].",
     )
     charge_reward_needs_charge: bool = Field(

@@ -139,9 +139,13 @@ class World:
         """The step limit is reached."""
         return self.steps >= self.config.max_steps
 
-    def is_charged(self, cell: Cell) -> bool:
-        """Whether the Obj+ at ``cell`` can be collected in the next step."""
-        return self.ready_at.get(cell, 0) <= self.steps + 1
+    def is_charged(self, cell: Cell, step: int | None = None) -> bool:
+        """Whether the Obj+ at ``cell`` can be collected in step ``step`` (default: the next).
+
+        Steps count from 1; collected in step s, an Obj+ is empty in steps
+        s + 1 .. s + plus_regen_steps and charged again from s + plus_regen_steps + 1.
+        """
+        return self.ready_at.get(cell, 0) <= (self.steps + 1 if step is None else step)
 
     def step(self, motor: int, gripper: int) -> StepEvents:
         """Advance the world one step (SPEC 1.5, in that order).
@@ -178,9 +182,10 @@ class World:
         bumped = False
         hit: list[int] = []
         num_rows, num_cols = self._num_rows, self._num_cols
-        if not (0 <= target[0] < num_rows and 0 <= target[1] < num_cols) or _BLOCKS[
-            self._kinds[target[0]][target[1]]
-        ]:
+        if (
+            not (0 <= target[0] < num_rows and 0 <= target[1] < num_cols)
+            or _BLOCKS[self._kinds[target[0]][target[1]]]
+        ):
             bumped = True
         elif target in new_cells or here in new_cells:
             for i, new in enumerate(new_cells):
@@ -205,8 +210,7 @@ class World:
             cell = self.agent
             kind = self._kinds[cell[0]][cell[1]]
             if _IS_CONSUMED[kind]:
-                # ``self.steps`` already counts this step; ``is_charged`` looks one step ahead.
-                if self.ready_at.get(cell, 0) <= self.steps:
+                if self.is_charged(cell, self.steps):  # ``self.steps`` counts this step already
                     self.ready_at[cell] = self.steps + config.plus_regen_steps + 1
                     touched_plus = True
                     self.energy = min(config.max_energy, self.energy + _ENERGY_ON_ENTER[kind])

@@ -114,14 +114,13 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
                 "window": spaces.Box(0, NUM_OBSERVED_CLASSES - 1, (width, width), np.int8),
                 "mobj_mask": spaces.MultiBinary(slots),
                 "mobj_ids": spaces.Box(0, MAX_MOBJ_ID, (slots,), np.int64),
-                "mobj_positions": spaces.Box(
-                    0, max(num_rows, num_cols) - 1, (slots, 2), np.int64
-                ),
+                "mobj_positions": spaces.Box(0, max(num_rows, num_cols) - 1, (slots, 2), np.int64),
             }
         )
-        padded = np.full((num_rows + 2 * radius, num_cols + 2 * radius), ObservedClass.OUTSIDE,
-                         dtype=np.int8)
-        padded[radius:radius + num_rows, radius:radius + num_cols] = layout.cells
+        padded = np.full(
+            (num_rows + 2 * radius, num_cols + 2 * radius), ObservedClass.OUTSIDE, dtype=np.int8
+        )
+        padded[radius : radius + num_rows, radius : radius + num_cols] = layout.cells
         self._padded = padded
         self._pools: PlacementPools | None = None
         self.world: World | None = None
@@ -227,9 +226,9 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         world = self._require_world()
         radius = self.config.sensor_range
         row, col = world.agent
-        window = self._padded[row:row + 2 * radius + 1, col:col + 2 * radius + 1].copy()
-        for (r, c), ready in world.ready_at.items():
-            if ready > world.steps + 1 and abs(r - row) <= radius and abs(c - col) <= radius:
+        window = self._padded[row : row + 2 * radius + 1, col : col + 2 * radius + 1].copy()
+        for r, c in world.ready_at:
+            if not world.is_charged((r, c)) and abs(r - row) <= radius and abs(c - col) <= radius:
                 window[r - row + radius, c - col + radius] = ObservedClass.FREE
         slots = self.config.max_observed_mobjs
         mask = np.zeros(slots, dtype=np.int8)

@@ -11,8 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
-import numpy as np
-
 
 class CellKind(IntEnum):
     """The static contents of a cell, as stored in a layout's array."""
@@ -104,7 +102,11 @@ CELL_OBJECTS: tuple[CellObject, ...] = (
     CellObject(CellKind.FREE, ".", "free"),
     CellObject(CellKind.SOBJ, "#", "SObj", blocks_movement=True),
     CellObject(
-        CellKind.PLUS, "+", "Obj+", energy_on_enter=10, reward_on_enter=1.0,
+        CellKind.PLUS,
+        "+",
+        "Obj+",
+        energy_on_enter=10,
+        reward_on_enter=1.0,
         is_consumed_on_enter=True,
     ),
     CellObject(CellKind.MINUS, "-", "Obj-", energy_on_enter=-10, reward_on_enter=-1.0),
@@ -115,18 +117,3 @@ CELL_OBJECTS: tuple[CellObject, ...] = (
 """Indexed by :class:`CellKind`."""
 
 SYMBOL_TO_KIND: dict[str, CellKind] = {obj.symbol: obj.kind for obj in CELL_OBJECTS}
-
-
-def capability_table(attribute: str, dtype: type = np.float64) -> np.ndarray:
-    """One capability of every cell kind as an array indexed by kind.
-
-    Args:
-        attribute: A field of :class:`CellObject`, e.g. ``"blocks_movement"``.
-        dtype: The array's dtype.
-
-    Returns:
-        A read-only array of length ``len(CellKind)``.
-    """
-    table: np.ndarray = np.array([getattr(obj, attribute) for obj in CELL_OBJECTS], dtype=dtype)
-    table.setflags(write=False)
-    return table

@@ -147,8 +147,11 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
         line, col = locate_toml_key(text, loc)
         raise InputError(source, f"{where}: {first['msg']}", line, col) from None
     if spec.moving and spec.generate is not None:
-        raise InputError(source, "give [[moving]] objects or [generate], not both",
-                         *locate_toml_key(text, ("generate",)))
+        raise InputError(
+            source,
+            "give [[moving]] objects or [generate], not both",
+            *locate_toml_key(text, ("generate",)),
+        )
     map_ref = spec.map
     # A shipped name, else a path relative to the scenario's folder (never to the working folder).
     try:
@@ -175,8 +178,11 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
             )
         object_id = item.id if item.id is not None else index
         if object_id in seen_ids:
-            raise InputError(source, f"moving object {index}: duplicate id {object_id}",
-                             *locate_toml_key(text, ("moving", index, "id")))
+            raise InputError(
+                source,
+                f"moving object {index}: duplicate id {object_id}",
+                *locate_toml_key(text, ("moving", index, "id")),
+            )
         seen_ids.add(object_id)
         objects.append(
             MovingObject(object_id, path, item.phase % len(path), item.erratic, item.kind)
@@ -216,8 +222,11 @@ def _path_of(
             return loop_path(*corners, item.clockwise), "top_left"
         return tuple(_cell(cell) for cell in item.cells), "cells"
     except ValueError as error:
-        raise InputError(source, f"moving object {index}: {error}",
-                         *locate_toml_key(text, ("moving", index, "kind"))) from None
+        raise InputError(
+            source,
+            f"moving object {index}: {error}",
+            *locate_toml_key(text, ("moving", index, "kind")),
+        ) from None
 
 
 def _cell(pair: list[int]) -> Cell:
