@@ -20,6 +20,7 @@ from attentional.agent.context import StepContext
 from attentional.agent.forward_models import ForwardModelBank
 from attentional.agent.goals import Goal, GoalState, build_goals
 from attentional.agent.observer import Observer, Percept
+from attentional.agent.route_planning import HazardCache
 from attentional.agent.tree import TreeSpec, load_tree
 from attentional.errors import InputError
 from attentional.learning.states import HAZARD_RANGE
@@ -106,6 +107,7 @@ class AttentionalAgent:
         )
         order = list(self.tree.tie_order) + [g.id for g in self.goals]
         self._tie_rank = {goal.id: order.index(goal.id) for goal in self.goals}
+        self._hazards: HazardCache = {}
         self.forward_models = ForwardModelBank()
         self.observer = self._new_observer()
         self.suspended: set[str] = set()
@@ -144,7 +146,14 @@ class AttentionalAgent:
             self.world.idle_cost,
         )
         ctx = StepContext(
-            percept, situation, self.layout, self.moves, self.maps, self.config, self.rng
+            percept,
+            situation,
+            self.layout,
+            self.moves,
+            self.maps,
+            self.config,
+            self.rng,
+            hazards=self._hazards,
         )
         commitment = self.tree.commitment
         if (

@@ -103,7 +103,7 @@ class Behaviour:
         values = self.values(ctx)
         if values is None:
             return STAY
-        allowed = allowed_moves(ctx.percept, ctx.moves, ctx.layout, self.is_avoidance)
+        allowed = allowed_moves(ctx.percept, ctx.moves, ctx.layout, self.is_avoidance, ctx.hazards)
         guide = ctx.guide if self.is_avoidance else None
         return best_action(values, allowed, ctx.rng, ctx.config.tie_tolerance, guide)
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -29,6 +29,7 @@ class StepContext:
         intended: ``c'``: the cell the motor goal that would win without the
             avoid goals intends to enter; None until that competition has run.
         guide: That goal's action values at its state (breaks ties in avoid maps).
+        hazards: The agent's cache of static hazard flags per cell (route planning).
     """
 
     percept: Percept
@@ -40,3 +41,4 @@ class StepContext:
     rng: np.random.Generator
     intended: Cell | None = None
     guide: np.ndarray | None = None
+    hazards: dict[tuple[Cell, tuple[Cell, ...]], list[bool]] = field(default_factory=dict)

@@ -21,25 +21,27 @@ from attentional.world.objects import CellKind
 STAY = 0
 
 
-_HAZARD_TABLES: dict[int, tuple[Layout, dict[tuple[Cell, tuple[Cell, ...]], list[bool]]]] = {}
+HazardCache = dict[tuple[Cell, tuple[Cell, ...]], list[bool]]
+"""Per ``(cell, moves)``: whether each move's target is an SObj, the border or an Obj-."""
 
 
-def _hazards(layout: Layout, here: Cell, moves: Sequence[Cell]) -> list[bool]:
+def _hazards(
+    layout: Layout, here: Cell, moves: Sequence[Cell], cache: HazardCache | None
+) -> list[bool]:
     """Per motor action from ``here``: whether its target is an SObj, the border or an Obj-."""
-    entry = _HAZARD_TABLES.get(id(layout))
-    if entry is None or entry[0] is not layout:
-        entry = _HAZARD_TABLES[id(layout)] = (layout, {})
     key = (here, tuple(moves))
-    flags = entry[1].get(key)
+    flags = cache.get(key) if cache is not None else None
     if flags is None:
-        flags = []
-        for d_row, d_col in moves:
-            target = (here[0] + d_row, here[1] + d_col)
-            flags.append(
-                target != here
-                and (layout.is_blocked(target) or layout.kind_at(target) == CellKind.MINUS)
+        flags = [
+            (d_row, d_col) != (0, 0)
+            and (
+                layout.is_blocked((here[0] + d_row, here[1] + d_col))
+                or layout.kind_at((here[0] + d_row, here[1] + d_col)) == CellKind.MINUS
             )
-        entry[1][key] = flags
+            for d_row, d_col in moves
+        ]
+        if cache is not None:
+            cache[key] = flags
     return flags
 
 
@@ -48,6 +50,7 @@ def allowed_moves(
     moves: Sequence[Cell],
     layout: Layout,
     refuse_hazards: bool = False,
+    cache: HazardCache | None = None,
 ) -> list[int]:
     """Motor actions the Move primitive allows from the agent's cell.
 
@@ -56,12 +59,14 @@ def allowed_moves(
         moves: The ``(d_row, d_col)`` of each motor action.
         layout: The static map.
         refuse_hazards: Also refuse SObj, border and Obj- cells (avoid leaves).
+        cache: Where to keep the static hazard flags of each cell (the agent's own, for one
+            layout); none: worked out each call.
 
     Returns:
         The allowed action indices, in action order (possibly empty).
     """
     here = percept.cell
-    hazards = _hazards(layout, here, moves) if refuse_hazards else None
+    hazards = _hazards(layout, here, moves, cache) if refuse_hazards else None
     if not percept.moving:
         return [a for a in range(len(moves)) if hazards is None or not hazards[a]]
     # Moving objects never enter the terminals (SPEC 1.4): a prediction there is ignored.
