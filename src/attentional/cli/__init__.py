@@ -39,8 +39,11 @@ def main(argv: list[str] | None = None) -> int:
         result = app(args=argv, prog_name="attentional", standalone_mode=False)
     except typer.Exit as done:
         return int(done.exit_code)
-    except typer.Abort:
-        print("attentional: aborted", file=sys.stderr)
+    except (typer.Abort, KeyboardInterrupt):
+        print(
+            "attentional: interrupted (an experiment resumes when run again with the same --out)",
+            file=sys.stderr,
+        )
         return 130
     except typer.TyperException as error:
         # Usage errors (unknown option, bad value, missing argument): one line, status 2.

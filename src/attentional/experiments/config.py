@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -35,8 +35,9 @@ class RunConfig(BaseModel):
     moving: int | None = Field(
         None, ge=0, le=200, description="Moving objects per world (None: 5-15 by seed) [paper]."
     )
-    pretrain_steps: tuple[int, ...] = Field(
+    pretrain_steps: tuple[Annotated[int, Field(ge=0)], ...] = Field(
         (0, 50, 200, 1000),
+        min_length=1,
         description="Forward-model pre-training lengths of the forward-models experiment [ours].",
     )
     trace_simulation: int = Field(

@@ -62,7 +62,7 @@ def record_path(out: Path, index: int) -> Path:
     return out / "simulations" / f"sim-{index:05d}.json"
 
 
-def _load_record(path: Path, expected: str) -> dict[str, Any] | None:
+def _load_record(path: Path, expected: str, config: ExperimentConfig) -> dict[str, Any] | None:
     if not path.exists():
         return None
     try:
@@ -72,9 +72,36 @@ def _load_record(path: Path, expected: str) -> dict[str, Any] | None:
     if not isinstance(record, dict) or record.get("fingerprint") != expected:
         raise InputError(
             path,
-            "was written by a run with another configuration; use another --out or delete it",
+            "was written by a run with another configuration"
+            f"{_difference(path.parent.parent / 'config.toml', config)}; "
+            "use another --out or delete it",
         )
     return record
+
+
+def _difference(previous: Path, config: ExperimentConfig) -> str:
+    """`` (section.key: old there, new here)`` for the first setting that differs, if known."""
+    import tomllib
+
+    try:
+        before = tomllib.loads(previous.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return ""
+    now = config.model_dump(mode="json", exclude_none=True)
+    for section in sorted(set(before) | set(now)):
+        old, new = before.get(section, {}), now.get(section, {})
+        if not (isinstance(old, dict) and isinstance(new, dict)):
+            continue
+        for key in sorted(set(old) | set(new)):
+            if key in NOT_IN_RECORDS:
+                continue
+            if _normal(old.get(key)) != _normal(new.get(key)):
+                return f" ({section}.{key}: {old.get(key)!r} there, {new.get(key)!r} here)"
+    return " (the map or goals tree file changed)"
+
+
+def _normal(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple | list) else value
 
 
 def run_all(
@@ -103,7 +130,7 @@ def run_all(
     total = config.experiment.simulations
     records: dict[int, dict[str, Any]] = {}
     for index in range(total):
-        found = _load_record(record_path(out, index), expected)
+        found = _load_record(record_path(out, index), expected, config)
         if found is not None:
             records[index] = found
     # Written only once the records found are known to be this configuration's.
