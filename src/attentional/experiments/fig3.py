@@ -12,8 +12,10 @@ import math
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
+from attentional import ENV_ID
 from attentional.agent.trace import save_trace
 from attentional.agent.tree import load_tree
 from attentional.experiments.config import ExperimentConfig
@@ -115,7 +117,17 @@ def run_fig3(
     layout = _layout(config.experiment.map)
     plots.fig3(summary, out / "fig3.png")
     plots.collisions(summary, out / "collisions.png")
-    plots.trajectory(layout, trace, out / "trajectory.png", title=f"simulation {index}, {level}")
+    env = gym.make(ENV_ID, map=layout, moving=config.experiment.moving, config=config.world)
+    env.reset(seed=seed)
+    moving = [obj.path for obj in env.unwrapped.moving_objects]  # type: ignore[attr-defined]
+    maps_level = "exact maps" if level == "optimal" else f"maps after {int(level):,} iterations"
+    plots.trajectory(
+        layout,
+        trace,
+        out / "trajectory.png",
+        title=f"simulation {index} (seed {seed}), {maps_level}",
+        moving_paths=moving,
+    )
     plots.attention(trace, out / "attention.png")
     plots.value_maps(layout, maps, out / "value_maps.png")
     return summary

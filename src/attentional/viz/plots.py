@@ -54,7 +54,7 @@ def fig3(summary: dict[str, Any], path: Path) -> None:
     for i, r in enumerate(rows):
         axes.annotate(
             f"n={r['simulations_with_recharge']}",
-            (x[i], 0.02),
+            (x[i] + 0.12, 0.02),
             xycoords=("data", "axes fraction"),
             ha="center",
             fontsize=8,
@@ -71,24 +71,30 @@ def fig3(summary: dict[str, Any], path: Path) -> None:
 
 
 def collisions(summary: dict[str, Any], path: Path) -> None:
-    """Collisions with moving objects per 1000 steps and the share of sessions with one."""
+    """Collisions per 1000 steps (left axis) and the share of sessions with one (right).
+
+    One pair of bars per training level.
+    """
     plt = _pyplot()
     keys = list(summary["collisions_per_1000_steps"])
     labels = [_level_label(k) for k in keys]
     rate = [summary["collisions_per_1000_steps"][k] or 0.0 for k in keys]
     share = [summary["collision_probability"][k] or 0.0 for k in keys]
-    figure, left = plt.subplots(figsize=(6, 4))
+    figure, left = plt.subplots(figsize=(6.5, 4.2))
     x = np.arange(len(keys))
-    left.bar(x - 0.2, rate, 0.4, color="tab:red", label="collisions per 1000 steps")
-    left.set_ylabel("MObj collisions per 1000 steps")
+    left.bar(x - 0.2, rate, 0.4, color="tab:red", label="collisions per 1000 steps (left)")
+    left.set_ylabel("MObj collisions per 1000 steps", color="tab:red")
+    left.set_ylim(0, max(1.0, max(rate) * 1.35))
     right = left.twinx()
-    right.bar(x + 0.2, share, 0.4, color="tab:orange", label="share of sessions with one")
-    right.set_ylim(0, 1.05)
-    right.set_ylabel("collision probability")
+    right.bar(x + 0.2, share, 0.4, color="tab:orange", label="sessions with one (right)")
+    right.set_ylim(0, 1.35)
+    right.set_yticks([0.0, 0.25, 0.5, 0.75, 1.0])
+    right.set_ylabel("share of sessions with a collision", color="tab:orange")
     left.set_xticks(x, labels)
     left.set_xlabel("training iterations per value map")
-    left.set_title("Collisions with moving objects")
-    figure.legend(loc="upper right", fontsize=8)
+    left.set_title(f"Collisions with moving objects ({summary['simulations']} simulations)")
+    handles = left.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
+    left.legend(handles=handles, loc="upper left", fontsize=8)
     figure.tight_layout()
     _save(figure, path)
 
@@ -118,10 +124,21 @@ def _layout_image(layout: Layout) -> np.ndarray:
     return palette[layout.cells]
 
 
-def trajectory(layout: Layout, trace: dict[str, np.ndarray], path: Path, title: str = "") -> None:
-    """One session's path over the map, with where collisions and recharges happened."""
+def trajectory(
+    layout: Layout,
+    trace: dict[str, np.ndarray],
+    path: Path,
+    title: str = "",
+    moving_paths: list[tuple[tuple[int, int], ...]] | None = None,
+) -> None:
+    """One session's path over the map, with where collisions, recharges and Obj+ happened.
+
+    ``moving_paths`` (the cycles of the session's moving objects) are drawn too.
+    """
+    import matplotlib.patches as mpatches
+
     plt = _pyplot()
-    figure, axes = plt.subplots(figsize=(9, 6))
+    figure, axes = plt.subplots(figsize=(9, 6.4))
     axes.imshow(_layout_image(layout), interpolation="nearest")
     for letter, cell in (
         ("A", layout.terminal_a),
@@ -131,45 +148,57 @@ def trajectory(layout: Layout, trace: dict[str, np.ndarray], path: Path, title: 
         axes.text(
             cell[1], cell[0], letter, ha="center", va="center", color="white", fontweight="bold"
         )
-    position = trace["position"]
-    axes.plot(
-        position[:, 1], position[:, 0], "-", color="tab:blue", lw=0.8, alpha=0.6, label="path"
+    for cycle in moving_paths or []:
+        cells = np.array([*cycle, cycle[0]])
+        axes.plot(
+            cells[:, 1], cells[:, 0], "-", color=_rgb_float(ObservedClass.MOBJ), lw=2.5, alpha=0.45
+        )
+    before = trace["position"]
+    # An event of step i happened where the agent stood after it: the cell recorded at i + 1.
+    after = np.vstack([before[1:], before[-1:]]) if len(before) else before
+    axes.plot(before[:, 1], before[:, 0], "-", color="tab:blue", lw=0.8, alpha=0.7)
+    events = (
+        (trace["collisions_mobj"] > 0, "X", "red", "MObj collisions"),
+        (trace["recharge"] > 0, "*", "gold", "recharges at C"),
+        (trace["touched_plus"] > 0, "P", "green", "Obj+ collected"),
     )
-    hit = np.flatnonzero(trace["collisions_mobj"] > 0)
-    axes.plot(
-        position[hit, 1],
-        position[hit, 0],
-        "X",
-        color="red",
-        ms=8,
-        label=f"MObj collisions ({len(hit)})",
-    )
-    docks = np.flatnonzero(trace["recharge"] > 0)
-    axes.plot(
-        position[docks, 1],
-        position[docks, 0],
-        "*",
-        color="gold",
-        ms=14,
-        mec="k",
-        label=f"recharges ({len(docks)})",
-    )
-    plus = np.flatnonzero(trace["touched_plus"] > 0)
-    axes.plot(
-        position[plus, 1],
-        position[plus, 0],
-        "P",
-        color="green",
-        ms=8,
-        mec="k",
-        label=f"Obj+ collected ({len(plus)})",
-    )
+    handles = [
+        mpatches.Patch(color="tab:blue", label=f"the robot's path ({len(before)} steps)"),
+        mpatches.Patch(color=_rgb_float(ObservedClass.MOBJ), alpha=0.45, label="MObj paths"),
+    ]
+    for flags, marker, colour, label in events:
+        steps = np.flatnonzero(flags)
+        (line,) = axes.plot(
+            after[steps, 1],
+            after[steps, 0],
+            marker,
+            color=colour,
+            ms=9,
+            mec="k",
+            label=f"{label} ({len(steps)})",
+            linestyle="none",
+        )
+        handles.append(line)
+    for kind, label in (
+        (ObservedClass.SOBJ, "SObj"),
+        (ObservedClass.PLUS, "Obj+"),
+        (ObservedClass.MINUS, "Obj-"),
+    ):
+        handles.append(mpatches.Patch(color=_rgb_float(kind), label=label))
     axes.set_title(title or "trajectory")
-    axes.legend(loc="upper center", bbox_to_anchor=(0.5, -0.04), ncol=4, fontsize=8)
+    axes.legend(
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=4, fontsize=8
+    )
     axes.set_xticks([])
     axes.set_yticks([])
     figure.tight_layout()
     _save(figure, path)
+
+
+def _rgb_float(kind: int) -> tuple[float, float, float]:
+    """A palette colour as matplotlib's floats."""
+    red, green, blue = RGB[kind]
+    return red / 255, green / 255, blue / 255
 
 
 def attention(trace: dict[str, np.ndarray], path: Path) -> None:
