@@ -92,6 +92,10 @@ def simulate(
         raise InputError(out, f"cannot make the folder: {error.strerror or error}") from None
     layout = load_map(map)
     chosen = parse_level(level) if level is not None else default_level(maps)
+    levels = available_levels(maps)
+    if chosen not in levels:
+        known = ", ".join(str(known_level) for known_level in levels) or "none"
+        raise InputError(maps, f"holds no maps at level {chosen} (levels there: {known})")
     value_maps = {goal: vm.q for goal, vm in load_level(maps, layout, chosen).items()}
     from attentional.agent.tree import load_tree
 
