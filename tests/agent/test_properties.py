@@ -10,10 +10,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from attentional.agent.config import AgentConfig
-from attentional.errors import InputError
 from attentional.world.config import WorldConfig
-from attentional.world.layout import Layout, load_map, parse_map
+from attentional.world.layout import Layout, load_map
 from tests.agent.conftest import Driver, Step
+from tests.world.strategies import layouts
 
 SETTINGS = settings(
     max_examples=20,
@@ -21,40 +21,9 @@ SETTINGS = settings(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 
-# About 75% free, 15% SObj, 5% Obj+, 5% Obj-.
-FILL = "." * 15 + "#" * 3 + "+" + "-"
-
-
-def _carve(grid: list[list[str]], start: tuple[int, int], goal: tuple[int, int]) -> None:
-    """Clear an L-shaped path (terminals kept), so that the map is valid."""
-    (r0, c0), (r1, c1) = start, goal
-    step = 1 if c1 >= c0 else -1
-    cells = [(r0, c) for c in range(c0, c1 + step, step)]
-    step = 1 if r1 >= r0 else -1
-    cells += [(r, c1) for r in range(r0, r1 + step, step)]
-    for r, c in cells:
-        if grid[r][c] not in "ABC":
-            grid[r][c] = "."
-
-
-@st.composite
-def small_layouts(draw: st.DrawFn) -> Layout:
-    """A valid map of 5..8 cells a side."""
-    num_rows, num_cols = draw(st.integers(5, 8)), draw(st.integers(5, 8))
-    size = num_rows * num_cols
-    fill = draw(st.lists(st.sampled_from(FILL), min_size=size, max_size=size))
-    grid = [fill[r * num_cols : (r + 1) * num_cols] for r in range(num_rows)]
-    cells = st.tuples(st.integers(0, num_rows - 1), st.integers(0, num_cols - 1))
-    a, b, c = draw(st.lists(cells, min_size=3, max_size=3, unique=True))
-    for symbol, (r, col) in zip("ABC", (a, b, c), strict=True):
-        grid[r][col] = symbol
-    text = "\n".join("".join(row) for row in grid) + "\n"
-    try:
-        return parse_map(text, "<generated>")
-    except InputError:
-        _carve(grid, a, b)
-        _carve(grid, a, c)
-        return parse_map("\n".join("".join(row) for row in grid) + "\n", "<generated>")
+def small_layouts() -> st.SearchStrategy[Layout]:
+    """A valid map of 5..8 cells a side (the world tests' strategy)."""
+    return layouts(5, 8)
 
 
 def _assert_bounded(step: Step) -> None:

@@ -10,21 +10,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from attentional.world.grid import Cell
+from attentional.world.grid import Cell, moves
 
 Displacement = tuple[int, int]
 
-KING_DISPLACEMENTS: tuple[Displacement, ...] = (
-    (0, 0),
-    (-1, 0),
-    (-1, 1),
-    (0, 1),
-    (1, 1),
-    (1, 0),
-    (1, -1),
-    (0, -1),
-    (-1, -1),
-)
+KING_DISPLACEMENTS: tuple[Displacement, ...] = moves(8)
 """The nine displacements an MObj can make in one step, in motor-action order."""
 
 
