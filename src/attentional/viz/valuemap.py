@@ -21,6 +21,7 @@ import numpy as np
 
 from attentional.io import atomic_path
 from attentional.learning.files import ValueMap
+from attentional.learning.policy import TIE_TOLERANCE, best_actions
 from attentional.learning.states import (
     DISPLACEMENTS,
     NO_MINUS,
@@ -35,8 +36,6 @@ from attentional.world.grid import MOVE_NAMES, moves
 from attentional.world.layout import Layout
 from attentional.world.objects import CELL_OBJECTS, CellKind
 
-TIE_TOLERANCE = 1e-9
-
 
 def _moves_of(num_actions: int) -> tuple[tuple[int, int], ...]:
     return moves(8 if num_actions == 9 else 4)
@@ -48,9 +47,8 @@ MAX_ARROWS = 3
 
 def _greedy_sets(q: np.ndarray, tolerance: float) -> list[np.ndarray]:
     """Per state, the greedy actions; empty when more than :data:`MAX_ARROWS` tie."""
-    best = q.max(axis=1, keepdims=True)
-    ties = q >= best - tolerance
-    return [np.flatnonzero(row) if row.sum() <= MAX_ARROWS else np.array([], int) for row in ties]
+    sets = [best_actions(row, tolerance) for row in q]
+    return [ties if len(ties) <= MAX_ARROWS else np.array([], int) for ties in sets]
 
 
 def _worse_sets(q: np.ndarray, tolerance: float) -> list[np.ndarray]:
