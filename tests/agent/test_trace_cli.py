@@ -168,6 +168,22 @@ def test_simulate_flags_reach_the_agent(maps_dir: tuple[Path, Path], tmp_path: P
     assert summary["collisions_mobj"] == 0
 
 
+def test_simulate_takes_a_scenario_and_world_settings(
+    maps_dir: tuple[Path, Path], tmp_path: Path
+) -> None:
+    map_file, maps = maps_dir
+    scenario = tmp_path / "lane.toml"
+    moving = '[[moving]]\nkind = "cells"\ncells = [[0, 5], [0, 6]]\n'
+    scenario.write_text(f'map = "{map_file.name}"\n\n{moving}', "utf-8")
+    (tmp_path / map_file.name).write_text(map_file.read_text("utf-8"), "utf-8")
+    out = tmp_path / "scenario"
+    args = ["simulate", "--maps", str(maps), "--scenario", str(scenario), "--out", str(out)]
+    assert main([*args, "--set", "world.transport_commands=3"]) == 0
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["deliveries"] == 3
+    assert summary["moving_objects"] == 1
+
+
 def test_simulate_renders_ansi_live(
     maps_dir: tuple[Path, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -67,15 +67,26 @@ def simulate(
     goals: Annotated[
         Path | None, typer.Option(help="A goals tree TOML (default: the shipped one).")
     ] = None,
+    scenario: Annotated[
+        Path | None,
+        typer.Option(help="A scenario file: its map and moving objects (instead of --map)."),
+    ] = None,
+    config: Annotated[
+        Path | None,
+        typer.Option("--config", help="An experiment TOML: its [world] and [agent] are used."),
+    ] = None,
+    set_: Annotated[
+        list[str] | None,
+        typer.Option("--set", help="Override a world or agent field: section.key=value."),
+    ] = None,
     render: Annotated[str | None, typer.Option(help="'ansi': show the run live.")] = None,
     delay: Annotated[float, typer.Option(min=0.0, help="Seconds between live frames.")] = 0.02,
 ) -> None:
-    """Run one session of 10 transport commands and write its summary and trace."""
+    """Run one session (10 transport commands by default) and write its summary and trace."""
     import gymnasium as gym
 
     from attentional import ENV_ID
     from attentional.agent.agent import AttentionalAgent
-    from attentional.agent.config import AgentConfig
     from attentional.agent.trace import save_trace
     from attentional.experiments.session import run_session
     from attentional.io import write_json_atomic
@@ -90,7 +101,19 @@ def simulate(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise InputError(out, f"cannot make the folder: {error.strerror or error}") from None
-    layout = load_map(map)
+    from attentional.experiments.config import load_config
+    from attentional.world.scenario import load_scenario
+
+    settings = load_config(config, set_)
+    world = settings.world
+    agent_config = settings.agent.model_copy(
+        update={
+            "forward_model_pretrain_steps": pretrain or settings.agent.forward_model_pretrain_steps,
+            "commitment": settings.agent.commitment and not no_commitment,
+        }
+    )
+    loaded = load_scenario(scenario) if scenario is not None else None
+    layout = loaded.layout if loaded is not None else load_map(map)
     chosen = parse_level(level) if level is not None else default_level(maps)
     levels = available_levels(maps)
     if chosen not in levels:
@@ -100,24 +123,20 @@ def simulate(
     from attentional.agent.tree import load_tree
 
     tree = load_tree(goals)
-    env = gym.make(ENV_ID, map=layout, moving=moving)
+    env = gym.make(ENV_ID, map=layout, scenario=loaded, moving=moving, config=world)
     agent = AttentionalAgent(
-        layout,
-        value_maps,
-        tree=tree,
-        config=AgentConfig(commitment=not no_commitment, forward_model_pretrain_steps=pretrain),
-        seed=seed,
+        layout, value_maps, tree=tree, config=agent_config, world=world, seed=seed
     )
     on_step = _live_view(delay) if render == "ansi" else None
-    result = run_session(env, agent, seed=seed, pretrain_steps=pretrain, on_step=on_step)
+    result = run_session(env, agent, seed=seed, on_step=on_step)
     summary: dict[str, Any] = {
         **result.summary,
         "map": layout.name,
         "seed": seed,
         "level": chosen,
         "moving_objects": len(env.unwrapped.moving_objects),  # type: ignore[attr-defined]
-        "pretrain_steps": pretrain,
-        "commitment": not no_commitment,
+        "pretrain_steps": agent_config.forward_model_pretrain_steps,
+        "commitment": agent_config.commitment,
     }
     assert result.trace is not None
     save_trace(result.trace.arrays(), out / "trace.npz")
