@@ -25,7 +25,10 @@ def show(
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed for generated moving objects.")] = 0,
 ) -> None:
-    """Draw a map (and its moving objects) in the terminal, and optionally as a PNG."""
+    """Draw a map (and its moving objects) in the terminal, and optionally as a PNG.
+
+    The PNG tints every moving object's path, so a scenario can be checked by eye.
+    """
     from attentional.viz.ansi import render_ansi
     from attentional.world.env import GridWorldEnv
     from attentional.world.shortest import shortest_length, tour_length
@@ -48,9 +51,9 @@ def show(
     )
     if png is not None:
         from attentional.viz.images import save_png
-        from attentional.viz.rgb import render_rgb
+        from attentional.viz.rgb import render_rgb_with_paths
 
-        save_png(render_rgb(world, cell_px=16), png)
+        save_png(render_rgb_with_paths(world, cell_px=16), png)
         console.print(f"wrote {png}")
 
 

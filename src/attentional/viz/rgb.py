@@ -83,3 +83,17 @@ def render_rgb(world: World, cell_px: int = CELL_PX) -> np.ndarray:
     top = num_rows * cell_px + 1
     image[top : top + BAR_PX, : round(fraction * num_cols * cell_px)] = colour
     return image
+
+
+def render_rgb_with_paths(world: World, cell_px: int = CELL_PX) -> np.ndarray:
+    """:func:`render_rgb` with every moving object's path tinted (to check a scenario by eye)."""
+    image = render_rgb(world, cell_px)
+    tint = np.array(RGB[ObservedClass.MOBJ], dtype=np.float64)
+    occupied = set(world.mobj_cells)
+    for obj in world.moving_objects:
+        for row, col in sorted(set(obj.path)):
+            if (row, col) in occupied or (row, col) == world.agent:
+                continue
+            view = image[row * cell_px : (row + 1) * cell_px, col * cell_px : (col + 1) * cell_px]
+            view[:] = (0.65 * view + 0.35 * tint).astype(np.uint8)
+    return image
