@@ -61,7 +61,7 @@ class Behaviour:
         self.map_name = map_name
         self.target = target
 
-    def required_maps(self, ctx_layout_plus: tuple[Cell, ...]) -> list[str]:
+    def required_maps(self, plus_cells: tuple[Cell, ...]) -> list[str]:
         """The value maps this leaf needs (checked when the agent is built)."""
         return [self.map_name] if self.map_name else []
 
@@ -189,9 +189,9 @@ class CollectPlus(Behaviour):
         self.plus: Cell | None = None
         self.ignored_until: dict[Cell, int] = {}
 
-    def required_maps(self, ctx_layout_plus: tuple[Cell, ...]) -> list[str]:
+    def required_maps(self, plus_cells: tuple[Cell, ...]) -> list[str]:
         """One collect map per Obj+ of the layout."""
-        return [collect_goal_name(cell) for cell in ctx_layout_plus]
+        return [collect_goal_name(cell) for cell in plus_cells]
 
     def is_complete(self, ctx: StepContext) -> bool:
         """The agent stands on the Obj+ it was after (it has just collected it)."""

@@ -87,7 +87,8 @@ def run_session(
     """
     observation, info = env.reset(seed=seed)
     base = env.unwrapped
-    assert isinstance(base, GridWorldEnv)
+    if not isinstance(base, GridWorldEnv):
+        raise TypeError(f"run_session needs an attentional/GridWorld-v0 env, not {base!r}")
     agent.reset()
     if pretrain_steps is None:
         pretrain_steps = agent.config.forward_model_pretrain_steps
