@@ -179,3 +179,10 @@ def test_show_an_unknown_map_is_one_line(capsys: pytest.CaptureFixture[str]) -> 
 def test_world_check_takes_a_shipped_map_name(capsys):
     assert main(["world", "check", "fig2"]) == 0
     assert capsys.readouterr().out == "fig2: ok\n"
+
+
+def test_version_prints_the_package_version(capsys):
+    from attentional import __version__
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out == f"attentional {__version__}\n"

@@ -25,6 +25,20 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+@app.callback(invoke_without_command=True)
+def _root(
+    version: bool = typer.Option(
+        False, "--version", is_eager=True, help="Print the package version and exit."
+    ),
+) -> None:
+    """The Attentional Agent with value maps (Kasderidis & Taylor)."""
+    if version:
+        from attentional import __version__
+
+        print(f"attentional {__version__}")
+        raise typer.Exit(0)
+
+
 world_app.command("rollout")(rollout)
 app.add_typer(world_app, name="world")
 app.command("simulate")(simulate)
