@@ -63,6 +63,14 @@ def test_sizes_from_5_to_200_work(size: tuple[int, int]) -> None:
     grid[0, 0], grid[rows - 1, 0], grid[rows - 1, cols - 1] = "A", "B", "C"
     layout = parse_map("\n".join("".join(row) for row in grid))
     assert layout.shape == size
+    # The env works on it too: generated moving objects, a few steps.
+    from attentional.world.env import GridWorldEnv
+
+    env = GridWorldEnv(map=layout)
+    observation, _ = env.reset(seed=0)
+    for _ in range(5):
+        observation, *_ = env.step([0, 0])
+    assert env.observation_space.contains(observation)
 
 
 def test_unknown_symbol() -> None:

@@ -149,7 +149,8 @@ def _placement_pools(layout: Layout, connectivity: int) -> PlacementPools:
         for col in range(layout.num_cols)
         if path_fault(layout, [(r, col)]) is None
     )
-    return PlacementPools(tuple(sorted(cell for cell in corridor if cell in set(free))), free)
+    usable = set(free)
+    return PlacementPools(tuple(sorted(corridor & usable)), free)
 
 
 def generate_moving_objects(
