@@ -344,3 +344,13 @@ def test_train_reads_the_training_section_of_an_experiment_config(tmp_path, caps
     )
     config.write_text("[training]\nepsilon = 0.2\n", "utf-8")
     assert main([*args[:-1], str(tmp_path / "o"), "--goals", "goto_A"]) == 0
+
+
+def test_train_takes_the_world_section_of_a_config(tmp_path):
+    config = tmp_path / "four.toml"
+    config.write_text("[world]\nconnectivity = 4\n", "utf-8")
+    out = tmp_path / "maps"
+    args = ["train", "--exact", "--goals", "goto_A,avoid_sobj", "--config", str(config)]
+    assert main([*args, "--out", str(out)]) == 0
+    assert load_value_map(out / "goto_A-optimal.npz").q.shape == (1500, 5)
+    assert load_value_map(out / "avoid_sobj-optimal.npz").q.shape == (256, 5)

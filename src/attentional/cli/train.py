@@ -36,6 +36,10 @@ QUALITY_FILE = "quality.json"
 Quality = dict[str, dict[str, dict[str, float | None]]]
 
 
+EXPERIMENT_SECTIONS = ("experiment", "world", "training", "agent")
+"""The tables of an experiment config; a file with any of them is read as one."""
+
+
 def load_training_config(path: Path) -> TrainingConfig:
     """Read the :class:`TrainingConfig` fields of a TOML file.
 
@@ -49,8 +53,9 @@ def load_training_config(path: Path) -> TrainingConfig:
     text = read_text(path, "config")
     data = load_toml(text, path)
     prefix: tuple[str, ...] = ()
-    if isinstance(data.get("training"), dict):
-        data, prefix = data["training"], ("training",)
+    if any(isinstance(data.get(name), dict) for name in EXPERIMENT_SECTIONS):
+        section = data.get("training", {})
+        data, prefix = (section if isinstance(section, dict) else {}), ("training",)
     try:
         return TrainingConfig.model_validate(data)
     except ValidationError as error:
@@ -58,6 +63,29 @@ def load_training_config(path: Path) -> TrainingConfig:
         loc = (*prefix, *first["loc"])
         where = ".".join(str(part) for part in loc)
         line, col = locate_toml_key(text, loc)
+        raise InputError(path, f"{where}: {first['msg']}", line, col) from None
+
+
+def load_world_config(path: Path | None) -> WorldConfig:
+    """The ``[world]`` section of a config file (the defaults without one).
+
+    The world's settings shape the maps: connectivity sets the actions, the
+    battery the energy map's states, the move cost its rewards.
+
+    Raises:
+        InputError: For a bad field, with its line and column.
+    """
+    if path is None:
+        return WorldConfig()
+    text = read_text(path, "config")
+    section = load_toml(text, path).get("world", {})
+    try:
+        return WorldConfig.model_validate(section)
+    except ValidationError as error:
+        first = error.errors()[0]
+        loc = ("world", *first["loc"])
+        line, col = locate_toml_key(text, loc)
+        where = ".".join(str(part) for part in loc)
         raise InputError(path, f"{where}: {first['msg']}", line, col) from None
 
 
@@ -196,7 +224,12 @@ def train(
         bool, typer.Option("--exact", help="Write the exact reference maps instead.")
     ] = False,
     config: Annotated[
-        Path | None, typer.Option("--config", help="A TOML file of training settings.")
+        Path | None,
+        typer.Option(
+            "--config",
+            help="Training settings: the fields alone, or an experiment config (its training"
+            " and world sections).",
+        ),
     ] = None,
 ) -> None:
     """Train value maps (SPEC 2): {goal}-{iterations}.npz + .json per snapshot, and quality.json.
@@ -208,6 +241,7 @@ def train(
     if exact and (iterations is not None or snapshots is not None):
         raise InputError("--exact", "exact maps take no --iterations or --snapshots")
     training = _training_config(config, iterations, snapshots, console)
+    world = load_world_config(config)
     layout = load_map(map)
     chosen = parse_goals(goals, layout)
     if out.exists() and not out.is_dir():
@@ -219,7 +253,6 @@ def train(
     _refuse_other_layouts(out, layout)
     quality_path = out / QUALITY_FILE
     quality = read_quality(quality_path)
-    world = WorldConfig()
     problems = {goal: build_subproblem(goal, layout, training, world) for goal in chosen}
 
     try:
