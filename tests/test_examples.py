@@ -1,0 +1,38 @@
+"""The files in examples/ stay valid as the code changes."""
+
+from pathlib import Path
+
+from attentional.agent.agent import AttentionalAgent
+from attentional.agent.tree import load_tree
+from attentional.experiments.config import load_config
+from attentional.experiments.simulation import exact_maps
+from attentional.learning.config import TrainingConfig
+from attentional.world.config import WorldConfig
+from attentional.world.scenario import load_scenario
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def test_the_example_scenario_loads_with_its_three_objects():
+    scenario = load_scenario(EXAMPLES / "crossings.toml")
+    assert scenario.layout.name == "fig2"
+    assert scenario.moving_objects is not None
+    assert [obj.kind for obj in scenario.moving_objects] == ["patrol", "patrol", "loop"]
+    assert [obj.erratic for obj in scenario.moving_objects] == [False, True, False]
+
+
+def test_the_example_tree_adds_one_goal_the_agent_accepts():
+    tree = load_tree(EXAMPLES / "two_avoid_mobj.toml")
+    shipped = load_tree()
+    assert [g.id for g in tree.goal] == [*(g.id for g in shipped.goal), "avoid_mobj_2"]
+    assert tree.intrinsic_weights()["avoid_mobj_2"] == 10 / 62
+    layout = load_scenario(EXAMPLES / "crossings.toml").layout
+    agent = AttentionalAgent(layout, exact_maps(layout, TrainingConfig(), WorldConfig()), tree=tree)
+    assert agent.goal("avoid_mobj_2").parent is agent.goal("collision_avoidance")
+
+
+def test_the_example_config_is_valid():
+    config = load_config(EXAMPLES / "quick.toml")
+    assert config.experiment.simulations == 10
+    assert config.levels() == [100_000, 200_000, 300_000, 400_000, "optimal"]
+    assert config.agent.commitment is False
