@@ -57,8 +57,9 @@ class ForwardModel:
         if not row:
             return last
         best = max(row.values())
-        tied = [d for d in KING_DISPLACEMENTS if row.get(d, -1.0) == best]
-        return last if last in tied else tied[0]
+        if row.get(last) == best:
+            return last
+        return next(d for d in KING_DISPLACEMENTS if row.get(d) == best)
 
     def predict(self, cell: Cell, last: Displacement | None) -> Cell:
         """The predicted next cell."""
