@@ -184,6 +184,8 @@ class CollectPlus(Behaviour):
     the motor with Goto C until the battery is empty).
     """
 
+    needs_map = False  # its maps are named by the Obj+ they lead to: collect_plus_ROW_COL
+
     def __init__(self, map_name: str | None = None, target: str | None = None) -> None:
         super().__init__(map_name, target)
         self.plus: Cell | None = None

@@ -59,14 +59,7 @@ def _fig3_task(config: ExperimentConfig, index: int) -> dict[str, Any]:
 
 
 def _pretrain_task(config: ExperimentConfig, index: int) -> dict[str, Any]:
-    return run_pretrain_simulation(
-        config, index, config.levels()[-2] if len(config.levels()) > 1 else "optimal"
-    )
-
-
-def trace_level(config: ExperimentConfig) -> int | str:
-    """The level whose session is traced and drawn: the last learned one."""
-    return config.levels()[-2]
+    return run_pretrain_simulation(config, index, config.training.iterations)
 
 
 def check_inputs(config: ExperimentConfig) -> None:
@@ -108,7 +101,7 @@ def run_fig3(
     index = min(config.experiment.trace_simulation, config.experiment.simulations - 1)
     seed = config.experiment.seed + index
     maps = level_maps(config, seed)
-    level = trace_level(config)
+    level = config.training.iterations  # the last learned level is traced and drawn
     _, trace = run_level(config, seed, maps[level], record_trace=True)
     assert trace is not None
     save_trace(trace, out / "trace.npz")
@@ -219,7 +212,7 @@ def run_forward_models(
     summary = {
         "simulations": len(records),
         "map": config.experiment.map,
-        "maps_level": str(config.levels()[-2]),
+        "maps_level": str(config.training.iterations),
         "collisions_per_1000_steps": per_1000,
         "collision_probability": probability,
     }

@@ -106,9 +106,10 @@ class TrainingConfig(BaseModel):
         "optimal",
         description=(
             "Reference length of the path ratio: 'optimal', the length of the exact map's"
-            " optimal path (so the exact maps score exactly 1, SPEC 2's promise), or 'bfs', the"
-            " plain BFS shortest path (SPEC 2's definition, at most 1; an exact map that steps"
-            " around an Obj- scores a little below 1) [ours]."
+            " optimal path (so exact maps score exactly 1, as the value-map issue asks; a"
+            " learned path through an Obj- may score a little above 1), or 'bfs', the plain BFS"
+            " shortest path (SPEC 2's definition, at most 1; an exact map that steps around an"
+            " Obj- scores a little below 1) [ours]."
         ),
     )
     quality_max_steps: int = Field(
