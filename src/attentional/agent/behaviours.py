@@ -41,6 +41,9 @@ from attentional.world.objects import CellKind
 
 Subspace = Literal["motor", "gripper"]
 
+_TERMINAL_INDEX = {"A": 0, "B": 1, "C": 2}
+"""Place of each terminal letter in :attr:`Layout.terminals`."""
+
 
 class Behaviour:
     """A leaf's modules. Subclasses override what differs.
@@ -135,6 +138,10 @@ def _static_novelty(ctx: StepContext, kind: CellKind) -> float:
     return novelty_of_static(seen_before=not ctx.percept.new_static[kind])
 
 
+# Read as module names every step (an enum member read from its class costs several times as much).
+_PLUS, _SOBJ, _MINUS = CellKind.PLUS, CellKind.SOBJ, CellKind.MINUS
+
+
 def _moving_novelty(ctx: StepContext) -> float:
     return ctx.percept.moving_novelty
 
@@ -145,9 +152,13 @@ class Goto(Behaviour):
     needs_target = True
     plans_route = True
 
+    def __init__(self, value_map: str | None = None, target: str | None = None) -> None:
+        super().__init__(value_map, target)
+        self._terminal_index = _TERMINAL_INDEX[target or "A"]
+
     def is_complete(self, ctx: StepContext) -> bool:
         """At the target terminal."""
-        return ctx.percept.cell == _terminal(ctx, self.target)
+        return ctx.percept.cell == ctx.layout.terminals[self._terminal_index]
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: the route planner's surprise at the moving objects in range."""
@@ -234,16 +245,19 @@ class CollectPlus(Behaviour):
         if self.plus is not None and self.plus not in percept.charged_plus:
             self.plus = None
         if self.plus is None:
-            # The nearest, ties in (row, col) order.
-            near = sorted(
-                (d, c)
-                for c in percept.charged_plus
-                if (d := distance(percept.cell, c)) < reach
-                and self.ignored_until.get(c, -1) <= percept.step
-            )
-            if near:
-                self.plus = near[0][1]
-        sensory = _static_novelty(ctx, CellKind.PLUS)
+            # The nearest in range that is not left alone; ties in (row, col) order.
+            nearest: tuple[int, Cell] | None = None
+            for c in percept.charged_plus:
+                d = distance(percept.cell, c)
+                if (
+                    d < reach
+                    and (nearest is None or (d, c) < nearest)
+                    and self.ignored_until.get(c, -1) <= percept.step
+                ):
+                    nearest = (d, c)
+            if nearest is not None:
+                self.plus = nearest[1]
+        sensory = _static_novelty(ctx, _PLUS)
         if self.plus is None:
             return sensory, 0.0
         return sensory, opportunity_of_plus(distance(percept.cell, self.plus), reach)
@@ -303,7 +317,7 @@ class AvoidSobj(Behaviour):
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: a never-seen SObj in range; M-AI: 1 if ``c'`` is an SObj or off the grid."""
-        sensory = _static_novelty(ctx, CellKind.SOBJ)
+        sensory = _static_novelty(ctx, _SOBJ)
         intended = ctx.intended
         motor = 1.0 if intended is not None and ctx.layout.is_blocked(intended) else 0.0
         return sensory, motor
@@ -324,13 +338,13 @@ class AvoidMinus(Behaviour):
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: a never-seen Obj- in range; M-AI: 1 if ``c'`` is an Obj-."""
-        sensory = _static_novelty(ctx, CellKind.MINUS)
+        sensory = _static_novelty(ctx, _MINUS)
         intended = ctx.intended
         motor = (
             1.0
             if intended is not None
             and ctx.layout.in_bounds(intended)
-            and ctx.layout.kind_at(intended) == CellKind.MINUS
+            and ctx.layout.kind_at(intended) is _MINUS
             else 0.0
         )
         return sensory, motor
@@ -347,13 +361,6 @@ BEHAVIOURS: dict[str, type[Behaviour]] = {
     "avoid_minus": AvoidMinus,
 }
 """Behaviour names usable in a goals tree description."""
-
-
-_TERMINAL_INDEX = {"A": 0, "B": 1, "C": 2}
-
-
-def _terminal(ctx: StepContext, letter: str | None) -> Cell:
-    return ctx.layout.terminals[_TERMINAL_INDEX[letter or "A"]]
 
 
 def _is_terminal(ctx: StepContext, cell: Cell) -> bool:

@@ -15,11 +15,12 @@ from attentional.agent.observer import Percept
 from attentional.world.layout import Layout
 
 
-@dataclass(frozen=True)
+@dataclass
 class Situation:
     """What conditions are evaluated against: the percept plus fixed facts of the session.
 
-    Every condition is worked out once per step, when the situation is made.
+    Every condition is worked out once per step, when the situation is made. One is
+    made every step, so it is a plain dataclass (a frozen one pays for each field it sets).
     """
 
     percept: Percept
@@ -30,7 +31,9 @@ class Situation:
     facts: dict[str, bool] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "facts", {name: test(self) for name, test in CONDITIONS.items()})
+        self.facts = {}
+        for name, test in CONDITIONS.items():
+            self.facts[name] = test(self)
 
 
 CONDITIONS: dict[str, Callable[[Situation], bool]] = {

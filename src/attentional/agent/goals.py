@@ -45,6 +45,16 @@ class GoalState(Enum):
     """It gave up this step: a Collect Obj+ whose M-AI decayed to 0 before it reached its Obj+."""
 
 
+# The per-step code reads the states as module names: an enum member read from its
+# class costs several times as much, and the goals are evaluated every step.
+_INACTIVE = GoalState.INACTIVE
+_ACTIVE = GoalState.ACTIVE
+_SUSPENDED = GoalState.SUSPENDED
+_COMPLETED = GoalState.COMPLETED
+_OVER = (GoalState.COMPLETED, GoalState.FAILED)
+"""The states of a goal that completed or failed this step."""
+
+
 @dataclass(eq=False)
 class Goal:
     """One goal of the tree and its per-step attention state (base of the three kinds).
@@ -85,6 +95,8 @@ class Goal:
         self._complete_when: Compiled = compile_conditions(self.spec.complete_when)
         self._aggregates_motor = self.spec.motor_attention == "children"
         self._boundary_map = self.spec.boundary_map
+        self._quiet_priority = priority(self.weight, 0.0, 0.0, 0.0)
+        """Eq. (1) with every index 0 and no contributing child (most goals, most steps)."""
 
     @property
     def name(self) -> str:
@@ -99,7 +111,7 @@ class Goal:
     @property
     def is_finished(self) -> bool:
         """Completed this step."""
-        return self.state == GoalState.COMPLETED
+        return self.state is _COMPLETED
 
     @property
     def is_avoidance(self) -> bool:
@@ -139,21 +151,23 @@ class Goal:
         if self.children:
             self._evaluate_children(ctx)
         self._at_rest = False
-        raw_sensory, raw_motor, completed = self._own_attention(ctx)
-        done = completed or bool(self._complete_when and holds(self._complete_when, ctx.situation))
+        raw_sensory, raw_motor, done = self._own_attention(ctx)
+        if self._complete_when and not done:
+            done = holds(self._complete_when, ctx.situation)
         if self._aggregates_motor:
             raw_motor = 0.0
             for child in self.children:
                 if child.raw_motor_attention > raw_motor:
                     raw_motor = child.raw_motor_attention
         self.raw_motor_attention = raw_motor
-        config = ctx.config
         # An index that is 0 and gets no new input stays 0: decay is worked out only otherwise.
         if raw_sensory or self.sensory_attention:
+            config = ctx.config
             self.sensory_attention = decayed(
                 raw_sensory, self.sensory_attention, config.decay, config.decay_floor
             )
         if raw_motor or self.motor_attention:
+            config = ctx.config
             self.motor_attention = decayed(
                 raw_motor, self.motor_attention, config.decay, config.decay_floor
             )
@@ -163,23 +177,25 @@ class Goal:
                 float(ctx.value_maps[self._boundary_map][ctx.percept.energy, 0])
             )
         self.boundary_attention = boundary
-        contributing = (
-            [child.priority for child in self.children if child.contributing]
-            if self.children
-            else []
-        )
-        self.priority = priority(
-            self.weight, self.sensory_attention, self.motor_attention, boundary, contributing
-        )
+        contributing: list[float] = []
+        for child in self.children:
+            if child.contributing:
+                contributing.append(child.priority)
         self.contributing = bool(
             self.sensory_attention or self.motor_attention or boundary or contributing
         )
+        if self.contributing:
+            self.priority = priority(
+                self.weight, self.sensory_attention, self.motor_attention, boundary, contributing
+            )
+        else:
+            self.priority = self._quiet_priority
         if done:
-            self.state = GoalState.COMPLETED
+            self.state = _COMPLETED
         elif self._gave_up(ctx):
             self.state = GoalState.FAILED
-        elif self.state is GoalState.COMPLETED or self.state is GoalState.FAILED:
-            self.state = GoalState.INACTIVE
+        elif self.state in _OVER:
+            self.state = _INACTIVE
 
     def _evaluate_children(self, ctx: StepContext) -> None:
         for child in self.children:
@@ -248,7 +264,7 @@ class SequenceGoal(Goal):
                 child.evaluate(ctx)
             else:
                 child.rest()
-                child.state = GoalState.INACTIVE
+                child.state = _INACTIVE
         self.current_step = current
 
 
@@ -272,7 +288,7 @@ class SelectorGoal(Goal):
         """
         kept = self.chosen
         if kept is None or kept.is_finished or not kept.contributing:
-            if not any(child.contributing for child in self.children):
+            if not any([child.contributing for child in self.children]):
                 return self.children[0], None
             kept = max(self.children, key=_priority_of)
         return kept, kept
@@ -283,11 +299,6 @@ class SelectorGoal(Goal):
 
 
 _priority_of = attrgetter("priority")
-
-
-def _is_over(state: GoalState) -> bool:
-    """Completed or failed this step (the state :meth:`GoalsTree.end_step` leaves alone)."""
-    return state is GoalState.COMPLETED or state is GoalState.FAILED
 
 
 _KINDS: dict[str, type[Goal]] = {
@@ -400,12 +411,12 @@ class GoalsTree:
         # Only this method makes a goal ACTIVE, so the goals whose state can change here
         # are those of the last step's acting paths, of this step's, and the top-level ones.
         for goal in self._active - on_path:
-            if goal.state is GoalState.ACTIVE:
-                goal.state = GoalState.SUSPENDED if goal.parent is None else GoalState.INACTIVE
+            if goal.state is _ACTIVE:
+                goal.state = _SUSPENDED if goal.parent is None else _INACTIVE
         for goal in on_path:
-            if not _is_over(goal.state):
-                goal.state = GoalState.ACTIVE
+            if goal.state not in _OVER:
+                goal.state = _ACTIVE
         for goal in self.top:
-            if goal.id in suspended and goal not in on_path and not _is_over(goal.state):
-                goal.state = GoalState.SUSPENDED
+            if goal.id in suspended and goal not in on_path and goal.state not in _OVER:
+                goal.state = _SUSPENDED
         self._active = on_path
