@@ -10,6 +10,7 @@ invalid TOML: ...``, ``FILE:LINE:COL: section.key: what is wrong``
 
 from __future__ import annotations
 
+import codecs
 import errno
 import json
 import os
@@ -81,35 +82,58 @@ def read_text(
         path: The file.
         what: What it is, for messages (``"scenario"``, ``"goals tree"``, ...).
         missing: The message when it does not exist (``"no such {what} file"`` by default).
-        max_bytes: Files larger than this are refused, unread.
+        max_bytes: The largest file read; a larger one is refused after reading this much.
 
     Raises:
         InputError: If it is missing, not a regular file (a folder, a device, a pipe),
-            larger than ``max_bytes``, unreadable or not UTF-8, or its name holds a NUL.
+            a loop of symbolic links, unreadable, larger than ``max_bytes`` or not UTF-8.
     """
+    text, is_complete = read_text_prefix(path, what, missing, max_bytes)
+    if not is_complete:
+        raise InputError(printable_path(path), f"the {what} file is larger than {max_bytes} bytes")
+    return text
+
+
+def read_text_prefix(
+    path: str | Path, what: str, missing: str | None = None, max_bytes: int = MAX_INPUT_BYTES
+) -> tuple[str, bool]:
+    """At most ``max_bytes`` of a user's file as text, and whether that was all of it.
+
+    The checks of :func:`read_text`, which it serves; when the file is longer, the text
+    ends at the last whole line read (so that a reader can still name a fault in it).
+
+    Raises:
+        InputError: As :func:`read_text` does, except for the size.
+    """
+    name = str(path)
     source = printable_path(path)
+    if "\0" in name:
+        raise InputError(source, f"the {what} file's path holds a NUL byte")
     try:
-        status = os.stat(path)
+        status = os.stat(name)
         if not stat.S_ISREG(status.st_mode):
-            raise InputError(source, f"cannot read the {what}: not a regular file")
-        if status.st_size > max_bytes:
-            raise InputError(source, f"cannot read the {what}: larger than {max_bytes} bytes")
-        with open(path, "rb") as handle:
+            kind = "a folder, " if stat.S_ISDIR(status.st_mode) else ""
+            raise InputError(source, f"cannot read the {what}: {kind}not a regular file")
+        with open(name, "rb") as handle:
             data = handle.read(max_bytes + 1)
     except FileNotFoundError:
-        raise InputError(source, missing or f"no such {what} file") from None
-    except ValueError:  # "embedded null byte"
-        raise InputError(source, f"cannot read the {what}: a NUL character in its name") from None
+        broken = " (a symbolic link to a missing file)" if os.path.islink(name) else ""
+        raise InputError(source, (missing or f"no such {what} file") + broken) from None
     except OSError as error:
-        why = "a symbolic link loop" if error.errno == errno.ELOOP else error.strerror or error
-        raise InputError(source, f"cannot read the {what}: {why}") from None
-    if len(data) > max_bytes:  # it grew while read
-        raise InputError(source, f"cannot read the {what}: larger than {max_bytes} bytes")
+        if error.errno == errno.ELOOP:
+            raise InputError(source, f"cannot read the {what}: a symbolic link loop") from None
+        raise InputError(source, f"cannot read the {what}: {error.strerror or error}") from None
+    is_complete = len(data) <= max_bytes
+    if not is_complete:
+        data = data[: data.rfind(b"\n", 0, max_bytes) + 1]
+    data = data.removeprefix(codecs.BOM_UTF8)
     try:
-        return data.decode("utf-8-sig")
+        return data.decode("utf-8"), is_complete
     except UnicodeDecodeError as error:
         raise InputError(
-            source, f"cannot read the {what}: not UTF-8 text (byte {error.start + 1})"
+            source,
+            f"cannot read the {what}: not UTF-8 text (byte 0x{data[error.start]:02x}"
+            f" at offset {error.start})",
         ) from None
 
 

@@ -13,6 +13,7 @@ from rich.table import Table
 
 from attentional.errors import InputError
 from attentional.learning.levels import choose_level, parse_level
+from attentional.world.config import MAX_MOVING_OBJECTS
 
 SIMULATE_OUTPUTS = ("summary.json", "trace.npz")
 """What ``simulate`` writes into its ``--out`` folder."""
@@ -31,7 +32,10 @@ def simulate(
         str | None, typer.Option(help="Iteration count or 'exact' (default: the largest).")
     ] = None,
     moving: Annotated[
-        int | None, typer.Option(min=0, help="Moving objects (default: 5-15 by seed).")
+        int | None,
+        typer.Option(
+            min=0, max=MAX_MOVING_OBJECTS, help="Moving objects (default: 5-15 by seed)."
+        ),
     ] = None,
     pretrain: Annotated[int, typer.Option(min=0, help="Forward-model pre-training steps.")] = 0,
     no_commitment: Annotated[

@@ -31,7 +31,9 @@ def show(
     png: Annotated[
         Path | None, typer.Option(help="Also write the picture to this PNG file.")
     ] = None,
-    seed: Annotated[int, typer.Option(help="Seed for generated moving objects.")] = 0,
+    seed: Annotated[
+        int, typer.Option(min=0, max=MAX_SEED, help="Seed for generated moving objects.")
+    ] = 0,
 ) -> None:
     """Draw a layout (and its moving objects) in the terminal, and optionally as a PNG.
 

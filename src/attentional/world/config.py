@@ -1,4 +1,8 @@
-"""The world's settings: every [ours] choice of SPEC section 1, with its default."""
+"""The world's settings: every [ours] choice of SPEC section 1, with its default.
+
+Every number has a finite range (``ge``/``le`` below), NaN and infinity are refused,
+and types are strict: ``"yes"`` is not a bool, ``"10"`` or ``10.0`` not an int.
+"""
 
 from __future__ import annotations
 
@@ -10,14 +14,14 @@ MAX_ENERGY = 100_000
 """The largest battery (and energy cost or charge per step): 100 times the paper's."""
 MAX_STEPS = 1_000_000
 """The longest session, and the longest Obj+ regeneration, steps."""
-MAX_MOVING = 200
-"""The most generated moving objects per world."""
+MAX_MOVING_OBJECTS = 200
+"""The most moving objects of one world, listed or generated."""
 
 
 class WorldConfig(BaseModel):
     """Settings of the GridWorld (SPEC 1). Defaults are SPEC.md's."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     connectivity: Literal[4, 8] = Field(
         8, description="8: king moves, Chebyshev distance; 4: rook moves, Manhattan [ours]."
@@ -77,10 +81,16 @@ class WorldConfig(BaseModel):
         description="Slots for MObjs in the observation (fixed size, masked), 1 .. 1000 [ours].",
     )
     moving_count_min: int = Field(
-        5, ge=0, le=MAX_MOVING, description="Fewest generated MObjs, 0 .. 200 [paper: 5-15]."
+        5,
+        ge=0,
+        le=MAX_MOVING_OBJECTS,
+        description="Fewest generated MObjs, 0 .. 200 [paper: 5-15].",
     )
     moving_count_max: int = Field(
-        15, ge=0, le=MAX_MOVING, description="Most generated MObjs, 0 .. 200 [paper: 5-15]."
+        15,
+        ge=0,
+        le=MAX_MOVING_OBJECTS,
+        description="Most generated MObjs, 0 .. 200 [paper: 5-15].",
     )
     erratic_fraction: float = Field(
         0.2, ge=0.0, le=1.0, description="Share of generated MObjs that are erratic [ours]."
