@@ -102,9 +102,10 @@ def test_a_worker_without_a_parent_death_signal_still_ends_with_its_parent(
     read, write = os.pipe()
     middle = os.fork()
     if middle == 0:  # the run
+        run = os.getpid()  # read before the fork: the run may be gone when its worker starts
         worker = os.fork()
         if worker == 0:  # its worker
-            worker_module._die_with_parent(os.getppid())
+            worker_module._die_with_parent(run)
             time.sleep(30)
             os._exit(0)
         os.write(write, f"{worker}\n".encode("ascii"))

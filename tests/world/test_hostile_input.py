@@ -237,9 +237,9 @@ def test_scenario_types_are_strict(text: str, expected: str) -> None:
 @pytest.mark.parametrize(
     ("field", "value", "message"),
     [
-        ("p_pause", "nan", "Input should be a finite number"),
-        ("erratic_fraction", "inf", "Input should be a finite number"),
-        ("corridor_fraction", "-inf", "Input should be a finite number"),
+        ("p_pause", "nan", "must be a finite number"),
+        ("erratic_fraction", "inf", "must be a finite number"),
+        ("corridor_fraction", "-inf", "must be a finite number"),
         ("charge_reward_needs_charge", '"yes"', "Input should be a valid boolean"),
         ("max_steps", "10.0", "Input should be a valid integer"),
         ("max_steps", '"10"', "Input should be a valid integer"),

@@ -30,10 +30,12 @@ _REMOVED = {
 class AgentConfig(BaseModel):
     """Settings of the Attentional Agent (SPEC 3). Defaults are SPEC.md's.
 
-    Every number has a finite range; NaN and infinities are refused.
+    Every number has a finite range; NaN and infinities are refused. Types are
+    strict: ``commitment = "yes"`` or ``attention_range = 3.0`` are refused, not
+    converted.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     attention_range: int = Field(
         DEFAULT_ATTENTION_RANGE,

@@ -26,8 +26,9 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from attentional.errors import InputError
-from attentional.experiments.config import load_training_config
+from attentional.cli.experiment import MAX_ITERATIONS
+from attentional.errors import InputError, quoted, shortened
+from attentional.experiments.config import SEED_MAX, load_training_config
 from attentional.inputs import validation_error
 from attentional.learning.levels import prepare_folder
 from attentional.learning.subproblems import goal_names
@@ -49,9 +50,11 @@ def parse_counts(text: str, flag: str) -> list[int]:
         try:
             count = int(item)
         except ValueError:
-            raise InputError(flag, f"{item!r} is not a whole number") from None
+            raise InputError(flag, f"{quoted(item)} is not a whole number") from None
         if count <= 0:
-            raise InputError(flag, f"{count} is not a positive iteration count")
+            raise InputError(flag, f"{shortened(str(count))} is not a positive iteration count")
+        if count > MAX_ITERATIONS:
+            raise InputError(flag, f"{shortened(str(count))} is above 10^9 iterations")
         counts.append(count)
     return counts
 
@@ -70,7 +73,8 @@ def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
         if goal not in known:
             raise InputError(
                 "--value-maps",
-                f"unknown value map {goal!r} (value maps of {layout.name}: {', '.join(known)})",
+                f"unknown value map {quoted(goal)} (value maps of {layout.name}:"
+                f" {', '.join(known)})",
             )
         if goal not in chosen:
             chosen.append(goal)
@@ -85,7 +89,8 @@ def train(
         str, typer.Option("--layout", help="A shipped layout name or a layout file.")
     ] = "fig2",
     iterations: Annotated[
-        int | None, typer.Option(min=1, help="Training iterations (default 1000000).")
+        int | None,
+        typer.Option(min=1, help="Training iterations, 1 to 10^9 (default 1000000)."),
     ] = None,
     snapshots: Annotated[
         str | None,
@@ -96,7 +101,9 @@ def train(
             )
         ),
     ] = None,
-    seed: Annotated[int, typer.Option(min=0, help="Training seed.")] = 0,
+    seed: Annotated[
+        int, typer.Option(min=0, max=SEED_MAX, help="Training seed, 0 to 2^32 - 1.")
+    ] = 0,
     value_maps: Annotated[
         str | None,
         typer.Option(

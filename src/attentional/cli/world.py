@@ -11,6 +11,7 @@ import typer
 from rich.console import Console
 
 from attentional.errors import AttentionalError, InputError
+from attentional.experiments.config import SEED_MAX
 from attentional.inputs import printable_path
 from attentional.world.generated import DEFAULT_COLS, DEFAULT_ROWS, MAX_SEED, MIN_SIDE
 
@@ -32,7 +33,8 @@ def show(
         Path | None, typer.Option(help="Also write the picture to this PNG file.")
     ] = None,
     seed: Annotated[
-        int, typer.Option(min=0, max=MAX_SEED, help="Seed for generated moving objects.")
+        int,
+        typer.Option(min=0, max=SEED_MAX, help="Seed for generated moving objects, 0 to 2^32 - 1."),
     ] = 0,
 ) -> None:
     """Draw a layout (and its moving objects) in the terminal, and optionally as a PNG.

@@ -6,24 +6,65 @@ Every [ours] choice of SPEC.md is a field of one of the sections: ``world``
 (:class:`~attentional.agent.config.AgentConfig`); ``experiment`` holds the
 run itself. Unknown keys are refused. ``--set section.key=value`` overrides a
 field (the value is read as TOML: ``--set agent.commitment=false``).
+
+Where a field's value comes from, one rule: the default, then the ``--config``
+file, then the command line, where a field is given once: a ``--set`` of a
+field that a flag of the same command also sets (``--seed 3 --set
+experiment.seed=4``) is refused, as are two ``--set`` of one field.
+
+Types are strict: ``simulations = "2"``, ``commitment = "yes"`` or
+``iterations = true`` are refused, not converted; every number is finite
+(``nan`` and ``inf`` are refused) and every count has a documented range.
 """
 
 from __future__ import annotations
 
+import re
 import tomllib
 from pathlib import Path
 from typing import Annotated, Any
 
 import tomli_w
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    model_validator,
+)
 
 from attentional.agent.config import AgentConfig, FmLearning
-from attentional.errors import InputError
-from attentional.inputs import load_toml, read_text, validation_error
+from attentional.errors import InputError, quoted, shortened
+from attentional.inputs import (
+    NotFinite,
+    for_strict_validation,
+    load_toml,
+    locate_toml_key,
+    read_text,
+)
 from attentional.learning.config import TrainingConfig
 from attentional.learning.states import MAX_ATTENTION_RANGE
-from attentional.world.config import WorldConfig
+from attentional.world.config import MAX_MOVING_OBJECTS, WorldConfig
 from attentional.world.routes import MAX_ROUTE_CHANGES
+
+MAX_SIMULATIONS = 10_000
+"""The most simulations of one run."""
+
+SEED_MAX = 2**32 - 1
+"""The largest seed (of a run's simulation 0, of ``simulate``, of ``train``)."""
+
+MAX_PRETRAIN_STEPS = 1_000_000
+"""The longest forward-model pre-training (steps), as ``agent.forward_model_pretrain_steps``."""
+
+MAX_EXPERIENCE_STEPS = 100_000
+"""The longest experience before a counted session (steps)."""
+
+MAX_BOOTSTRAP_DRAWS = 10_000_000
+"""The most bootstrap draws (resamples x simulations; about 160 MB at the most)."""
+
+MAX_PATH_LENGTH = 4096
+"""The longest file name accepted in a config (PATH_MAX on Linux)."""
 
 
 def _printable(text: str) -> str:
@@ -33,21 +74,33 @@ def _printable(text: str) -> str:
     return text
 
 
-FileName = Annotated[str, AfterValidator(_printable)]
+FileName = Annotated[
+    str, Field(min_length=1, max_length=MAX_PATH_LENGTH), AfterValidator(_printable)
+]
 
 
 class RunConfig(BaseModel):
     """The run: how many simulations, on which layout, with which seeds and levels."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
-    layout: FileName = Field("fig2", description="A shipped layout name or a layout file.")
-    simulations: int = Field(50, ge=1, le=10_000, description="Simulations [paper: 50].")
+    layout: FileName = Field(
+        "fig2", description="A shipped layout name or a layout file (at most 4096 characters)."
+    )
+    simulations: int = Field(
+        50, ge=1, le=MAX_SIMULATIONS, description="Simulations, 1 to 10000 [paper: 50]."
+    )
     seed: int = Field(
-        0, ge=0, description="Simulation i uses seed `seed + i` for world and value maps."
+        0,
+        ge=0,
+        le=SEED_MAX,
+        description="Simulation i uses seed `seed + i` for world and value maps; 0 to 2^32 - 1.",
     )
     moving: int | None = Field(
-        None, ge=0, le=200, description="Moving objects per world (None: 5-15 by seed) [paper]."
+        None,
+        ge=0,
+        le=MAX_MOVING_OBJECTS,
+        description="Moving objects per world, 0 to 200 (None: 5-15 by seed) [paper].",
     )
     route_changes: int = Field(
         0,
@@ -61,26 +114,28 @@ class RunConfig(BaseModel):
     experience_steps: int = Field(
         0,
         ge=0,
-        le=100_000,
+        le=MAX_EXPERIENCE_STEPS,
         description=(
             "Steps the robot first acts in the same world (same seed), keeping what its"
-            " forward models learn, before the counted session starts from the start state"
-            " [ours, SPEC 3.5]."
+            " forward models learn, before the counted session starts from the start state,"
+            " 0 to 100000 [ours, SPEC 3.5]."
         ),
     )
-    experience_levels: tuple[Annotated[int, Field(ge=0, le=100_000)], ...] = Field(
+    experience_levels: tuple[Annotated[int, Field(ge=0, le=MAX_EXPERIENCE_STEPS)], ...] = Field(
         (0, 50, 100, 200, 500, 1000),
         min_length=1,
         max_length=20,
         description=(
             "Experience lengths of the forward-models experiment, snapshots of one chain per"
-            " simulation, learning mode and world, in increasing order [ours, SPEC 4.3]."
+            " simulation, learning mode and world, in increasing order; 1 to 20 lengths of"
+            " 0 to 100000 steps [ours, SPEC 4.3]."
         ),
     )
     fm_modes: tuple[FmLearning, ...] = Field(
         ("attention", "random", "everything", "none"),
         min_length=1,
-        description="Forward-model learning modes the forward-models experiment compares.",
+        max_length=4,
+        description="Forward-model learning modes the forward-models experiment compares (1-4).",
     )
     fm_route_changes: int = Field(
         2,
@@ -92,14 +147,32 @@ class RunConfig(BaseModel):
         ),
     )
     trace_simulation: int = Field(
-        0, ge=0, description="The simulation whose trace and plots are kept."
+        0,
+        ge=0,
+        le=MAX_SIMULATIONS - 1,
+        description="The simulation whose trace and plots are kept (the last one if above).",
     )
     bootstrap_resamples: int = Field(
-        10_000, ge=100, description="Resamples of the 95% bootstrap intervals."
+        10_000,
+        ge=100,
+        le=MAX_BOOTSTRAP_DRAWS // 100,
+        description=(
+            "Resamples of the 95% bootstrap intervals, 100 to 100000, and at most"
+            " 10^7 / simulations."
+        ),
     )
     goals: FileName | None = Field(
         None, description="A goals tree TOML file (the shipped one if unset)."
     )
+
+    @model_validator(mode="after")
+    def _bootstrap_fits(self) -> RunConfig:
+        if self.bootstrap_resamples * self.simulations > MAX_BOOTSTRAP_DRAWS:
+            raise ValueError(
+                f"bootstrap_resamples x simulations ({self.bootstrap_resamples} x"
+                f" {self.simulations}) is above {MAX_BOOTSTRAP_DRAWS}"
+            )
+        return self
 
 
 class ExperimentConfig(BaseModel):
@@ -157,21 +230,35 @@ def _is_attention_range(value: Any) -> bool:
     return type(value) is int and 1 <= value <= MAX_ATTENTION_RANGE
 
 
+Flags = dict[str, tuple[str, Any]]
+"""Fields set by a command's own flags: ``{"experiment.seed": ("--seed", 3)}``."""
+
+_TYPE_WORDS = {"valid tuple": "valid array", "valid dictionary": "valid table"}
+
+
 def load_config(
     path: str | Path | None = None,
     overrides: list[str] | None = None,
     defaults: dict[str, dict[str, Any]] | None = None,
+    flags: Flags | None = None,
+    sections: tuple[str, ...] | None = None,
 ) -> ExperimentConfig:
-    """Read a config file (or the defaults), apply ``--set`` overrides, validate.
+    """Read a config file (or the defaults), apply ``--set`` overrides and flags, validate.
 
     Args:
         path: A TOML file; None for the defaults.
         overrides: ``section.key=value`` strings, the value in TOML syntax.
         defaults: Values applied under the file (e.g. a command's own defaults).
+        flags: Fields that the command's own flags set; a ``--set`` of one of them
+            is refused.
+        sections: The sections a ``--set`` may name (all if None): a command that
+            reads only some of them refuses a ``--set`` it would ignore.
 
     Raises:
         InputError: ``FILE:LINE:COL: what is wrong`` for the file, ``--set ...: what is
-            wrong`` for an override.
+            wrong`` for an override, ``--flag: what is wrong`` for a flag; a fault that
+            lies between fields (one above another) names the ``--set`` or flag that
+            set one of them, if any did.
     """
     document: dict[str, Any] = {key: dict(value) for key, value in (defaults or {}).items()}
     text = ""
@@ -179,7 +266,7 @@ def load_config(
     if path is not None:
         text = read_text(path, "config")
         _merge(document, load_toml(text, source))
-    return _validated(document, text, source, overrides or [])
+    return _validated(document, text, source, overrides or [], flags or {}, sections)
 
 
 def load_training_config(path: str | Path | None) -> tuple[TrainingConfig, WorldConfig]:
@@ -188,7 +275,8 @@ def load_training_config(path: str | Path | None) -> tuple[TrainingConfig, World
     The file is an experiment config (any of its sections as a table: it is
     read and checked whole by :func:`load_config`, and its ``training`` and
     ``world`` are returned), or the :class:`TrainingConfig` fields alone at
-    the top level (with the default world).
+    the top level (with the default world). Either way strictly: no value is
+    converted, and NaN and infinity are refused.
 
     Raises:
         InputError: ``FILE:LINE:COL: what is wrong``.
@@ -199,12 +287,18 @@ def load_training_config(path: str | Path | None) -> tuple[TrainingConfig, World
     text = read_text(path, "config")
     loaded = load_toml(text, source)
     if any(isinstance(loaded.get(name), dict) for name in ExperimentConfig.model_fields):
-        config = _validated(_merge({}, loaded), text, source, [])
+        config = _validated(_merge({}, loaded), text, source, [], {}, None)
         return config.training, config.world
     try:
-        return TrainingConfig.model_validate(loaded), WorldConfig()
+        return TrainingConfig.model_validate(for_strict_validation(loaded), strict=True), (
+            WorldConfig()
+        )
+    except NotFinite as error:
+        raise _located(error.loc, "must be a finite number", {}, text, source) from None
+    except RecursionError:
+        raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
-        raise validation_error(error, source, text) from None
+        raise _validation_fault(error, {}, text, source) from None
 
 
 def _merge(document: dict[str, Any], loaded: dict[str, Any]) -> dict[str, Any]:
@@ -218,28 +312,95 @@ def _merge(document: dict[str, Any], loaded: dict[str, Any]) -> dict[str, Any]:
 
 
 def _validated(
-    document: dict[str, Any], text: str, source: str, overrides: list[str]
+    document: dict[str, Any],
+    text: str,
+    source: str,
+    overrides: list[str],
+    flags: Flags,
+    sections: tuple[str, ...] | None,
 ) -> ExperimentConfig:
-    """Apply the ``--set`` overrides to a document and validate it."""
+    """Apply the ``--set`` overrides and the flags to a document and validate it, strictly."""
+    given: dict[str, str] = {}  # "section.key" -> where on the command line
     for override in overrides:
-        section, key, value = _parse_override(override)
+        where = f"--set {shortened(override)}"
+        section, key, value = _parse_override(override, where, sections)
+        dotted = f"{section}.{key}"
+        if dotted in flags:
+            raise InputError(
+                where, f"{dotted} is also given by {flags[dotted][0]}; give one of them"
+            )
+        if dotted in given:
+            raise InputError(where, f"{dotted} is also given by {given[dotted]}")
+        given[dotted] = where
         table = document.setdefault(section, {})
         if not isinstance(table, dict):
-            raise InputError(f"--set {override}", f"{section!r} is not a section")
+            raise InputError(where, f"{quoted(section)} is not a section")
         table[key] = value
+    for dotted, (flag, value) in flags.items():
+        section, key = dotted.split(".")
+        table = document.setdefault(section, {})
+        if isinstance(table, dict):
+            table[key] = value
+        given.setdefault(dotted, flag)
     try:
-        return ExperimentConfig.model_validate(document)
+        prepared = for_strict_validation(document)
+        return ExperimentConfig.model_validate(prepared, strict=True)
+    except NotFinite as error:
+        raise _located(error.loc, "must be a finite number", given, text, source) from None
+    except RecursionError:
+        raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
-        fault = validation_error(error, source, text, overrides=overrides)
-        first = error.errors()[0]
-        if tuple(first["loc"]) == ("experiment", "map") and first["type"] == "extra_forbidden":
-            message = "experiment.map: 'map' is now 'layout'"
-            fault = InputError(fault.source, message, fault.line, fault.col)
-        raise fault from None
+        raise _validation_fault(error, given, text, source) from None
 
 
-def _parse_override(override: str) -> tuple[str, str, Any]:
-    where = f"--set {override}"
+_FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\.\w+)*")
+
+
+def _validation_fault(
+    error: ValidationError, given: dict[str, str], text: str, source: str
+) -> InputError:
+    """Pydantic's first fault as one line, named where its value came from."""
+    first = error.errors()[0]
+    loc = tuple(first["loc"])
+    message = str(first["msg"]).removeprefix("Value error, ")
+    for word, toml_word in _TYPE_WORDS.items():
+        message = message.replace(word, toml_word)
+    # A check of the whole config names the field it is about first: "agent.x: ...".
+    named, found, rest = message.partition(": ")
+    if not loc and found and _FIELD_PATH.fullmatch(named):
+        loc, message = tuple(named.split(".")), rest
+    if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
+        message = "'map' is now 'layout'"
+    return _located(loc, message, given, text, source)
+
+
+def _located(
+    loc: tuple[Any, ...], message: str, given: dict[str, str], text: str, source: str
+) -> InputError:
+    """The error at ``loc``, named where that value came from: a --set, a flag or the file."""
+    where = ".".join(str(part) for part in loc)
+    full = f"{where}: {message}" if where else message
+    if len(loc) >= 2:
+        dotted = f"{loc[0]}.{loc[1]}"
+        if dotted in given:
+            return InputError(given[dotted], full)
+    else:  # between fields of a section (or of sections): who set one of them?
+        prefix = f"{loc[0]}." if loc else ""
+        inside = [dotted for dotted in given if dotted.startswith(prefix)]
+        named = [dotted for dotted in inside if dotted.split(".")[1] in message]
+        if named or inside:
+            return InputError(given[(named or inside)[-1]], full)
+    line, col = locate_toml_key(text, loc[:2]) if text else (None, None)
+    return InputError(source, full, line, col)
+
+
+def _parse_override(
+    override: str, where: str, sections: tuple[str, ...] | None
+) -> tuple[str, str, Any]:
+    if not override.isprintable():
+        raise InputError(
+            where, "holds a newline or another control character (one field per --set)"
+        )
     if "=" not in override:
         raise InputError(where, "expected section.key=value")
     name, raw = (part.strip() for part in override.split("=", 1))
@@ -248,7 +409,12 @@ def _parse_override(override: str) -> tuple[str, str, Any]:
     section, key = name.split(".")
     if section not in ExperimentConfig.model_fields:
         known = ", ".join(ExperimentConfig.model_fields)
-        raise InputError(where, f"unknown section {section!r} (sections: {known})")
+        raise InputError(where, f"unknown section {quoted(section)} (sections: {known})")
+    if sections is not None and section not in sections:
+        known = ", ".join(f"[{name}]" for name in sections)
+        raise InputError(
+            where, f"this command reads only {known} from --set (its flags set the rest)"
+        )
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
