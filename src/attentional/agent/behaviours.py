@@ -111,19 +111,24 @@ class Behaviour:
         if values is None:
             return STAY
         config = ctx.config
-        filter_moving = config.move_filter == "all" or (
-            config.move_filter == "goto" and self.plans_route
-        )
-        allowed = allowed_moves(
+        guide = ctx.guide if self.is_avoidance and config.avoid_ties == "guided" else None
+        return best_action(values, self.allowed_moves(ctx), ctx.rng, config.tie_tolerance, guide)
+
+    def allowed_moves(self, ctx: StepContext) -> list[int]:
+        """The motor actions the Move primitive allows this leaf now (SPEC 3.4).
+
+        The prediction filter applies to the leaves ``agent.move_filter`` names;
+        avoid leaves refuse SObj, border and Obj- cells in every case.
+        """
+        move_filter = ctx.config.move_filter
+        return allowed_moves(
             ctx.percept,
             ctx.moves,
             ctx.layout,
             refuse_hazards=self.is_avoidance,
             cache=ctx.hazards,
-            refuse_predicted=filter_moving,
+            refuse_predicted=move_filter == "all" or (move_filter == "goto" and self.plans_route),
         )
-        guide = ctx.guide if self.is_avoidance and config.avoid_ties == "guided" else None
-        return best_action(values, allowed, ctx.rng, config.tie_tolerance, guide)
 
     def intended_cell(self, ctx: StepContext, action: int) -> Cell:
         """The cell a motor action leads to (the agent's own for gripper leaves)."""

@@ -11,6 +11,10 @@ from __future__ import annotations
 
 from attentional.arbitration.attention import AttentionRule
 from attentional.arbitration.base import ArbitrationRule, Decision
+from attentional.arbitration.greatest_mass import GreatestMassNormRule, GreatestMassRule
+from attentional.arbitration.negotiated_w import NegotiatedWRule
+from attentional.arbitration.priority import PriorityRule
+from attentional.arbitration.top_q import TopQRule
 from attentional.errors import InputError
 
 RULES: dict[str, type[ArbitrationRule]] = {}
@@ -23,18 +27,47 @@ def register_rule(rule: type[ArbitrationRule]) -> type[ArbitrationRule]:
     return rule
 
 
+def check_rule(name: str, where: str = "rule") -> None:
+    """Refuse a rule name that is not registered.
+
+    Raises:
+        InputError: ``WHERE: unknown rule 'NAME' (known: ...)``.
+    """
+    if name not in RULES:
+        raise InputError(where, f"unknown rule {name!r} (known: {', '.join(sorted(RULES))})")
+
+
 def make_rule(name: str) -> ArbitrationRule:
     """A fresh instance of the rule called ``name``.
 
     Raises:
         InputError: If no rule has that name.
     """
-    rule = RULES.get(name)
-    if rule is None:
-        raise InputError("rule", f"unknown rule {name!r} (known: {', '.join(sorted(RULES))})")
-    return rule()
+    check_rule(name)
+    return RULES[name]()
 
 
-register_rule(AttentionRule)
+for _rule in (
+    AttentionRule,
+    PriorityRule,
+    TopQRule,
+    GreatestMassRule,
+    GreatestMassNormRule,
+    NegotiatedWRule,
+):
+    register_rule(_rule)
 
-__all__ = ["RULES", "ArbitrationRule", "AttentionRule", "Decision", "make_rule", "register_rule"]
+__all__ = [
+    "RULES",
+    "ArbitrationRule",
+    "AttentionRule",
+    "Decision",
+    "GreatestMassNormRule",
+    "GreatestMassRule",
+    "NegotiatedWRule",
+    "PriorityRule",
+    "TopQRule",
+    "check_rule",
+    "make_rule",
+    "register_rule",
+]

@@ -108,6 +108,19 @@ def gripper_leaf_of(goal: Goal) -> LeafGoal | None:
     return leaf
 
 
+def gripper_winner(tree: GoalsTree) -> tuple[Goal | None, LeafGoal | None]:
+    """The gripper sub-space's competition (SPEC 3.4), the same for every rule.
+
+    Among the top-level goals whose current leaf acts on the gripper, the highest
+    priority wins (ties in the tree's tie order). Returns the goal and its leaf.
+    """
+    leaves = {goal.id: gripper_leaf_of(goal) for goal in tree.with_gripper}
+    goal = highest_priority(
+        [goal for goal in tree.with_gripper if leaves[goal.id] is not None], tree.tie_rank
+    )
+    return goal, leaves[goal.id] if goal is not None else None
+
+
 def highest_priority(candidates: list[Goal], tie_rank: dict[str, int]) -> Goal | None:
     """The candidate of highest priority; ties go to the lowest tie rank (SPEC 3.4)."""
     best: Goal | None = None
@@ -119,3 +132,42 @@ def highest_priority(candidates: list[Goal], tie_rank: dict[str, int]) -> Goal |
         ):
             best = goal
     return best
+
+
+class PowerEpisodes:
+    """Switches to Power Monitor and the episodes they open (SPEC 3.4), for any rule.
+
+    A *switch* is a step at which the tree's commitment goal (Power Monitor) wins
+    the motor while the goal it would suspend (Transport) is unfinished, its
+    B-AI is above ``switch_min_boundary`` and no episode is open; the episode
+    closes at the first later step at which Transport wins the motor again.
+    Every rule counts switches this way, so that the switching measures of
+    SPEC 4.2 mean the same thing for all of them. A tree without commitment
+    has no switches.
+    """
+
+    def __init__(self) -> None:
+        self.is_open = False
+        """A Power Monitor episode is open."""
+
+    def reset(self) -> None:
+        """No episode open (a new session)."""
+        self.is_open = False
+
+    def update(self, tree: GoalsTree, motor_goal: str | None, ctx: StepContext) -> bool:
+        """Record who won the motor this step; True when it is a switch (an episode opens)."""
+        commitment = tree.spec.commitment
+        if commitment is None or motor_goal is None:
+            return False
+        if motor_goal == commitment.suspends:
+            self.is_open = False
+            return False
+        if (
+            motor_goal == commitment.goal
+            and not self.is_open
+            and not tree[commitment.suspends].is_finished
+            and tree[commitment.goal].boundary_attention > ctx.config.switch_min_boundary
+        ):
+            self.is_open = True
+            return True
+        return False

@@ -74,6 +74,14 @@ def simulate(
             help="Override a world or agent field: section.key=value (not one a flag sets).",
         ),
     ] = None,
+    rule: Annotated[
+        str | None,
+        typer.Option(
+            "--rule",
+            help="Arbitration rule (SPEC 5): attention, priority, top_q, greatest_mass,"
+            " greatest_mass_norm, negotiated_w (default: agent.rule, attention).",
+        ),
+    ] = None,
     render: Annotated[str | None, typer.Option(help="'ansi': show the run live.")] = None,
     delay: Annotated[
         float,
@@ -90,12 +98,15 @@ def simulate(
 
     from attentional import ENV_ID
     from attentional.agent.agent import AttentionalAgent
+    from attentional.arbitration import check_rule
     from attentional.experiments.session import run_session
     from attentional.experiments.trace import save_trace
     from attentional.io import write_json_atomic
     from attentional.learning.levels import load_level
     from attentional.world.layout import load_layout
 
+    if rule is not None:
+        check_rule(rule, "--rule")
     if render not in (None, "ansi"):
         raise InputError("--render", f"unknown mode {quoted(render)} (known: ansi)")
     if out.exists() and not out.is_dir():
@@ -109,9 +120,12 @@ def simulate(
         flags["agent.forward_model_pretrain_steps"] = ("--pretrain", pretrain)
     if no_commitment:
         flags["agent.commitment"] = ("--no-commitment", False)
+    if rule is not None:
+        flags["agent.rule"] = ("--rule", rule)
     settings = load_config(config, set_, flags=flags, sections=("world", "agent"))
     world = settings.world
     agent_config = settings.agent
+    check_rule(agent_config.rule, "agent.rule")
     loaded = load_scenario(scenario) if scenario is not None else None
     layout = loaded.layout if loaded is not None else load_layout(layout_ref)
     chosen = choose_level(value_maps_dir, parse_level(level) if level is not None else None)
@@ -134,7 +148,9 @@ def simulate(
         with folder.writing(SIMULATE_OUTPUTS):
             save_trace(result.trace.arrays(), out / "trace.npz")
             write_json_atomic(out / "summary.json", summary)
-    table = Table(title=f"{layout.name}, seed {seed}, value maps at {chosen}")
+    table = Table(
+        title=f"{layout.name}, seed {seed}, value maps at {chosen}, rule {agent_config.rule}"
+    )
     table.add_column("measure")
     table.add_column("value", justify="right")
     for key, value in summary.items():
@@ -159,6 +175,7 @@ def _summary(
         "moving_objects": len(env.unwrapped.moving_objects),
         "pretrain_steps": agent_config.forward_model_pretrain_steps,
         "commitment": agent_config.commitment,
+        "rule": agent_config.rule,
     }
 
 

@@ -4,7 +4,8 @@ Every [ours] choice of SPEC.md is a field of one of the sections: ``world``
 (:class:`~attentional.world.config.WorldConfig`), ``training``
 (:class:`~attentional.learning.config.TrainingConfig`) and ``agent``
 (:class:`~attentional.agent.config.AgentConfig`); ``experiment`` holds the
-run itself. Unknown keys are refused. ``--set section.key=value`` overrides a
+run itself, ``compare`` the comparison of arbitration rules (SPEC 5.1).
+Unknown keys are refused. ``--set section.key=value`` overrides a
 field (the value is read as TOML: ``--set agent.commitment=false``).
 
 Where a field's value comes from, one rule: the default, then the ``--config``
@@ -31,6 +32,7 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    field_validator,
     model_validator,
 )
 
@@ -175,6 +177,65 @@ class RunConfig(BaseModel):
         return self
 
 
+class CompareConfig(BaseModel):
+    """The comparison of arbitration rules and its robustness studies (SPEC 5.1)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    rules: tuple[Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")], ...] = Field(
+        (),
+        description=(
+            "The rules compared, in this order (empty: every registered rule, in the order"
+            " they were registered) [ours]."
+        ),
+    )
+    scaled_value_map: str = Field(
+        "goto_B", description="The value map scaled in the reward-scale study [SPEC 5.1]."
+    )
+    value_map_scale: float = Field(
+        10.0,
+        gt=0.0,
+        le=1e6,
+        description="The factor on that value map in the reward-scale study [SPEC 5.1: 10].",
+    )
+    route_changes: int = Field(
+        2,
+        ge=0,
+        le=MAX_ROUTE_CHANGES,
+        description=(
+            "Route changes per moving object in the route-changes study, as"
+            " experiment.route_changes (0: no such study) [ours, SPEC 4.3's 2]."
+        ),
+    )
+    generated_layouts: int = Field(
+        20,
+        ge=0,
+        le=1000,
+        description=(
+            "Generated layouts of the layout study: simulation i runs on generated:(seed + i)"
+            " (0: no such study) [SPEC 5.1: 20]."
+        ),
+    )
+    timing_simulations: int = Field(
+        3,
+        ge=0,
+        le=1000,
+        description=(
+            "Simulations (exact value maps) whose decisions are timed for each rule, in the"
+            " main process after the runs; wall-clock, so not part of the same-bytes"
+            " guarantee (0: no timing) [ours]."
+        ),
+    )
+
+    @field_validator("rules")
+    @classmethod
+    def _check_rules(cls, rules: tuple[str, ...]) -> tuple[str, ...]:
+        repeated = sorted({rule for rule in rules if rules.count(rule) > 1})
+        if repeated:
+            raise ValueError(f"{', '.join(repeated)} listed more than once")
+        return rules
+
+
 class ExperimentConfig(BaseModel):
     """Everything an experiment run depends on; written back resolved as ``config.toml``.
 
@@ -189,6 +250,7 @@ class ExperimentConfig(BaseModel):
     world: WorldConfig = WorldConfig()
     training: TrainingConfig = TrainingConfig()
     agent: AgentConfig = AgentConfig()
+    compare: CompareConfig = CompareConfig()
 
     @model_validator(mode="before")
     @classmethod
