@@ -10,8 +10,9 @@ for the shipped rules).
 from __future__ import annotations
 
 from attentional.arbitration.attention import AttentionRule
-from attentional.arbitration.base import ArbitrationRule, Decision
+from attentional.arbitration.base import ArbitrationRule, Decision, check_value_maps
 from attentional.arbitration.greatest_mass import GreatestMassNormRule, GreatestMassRule
+from attentional.arbitration.joint import JointRule
 from attentional.arbitration.negotiated_w import NegotiatedWRule
 from attentional.arbitration.priority import PriorityRule
 from attentional.arbitration.top_q import TopQRule
@@ -54,6 +55,7 @@ for _rule in (
     GreatestMassRule,
     GreatestMassNormRule,
     NegotiatedWRule,
+    JointRule,
 ):
     register_rule(_rule)
 
@@ -64,10 +66,12 @@ __all__ = [
     "Decision",
     "GreatestMassNormRule",
     "GreatestMassRule",
+    "JointRule",
     "NegotiatedWRule",
     "PriorityRule",
     "TopQRule",
     "check_rule",
+    "check_value_maps",
     "make_rule",
     "register_rule",
 ]

@@ -17,7 +17,9 @@ import numpy as np
 
 from attentional.world.grid import Cell
 
-StateEncoding = Literal["cell", "sobj_mask", "minus_offset", "mobj_offset_displacement", "energy"]
+StateEncoding = Literal[
+    "cell", "sobj_mask", "minus_offset", "mobj_offset_displacement", "energy", "joint"
+]
 """Which encoder of :mod:`attentional.learning.states` numbers a map's states."""
 ExactMethod = Literal["value_iteration", "immediate_reward"]
 """How a map's exact reference is made (SPEC 2)."""
