@@ -9,6 +9,7 @@ import pytest
 
 from attentional.cli import main
 from attentional.experiments.trace import load_trace
+from attentional.learning.levels import available_levels
 from tests.agent.conftest import LANE
 
 
@@ -64,3 +65,65 @@ def test_an_unknown_rule_is_one_line_listing_the_known_ones(
     assert err.startswith(f"{where}: unknown rule 'nope' (known: attention, greatest_mass, ")
     assert "negotiated_w, priority, top_q" in err
     assert not (tmp_path / "out" / "summary.json").exists()
+
+
+@pytest.fixture(scope="module")
+def lane_maps_without_joint(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    folder = tmp_path_factory.mktemp("nojoint")
+    layout = folder / "lane.txt"
+    layout.write_text(LANE, encoding="utf-8")
+    maps = folder / "value_maps"
+    assert main(["train", "--exact", "--layout", str(layout), "--out", str(maps)]) == 0
+    return layout, maps
+
+
+def test_joint_without_its_table_is_one_line_saying_how_to_make_it(
+    lane_maps_without_joint: tuple[Path, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, maps = lane_maps_without_joint
+    capsys.readouterr()
+    assert _simulate(lane_maps_without_joint, tmp_path / "out", "--rule", "joint") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith(f"{maps / 'joint-exact.npz'}: no joint table for level exact: ")
+    assert f"`attentional train --joint --exact --out {maps}`" in err
+    assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def test_train_joint_writes_its_tables_beside_the_maps_and_simulate_reads_them(
+    tmp_path: Path,
+) -> None:
+    layout = tmp_path / "lane.txt"
+    layout.write_text(LANE, encoding="utf-8")
+    maps = tmp_path / "value_maps"
+    common = ["--layout", str(layout), "--out", str(maps)]
+    assert main(["train", *common, "--iterations", "2000", "--snapshots", "1000"]) == 0
+    assert main(["train", "--joint", *common, "--iterations", "2000", "--snapshots", "1000"]) == 0
+    # The lane has 7 value maps: the joint tables of levels 1000 and 2000 get 7x the updates.
+    assert sorted(p.name for p in maps.glob("joint-*.npz")) == [
+        "joint-14000.npz",
+        "joint-7000.npz",
+    ]
+    assert available_levels(maps) == [1000, 2000]  # the joint's files are not levels
+    assert main(["train", "--joint", "--exact", *common]) == 0
+    assert (maps / "joint-exact.npz").exists() and not (maps / "goto_A-exact.npz").exists()
+    lane = (layout, maps)
+    assert _simulate(lane, tmp_path / "learned", "--rule", "joint") == 0  # level 2000
+    summary = json.loads((tmp_path / "learned" / "summary.json").read_text("utf-8"))
+    assert (summary["rule"], summary["level"]) == ("joint", 2000)
+    # The exact joint table delivers on the lane even beside poor separate maps: they only
+    # feed the goals' indices in the trace, the joint table acts.
+    assert main(["train", "--exact", *common]) == 0
+    assert _simulate(lane, tmp_path / "exact", "--rule", "joint", "--level", "exact") == 0
+    summary = json.loads((tmp_path / "exact" / "summary.json").read_text("utf-8"))
+    assert summary["deliveries"] == 10
+
+
+def test_train_joint_takes_no_value_maps(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    capsys.readouterr()
+    argv = ["train", "--joint", "--value-maps", "goto_A", "--out", str(tmp_path / "m")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("--joint: takes no --value-maps")

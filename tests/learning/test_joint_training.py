@@ -11,15 +11,18 @@ from attentional.errors import InputError
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import load_value_map, save_value_map
 from attentional.learning.joint import JOINT, JointConfig, joint_state
+from attentional.learning.joint_files import joint_level, load_joint_table, save_joint_tables
 from attentional.learning.joint_training import (
     exact_joint_map,
+    exact_joint_table,
     joint_problem,
     joint_value_maps,
     learned_joint_maps,
+    learned_joint_table,
 )
 from attentional.learning.levels import load_level
 from attentional.learning.qlearning import q_learning
-from attentional.learning.training import learner_rng
+from attentional.learning.training import ExactValueMapCache, learner_rng
 from attentional.world.config import WorldConfig
 from tests.learning.conftest import TINY_5X5, layout_of
 
@@ -109,3 +112,35 @@ def test_joint_value_maps_writes_then_reads_a_seeds_folder(tiny, tmp_path):
     other = CONFIG.model_copy(update={"episode_cap": 20})
     with pytest.raises(InputError, match=r"other joint settings \(episode_cap\)"):
         joint_value_maps(tiny, TRAINING, WORLD, seed=2, config=other, directory=tmp_path)
+
+
+def test_the_exact_table_is_solved_once_per_cache_and_equals_the_exact_map(tiny):
+    cache = ExactValueMapCache()
+    first = exact_joint_table(tiny, TRAINING, WORLD, cache, CONFIG)
+    assert len(cache.maps) == 1
+    assert exact_joint_table(tiny, TRAINING, WORLD, cache, CONFIG) is first
+    assert np.array_equal(first, exact_joint_map(tiny, TRAINING, WORLD, CONFIG).q)
+    other = WorldConfig(max_energy=900)
+    exact_joint_table(tiny, TRAINING, other, cache, CONFIG)
+    assert len(cache.maps) == 2  # another world, another table
+    assert np.array_equal(exact_joint_table(tiny, TRAINING, WORLD, None, CONFIG), first)
+
+
+def test_the_learned_table_gets_the_separate_maps_total(tiny):
+    table = learned_joint_table(tiny, TRAINING, WORLD, seed=4, config=CONFIG)
+    (expected,) = learned_joint_maps(tiny, TRAINING, WORLD, 4, CONFIG, checkpoints=(7000,))
+    assert np.array_equal(table, expected.q)
+
+
+def test_a_folder_joint_table_goes_with_the_separate_maps_level(tiny, tmp_path):
+    assert joint_level(tiny, 1000) == 7000 and joint_level(tiny, "exact") == "exact"
+    training = TrainingConfig(iterations=1000, snapshots=(250, 500))
+    made = save_joint_tables(tmp_path, tiny, training, WORLD, seed=4, config=CONFIG)
+    # The separate maps' levels 250, 500 and 1000: 7x each for the joint, from one run.
+    assert [m.iterations for m in made] == [1750, 3500, 7000]
+    assert np.array_equal(made[-1].q, learned_joint_table(tiny, training, WORLD, 4, CONFIG))
+    assert np.array_equal(load_joint_table(tmp_path, tiny, 1000, CONFIG), made[-1].q)
+    with pytest.raises(InputError, match="other joint settings"):
+        load_joint_table(tmp_path, tiny, 1000, JointConfig(episode_cap=7))
+    with pytest.raises(InputError, match=r"joint-exact\.npz: no joint table for level exact"):
+        load_joint_table(tmp_path, tiny, "exact", CONFIG)

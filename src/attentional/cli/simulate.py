@@ -79,7 +79,8 @@ def simulate(
         typer.Option(
             "--rule",
             help="Arbitration rule (SPEC 5): attention, priority, top_q, greatest_mass,"
-            " greatest_mass_norm, negotiated_w (default: agent.rule, attention).",
+            " greatest_mass_norm, negotiated_w, joint (default: agent.rule, attention; joint"
+            " reads the folder's joint table: `attentional train --joint`).",
         ),
     ] = None,
     render: Annotated[str | None, typer.Option(help="'ansi': show the run live.")] = None,
@@ -102,6 +103,8 @@ def simulate(
     from attentional.experiments.session import run_session
     from attentional.experiments.trace import save_trace
     from attentional.io import write_json_atomic
+    from attentional.learning.joint import JOINT
+    from attentional.learning.joint_files import load_joint_table
     from attentional.learning.levels import load_level
     from attentional.world.layout import load_layout
 
@@ -133,6 +136,8 @@ def simulate(
         value_maps_dir, layout, chosen, attention_range=agent_config.attention_range
     )
     value_maps = {goal: value_map.q for goal, value_map in loaded_maps.items()}
+    if agent_config.rule == JOINT:
+        value_maps[JOINT] = load_joint_table(value_maps_dir, layout, chosen)
     from attentional.agent.tree import load_tree
 
     tree = load_tree(goals)

@@ -35,7 +35,9 @@ from attentional.learning.subproblems import goal_names
 from attentional.world.layout import Layout, load_layout
 
 if TYPE_CHECKING:
+    from attentional.learning.config import TrainingConfig
     from attentional.learning.training import GoalProgress, QualityRow
+    from attentional.world.config import WorldConfig
 
 
 def parse_counts(text: str, flag: str) -> list[int]:
@@ -121,6 +123,15 @@ def train(
             " and world sections).",
         ),
     ] = None,
+    joint: Annotated[
+        bool,
+        typer.Option(
+            "--joint",
+            help="Write the joint policy's table (rule joint, SPEC 5) instead, at the separate"
+            " maps' total updates for each level (joint-11000000.npz beside fig2's 1M maps),"
+            " or joint-exact.npz with --exact.",
+        ),
+    ] = False,
 ) -> None:
     """Train value maps (SPEC 2): {goal}-{iterations}.npz + .json per snapshot, and quality.json.
 
@@ -144,8 +155,13 @@ def train(
             f" {training.iterations} iterations; dropped"
         )
     layout = load_layout(layout_ref)
+    if joint and value_maps is not None:
+        raise InputError("--joint", "takes no --value-maps (it is one table over the whole task)")
     chosen = parse_value_map_names(value_maps, layout)
     quality = prepare_folder(out, layout)
+    if joint:
+        _train_joint(console, out, layout, training, world, seed, exact)
+        return
 
     from attentional.learning.training import save_value_maps
 
@@ -159,6 +175,37 @@ def train(
     except RuntimeError as error:  # value iteration out of sweeps (vi_max_sweeps)
         raise InputError(config or "--exact", str(error)) from None
     _print_summary(console, layout, out, chosen, rows, exact, training.iterations)
+
+
+def _train_joint(
+    console: Console,
+    out: Path,
+    layout: Layout,
+    training: TrainingConfig,
+    world: WorldConfig,
+    seed: int,
+    exact: bool,
+) -> None:
+    from attentional.learning.joint_files import joint_level, save_joint_tables
+
+    total = int(joint_level(layout, training.iterations))
+    try:
+        with _progress_bars(exact) as on_progress:
+            made = save_joint_tables(
+                out,
+                layout,
+                training,
+                world,
+                seed,
+                exact,
+                on_progress=lambda done: on_progress("joint", done, total),
+            )
+    except OSError as error:
+        raise InputError(out, f"cannot write the joint table: {error.strerror or error}") from None
+    except RuntimeError as error:  # value iteration out of sweeps (vi_max_sweeps)
+        raise InputError("--exact", str(error)) from None
+    levels = ", ".join(value_map.level for value_map in made)
+    console.print(f"wrote the joint table of {layout.name} ({levels}) to {out}")
 
 
 @contextmanager

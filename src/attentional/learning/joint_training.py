@@ -34,10 +34,16 @@ import numpy as np
 from attentional.errors import InputError
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT, Method, ValueMap, load_value_map, save_value_map
-from attentional.learning.joint import JOINT, JointConfig, joint_checkpoints, joint_subproblem
+from attentional.learning.joint import (
+    JOINT,
+    JointConfig,
+    joint_checkpoints,
+    joint_subproblem,
+    separate_budget,
+)
 from attentional.learning.mdp import SubProblem
 from attentional.learning.qlearning import ProgressCallback, q_learning
-from attentional.learning.training import learner_rng, make_value_map
+from attentional.learning.training import ExactValueMapCache, learner_rng, make_value_map
 from attentional.learning.value_iteration import value_iteration
 from attentional.world.config import WorldConfig
 from attentional.world.layout import Layout
@@ -137,9 +143,63 @@ def exact_joint_map(
 def _exact(
     layout: Layout, training: TrainingConfig, world: WorldConfig, config: JointConfig
 ) -> ValueMap:
-    problem = joint_problem(layout, world, config)
+    return _solve(layout, training, world, config, joint_problem(layout, world, config))
+
+
+def _solve(
+    layout: Layout,
+    training: TrainingConfig,
+    world: WorldConfig,
+    config: JointConfig,
+    problem: SubProblem,
+) -> ValueMap:
     q = value_iteration(problem, config.gamma, training.vi_tolerance, training.vi_max_sweeps)
     return _wrap(q, layout, training, config, None, None, problem)
+
+
+def exact_joint_table(
+    layout: Layout,
+    training: TrainingConfig,
+    world: WorldConfig,
+    cache: ExactValueMapCache | None = None,
+    config: JointConfig | None = None,
+) -> np.ndarray:
+    """The exact joint table of a layout, kept in ``cache`` like the exact value maps.
+
+    With a cache, the table is solved once per layout and settings and handed
+    to every simulation with it; without one it is solved here and kept
+    nowhere, for a layout seen once. Its MDP (about 80 MB on a 30 x 50 layout)
+    is never kept.
+    """
+    config = config if config is not None else JointConfig()
+    key = "/".join(
+        (JOINT, layout.content_hash(), training.model_dump_json(), world.model_dump_json(),
+         config.model_dump_json())
+    )  # fmt: skip
+    if cache is not None and key in cache.maps:
+        return cache.maps[key][JOINT]
+    q = _solve(layout, training, world, config, joint_subproblem(layout, world, config)).q
+    if cache is not None:
+        cache.maps[key] = {JOINT: q}
+    return q
+
+
+def learned_joint_table(
+    layout: Layout,
+    training: TrainingConfig,
+    world: WorldConfig,
+    seed: int,
+    config: JointConfig | None = None,
+) -> np.ndarray:
+    """The joint table of ``seed`` at the separate maps' total budget, trained in memory.
+
+    The separate maps' total is ``training.iterations`` times their number
+    (:func:`~attentional.learning.joint.separate_budget`); the table is the
+    one :func:`joint_value_maps` keeps at that budget (multiple 1).
+    """
+    config = config if config is not None else JointConfig()
+    total = separate_budget(layout, training.iterations)
+    return learned_joint_maps(layout, training, world, seed, config, checkpoints=(total,))[0].q
 
 
 def joint_value_maps(
@@ -177,7 +237,7 @@ def joint_value_maps(
         path = folder / f"{JOINT}-{level}.npz" if folder is not None else None
         if path is not None and path.exists():
             value_map = load_value_map(path, layout=layout, goal=JOINT)
-            _check_settings(value_map, path, seed, config)
+            check_joint_settings(value_map, path, seed, config)
             tables[level] = value_map.q
         else:
             missing.append(level)
@@ -202,9 +262,15 @@ MDP_FIELDS = ("gamma", "bin_width", "num_bins", "charge_reward_below", "depletio
 """The joint settings that change the exact table; the learned one also depends on the rest."""
 
 
-def _check_settings(value_map: ValueMap, path: Path, seed: int, config: JointConfig) -> None:
-    """Refuse a joint table made with another seed or other joint settings."""
-    if value_map.iterations is not None and value_map.seed != seed:
+def check_joint_settings(
+    value_map: ValueMap, path: Path, seed: int | None, config: JointConfig
+) -> None:
+    """Refuse a joint table made with another seed (None: any) or other joint settings.
+
+    Raises:
+        InputError: One line naming the file and what differs.
+    """
+    if value_map.iterations is not None and seed is not None and value_map.seed != seed:
         raise InputError(path, f"was trained with seed {value_map.seed}, not {seed}")
     made = value_map.training.get("joint")
     wanted = config.model_dump(mode="json")

@@ -22,6 +22,7 @@ from attentional.learning.files import (
     parse_value_map_file,
     value_map_paths,
 )
+from attentional.learning.joint import JOINT
 from attentional.learning.subproblems import goal_names
 from attentional.world.layout import Layout
 
@@ -85,6 +86,9 @@ def load_level(
 def available_levels(directory: str | Path) -> list[Level]:
     """The levels of the value maps in a folder: iteration counts ascending, then ``exact``.
 
+    The joint policy's tables (``joint-*.npz``, :mod:`.joint_files`) are not levels:
+    they go with the separate maps' levels.
+
     Raises:
         InputError: If there is no such folder.
     """
@@ -94,7 +98,7 @@ def available_levels(directory: str | Path) -> list[Level]:
     found: set[Level] = set()
     for path in folder.iterdir():
         parsed = parse_value_map_file(path.name)
-        if parsed is not None:
+        if parsed is not None and parsed[0] != JOINT:
             found.add(parsed[1])
     counts = sorted(level for level in found if isinstance(level, int))
     return [*counts, *([EXACT] if EXACT in found else [])]
