@@ -1,7 +1,8 @@
 """``attentional experiment compare`` end to end, in-process, on a tiny layout (SPEC 5.1).
 
 Two simulations of the 5x15 lane, maps trained for 4K iterations (poor: those
-sessions wander until cut at 400 steps) and exact ones, two rules.
+sessions wander until cut at 400 steps) and exact ones, three rules (joint
+with its own tables: 7 maps x 4K = 28K updates, and exact).
 """
 
 from __future__ import annotations
@@ -26,10 +27,20 @@ from attentional.experiments.compare import (
     generated_layout,
     resolved_rules,
     route_changes_config,
+    with_rule,
 )
-from attentional.experiments.compare_report import markdown
+from attentional.experiments.compare_report import (
+    JOINT_NOT_GENERATED,
+    JOINT_NOT_SCALED,
+    markdown,
+)
 from attentional.experiments.config import load_config
 from attentional.experiments.executor import run_all
+from attentional.learning import joint_training
+from attentional.learning.joint import JOINT
+from attentional.learning.joint_training import exact_joint_map, learned_joint_maps
+from attentional.learning.subproblems import goal_names
+from attentional.learning.training import exact_value_maps
 from attentional.world.layout import Layout, load_layout, parse_layout
 from tests.agent.conftest import LANE
 from tests.experiments.conftest import SharedRuns
@@ -56,7 +67,7 @@ def _settings(layout: Path) -> list[str]:
         "--iterations",
         "4000",
         "--rules",
-        "attention,top_q",
+        "attention,top_q,joint",
         "--set",
         f"experiment.layout={json.dumps(str(layout))}",
         "--set",
@@ -114,7 +125,7 @@ def _flags(layout: Path) -> list[str]:
         "experiment.simulations=2",
         "training.iterations=4000",
         "training.snapshots=[1000, 2000, 3000]",
-        'compare.rules=["attention", "top_q"]',
+        'compare.rules=["attention", "top_q", "joint"]',
         f"experiment.layout={json.dumps(str(layout))}",
         "experiment.bootstrap_resamples=200",
         "world.max_steps=400",
@@ -136,30 +147,38 @@ def test_every_file_is_written_with_every_rule_and_study(compare_one: Path) -> N
     for name in (*RESULT_FILES, "timing.csv", "timing.md"):
         assert (compare_one / name).stat().st_size > 0, name
     summary = _summary(compare_one)
-    assert summary["rules"] == ["attention", "top_q"]
+    assert summary["rules"] == ["attention", "top_q", "joint"]
     assert sorted(summary["studies"]) == ["default", "route_changes", "scaled"]
+    assert summary["studies"]["scaled"]["skipped_rules"] == {"joint": JOINT_NOT_SCALED}
+    assert sorted(summary["studies"]["scaled"]["rules"]) == ["attention", "top_q"]
+    assert summary["studies"]["route_changes"]["skipped_rules"] == {}
     assert summary["studies"]["default"]["levels"] == ["4000", "exact"]
     assert summary["studies"]["scaled"]["levels"] == ["exact"]
     assert summary["studies"]["route_changes"]["levels"] == ["exact"]
     assert summary["skipped"]["generated"] == "compare.generated_layouts is 0"
     config = load_config(compare_one / "config.toml")
-    assert config.compare.rules == ("attention", "top_q")  # written explicitly
+    assert config.compare.rules == ("attention", "top_q", "joint")  # written explicitly
     assert config.experiment.route_changes == 0
     routes = load_config(compare_one / "route_changes" / "config.toml")
     assert routes.experiment.route_changes == 2 and routes.compare == config.compare
     timing = list(csv.DictReader((compare_one / "timing.csv").open(encoding="utf-8")))
-    assert [row["rule"] for row in timing] == ["attention", "top_q"]
+    assert [row["rule"] for row in timing] == ["attention", "top_q", "joint"]
     assert all(float(row["us_per_decision"]) > 0 for row in timing)
     text = (compare_one / "compare.md").read_text("utf-8")
     assert "| attention | exact |" in text and "| top_q | 4K |" in text
+    assert f"| joint | - | not run: {JOINT_NOT_SCALED} |" in text
+    table = list(csv.DictReader((compare_one / "compare.csv").open(encoding="utf-8")))
+    skipped = [(r["study"], r["rule"], r["not_run"]) for r in table if r["not_run"]]
+    assert skipped == [("scaled", "joint", JOINT_NOT_SCALED)]
     assert markdown(summary) == text  # the summary read back (sorted keys) gives the same table
 
 
 def test_the_summary_agrees_with_the_rows(compare_one: Path) -> None:
     summary = _summary(compare_one)
     rows = list(csv.DictReader((compare_one / "simulations.csv").open(encoding="utf-8")))
-    # default: 2 simulations x 2 rules x 2 levels; scaled and route changes: x 1 level.
-    assert len(rows) == 2 * 2 * 2 + 2 * 2 + 2 * 2
+    # default: 2 simulations x 3 rules x 2 levels; scaled (joint not run): 2 x 2 rules;
+    # route changes: 2 x 3 rules.
+    assert len(rows) == 2 * 3 * 2 + 2 * 2 + 2 * 3
     for study, entry in summary["studies"].items():
         for rule, levels in entry["rules"].items():
             for level, measures in levels.items():
@@ -208,7 +227,7 @@ def test_resuming_with_other_rules_is_refused(
     folder = tmp_path / "other"
     shutil.copytree(compare_one, folder)
     args = _settings(_layout_file(tmp_path))
-    args[args.index("attention,top_q")] = "attention"
+    args[args.index("attention,top_q,joint")] = "attention"
     capsys.readouterr()
     assert main(["experiment", "compare", "--out", str(folder), *args]) == 2
     err = capsys.readouterr().err
@@ -238,8 +257,9 @@ def test_the_generated_study_names_one_layout_per_simulation() -> None:
     assert load_layout("generated:1").name == "generated:1"
 
 
+@pytest.mark.parametrize("joint_on_generated", [False, True])
 def test_the_generated_study_runs_on_its_layouts(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, joint_on_generated: bool
 ) -> None:
     # Stand-in generated layouts (the lane, named per seed) show the study running.
     def fake_load(name: str) -> Layout:
@@ -255,7 +275,8 @@ def test_the_generated_study_runs_on_its_layouts(
         args = _settings(_layout_file(tmp_path))
         args[args.index("compare.generated_layouts=0")] = "compare.generated_layouts=1"
         args += ["--set", "compare.route_changes=0"]
-        args[args.index("attention,top_q")] = "priority"
+        args += ["--set", f"compare.joint_on_generated={str(joint_on_generated).lower()}"]
+        args[args.index("attention,top_q,joint")] = "priority,joint"
         assert main(["experiment", "compare", "--out", str(out), *args, "--workers", "1"]) == 0
     finally:
         simulation._cached_layout.cache_clear()
@@ -266,6 +287,57 @@ def test_the_generated_study_runs_on_its_layouts(
     assert generated["rules"]["priority"]["exact"]["deliveries"]["value"] == 10.0
     record = json.loads((out / "generated/simulations/sim-00000.json").read_text("utf-8"))
     assert record["layout"] == "generated:0"
+    if joint_on_generated:
+        assert generated["skipped_rules"] == {}
+        assert record["sessions"]["generated/joint/exact"]["deliveries"] == 10
+    else:
+        assert generated["skipped_rules"] == {"joint": JOINT_NOT_GENERATED}
+        assert "generated/joint/exact" not in record["sessions"]
+
+
+def test_joint_acts_from_its_tables_at_the_separate_maps_total(compare_one: Path) -> None:
+    # Simulation 0's joint sessions again, by hand: the separate maps of its seed, the
+    # joint table trained for their total (7 maps x 4K), and the exact joint table.
+    config = load_config(compare_one / "config.toml")
+    layout = load_layout(config.experiment.layout)
+    record = json.loads((compare_one / "simulations/sim-00000.json").read_text("utf-8"))
+    seed = record["seed"]
+    learned = simulation.trained_value_maps(layout, config.training, config.world, seed)[4000]
+    exact = exact_value_maps(layout, config.training, config.world)
+    budget = len(goal_names(layout)) * 4000
+    assert budget == 28_000
+    (table,) = learned_joint_maps(
+        layout, config.training, config.world, seed, checkpoints=(budget,)
+    )
+    exact_table = exact_joint_map(layout, config.training, config.world)
+    ruled = with_rule(config, "joint")
+    for level, maps in (
+        ("4000", {**learned, JOINT: table.q}),
+        ("exact", {**exact, JOINT: exact_table.q}),
+    ):
+        row = simulation.run_level(ruled, seed, maps)[0]
+        assert json.loads(json.dumps(row)) == record["sessions"][f"default/joint/{level}"], level
+    assert record["sessions"]["default/joint/exact"]["deliveries"] == 10
+
+
+def test_the_exact_joint_table_is_solved_once_per_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    solved: list[int] = []
+    solve = joint_training._solve
+
+    def counted(*args: Any) -> Any:
+        solved.append(1)
+        return solve(*args)
+
+    monkeypatch.setattr(joint_training, "_solve", counted)
+    args = _settings(_layout_file(tmp_path))
+    args[args.index("attention,top_q,joint")] = "joint"
+    # Two simulations of default and route changes, and the timed session, in this process.
+    assert (
+        main(["experiment", "compare", "--out", str(tmp_path / "c"), *args, "--workers", "1"]) == 0
+    )
+    assert len(solved) == 1
 
 
 @pytest.mark.parametrize(

@@ -318,6 +318,9 @@ def compare(
         console.print(table)
     for study, why in summary["skipped"].items():
         console.print(f"study {study} skipped: {why}")
+    for study, entry in summary["studies"].items():
+        for rule, why in entry["skipped_rules"].items():
+            console.print(f"rule {rule} not run in study {study}: {why}")
     console.print(
         "means over simulations (95% bootstrap intervals in compare.md); full sessions: 10"
         " deliveries without depletion; us/step: wall-clock decision time (timing.md)."

@@ -12,6 +12,17 @@ and forward models; only the rule (``agent.rule``) changes. The studies:
 - ``generated``: exact maps on ``compare.generated_layouts`` generated layouts,
   simulation i on ``generated:(seed + i)`` (SPEC 1.6).
 
+The ``joint`` rule acts from a table of its own (:mod:`attentional.learning.joint`):
+at the learned level, the one trained with the simulation's seed for the
+separate maps' total updates (11M on fig2: 11 maps of 1M); at the exact
+level, its exact table, solved once per layout and settings and shared like
+the exact maps. Its table at 100 times that budget (about 5 minutes of CPU
+per seed on fig2) is left to ``benchmarks/joint_deliveries.py``. It sits out
+the ``scaled`` study (it has no goto_B map to scale) and, unless
+``compare.joint_on_generated``, the ``generated`` one (its exact table is
+solved per layout); the table says so
+(:func:`~attentional.experiments.compare_report.skipped_rules`).
+
 The robustness studies use the exact maps, so that what changes is the world
 or the scale, not the training. ``default`` and ``scaled`` share their
 simulations' records (``OUT/simulations/``); each other study is a resumable
@@ -30,12 +41,15 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from attentional.agent.agent import AttentionalAgent
 from attentional.arbitration import RULES, check_rule
 from attentional.errors import InputError
 from attentional.experiments.compare_report import (
     session_key,
     study_levels,
+    study_rules,
     summarise,
     write_report,
     write_timing,
@@ -56,9 +70,11 @@ from attentional.experiments.simulation import (
 )
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
+from attentional.learning.joint import JOINT
+from attentional.learning.joint_training import exact_joint_table, learned_joint_table
 from attentional.learning.subproblems import goal_names
 from attentional.learning.training import ExactValueMapCache, exact_value_maps
-from attentional.world.layout import load_layout
+from attentional.world.layout import Layout, load_layout
 
 Sessions = dict[str, dict[str, Any]]
 """``{"STUDY/RULE/LEVEL": session row}``: a record's sessions (:func:`session_key`)."""
@@ -102,15 +118,50 @@ def scaled_maps(config: ExperimentConfig, value_maps: ValueMaps) -> ValueMaps:
     return {**value_maps, name: value_maps[name] * config.compare.value_map_scale}
 
 
+JointTables = dict[str, np.ndarray]
+"""The ``joint`` rule's table at each level of a study, ``{level: Q}``."""
+
+
 def _run_rules(
-    config: ExperimentConfig, seed: int, study: str, levels: dict[str, ValueMaps]
+    config: ExperimentConfig,
+    seed: int,
+    study: str,
+    levels: dict[str, ValueMaps],
+    joint: JointTables | None = None,
 ) -> Sessions:
+    """Every rule of the study at every level; ``joint`` gets its table beside the maps."""
     rows: Sessions = {}
-    for rule in config.compare.rules:
+    for rule in study_rules(config, study):
         ruled = with_rule(config, rule)
         for level, maps in levels.items():
+            if rule == JOINT:
+                assert joint is not None
+                maps = {**maps, JOINT: joint[level]}
             rows[session_key(study, rule, level)] = run_level(ruled, seed, maps)[0]
     return rows
+
+
+def _joint_tables(
+    config: ExperimentConfig,
+    study: str,
+    layout: Layout,
+    seed: int,
+    exact: ExactValueMapCache | None,
+) -> JointTables:
+    """The joint tables of a study's levels when it runs ``joint`` (none otherwise).
+
+    The learned one is trained here, with ``seed``; the exact one comes from
+    ``exact`` when given (solved there once), else is solved here and not kept.
+    """
+    if JOINT not in study_rules(config, study):
+        return {}
+    tables: JointTables = {}
+    for level in study_levels(config, study):
+        if level == EXACT:
+            tables[level] = exact_joint_table(layout, config.training, config.world, exact)
+        else:
+            tables[level] = learned_joint_table(layout, config.training, config.world, seed)
+    return tables
 
 
 def _main_task(
@@ -125,11 +176,13 @@ def _main_task(
     iterations = config.training.iterations
     learned = trained_value_maps(layout, config.training, config.world, seed)[iterations]
     exact_maps = exact_value_maps(layout, config.training, config.world, exact)
+    joint = _joint_tables(config, "default", layout, seed, exact)
+    levels = {str(iterations): learned, EXACT: exact_maps}
     return {
         "simulation": index,
         "seed": seed,
         "sessions": {
-            **_run_rules(config, seed, "default", {str(iterations): learned, EXACT: exact_maps}),
+            **_run_rules(config, seed, "default", levels, joint),
             **_run_rules(config, seed, "scaled", {EXACT: scaled_maps(config, exact_maps)}),
         },
     }
@@ -142,10 +195,11 @@ def _route_changes_task(
     seed = config.experiment.seed + index
     layout = _layout(config.experiment.layout)
     exact_maps = exact_value_maps(layout, config.training, config.world, exact)
+    joint = _joint_tables(config, "route_changes", layout, seed, exact)
     return {
         "simulation": index,
         "seed": seed,
-        "sessions": _run_rules(config, seed, "route_changes", {EXACT: exact_maps}),
+        "sessions": _run_rules(config, seed, "route_changes", {EXACT: exact_maps}, joint),
     }
 
 
@@ -161,12 +215,14 @@ def _generated_task(config: ExperimentConfig, index: int) -> dict[str, Any]:
         update={"experiment": config.experiment.model_copy(update={"layout": name})}
     )
     seed = config.experiment.seed + index
-    exact_maps = exact_value_maps(_layout(name), config.training, config.world)
+    layout = _layout(name)
+    exact_maps = exact_value_maps(layout, config.training, config.world)
+    joint = _joint_tables(config, "generated", layout, seed, None)
     return {
         "simulation": index,
         "seed": seed,
         "layout": name,
-        "sessions": _run_rules(on_layout, seed, "generated", {EXACT: exact_maps}),
+        "sessions": _run_rules(on_layout, seed, "generated", {EXACT: exact_maps}, joint),
     }
 
 
@@ -244,7 +300,7 @@ def _checker(config: ExperimentConfig, studies: tuple[str, ...]) -> RecordCheck:
     keys = [
         session_key(study, rule, level)
         for study in studies
-        for rule in config.compare.rules
+        for rule in study_rules(config, study)
         for level in study_levels(config, study)
     ]
     return lambda record, index: check_record(record, config, index, "sessions", keys)
@@ -254,9 +310,13 @@ def _compare_folder(
     config: ExperimentConfig, folder: ResultsFolder, workers: int, show_progress: bool
 ) -> dict[str, Any]:
     out = folder.path
-    # The exact value maps of the layout are the same for every simulation: made once, here.
+    # The exact value maps of the layout are the same for every simulation: made once, here,
+    # and so is the joint's exact table (a few tens of seconds on fig2).
     exact = ExactValueMapCache()
-    exact_value_maps(_layout(config.experiment.layout), config.training, config.world, exact)
+    layout = _layout(config.experiment.layout)
+    exact_value_maps(layout, config.training, config.world, exact)
+    if JOINT in config.compare.rules:
+        exact_joint_table(layout, config.training, config.world, exact)
     main = run_all(
         config,
         folder,
@@ -351,6 +411,9 @@ def time_decisions(
     layout = _layout(config.experiment.layout)
     tree = _tree(config.experiment.goals)
     exact_maps = exact_value_maps(layout, config.training, config.world, exact)
+    with_joint = {**exact_maps}
+    if JOINT in config.compare.rules:
+        with_joint[JOINT] = exact_joint_table(layout, config.training, config.world, exact)
     times: dict[str, list[float]] = {rule: [] for rule in config.compare.rules}
     for index in range(count):
         seed = config.experiment.seed + index
@@ -358,7 +421,7 @@ def time_decisions(
             env = session_env(config)
             agent = TimedAgent(
                 layout,
-                exact_maps,
+                with_joint if rule == JOINT else exact_maps,
                 tree=tree,
                 config=with_rule(config, rule).agent,
                 world=config.world,

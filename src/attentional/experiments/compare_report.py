@@ -25,8 +25,9 @@ from attentional.experiments.metrics import (
     pooled_ratio,
 )
 from attentional.experiments.session import SUMMARY_KEYS
-from attentional.io import atomic_path, write_text_atomic
+from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
+from attentional.learning.joint import JOINT
 
 STUDIES = ("default", "scaled", "route_changes", "generated")
 """The studies, in table order (their place is part of each interval's stream)."""
@@ -74,6 +75,33 @@ def study_levels(config: ExperimentConfig, study: str) -> list[str]:
     if study == "default":
         return [str(config.training.iterations), EXACT]
     return [EXACT]
+
+
+JOINT_NOT_SCALED = (
+    "one table over the whole task: no goto_B map to scale (the whole table times a factor"
+    " makes the same greedy choices)"
+)
+JOINT_NOT_GENERATED = (
+    "compare.joint_on_generated is false: its exact table is solved on each layout"
+    " (about 25 s of CPU on 30 x 50)"
+)
+
+
+def skipped_rules(config: ExperimentConfig, study: str) -> dict[str, str]:
+    """The compared rules a study does not run, with why (the table says so)."""
+    skipped: dict[str, str] = {}
+    if JOINT in config.compare.rules:
+        if study == "scaled":
+            skipped[JOINT] = JOINT_NOT_SCALED
+        elif study == "generated" and not config.compare.joint_on_generated:
+            skipped[JOINT] = JOINT_NOT_GENERATED
+    return skipped
+
+
+def study_rules(config: ExperimentConfig, study: str) -> tuple[str, ...]:
+    """The rules a study runs: ``compare.rules`` but :func:`skipped_rules`, in that order."""
+    skipped = skipped_rules(config, study)
+    return tuple(rule for rule in config.compare.rules if rule not in skipped)
 
 
 def session_key(study: str, rule: str, level: str) -> str:
@@ -155,8 +183,9 @@ def summarise(
                     )
                     for level in study_levels(config, study)
                 }
-                for rule in config.compare.rules
+                for rule in study_rules(config, study)
             },
+            "skipped_rules": skipped_rules(config, study),
         }
     return {
         "layout": config.experiment.layout,
@@ -187,7 +216,7 @@ def write_report(
     rows = []
     for study in summary["studies"]:
         for record in records[study]:
-            for rule in config.compare.rules:
+            for rule in study_rules(config, study):
                 for level in study_levels(config, study):
                     row = record["sessions"][session_key(study, rule, level)]
                     rows.append(
@@ -210,12 +239,16 @@ def _table_rows(summary: dict[str, Any]) -> tuple[tuple[str, ...], list[dict[str
     names = ["study", "rule", "level", "simulations", "with_recharge_cycle"]
     for name, _ in COLUMNS:
         names += [name, f"{name}_low", f"{name}_high"]
+    names.append("not_run")
     rows = []
     for study, entry in _in_order(summary):
         for rule in summary["rules"]:
             for level in entry["levels"]:
-                measures = entry["rules"][rule][level]
                 row: dict[str, Any] = {"study": study, "rule": rule, "level": level}
+                if rule not in entry["rules"]:
+                    rows.append({**row, "not_run": entry["skipped_rules"][rule]})
+                    continue
+                measures = entry["rules"][rule][level]
                 row["simulations"] = measures["simulations"]
                 row["with_recharge_cycle"] = measures["with_recharge_cycle"]
                 for name, _ in COLUMNS:
@@ -268,6 +301,10 @@ def markdown(summary: dict[str, Any]) -> str:
         lines.append("| " + " | ".join(heads) + " |")
         lines.append("|" + "---|" * len(heads))
         for rule in summary["rules"]:
+            if rule not in entry["rules"]:
+                why = entry["skipped_rules"][rule]
+                lines.append(f"| {rule} | - | not run: {why} |" + " |" * (len(COLUMNS) - 1))
+                continue
             for level in entry["levels"]:
                 measures = entry["rules"][rule][level]
                 cells = [cell_text(measures[name], name) for name, _ in COLUMNS]
@@ -283,51 +320,43 @@ def markdown(summary: dict[str, Any]) -> str:
         " recharge cycle: mean length over the n simulations that have one.",
         "",
     ]
+    if JOINT in summary["rules"]:
+        lines += [
+            "joint at a learned level: its one table trained for the separate maps' total"
+            " number of updates (the level times the number of value maps); exact: its"
+            " exact table.",
+            "",
+        ]
     return "\n".join(lines)
 
 
 def plot(summary: dict[str, Any], path: Path) -> None:
     """Full sessions, deliveries, depleted share and collisions per rule, with intervals."""
-    import matplotlib
+    from attentional.viz.plots import rule_comparison
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    panels = COLUMNS[:4]
     series = [
         (study, level) for study, entry in _in_order(summary) for level in entry["levels"]
     ]
     rules = summary["rules"]
-    figure, axes = plt.subplots(2, 2, figsize=(11, 7))
-    x = np.arange(len(rules))
-    width = 0.8 / max(1, len(series))
-    for axis, (name, label) in zip(axes.flat, panels, strict=True):
+    panels = []
+    for name, label in COLUMNS[:4]:
+        values = np.full((3, len(series), len(rules)), np.nan)
         for k, (study, level) in enumerate(series):
-            cells = [summary["studies"][study]["rules"][rule][level][name] for rule in rules]
-            value = np.array([np.nan if c["value"] is None else c["value"] for c in cells])
-            low = np.array([np.nan if c["low"] is None else c["low"] for c in cells])
-            high = np.array([np.nan if c["high"] is None else c["high"] for c in cells])
-            axis.bar(
-                x + (k - (len(series) - 1) / 2) * width,
-                value,
-                width,
-                yerr=np.vstack([value - low, high - value]),
-                capsize=2,
-                label=f"{study}, {level_label(level)}",
-            )
-        axis.set_xticks(x, rules, rotation=20, fontsize=8)
-        axis.set_title(label, fontsize=10)
-        axis.grid(axis="y", alpha=0.3)
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    figure.legend(handles, labels, loc="lower center", ncol=len(series), fontsize=8)
-    figure.suptitle(
+            ran = summary["studies"][study]["rules"]
+            for j, rule in enumerate(rules):
+                if rule in ran:
+                    cell = ran[rule][level][name]
+                    for i, key in enumerate(("value", "low", "high")):
+                        values[i, k, j] = np.nan if cell[key] is None else cell[key]
+        panels.append((label, values))
+    rule_comparison(
+        rules,
+        [f"{study}, {level_label(level)}" for study, level in series],
+        panels,
         f"Arbitration rules (layout {summary['layout']} but for the generated study):"
-        " means with 95% intervals"
+        " means with 95% intervals",
+        path,
     )
-    figure.tight_layout(rect=(0, 0.05, 1, 1))
-    with atomic_path(path, suffix=".png") as tmp:
-        figure.savefig(tmp, dpi=100, metadata={"Software": None})
-    plt.close(figure)
 
 
 def timing_summary(

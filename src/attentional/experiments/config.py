@@ -216,6 +216,15 @@ class CompareConfig(BaseModel):
             " (0: no such study) [SPEC 5.1: 20]."
         ),
     )
+    joint_on_generated: bool = Field(
+        False,
+        description=(
+            "Run the joint rule in the generated-layouts study too: its exact table is solved"
+            " by value iteration on each layout, about 25 s of CPU per 30 x 50 layout (20"
+            " layouts: some 4 minutes on 2 cores); false: joint sits that study out, the"
+            " reason in the table [ours]."
+        ),
+    )
     timing_simulations: int = Field(
         3,
         ge=0,

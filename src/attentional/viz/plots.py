@@ -436,3 +436,61 @@ def value_maps(
     )
     figure.tight_layout()
     _save(figure, path)
+
+
+def rule_comparison(
+    rules: list[str],
+    series: list[str],
+    panels: list[tuple[str, np.ndarray]],
+    title: str,
+    path: Path,
+) -> None:
+    """Bars per rule with their intervals, one panel per measure (the comparison, SPEC 5.1).
+
+    Args:
+        rules: The rules, left to right.
+        series: The label of each bar of a rule (a study and level), in the legend.
+        panels: ``(title, values)`` per panel (at most four); ``values`` has shape
+            ``(3, len(series), len(rules))``: mean, low and high; a NaN mean is a bar
+            marked "not run".
+        title: The figure's title.
+        path: The ``.png`` written.
+    """
+    plt = _pyplot()
+    figure, axes = plt.subplots(2, 2, figsize=(11, 7))
+    x = np.arange(len(rules))
+    width = 0.8 / max(1, len(series))
+    for axis, (label, values) in zip(axes.flat, panels, strict=False):
+        for k, name in enumerate(series):
+            value, low, high = values[0, k], values[1, k], values[2, k]
+            where = x + (k - (len(series) - 1) / 2) * width
+            axis.bar(
+                where,
+                value,
+                width,
+                yerr=np.vstack([value - low, high - value]),
+                capsize=2,
+                label=name,
+            )
+            for position in where[np.isnan(value)]:
+                axis.annotate(
+                    "not run",
+                    (position, 0.0),
+                    xytext=(0, 2),
+                    textcoords="offset points",
+                    rotation=90,
+                    ha="center",
+                    va="bottom",
+                    fontsize=6,
+                    color="0.4",
+                )
+        axis.set_xticks(x, rules, rotation=20, fontsize=8)
+        axis.set_title(label, fontsize=10)
+        axis.grid(axis="y", alpha=0.3)
+    for axis in list(axes.flat)[len(panels) :]:
+        axis.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="lower center", ncol=len(series), fontsize=8)
+    figure.suptitle(title)
+    figure.tight_layout(rect=(0, 0.05, 1, 1))
+    _save(figure, path)
