@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from attentional.arbitration import RULES
+from attentional.baselines.policy import save_policy
 from attentional.cli import main
 from attentional.errors import InputError
 from attentional.experiments import compare as compare_module
@@ -29,11 +30,12 @@ from attentional.experiments.compare import (
     route_changes_config,
     with_rule,
 )
-from attentional.experiments.compare_report import (
+from attentional.experiments.compare_plan import (
     JOINT_NOT_GENERATED,
     JOINT_NOT_SCALED,
-    markdown,
+    PPO_NOT_SCALED,
 )
+from attentional.experiments.compare_report import markdown
 from attentional.experiments.config import load_config
 from attentional.experiments.executor import run_all
 from attentional.learning import joint_training
@@ -43,6 +45,7 @@ from attentional.learning.subproblems import goal_names
 from attentional.learning.training import exact_value_maps
 from attentional.world.layout import Layout, load_layout, parse_layout
 from tests.agent.conftest import LANE
+from tests.baselines.conftest import east_then_west
 from tests.experiments.conftest import SharedRuns
 
 RESULT_FILES = (
@@ -360,3 +363,44 @@ def test_bad_compare_input_is_one_line(
     assert status == 2
     assert err.count("\n") == 1 and "Traceback" not in err
     assert expected in err
+
+
+def test_a_ppo_policy_gets_a_row_of_its_own(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    layout_path = _layout_file(tmp_path)
+    policy = east_then_west(tmp_path / "policy", load_layout(str(layout_path)))
+    args = _settings(layout_path)
+    args[args.index("attention,top_q,joint")] = "attention"
+    args += ["--set", f"compare.ppo_model={json.dumps(str(policy))}"]
+    out = tmp_path / "c"
+    assert main(["experiment", "compare", "--out", str(out), *args, "--workers", "1"]) == 0
+    summary = _summary(out)
+    assert summary["rules"] == ["attention", "ppo"]
+    default = summary["studies"]["default"]
+    assert default["levels"] == ["4000", "exact", "trained"]
+    assert sorted(default["rules"]["ppo"]) == ["trained"]
+    assert sorted(default["rules"]["attention"]) == ["4000", "exact"]
+    # The hand-made policy never delivers: it turns back at the first step with the item.
+    assert default["rules"]["ppo"]["trained"]["deliveries"]["value"] == 0.0
+    assert summary["studies"]["scaled"]["skipped_rules"] == {"ppo": PPO_NOT_SCALED}
+    assert sorted(summary["studies"]["route_changes"]["rules"]["ppo"]) == ["trained"]
+    text = (out / "compare.md").read_text("utf-8")
+    assert "| ppo | trained | 0.00 (0.00-0.00) | 0.00 (0.00-0.00) |" in text
+    assert f"| ppo | - | not run: {PPO_NOT_SCALED} |" in text
+    timing = list(csv.DictReader((out / "timing.csv").open(encoding="utf-8")))
+    assert [row["rule"] for row in timing] == ["attention", "ppo"]
+    # Another policy under the same path is another run: its records are not reused.
+    with np.load(policy, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    arrays["action_net.bias"] = arrays["action_net.bias"] + 1
+    save_policy(policy.parent, arrays, json.loads((policy.parent / "ppo.json").read_text()))
+    capsys.readouterr()
+    assert main(["experiment", "compare", "--out", str(out), *args, "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "another" in err, err
+
+
+def test_ppo_in_the_rules_says_where_its_policy_goes() -> None:
+    with pytest.raises(InputError, match=r"compare\.rules: ppo is not a rule: name its policy"):
+        resolved_rules(load_config(None, ['compare.rules=["ppo"]']))

@@ -36,36 +36,37 @@ measured in this process after the runs.
 from __future__ import annotations
 
 import hashlib
-import time
 from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.arbitration import RULES, check_rule
+from attentional.baselines.agent import PpoAgent
+from attentional.baselines.policy import load_policy, policy_digest
 from attentional.errors import InputError
-from attentional.experiments.compare_report import (
+from attentional.experiments.compare_plan import (
+    PPO,
+    TRAINED,
+    map_levels,
     session_key,
-    study_levels,
     study_rules,
-    summarise,
-    write_report,
-    write_timing,
+    study_sessions,
+    with_rule,
 )
+from attentional.experiments.compare_report import summarise, write_report, write_timing
+from attentional.experiments.compare_timing import time_decisions
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import RecordCheck, Task, run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.records import check_record
-from attentional.experiments.session import run_session
 from attentional.experiments.simulation import (
     ValueMaps,
     _layout,
     _tree,
     check_inputs,
     run_level,
-    session_env,
     trained_value_maps,
 )
 from attentional.io import write_text_atomic
@@ -103,13 +104,12 @@ def resolved_rules(config: ExperimentConfig) -> tuple[str, ...]:
         InputError: If a listed rule is not registered.
     """
     for rule in config.compare.rules:
+        if rule == PPO:
+            raise InputError(
+                "compare.rules", "ppo is not a rule: name its policy in compare.ppo_model"
+            )
         check_rule(rule, "compare.rules")
     return config.compare.rules or tuple(RULES)
-
-
-def with_rule(config: ExperimentConfig, rule: str) -> ExperimentConfig:
-    """The same configuration with another arbitration rule."""
-    return config.model_copy(update={"agent": config.agent.model_copy(update={"rule": rule})})
 
 
 def scaled_maps(config: ExperimentConfig, value_maps: ValueMaps) -> ValueMaps:
@@ -132,6 +132,10 @@ def _run_rules(
     """Every rule of the study at every level; ``joint`` gets its table beside the maps."""
     rows: Sessions = {}
     for rule in study_rules(config, study):
+        if rule == PPO:
+            agent = ppo_agent(config, seed, levels[EXACT])
+            rows[session_key(study, PPO, TRAINED)] = run_level(config, seed, {}, agent=agent)[0]
+            continue
         ruled = with_rule(config, rule)
         for level, maps in levels.items():
             if rule == JOINT:
@@ -139,6 +143,22 @@ def _run_rules(
                 maps = {**maps, JOINT: joint[level]}
             rows[session_key(study, rule, level)] = run_level(ruled, seed, maps)[0]
     return rows
+
+
+def ppo_agent(config: ExperimentConfig, seed: int, value_maps: ValueMaps) -> PpoAgent:
+    """The agent acting with ``compare.ppo_model``'s policy; ``value_maps`` feed its goals."""
+    assert config.compare.ppo_model is not None
+    layout = _layout(config.experiment.layout)
+    policy = load_policy(config.compare.ppo_model, layout, config.world)
+    return PpoAgent(
+        layout,
+        value_maps,
+        policy,
+        tree=_tree(config.experiment.goals),
+        config=config.agent,
+        world=config.world,
+        seed=seed,
+    )
 
 
 def _joint_tables(
@@ -156,7 +176,7 @@ def _joint_tables(
     if JOINT not in study_rules(config, study):
         return {}
     tables: JointTables = {}
-    for level in study_levels(config, study):
+    for level in map_levels(config, study):
         if level == EXACT:
             tables[level] = exact_joint_table(layout, config.training, config.world, exact)
         else:
@@ -269,6 +289,15 @@ def check_compare_inputs(config: ExperimentConfig) -> None:
             "compare.scaled_value_map", f"no value map {name!r} (known: {', '.join(names)})"
         )
     check_inputs(config)
+    if config.compare.ppo_model is not None:
+        load_policy(config.compare.ppo_model, _layout(config.experiment.layout), config.world)
+
+
+def _kind(config: ExperimentConfig, kind: str) -> str:
+    """A run's kind, with the PPO policy's contents when it has one (the config names it)."""
+    if config.compare.ppo_model is None:
+        return kind
+    return f"{kind}-ppo-{policy_digest(config.compare.ppo_model)}"
 
 
 def run_compare(
@@ -300,8 +329,7 @@ def _checker(config: ExperimentConfig, studies: tuple[str, ...]) -> RecordCheck:
     keys = [
         session_key(study, rule, level)
         for study in studies
-        for rule in study_rules(config, study)
-        for level in study_levels(config, study)
+        for rule, level in study_sessions(config, study)
     ]
     return lambda record, index: check_record(record, config, index, "sessions", keys)
 
@@ -320,7 +348,7 @@ def _compare_folder(
     main = run_all(
         config,
         folder,
-        "compare",
+        _kind(config, "compare"),
         partial(_main_task, exact=exact),
         workers,
         show_progress,
@@ -336,7 +364,7 @@ def _compare_folder(
             "route_changes",
             route_config,
             out / "route_changes",
-            "compare-route-changes",
+            _kind(config, "compare-route-changes"),
             partial(_route_changes_task, exact=exact),
             workers,
             show_progress,
@@ -380,53 +408,3 @@ def _study(
         with folder.writing(["config.toml"]):
             write_text_atomic(out / "config.toml", config.to_toml())
     return records
-
-
-class TimedAgent(AttentionalAgent):
-    """The agent, with the wall-clock time of each decision (observe, evaluate, decide) kept."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self.decision_seconds: list[float] = []
-
-    def act(self, observation: dict[str, Any]) -> Any:
-        """The agent's :meth:`~AttentionalAgent.act`, timed."""
-        started = time.perf_counter()
-        result = super().act(observation)
-        self.decision_seconds.append(time.perf_counter() - started)
-        return result
-
-
-def time_decisions(
-    config: ExperimentConfig, exact: ExactValueMapCache | None = None
-) -> dict[str, list[float]]:
-    """Seconds per decision of every rule on the first ``compare.timing_simulations`` simulations.
-
-    Exact value maps, in this process, the rules taking turns simulation by
-    simulation so that a change in the machine's load falls on all of them.
-    """
-    count = min(config.compare.timing_simulations, config.experiment.simulations)
-    if count == 0:
-        return {}
-    layout = _layout(config.experiment.layout)
-    tree = _tree(config.experiment.goals)
-    exact_maps = exact_value_maps(layout, config.training, config.world, exact)
-    with_joint = {**exact_maps}
-    if JOINT in config.compare.rules:
-        with_joint[JOINT] = exact_joint_table(layout, config.training, config.world, exact)
-    times: dict[str, list[float]] = {rule: [] for rule in config.compare.rules}
-    for index in range(count):
-        seed = config.experiment.seed + index
-        for rule in config.compare.rules:
-            env = session_env(config)
-            agent = TimedAgent(
-                layout,
-                with_joint if rule == JOINT else exact_maps,
-                tree=tree,
-                config=with_rule(config, rule).agent,
-                world=config.world,
-                seed=seed,
-            )
-            run_session(env, agent, seed=seed, record_trace=False)
-            times[rule].extend(agent.decision_seconds)
-    return times

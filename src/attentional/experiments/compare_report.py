@@ -18,6 +18,16 @@ from typing import Any
 
 import numpy as np
 
+from attentional.experiments.compare_plan import (
+    PPO,
+    STUDIES,
+    TRAINED,
+    compared_rules,
+    session_key,
+    skipped_rules,
+    study_levels,
+    study_sessions,
+)
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.metrics import (
     bootstrap_interval,
@@ -28,9 +38,6 @@ from attentional.experiments.session import SUMMARY_KEYS
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
 from attentional.learning.joint import JOINT
-
-STUDIES = ("default", "scaled", "route_changes", "generated")
-"""The studies, in table order (their place is part of each interval's stream)."""
 
 STUDY_TITLES = {
     "default": "default simulations",
@@ -68,45 +75,6 @@ CSV_COLUMNS = (
     "mean_recharge_cycle_length",
 )
 """The columns of ``simulations.csv``."""
-
-
-def study_levels(config: ExperimentConfig, study: str) -> list[str]:
-    """The levels a study runs: the last learned one and exact for ``default``, else exact."""
-    if study == "default":
-        return [str(config.training.iterations), EXACT]
-    return [EXACT]
-
-
-JOINT_NOT_SCALED = (
-    "one table over the whole task: no goto_B map to scale (the whole table times a factor"
-    " makes the same greedy choices)"
-)
-JOINT_NOT_GENERATED = (
-    "compare.joint_on_generated is false: its exact table is solved on each layout"
-    " (about 25 s of CPU on 30 x 50)"
-)
-
-
-def skipped_rules(config: ExperimentConfig, study: str) -> dict[str, str]:
-    """The compared rules a study does not run, with why (the table says so)."""
-    skipped: dict[str, str] = {}
-    if JOINT in config.compare.rules:
-        if study == "scaled":
-            skipped[JOINT] = JOINT_NOT_SCALED
-        elif study == "generated" and not config.compare.joint_on_generated:
-            skipped[JOINT] = JOINT_NOT_GENERATED
-    return skipped
-
-
-def study_rules(config: ExperimentConfig, study: str) -> tuple[str, ...]:
-    """The rules a study runs: ``compare.rules`` but :func:`skipped_rules`, in that order."""
-    skipped = skipped_rules(config, study)
-    return tuple(rule for rule in config.compare.rules if rule not in skipped)
-
-
-def session_key(study: str, rule: str, level: str) -> str:
-    """The key of one session in a record: ``STUDY/RULE/LEVEL``."""
-    return f"{study}/{rule}/{level}"
 
 
 def _rows(records: list[dict[str, Any]], study: str, rule: str, level: str) -> list[dict[str, Any]]:
@@ -176,23 +144,26 @@ def summarise(
             "title": _title(config, study),
             "simulations": len(records[study]),
             "levels": study_levels(config, study),
-            "rules": {
-                rule: {
-                    level: _measure(
-                        config, _rows(records[study], study, rule, level), study, rule, level
-                    )
-                    for level in study_levels(config, study)
-                }
-                for rule in study_rules(config, study)
-            },
+            "rules": _measures(config, records[study], study),
             "skipped_rules": skipped_rules(config, study),
         }
     return {
         "layout": config.experiment.layout,
-        "rules": list(config.compare.rules),
+        "rules": list(compared_rules(config)),
         "studies": studies,
         "skipped": skipped,
     }
+
+
+def _measures(
+    config: ExperimentConfig, records: list[dict[str, Any]], study: str
+) -> dict[str, dict[str, Any]]:
+    """``{rule: {level: measures}}`` of the sessions a study ran."""
+    measures: dict[str, dict[str, Any]] = {}
+    for rule, level in study_sessions(config, study):
+        rows = _rows(records, study, rule, level)
+        measures.setdefault(rule, {})[level] = _measure(config, rows, study, rule, level)
+    return measures
 
 
 def _title(config: ExperimentConfig, study: str) -> str:
@@ -216,19 +187,18 @@ def write_report(
     rows = []
     for study in summary["studies"]:
         for record in records[study]:
-            for rule in study_rules(config, study):
-                for level in study_levels(config, study):
-                    row = record["sessions"][session_key(study, rule, level)]
-                    rows.append(
-                        {
-                            "study": study,
-                            "simulation": record["simulation"],
-                            "seed": record["seed"],
-                            "rule": rule,
-                            "level": level,
-                            **row,
-                        }
-                    )
+            for rule, level in study_sessions(config, study):
+                row = record["sessions"][session_key(study, rule, level)]
+                rows.append(
+                    {
+                        "study": study,
+                        "simulation": record["simulation"],
+                        "seed": record["seed"],
+                        "rule": rule,
+                        "level": level,
+                        **row,
+                    }
+                )
     write_text_atomic(out / "simulations.csv", _csv(CSV_COLUMNS, rows))
     write_text_atomic(out / "compare.csv", _csv(*_table_rows(summary)))
     write_text_atomic(out / "compare.md", markdown(summary))
@@ -243,11 +213,12 @@ def _table_rows(summary: dict[str, Any]) -> tuple[tuple[str, ...], list[dict[str
     rows = []
     for study, entry in _in_order(summary):
         for rule in summary["rules"]:
-            for level in entry["levels"]:
+            if rule not in entry["rules"]:
+                why = entry["skipped_rules"][rule]
+                rows.append({"study": study, "rule": rule, "level": "", "not_run": why})
+                continue
+            for level in _levels_of(entry, rule):
                 row: dict[str, Any] = {"study": study, "rule": rule, "level": level}
-                if rule not in entry["rules"]:
-                    rows.append({**row, "not_run": entry["skipped_rules"][rule]})
-                    continue
                 measures = entry["rules"][rule][level]
                 row["simulations"] = measures["simulations"]
                 row["with_recharge_cycle"] = measures["with_recharge_cycle"]
@@ -284,10 +255,15 @@ def _in_order(summary: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
     return [(study, summary["studies"][study]) for study in STUDIES if study in summary["studies"]]
 
 
+def _levels_of(entry: dict[str, Any], rule: str) -> list[str]:
+    """The levels of a rule that ran in a study, in the study's order."""
+    return [level for level in entry["levels"] if level in entry["rules"][rule]]
+
+
 def level_label(level: str) -> str:
-    """``1M``, ``250K`` or ``exact``."""
-    if level == EXACT:
-        return EXACT
+    """``1M``, ``250K``, ``exact`` or ``trained``."""
+    if not level.isdigit():
+        return level
     count = int(level)
     return f"{count // 1000}K" if count < 1_000_000 else f"{count / 1e6:g}M"
 
@@ -305,7 +281,7 @@ def markdown(summary: dict[str, Any]) -> str:
                 why = entry["skipped_rules"][rule]
                 lines.append(f"| {rule} | - | not run: {why} |" + " |" * (len(COLUMNS) - 1))
                 continue
-            for level in entry["levels"]:
+            for level in _levels_of(entry, rule):
                 measures = entry["rules"][rule][level]
                 cells = [cell_text(measures[name], name) for name, _ in COLUMNS]
                 cells[-2] += f" n={measures['with_recharge_cycle']}"
@@ -331,30 +307,44 @@ def markdown(summary: dict[str, Any]) -> str:
 
 
 def plot(summary: dict[str, Any], path: Path) -> None:
-    """Full sessions, deliveries, depleted share and collisions per rule, with intervals."""
+    """Full sessions, deliveries, depleted share and collisions per rule, with intervals.
+
+    One bar per study and value-map level; ``ppo``'s one level stands in its exact bars.
+    """
     from attentional.viz.plots import rule_comparison
 
     series = [
-        (study, level) for study, entry in _in_order(summary) for level in entry["levels"]
+        (study, level)
+        for study, entry in _in_order(summary)
+        for level in entry["levels"]
+        if level != TRAINED
     ]
     rules = summary["rules"]
+    skipped = [summary["studies"][study]["skipped_rules"] for study, _ in series]
+    not_run = np.array([[rule in why for rule in rules] for why in skipped], dtype=np.bool_)
+    not_run = not_run.reshape(len(series), len(rules))
     panels = []
     for name, label in COLUMNS[:4]:
         values = np.full((3, len(series), len(rules)), np.nan)
         for k, (study, level) in enumerate(series):
             ran = summary["studies"][study]["rules"]
             for j, rule in enumerate(rules):
-                if rule in ran:
-                    cell = ran[rule][level][name]
+                levels = ran.get(rule, {})
+                measures = levels.get(level, levels.get(TRAINED) if level == EXACT else None)
+                if measures is not None:
+                    cell = measures[name]
                     for i, key in enumerate(("value", "low", "high")):
                         values[i, k, j] = np.nan if cell[key] is None else cell[key]
         panels.append((label, values))
+    title = f"Arbitration rules (layout {summary['layout']} but for the generated study)"
+    if PPO in rules:
+        title += "; ppo's trained policy in the exact bars"
     rule_comparison(
         rules,
         [f"{study}, {level_label(level)}" for study, level in series],
         panels,
-        f"Arbitration rules (layout {summary['layout']} but for the generated study):"
-        " means with 95% intervals",
+        not_run,
+        title + ": means with 95% intervals",
         path,
     )
 

@@ -225,6 +225,16 @@ class CompareConfig(BaseModel):
             " reason in the table [ours]."
         ),
     )
+    ppo_model: str | None = Field(
+        None,
+        min_length=1,
+        max_length=4096,
+        description=(
+            "A PPO policy's ppo.npz (`attentional baseline ppo`, trained on experiment.layout):"
+            " adds a 'ppo' row to the default and route-changes studies; none: no such row"
+            " [ours, SPEC 5's optional reference]."
+        ),
+    )
     timing_simulations: int = Field(
         3,
         ge=0,

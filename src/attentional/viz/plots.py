@@ -442,6 +442,7 @@ def rule_comparison(
     rules: list[str],
     series: list[str],
     panels: list[tuple[str, np.ndarray]],
+    not_run: np.ndarray,
     title: str,
     path: Path,
 ) -> None:
@@ -451,8 +452,8 @@ def rule_comparison(
         rules: The rules, left to right.
         series: The label of each bar of a rule (a study and level), in the legend.
         panels: ``(title, values)`` per panel (at most four); ``values`` has shape
-            ``(3, len(series), len(rules))``: mean, low and high; a NaN mean is a bar
-            marked "not run".
+            ``(3, len(series), len(rules))``: mean, low and high (NaN: no bar).
+        not_run: ``(len(series), len(rules))`` bool: where a bar is marked "not run".
         title: The figure's title.
         path: The ``.png`` written.
     """
@@ -472,7 +473,7 @@ def rule_comparison(
                 capsize=2,
                 label=name,
             )
-            for position in where[np.isnan(value)]:
+            for position in where[not_run[k]]:
                 axis.annotate(
                     "not run",
                     (position, 0.0),

@@ -1,0 +1,99 @@
+"""Decision time per step of each compared rule (SPEC 5.1), wall-clock, after the runs.
+
+Measured in the comparison's own process on the first ``compare.timing_simulations``
+simulations with the exact value maps (``ppo``: its policy): machine-dependent,
+so apart from the records and outside the same-bytes guarantee.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from attentional.agent.agent import AttentionalAgent
+from attentional.baselines.agent import PpoAgent
+from attentional.baselines.policy import load_policy
+from attentional.experiments.compare_plan import PPO, compared_rules, with_rule
+from attentional.experiments.config import ExperimentConfig
+from attentional.experiments.session import run_session
+from attentional.experiments.simulation import _layout, _tree, session_env
+from attentional.learning.joint import JOINT
+from attentional.learning.joint_training import exact_joint_table
+from attentional.learning.training import ExactValueMapCache, exact_value_maps
+
+
+class TimedAgent(AttentionalAgent):
+    """The agent, with the wall-clock time of each decision (observe, evaluate, decide) kept."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.decision_seconds: list[float] = []
+
+    def act(self, observation: dict[str, Any]) -> Any:
+        """The agent's :meth:`~AttentionalAgent.act`, timed."""
+        started = time.perf_counter()
+        result = super().act(observation)
+        self.decision_seconds.append(time.perf_counter() - started)
+        return result
+
+
+class TimedPpoAgent(PpoAgent):
+    """The PPO policy's agent, timed as :class:`TimedAgent` (its network's input included)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.decision_seconds: list[float] = []
+
+    def act(self, observation: dict[str, Any]) -> Any:
+        """The agent's :meth:`~PpoAgent.act`, timed."""
+        started = time.perf_counter()
+        result = super().act(observation)
+        self.decision_seconds.append(time.perf_counter() - started)
+        return result
+
+
+def time_decisions(
+    config: ExperimentConfig, exact: ExactValueMapCache | None = None
+) -> dict[str, list[float]]:
+    """Seconds per decision of every rule on the first ``compare.timing_simulations`` simulations.
+
+    Exact value maps (``ppo``: its policy), in this process, the rules taking turns
+    simulation by simulation so that a change in the machine's load falls on all of them.
+    """
+    count = min(config.compare.timing_simulations, config.experiment.simulations)
+    if count == 0:
+        return {}
+    layout = _layout(config.experiment.layout)
+    tree = _tree(config.experiment.goals)
+    exact_maps = exact_value_maps(layout, config.training, config.world, exact)
+    with_joint = {**exact_maps}
+    if JOINT in config.compare.rules:
+        with_joint[JOINT] = exact_joint_table(layout, config.training, config.world, exact)
+    policy = None
+    if config.compare.ppo_model is not None:
+        policy = load_policy(config.compare.ppo_model, layout, config.world)
+    rules = compared_rules(config)
+    times: dict[str, list[float]] = {rule: [] for rule in rules}
+    for index in range(count):
+        seed = config.experiment.seed + index
+        for rule in rules:
+            env = session_env(config)
+            agent: TimedAgent | TimedPpoAgent
+            if rule == PPO:
+                assert policy is not None
+                agent = TimedPpoAgent(
+                    layout, exact_maps, policy, tree=tree, config=config.agent,
+                    world=config.world, seed=seed,
+                )  # fmt: skip
+            else:
+                agent = TimedAgent(
+                    layout,
+                    with_joint if rule == JOINT else exact_maps,
+                    tree=tree,
+                    config=with_rule(config, rule).agent,
+                    world=config.world,
+                    seed=seed,
+                )
+            run_session(env, agent, seed=seed, record_trace=False)
+            times[rule].extend(agent.decision_seconds)
+    return times
