@@ -21,7 +21,10 @@ per seed on fig2) is left to ``benchmarks/joint_deliveries.py``. It sits out
 the ``scaled`` study (it has no goto_B map to scale) and, unless
 ``compare.joint_on_generated``, the ``generated`` one (its exact table is
 solved per layout); the table says so
-(:func:`~attentional.experiments.compare_report.skipped_rules`).
+(:func:`~attentional.experiments.compare_plan.skipped_rules`). With
+``compare.ppo_model``, a trained PPO policy (:mod:`attentional.baselines`)
+gets a row of its own, level ``trained``, in ``default`` and ``route_changes``;
+the policy file's contents are part of the records' fingerprint.
 
 The robustness studies use the exact maps, so that what changes is the world
 or the scale, not the training. ``default`` and ``scaled`` share their
