@@ -14,18 +14,26 @@ from rich.table import Table
 from attentional.cli.options import MAX_DELAY, finite_seconds
 from attentional.errors import InputError, quoted
 from attentional.experiments.config import MAX_PRETRAIN_STEPS, SEED_MAX
+from attentional.experiments.session_folder import SESSION_OUTPUTS
 from attentional.learning.levels import choose_level, parse_level
 from attentional.world.config import MAX_MOVING_OBJECTS
 
-SIMULATE_OUTPUTS = ("summary.json", "trace.npz")
-"""What ``simulate`` writes into its ``--out`` folder."""
+SIMULATE_OUTPUTS = SESSION_OUTPUTS
+"""What ``simulate`` may write into its ``--out`` folder."""
 
 
 def simulate(
     value_maps_dir: Annotated[
         Path, typer.Option("--value-maps", help="Folder written by `attentional train`.")
     ],
-    out: Annotated[Path, typer.Option("--out", help="Folder for summary.json and trace.npz.")],
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out",
+            help="Results folder: summary.json, trace.npz, config.toml, trajectory.png,"
+            " attention.png and replay.html.",
+        ),
+    ],
     layout_ref: Annotated[
         str, typer.Option("--layout", help="Shipped layout name or layout file.")
     ] = "fig2",
@@ -92,16 +100,27 @@ def simulate(
             help="Seconds between live frames, 0 to 10.",
         ),
     ] = 0.02,
+    no_html: Annotated[
+        bool, typer.Option("--no-html", help="Do not write the replay page (replay.html).")
+    ] = False,
+    no_plots: Annotated[
+        bool,
+        typer.Option("--no-plots", help="Do not draw trajectory.png and attention.png."),
+    ] = False,
 ) -> None:
-    """Run one session (10 transport commands by default) and write its summary and trace."""
+    """Run one session (10 transport commands by default) and write its results folder.
+
+    The folder holds what an experiment's holds for its traced simulation: the
+    summary, the trace, the resolved [world] and [agent] settings (config.toml,
+    which --config reads back), the path and attention plots, and the replay page.
+    """
     import gymnasium as gym
 
     from attentional import ENV_ID
     from attentional.agent.agent import AttentionalAgent
     from attentional.arbitration import check_rule
     from attentional.experiments.session import run_session
-    from attentional.experiments.trace import save_trace
-    from attentional.io import write_json_atomic
+    from attentional.experiments.session_folder import session_config_toml, write_session_folder
     from attentional.learning.levels import load_level
     from attentional.world.layout import load_layout
 
@@ -145,18 +164,27 @@ def simulate(
         result = run_session(env, agent, seed=seed, on_step=on_step)
         summary = _summary(result.summary, layout.name, seed, chosen, env, agent_config)
         assert result.trace is not None
-        with folder.writing(SIMULATE_OUTPUTS):
-            save_trace(result.trace.arrays(), out / "trace.npz")
-            write_json_atomic(out / "summary.json", summary)
-    table = Table(
-        title=f"{layout.name}, seed {seed}, value maps at {chosen}, rule {agent_config.rule}"
-    )
+        title = f"{layout.name}, seed {seed}, value maps at {chosen}, rule {agent_config.rule}"
+        written = write_session_folder(
+            folder,
+            result.trace.arrays(),
+            summary,
+            session_config_toml(world, agent_config),
+            layout,
+            moving_paths=[obj.path for obj in env.unwrapped.moving_objects],  # type: ignore[attr-defined]
+            title=title,
+            html=not no_html,
+            plots=not no_plots,
+        )
+    table = Table(title=title)
     table.add_column("measure")
     table.add_column("value", justify="right")
     for key, value in summary.items():
         table.add_row(key, str(value))
     Console().print(table)
-    Console().print(f"wrote {out / 'summary.json'} and {out / 'trace.npz'}")
+    Console(soft_wrap=True).print(
+        f"wrote {', '.join(written)} in {out}/", markup=False, highlight=False
+    )
 
 
 def _summary(
