@@ -18,6 +18,7 @@ from typing import Any
 import typer
 from typer.core import TyperGroup
 
+from attentional.cli.config import config_app
 from attentional.cli.experiment import experiment_app
 from attentional.cli.replay import replay
 from attentional.cli.rollout import rollout
@@ -84,6 +85,7 @@ app.add_typer(experiment_app, name="experiment")
 app.command("train")(train)
 app.add_typer(value_maps_app, name="value-maps")
 app.command("replay")(replay)
+app.add_typer(config_app, name="config")
 
 
 def _terminated(signum: int, frame: FrameType | None) -> None:
