@@ -61,6 +61,9 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # Plain help, as click writes it: "[world]" stays as written (rich would read it as
+    # markup and drop it), a flag shows no value ("<bool>"), and long help wraps.
+    rich_markup_mode=None,
 )
 
 
@@ -78,13 +81,15 @@ def _root(
         raise typer.Exit(0)
 
 
-world_app.command("rollout")(rollout)
+world_app.command("rollout", short_help="A shortest-path baseline session, as ANSI frames.")(
+    rollout
+)
 app.add_typer(world_app, name="world")
-app.command("simulate")(simulate)
+app.command("simulate", short_help="One session of the agent; writes its results folder.")(simulate)
 app.add_typer(experiment_app, name="experiment")
-app.command("train")(train)
+app.command("train", short_help="Train value maps (SPEC 2) and judge their quality.")(train)
 app.add_typer(value_maps_app, name="value-maps")
-app.command("replay")(replay)
+app.command("replay", short_help="A session's trace as a web page, a GIF or an MP4.")(replay)
 app.add_typer(config_app, name="config")
 
 

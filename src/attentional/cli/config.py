@@ -12,7 +12,7 @@ from attentional.errors import InputError, quoted
 config_app = typer.Typer(help="The config file: every key, its type, default and range.")
 
 
-@config_app.command("keys")
+@config_app.command("keys", short_help="Every config key: its type, default, range and meaning.")
 def keys(
     format_: Annotated[
         str,

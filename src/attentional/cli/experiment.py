@@ -25,6 +25,7 @@ SetOption = Annotated[
     list[str] | None,
     typer.Option(
         "--set",
+        metavar="<section.key=value>",
         help=(
             "Override a field: section.key=value (repeatable). A field is given once on the"
             " command line: a --set of a field that a flag also sets is refused."
@@ -101,7 +102,7 @@ def _number(value: float | None, digits: int = 3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-@experiment_app.command("fig3")
+@experiment_app.command("fig3", short_help="The paper's Fig. 3, switching and collisions.")
 def fig3(
     out: OutOption = Path("runs/fig3"),
     config: ConfigOption = None,
@@ -165,7 +166,9 @@ def fig3(
     console.print(f"results in {out}/ ({elapsed:.1f} s)")
 
 
-@experiment_app.command("forward-models")
+@experiment_app.command(
+    "forward-models", short_help="Forward-model error and collisions against experience."
+)
 def forward_models(
     out: OutOption = Path("runs/forward-models"),
     config: ConfigOption = None,
@@ -208,7 +211,9 @@ def forward_models(
     console.print(f"results in {out}/ ({elapsed:.1f} s)")
 
 
-@experiment_app.command("ablations")
+@experiment_app.command(
+    "ablations", short_help="What each mechanism contributes: one change a row."
+)
 def ablations(
     out: OutOption = Path("runs/ablations"),
     config: ConfigOption = None,
@@ -277,7 +282,7 @@ def _rules_flag(rules: str | None) -> list[str]:
     return [f"compare.rules={names!r}".replace("'", '"')]
 
 
-@experiment_app.command("compare")
+@experiment_app.command("compare", short_help="The arbitration rules side by side (SPEC 5.1).")
 def compare(
     out: OutOption = Path("runs/compare"),
     rules: Annotated[

@@ -79,6 +79,7 @@ def simulate(
         list[str] | None,
         typer.Option(
             "--set",
+            metavar="<section.key=value>",
             help="Override a world or agent field: section.key=value (not one a flag sets).",
         ),
     ] = None,

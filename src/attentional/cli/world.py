@@ -20,7 +20,7 @@ world_app = typer.Typer(
 )
 
 
-@world_app.command("show")
+@world_app.command("show", short_help="Draw a layout and its moving objects (terminal, PNG).")
 def show(
     layout_ref: Annotated[
         str,
@@ -69,7 +69,7 @@ def show(
         console.print(f"wrote {png}")
 
 
-@world_app.command("check")
+@world_app.command("check", short_help="Check layouts and scenarios: exit 0 if all are valid.")
 def check(
     files: Annotated[
         list[Path],
@@ -102,7 +102,7 @@ def check(
         raise typer.Exit(2)
 
 
-@world_app.command("generate")
+@world_app.command("generate", short_help="Write the layout drawn from a seed (SPEC 1.6 v2).")
 def generate(
     seed: Annotated[int, typer.Option(min=0, max=MAX_SEED, help="Seed the layout is drawn from.")],
     out: Annotated[Path, typer.Option(help="The layout file to write.")],
