@@ -29,6 +29,7 @@ from attentional.experiments.metrics import (
 from attentional.experiments.session import ExperienceChain, run_session
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT
+from attentional.learning.mdp import SubProblem
 from attentional.learning.subproblems import build_subproblem, goal_names
 from attentional.learning.training import (
     ExactValueMapCache,
@@ -83,13 +84,46 @@ def input_digest(config: ExperimentConfig) -> dict[str, str]:
     }
 
 
+_SUBPROBLEMS: dict[tuple[str, int, TrainingConfig, WorldConfig], tuple[Layout, SubProblem]] = {}
+_MAX_SUBPROBLEMS = 256
+
+
+def _subproblem(
+    goal: str, layout: Layout, training: TrainingConfig, world: WorldConfig
+) -> SubProblem:
+    """:func:`build_subproblem`, made once per process for each goal, layout and settings.
+
+    A sub-problem does not depend on the seed, and building one takes about a third
+    of a simulation's training time on fig2. Its arrays are made read-only, so that
+    nothing can change the copy every later simulation reads.
+    """
+    key = (goal, id(layout), training, world)
+    kept = _SUBPROBLEMS.get(key)
+    if kept is None or kept[0] is not layout:
+        if len(_SUBPROBLEMS) >= _MAX_SUBPROBLEMS:
+            _SUBPROBLEMS.clear()
+        problem = build_subproblem(goal, layout, training, world)
+        for array in (
+            problem.next_state,
+            problem.reward,
+            problem.is_terminal,
+            problem.probability,
+            problem.start_states,
+            problem.cumulative,
+        ):
+            array.setflags(write=False)
+        kept = (layout, problem)
+        _SUBPROBLEMS[key] = kept
+    return kept[1]
+
+
 def trained_value_maps(
     layout: Layout, training: TrainingConfig, world: WorldConfig, seed: int
 ) -> dict[int, ValueMaps]:
     """Every value map learned with ``seed``, by checkpoint: ``{iterations: {goal: Q}}``."""
     by_level: dict[int, ValueMaps] = {}
     for goal in goal_names(layout):
-        problem = build_subproblem(goal, layout, training, world)
+        problem = _subproblem(goal, layout, training, world)
         for value_map in learned_value_maps(problem, layout, training, seed):
             assert value_map.iterations is not None
             by_level.setdefault(value_map.iterations, {})[goal] = value_map.q
