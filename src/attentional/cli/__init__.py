@@ -19,6 +19,7 @@ import typer
 from typer.core import TyperGroup
 
 from attentional.cli.baseline import baseline_app
+from attentional.cli.config import config_app
 from attentional.cli.experiment import experiment_app
 from attentional.cli.replay import replay
 from attentional.cli.rollout import rollout
@@ -61,6 +62,9 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # Plain help, as click writes it: "[world]" stays as written (rich would read it as
+    # markup and drop it), a flag shows no value ("<bool>"), and long help wraps.
+    rich_markup_mode=None,
 )
 
 
@@ -78,14 +82,19 @@ def _root(
         raise typer.Exit(0)
 
 
-world_app.command("rollout")(rollout)
+world_app.command("rollout", short_help="A shortest-path baseline session, as ANSI frames.")(
+    rollout
+)
 app.add_typer(world_app, name="world")
-app.command("simulate")(simulate)
+app.command("simulate", short_help="One session of the agent; writes its results folder.")(simulate)
 app.add_typer(experiment_app, name="experiment")
-app.command("train")(train)
+app.command("train", short_help="Train value maps (SPEC 2) and judge their quality.")(train)
 app.add_typer(value_maps_app, name="value-maps")
-app.command("replay")(replay)
-app.add_typer(baseline_app, name="baseline")
+app.command("replay", short_help="A session's trace as a web page, a GIF or an MP4.")(replay)
+app.add_typer(config_app, name="config")
+app.add_typer(
+    baseline_app, name="baseline", short_help="Train the deep-RL point of reference (PPO)."
+)
 
 
 def _terminated(signum: int, frame: FrameType | None) -> None:

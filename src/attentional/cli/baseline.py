@@ -19,7 +19,7 @@ baseline_app = typer.Typer(
 MAX_STEPS = 100_000_000
 
 
-@baseline_app.command("ppo")
+@baseline_app.command("ppo", short_help="Train Stable-Baselines3 PPO on the env (extra baselines).")
 def ppo(
     out: Annotated[Path, typer.Option("--out", help="Folder for ppo.npz and ppo.json.")],
     steps: Annotated[
