@@ -28,6 +28,8 @@ from attentional.world.env import GridWorldEnv
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout, load_layout
 from attentional.world.moving import (
+    MAX_PATROL_LENGTH,
+    MIN_PATROL_LENGTH,
     MovingObject,
     RouteChange,
     loop_path,
@@ -261,8 +263,6 @@ def test_generated_changes_follow_the_rules(seed: int, count: int) -> None:
             assert obj.changes == ()
             continue
         assert len(obj.changes) <= count
-        if obj.kind == "patrol":
-            assert len(obj.changes) == count  # a patrol always has another segment
         steps = [change.at for change in obj.changes]
         assert steps == sorted(set(steps)) and all(low <= at <= high for at in steps)
         assert route_fault(layout, obj) is None
@@ -274,6 +274,7 @@ def test_generated_changes_follow_the_rules(seed: int, count: int) -> None:
             assert change.path[change.entry] == cell_at(obj, change.at)
             if obj.kind == "patrol":
                 assert all(is_on_line(start, end, cell) for cell in change.path)
+                assert MIN_PATROL_LENGTH <= len(change.path) // 2 <= MAX_PATROL_LENGTH
             else:
                 assert all(
                     top_left[0] <= r <= bottom_right[0] and top_left[1] <= c <= bottom_right[1]
@@ -283,6 +284,32 @@ def test_generated_changes_follow_the_rules(seed: int, count: int) -> None:
         for step in range(high + 5):
             assert world.mobj_cells[0] == cell_at(obj, step)
             world.step(0, 0)
+
+
+def test_route_changes_keep_the_generators_patrol_lengths(fig2: Layout) -> None:
+    # A patrol of one move flips between two cells, turning at every step; the generator
+    # never draws one (2 to 11 moves), and neither may a route change. Before this rule,
+    # seeds 2, 4, 5 and 6 of fig2 each had one (seed 24's made a forward model that never
+    # learns walk the robot into it 415 steps running).
+    lengths = []
+    for seed in range(10):
+        env = GridWorldEnv(layout=fig2, route_changes=2)
+        env.reset(seed=seed)
+        for obj in env.moving_objects:
+            if obj.kind == "patrol":
+                lengths += [len(obj.path) // 2] + [len(c.path) // 2 for c in obj.changes]
+    assert len(lengths) > 40
+    assert min(lengths) == MIN_PATROL_LENGTH == 2
+    assert max(lengths) <= MAX_PATROL_LENGTH
+
+
+def test_a_patrol_walled_in_at_both_ends_keeps_its_route(wide: Layout) -> None:
+    # (2, 1)-(2, 3) with walls beyond both ends: its only segment of 2 moves or more is itself.
+    rows = WIDE.splitlines()
+    rows[2] = "#...#...."
+    walled = layout_of("\n".join(rows) + "\n", "walled")
+    obj = MovingObject(0, patrol_path((2, 1), (2, 3)), kind="patrol")
+    assert draw_route_changes(obj, walled, 2, np.random.default_rng(0)).changes == ()
 
 
 def test_draw_route_changes_leaves_erratic_objects_and_the_generator_alone(

@@ -13,6 +13,11 @@ from attentional.world.layout import Layout
 from attentional.world.objects import CELL_OBJECTS
 from attentional.world.shortest import distances_from
 
+MIN_PATROL_LENGTH = 2
+"""The shortest generated patrol segment, in moves (route changes keep to it too)."""
+MAX_PATROL_LENGTH = 11
+"""The longest generated patrol segment, in moves (route changes keep to it too)."""
+
 PathKind = Literal["patrol", "loop", "cells"]
 
 MAX_MOBJ_ID = 2**31 - 1
@@ -249,7 +254,7 @@ def _random_path_through(
     if rng.random() < 0.6:
         directions = ((0, 1), (1, 0), (1, 1), (1, -1))
         d_row, d_col = directions[int(rng.integers(len(directions)))]
-        length = int(rng.integers(2, 12))
+        length = int(rng.integers(MIN_PATROL_LENGTH, MAX_PATROL_LENGTH + 1))
         before = int(rng.integers(length + 1))
         start = (anchor[0] - before * d_row, anchor[1] - before * d_col)
         end = (start[0] + length * d_row, start[1] + length * d_col)

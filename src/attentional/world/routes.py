@@ -33,6 +33,8 @@ import numpy as np
 from attentional.world.grid import Cell, distance
 from attentional.world.layout import Layout
 from attentional.world.moving import (
+    MAX_PATROL_LENGTH,
+    MIN_PATROL_LENGTH,
     MovingObject,
     RouteChange,
     loop_path,
@@ -45,9 +47,6 @@ CHANGE_STEPS = (200, 800)
 
 MAX_ROUTE_CHANGES = 100
 """The most route changes of one moving object."""
-
-MAX_PATROL_LENGTH = 11
-"""The longest generated patrol segment, in moves (as :func:`generate_moving_objects`)."""
 
 
 class RouteChangeError(ValueError):
@@ -188,11 +187,13 @@ def draw_route_changes(
 
     The steps are distinct, drawn uniformly from ``steps`` (inclusive). At each, the new
     route is drawn uniformly from every other route through the object's cell there:
-    for a patrol, a segment of 1 to :data:`MAX_PATROL_LENGTH` moves on its line whose
-    cells are free of walls and terminals; for a loop, a rectangle with its corners on
+    for a patrol, a segment of :data:`MIN_PATROL_LENGTH` to :data:`MAX_PATROL_LENGTH` moves
+    on its line (the generator's lengths: one move, two cells, would turn at every step)
+    whose cells are free of walls and terminals; for a loop, a rectangle with its corners on
     the loop's own perimeter and none of its cells a wall or a terminal. A step with
-    no other route (a 2x2 loop) leaves the route as it is. Erratic objects and explicit
-    cycles (``kind = "cells"``) are returned unchanged, and ``rng`` is not used for them.
+    no other route (a 2x2 loop, a patrol walled in at both ends) leaves the route as it
+    is. Erratic objects and explicit cycles (``kind = "cells"``) are returned unchanged,
+    and ``rng`` is not used for them.
 
     Args:
         obj: A generated object (its path made by ``patrol_path`` or ``loop_path``).
@@ -246,7 +247,7 @@ def _patrol_options(
     cells_now = set(route)
     options = []
     for a in range(low, t_here + 1):
-        for b in range(max(t_here, a + 1), min(high, a + MAX_PATROL_LENGTH) + 1):
+        for b in range(max(t_here, a + MIN_PATROL_LENGTH), min(high, a + MAX_PATROL_LENGTH) + 1):
             path = patrol_path(cell(a), cell(b))
             if set(path) != cells_now:
                 options.append(path)
