@@ -14,7 +14,11 @@ from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.cli import main
 from attentional.experiments.config import load_config
+from attentional.experiments.forward_models import _chain_sessions
 from attentional.experiments.session import ExperienceChain, run_session
+from attentional.experiments.simulation import run_level, session_env
+from attentional.learning.training import exact_value_maps
+from attentional.world.layout import load_layout
 from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, layout_of, value_maps_of
 
@@ -95,3 +99,37 @@ def test_only_a_mode_that_learns_nothing_keeps_mispredicting_the_turns(mode: str
     # cell there); with learning only the first visit of each turn is.
     assert (error > 0.2) is (mode == "none")
     assert np.isfinite(error)
+
+
+@pytest.mark.parametrize("pretrain", [0, 30])
+def test_the_session_after_no_experience_is_the_chains_first_steps(pretrain: int) -> None:
+    # The experiment runs that session with the chain's own agent and takes the later
+    # snapshots on the way; the rows must be those of a chain run on its own, levels past
+    # the session's end (400 steps at most here) included, and with a watch before each
+    # session (which sets the two apart: then the chain runs on its own).
+    config = load_config(None).model_copy(deep=True)
+    config = config.model_copy(
+        update={
+            "world": config.world.model_copy(update={"max_steps": 400}),
+            "agent": config.agent.model_copy(update={"forward_model_pretrain_steps": pretrain}),
+            "experiment": config.experiment.model_copy(
+                update={"experience_levels": (0, 50, 400, 700), "route_changes": 2}
+            ),
+        }
+    )
+    layout = load_layout("fig2")
+    value_maps = exact_value_maps(layout, config.training, config.world)
+
+    def fresh() -> ExperienceChain:
+        robot = AttentionalAgent(layout, value_maps, config=config.agent, seed=5)
+        return ExperienceChain(session_env(config), robot, 5)
+
+    plain, rows = fresh(), {}
+    for experience in (0, 50, 400, 700):
+        plain.advance(experience)
+        rows[experience] = run_level(config, 5, value_maps, agent=plain.snapshot())[0]
+    chain = fresh()
+    assert dict(_chain_sessions(config, 5, value_maps, chain)) == rows
+    assert chain.steps == plain.steps == 700
+    assert rows[700] != rows[400] != rows[0]
+    assert chain.agent.forward_models == plain.agent.forward_models

@@ -19,7 +19,10 @@ from attentional.experiments.metrics import (
     power_episodes,
     shortest_totals,
     switching_measures,
+    terminal_legs,
 )
+from attentional.world.layout import Layout
+from attentional.world.objects import CellKind
 from tests.conftest import layout_of
 
 
@@ -123,6 +126,25 @@ def test_shortest_totals_sum_the_bfs_tours_of_recharge_cycles() -> None:
     assert shortest_totals(cycles, layout) == (13 + 13, 30 + 20)
     assert shortest_totals(cycles, layout, connectivity=4) == (18 + 18, 30 + 20)
     assert shortest_totals(cycles[1:2], layout) == (0, 0)
+
+
+def test_the_terminal_legs_are_kept_by_contents_not_by_name() -> None:
+    # The legs are worked out once per layout; an edited layout of the same name gets its own.
+    walled = layout_of(WALL_MAP, "wall")
+    opened = layout_of(WALL_MAP.replace("..#.B", "....B"), "wall")
+    assert terminal_legs(walled)[("A", "B")] == 5
+    assert terminal_legs(opened)[("A", "B")] == 4  # (0,0) (1,1) (2,2) (2,3) (2,4)
+    assert terminal_legs(walled, 4)[("A", "B")] == 8
+    assert terminal_legs(walled) is terminal_legs(walled)
+    assert terminal_legs(walled)[("C", "A")] == terminal_legs(walled)[("A", "C")] == 4
+    cycle = [Cycle(0, 40, 30, True, ("A", "B", "C", "A"))]
+    assert shortest_totals(cycle, walled) == (13, 30)
+    assert shortest_totals(cycle, opened) == (12, 30)
+    cells = walled.cells.copy()
+    cells[3:, 2] = CellKind.SOBJ  # the wall now runs to the bottom: no layout file could say so
+    shut = Layout("shut", cells)
+    with pytest.raises(ValueError, match="no path through A->B->C->A on shut"):
+        shortest_totals(cycle, shut)
 
 
 TRANSPORT, POWER, AVOID = 0, 1, 2

@@ -13,6 +13,7 @@ that resample simulations.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,7 @@ from attentional.experiments.executor import run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio
 from attentional.experiments.records import check_record
-from attentional.experiments.session import ExperienceChain
+from attentional.experiments.session import ExperienceChain, snapshot_of
 from attentional.experiments.simulation import (
     _layout,
     _tree,
@@ -34,6 +35,7 @@ from attentional.experiments.simulation import (
     trained_value_maps,
 )
 from attentional.io import write_text_atomic
+from attentional.learning.training import ValueMaps
 
 BOOTSTRAP_STREAM = 44
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -84,11 +86,45 @@ def run_simulation(config: ExperimentConfig, index: int) -> dict[str, Any]:
                 seed=seed,
             )
             chain = ExperienceChain(session_env(variant), robot, seed)
-            for experience in sorted(config.experiment.experience_levels):
-                chain.advance(experience)
-                row, _ = run_level(variant, seed, value_maps, agent=chain.snapshot())
+            for experience, row in _chain_sessions(variant, seed, value_maps, chain):
                 rows[cell_key(world, mode, experience)] = row
     return {"simulation": index, "seed": seed, "sessions": rows}
+
+
+def _chain_sessions(
+    config: ExperimentConfig, seed: int, value_maps: ValueMaps, chain: ExperienceChain
+) -> Iterator[tuple[int, dict[str, Any]]]:
+    """The counted session of every experience level of one chain, in increasing order.
+
+    The session after no experience starts from the start state of the chain's own world
+    and seed with the chain's fresh agent: it is the chain's first steps. So it is run
+    with the chain's agent itself (unless a watch before the session sets the two apart),
+    the snapshots of the levels it reaches are taken on the way, and the chain goes on
+    from its end: the same sessions as a chain run on its own, without acting its first
+    steps twice.
+    """
+    levels = sorted(set(config.experiment.experience_levels))
+    snapshots: dict[int, AttentionalAgent] = {}
+    if levels[0] == 0 and not config.agent.forward_model_pretrain_steps:
+        wanted, steps = set(levels[1:]), 0
+
+        def take(*_: Any) -> None:
+            nonlocal steps
+            steps += 1
+            if steps in wanted:
+                snapshots[steps] = snapshot_of(chain.agent)
+
+        row, _ = run_level(config, seed, value_maps, agent=chain.agent, on_step=take)
+        yield 0, row
+        chain.went_on_in(steps)
+        levels = levels[1:]
+    for experience in levels:
+        agent = snapshots.pop(experience, None)
+        if agent is None:
+            chain.advance(experience)
+            agent = chain.snapshot()
+        row, _ = run_level(config, seed, value_maps, agent=agent)
+        yield experience, row
 
 
 def _task(config: ExperimentConfig, index: int) -> dict[str, Any]:

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from attentional.world.grid import Cell
 from attentional.world.layout import Layout
-from attentional.world.shortest import tour_length
+from attentional.world.shortest import UNREACHABLE, distances_from
 
 
 @dataclass(frozen=True)
@@ -76,23 +75,44 @@ def mean_recharge_cycle_length(cycles: list[Cycle]) -> float | None:
     return float(np.mean(lengths)) if lengths else None
 
 
+_LEGS: dict[tuple[str, int], dict[tuple[str, str], int]] = {}
+"""Shortest legs between the terminals, by layout contents and connectivity (per process)."""
+_MAX_LAYOUTS = 256
+"""Layouts whose legs are kept (the layout study of a comparison uses 20)."""
+
+
+def terminal_legs(layout: Layout, connectivity: int = 8) -> dict[tuple[str, str], int]:
+    """BFS moves between every two terminals: ``{("A", "B"): 47, ...}`` (-1: no path).
+
+    Every session of an experiment runs on a few layouts: three BFS per layout and
+    connectivity serve them all.
+    """
+    key = (layout.content_hash(), connectivity)
+    found = _LEGS.get(key)
+    if found is None:
+        terminals = {"A": layout.terminal_a, "B": layout.terminal_b, "C": layout.terminal_c}
+        distances = {t: distances_from(layout, cell, connectivity) for t, cell in terminals.items()}
+        found = {(a, b): int(distances[a][terminals[b]]) for a in terminals for b in terminals}
+        if len(_LEGS) >= _MAX_LAYOUTS:
+            _LEGS.clear()
+        _LEGS[key] = found
+    return found
+
+
 def shortest_totals(cycles: list[Cycle], layout: Layout, connectivity: int = 8) -> tuple[int, int]:
     """Sums over the recharge cycles of the BFS-shortest tour length and of the actual length.
 
     Their quotient is the ratio to the shortest path of SPEC 4.1.
     """
-    terminals: dict[str, Cell] = {
-        "A": layout.terminal_a,
-        "B": layout.terminal_b,
-        "C": layout.terminal_c,
-    }
     best = actual = 0
+    legs = None
     for cycle in cycles:
         if cycle.has_recharge:
-            shortest = tour_length(layout, [terminals[t] for t in cycle.waypoints], connectivity)
-            if shortest < 0:
+            legs = legs if legs is not None else terminal_legs(layout, connectivity)
+            tour = [legs[pair] for pair in itertools.pairwise(cycle.waypoints)]
+            if UNREACHABLE in tour:
                 raise ValueError(f"no path through {'->'.join(cycle.waypoints)} on {layout.name}")
-            best += shortest
+            best += sum(tour)
             actual += cycle.length
     return best, actual
 

@@ -100,7 +100,27 @@ class ExperienceChain:
 
     def snapshot(self) -> AttentionalAgent:
         """An independent copy of the agent as the chain has made it."""
-        return copy.deepcopy(self.agent)
+        return snapshot_of(self.agent)
+
+    def went_on_in(self, steps: int) -> None:
+        """The chain's first ``steps`` steps were acted outside it, in one session that ended.
+
+        That session acted with this chain's agent, from the start state of the same world
+        and seed, as :meth:`advance` would have: the chain goes on from where it ended.
+        """
+        if self.steps:
+            raise RuntimeError("a chain that has already acted cannot take over a session")
+        self.steps, self._observation = steps, None
+
+
+def snapshot_of(agent: AttentionalAgent) -> AttentionalAgent:
+    """An independent copy of ``agent``.
+
+    What it learns and changes is copied; what it only reads (the layout, the value maps,
+    the goals-tree description, its settings) is shared with the original.
+    """
+    shared = (agent.layout, agent.value_maps, agent.tree_spec, agent.config, agent.world)
+    return copy.deepcopy(agent, {id(part): part for part in shared})
 
 
 def run_session(
