@@ -143,6 +143,85 @@ def test_a_bad_tree_is_one_error_at_its_goal(
     assert "\n" not in str(error)
 
 
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("nan", "must be a finite number"),
+        ("inf", "must be a finite number"),
+        ("-inf", "must be a finite number"),
+        ("true", "valid number"),  # not 1.0
+        ('"20"', "valid number"),  # not 20.0
+        ("1e308", "less than or equal to 1000000"),
+        ("-1000001", "greater than or equal to -1000000"),
+        ("[20]", "valid number"),
+    ],
+)
+def test_a_goal_value_is_a_finite_number_in_its_range(value: str, message: str) -> None:
+    # Transport's value: a NaN there made every weight NaN, and Power Monitor never won.
+    text = SHIPPED.replace("value = 20 ", f"value = {value} ", 1)
+    assert text != SHIPPED
+    with pytest.raises(InputError, match=message) as raised:
+        parse_tree(text, "goals.toml")
+    line = _key_line(text, "transport", "value")
+    assert str(raised.value).startswith(f"goals.toml:{line}:9: goal.0.value: ")
+    assert "\n" not in str(raised.value)
+
+
+def test_the_bounds_of_a_goal_value_are_accepted() -> None:
+    for value in ("1000000", "-1000000", "0.5", "20"):
+        tree = parse_tree(SHIPPED.replace("value = 20 ", f"value = {value} ", 1))
+        assert tree.goal[0].value == float(value)
+    assert isinstance(parse_tree(SHIPPED).goal[0].value, float)  # an integer is a number
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        ("value_total = nan", "value_total: must be a finite number"),
+        ("value_total = 0", "value_total: Input should be greater than 0"),
+        ("value_total = 1e10", "value_total: Input should be less than or equal to 1000000000"),
+        ('value_total = "52"', "value_total: Input should be a valid number"),
+        (
+            "value_total = 51.5",
+            r"value_total: 51.5 is below the sum of \|value\| over the goals \(52\)",
+        ),
+    ],
+)
+def test_value_total_is_bounded_and_not_below_the_values(line: str, message: str) -> None:
+    text = line + "\n" + SHIPPED
+    with pytest.raises(InputError, match=f"^goals.toml:1:15: {message}"):
+        parse_tree(text, "goals.toml")
+
+
+def test_value_total_at_the_sum_of_the_values_is_the_default() -> None:
+    assert parse_tree("value_total = 52\n" + SHIPPED).intrinsic_weights() == pytest.approx(
+        parse_tree(SHIPPED).intrinsic_weights()
+    )
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('value_map = "goto_A"', 'value_map = "../goto_A"', r"goal\.1\.value_map: String should"),
+        ('id = "dock"', f'id = "{"d" * 65}"', r"goal\.8\.id: String should have at most 64"),
+        ('when = ["at_C"]', "when = [" + ", ".join(['"at_C"'] * 17) + "]", "at most 16"),
+        ('label = "Dock"', "label = 3", r"goal\.8\.label: Input should be a valid string"),
+        ('kind = "selector"\nvalue = 10', 'kind = "selector"\nvalue = false', "valid number"),
+    ],
+)
+def test_names_and_lists_of_a_tree_are_bounded(old: str, new: str, message: str) -> None:
+    assert SHIPPED.count(old) == 1
+    with pytest.raises(InputError, match=message) as raised:
+        parse_tree(SHIPPED.replace(old, new), "goals.toml")
+    assert raised.value.line is not None and raised.value.col is not None
+
+
+def test_a_tree_of_too_many_goals_is_refused() -> None:
+    goals = "".join(f'[[goal]]\nid = "g{i}"\nbehaviour = "dock"\nvalue = 1\n' for i in range(1001))
+    with pytest.raises(InputError, match="goal: Tuple should have at most 1000 items"):
+        parse_tree(goals, "goals.toml")
+
+
 def test_other_bad_trees() -> None:
     with pytest.raises(InputError, match="invalid TOML"):
         parse_tree("[[goal]\n")

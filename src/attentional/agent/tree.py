@@ -8,34 +8,70 @@ from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from attentional.agent.conditions import check_condition
-from attentional.inputs import load_toml, read_text, validation_error
+from attentional.errors import InputError
+from attentional.inputs import (
+    NotFinite,
+    for_strict_validation,
+    load_toml,
+    locate_toml_key,
+    read_text,
+    validation_error,
+)
 
 GoalKind = Literal["sequence", "selector", "leaf"]
+
+MAX_GOALS = 1000
+"""The most goals of one tree."""
+MAX_GOAL_VALUE = 1e6
+"""The largest ``|value|`` of a goal (the shipped tree's largest is 20)."""
+MAX_VALUE_TOTAL = 1e9
+"""The largest ``value_total``."""
+MAX_CONDITIONS = 16
+"""The most conditions of one ``when``, ``complete_when`` or ``until``."""
+MAX_NAME_LENGTH = 64
+"""The longest goal id, value-map or behaviour name."""
+
+Name = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", max_length=MAX_NAME_LENGTH)]
+"""A goal id or a value map's name: a letter or ``_``, then letters, digits and ``_``."""
+Conditions = Annotated[
+    tuple[Annotated[str, Field(max_length=100)], ...], Field(max_length=MAX_CONDITIONS)
+]
+"""Conditions of a goal (``"not carrying"``, ...): at most 16 of at most 100 characters."""
 
 
 class GoalSpec(BaseModel):
     """One goal of the tree, as written in the TOML description."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    id: str = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", description="Unique identifier.")
-    label: str = Field("", description="Display name (the id when empty).")
-    parent: str | None = Field(None, description="The parent's id; none for a top-level goal.")
+    id: Name = Field(description="Unique identifier, at most 64 characters.")
+    label: str = Field("", max_length=200, description="Display name (the id when empty).")
+    parent: Name | None = Field(None, description="The parent's id; none for a top-level goal.")
     kind: GoalKind = Field("leaf", description="sequence, selector or leaf.")
     value: float | None = Field(
-        None, description="The goal's value; W = |value| / sum |value| (paper section 4)."
+        None,
+        ge=-MAX_GOAL_VALUE,
+        le=MAX_GOAL_VALUE,
+        description=(
+            "The goal's value, -10^6 to 10^6 (finite); W = |value| / sum |value| (paper"
+            " section 4)."
+        ),
     )
-    behaviour: str | None = Field(None, description="A leaf's behaviour (see BEHAVIOURS).")
+    behaviour: Name | None = Field(None, description="A leaf's behaviour (see BEHAVIOURS).")
     target: Literal["A", "B", "C"] | None = Field(None, description="A goto leaf's terminal.")
-    value_map: str | None = Field(None, description="The value map a leaf acts with.")
-    when: tuple[str, ...] = Field((), description="Conditions that make a step current.")
-    complete_when: tuple[str, ...] = Field((), description="Conditions under which it is done.")
-    boundary_map: str | None = Field(None, description="Map whose value gives its B-AI (eq. 2).")
+    value_map: Name | None = Field(None, description="The value map a leaf acts with.")
+    when: Conditions = Field((), description="Conditions that make a step current (at most 16).")
+    complete_when: Conditions = Field(
+        (), description="Conditions under which it is done (at most 16)."
+    )
+    boundary_map: Name | None = Field(
+        None, description="Map whose value gives its B-AI (eq. 2)."
+    )
     motor_attention: Literal["children"] | None = Field(
         None, description='"children": own M-AI is the max of its children\'s raw M-AI.'
     )
@@ -51,9 +87,9 @@ class CommitmentSpec(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    goal: str
-    suspends: str
-    until: tuple[str, ...] = ()
+    goal: Name
+    suspends: Name
+    until: Conditions = ()
 
 
 class TreeSpec(BaseModel):
@@ -61,19 +97,21 @@ class TreeSpec(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    tie_order: tuple[str, ...] = ()
+    tie_order: tuple[Name, ...] = Field((), max_length=MAX_GOALS)
     value_total: float | None = Field(
         None,
         gt=0,
+        le=MAX_VALUE_TOTAL,
         allow_inf_nan=False,
         description=(
-            "The sum that W = |value| / sum divides by; unset: the sum of |value| over the"
-            " tree's goals [paper, section 4]. Set, a goal can be left out without changing"
-            " the others' weights."
+            "The sum that W = |value| / sum divides by, above 0 and at most 10^9, and at"
+            " least the sum of |value| over the tree's goals (no weight above 1 in all);"
+            " unset: that sum [paper, section 4]. Set, a goal can be left out without"
+            " changing the others' weights."
         ),
     )
     commitment: CommitmentSpec | None = None
-    goal: tuple[GoalSpec, ...] = Field(min_length=1)
+    goal: tuple[GoalSpec, ...] = Field(min_length=1, max_length=MAX_GOALS)
 
     @model_validator(mode="after")
     def _check_structure(self) -> TreeSpec:
@@ -133,6 +171,12 @@ class TreeSpec(BaseModel):
                     raise ValueError(f"commitment: {problem}")
         if not any(spec.value for spec in self.goal):
             raise ValueError("no goal has a non-zero value, so no weights can be computed")
+        total = sum(abs(spec.value) for spec in self.goal if spec.value is not None)
+        if self.value_total is not None and self.value_total < total:
+            raise ValueError(
+                f"value_total: {self.value_total:g} is below the sum of |value| over the"
+                f" goals ({total:g}): the weights would add up to more than 1"
+            )
         return self
 
     def intrinsic_weights(self) -> dict[str, float]:
@@ -204,6 +248,13 @@ def parse_tree(text: str, source: str = "<string>") -> TreeSpec:
     """
     document = load_toml(text, source)
     try:
-        return TreeSpec.model_validate(document)
+        # Strict: ``value = "20"`` or ``value = true`` is refused, not converted.
+        return TreeSpec.model_validate(for_strict_validation(document), strict=True)
+    except NotFinite as error:
+        where = ".".join(str(part) for part in error.loc)
+        line, col = locate_toml_key(text, error.loc)
+        raise InputError(source, f"{where}: must be a finite number", line, col) from None
+    except RecursionError:
+        raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
         raise validation_error(error, source, text) from None
