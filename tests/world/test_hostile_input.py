@@ -245,6 +245,11 @@ def test_scenario_types_are_strict(text: str, expected: str) -> None:
         ("max_steps", '"10"', "Input should be a valid integer"),
         ("max_energy", "1000000000", "Input should be less than or equal to 100000"),
         ("max_steps", "9223372036854775808", "Input should be less than or equal to 1000000"),
+        ("connectivity", "8.0", "must be the integer 4 or 8, not float 8.0"),
+        ("connectivity", "4.0", "must be the integer 4 or 8, not float 4.0"),
+        ("connectivity", "true", "must be the integer 4 or 8, not bool True"),
+        ("connectivity", '"8"', "must be the integer 4 or 8, not str '8'"),
+        ("connectivity", "6", "Input should be 4 or 8"),
     ],
 )
 def test_world_config_numbers_are_finite_bounded_and_strict(
@@ -262,6 +267,14 @@ def test_world_config_numbers_are_finite_bounded_and_strict(
 
 def test_world_config_still_takes_ints_for_floats() -> None:
     assert WorldConfig(p_pause=1, erratic_fraction=0).p_pause == 1.0
+
+
+def test_connectivity_is_the_integer_4_or_8_in_code_too() -> None:
+    assert WorldConfig(connectivity=4).connectivity == 4
+    assert type(WorldConfig().connectivity) is int
+    for value in (8.0, 4.0, True):
+        with pytest.raises(ValueError, match="must be the integer 4 or 8"):
+            WorldConfig(connectivity=value)  # type: ignore[arg-type]
 
 
 # --- Random input to every world reader ---------------------------------------------------

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 MAX_ENERGY = 100_000
 """The largest battery (and energy cost or charge per step): 100 times the paper's."""
@@ -24,7 +24,11 @@ class WorldConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     connectivity: Literal[4, 8] = Field(
-        8, description="8: king moves, Chebyshev distance; 4: rook moves, Manhattan [ours]."
+        8,
+        description=(
+            "8: king moves, Chebyshev distance; 4: rook moves, Manhattan; the integer 4 or 8"
+            " [ours]."
+        ),
     )
     max_energy: int = Field(
         1000,
@@ -108,6 +112,15 @@ class WorldConfig(BaseModel):
             " battery) [ours]."
         ),
     )
+
+    @field_validator("connectivity", mode="before")
+    @classmethod
+    def _integer_connectivity(cls, value: object) -> object:
+        # A literal matches by equality, so 8.0 (and True for 1) would pass as 8: only an int.
+        if type(value) is not int:
+            kind = type(value).__name__
+            raise ValueError(f"must be the integer 4 or 8, not {kind} {value!r:.40}")
+        return value
 
     @model_validator(mode="after")
     def _check_count_range(self) -> WorldConfig:
