@@ -51,7 +51,8 @@ def test_exact_maps_merge_into_quality(layout_file, tmp_path):
 def test_a_goal_alone_gets_the_same_map(layout_file, tmp_path):
     assert train(layout_file, tmp_path / "all") == 0
     assert train(layout_file, tmp_path / "one", "--value-maps", "goto_C,energy") == 0
-    assert sorted(p.name for p in (tmp_path / "one").iterdir())[:2] == [
+    assert sorted(p.name for p in (tmp_path / "one").iterdir())[:3] == [
+        ".attentional.lock",
         "energy-1000.json",
         "energy-1000.npz",
     ]
@@ -84,6 +85,7 @@ def test_default_snapshots_above_the_run_are_dropped(layout_file, tmp_path, caps
         capsys.readouterr().out
     )
     assert sorted(p.name for p in out.iterdir()) == [
+        ".attentional.lock",
         "goto_B-2000.json",
         "goto_B-2000.npz",
         "quality.json",
@@ -161,7 +163,7 @@ BAD_INPUTS = [
     (["--config", "{tmp}/broken.toml"], "{tmp}/broken.toml:1:11: invalid TOML"),
     (["--config", "{tmp}/events.toml"], "energy_p_minus + energy_p_plus must not exceed 1"),
     (["--out", "{tmp}/a-file"], "{tmp}/a-file: --out is not a folder"),
-    (["--out", "{tmp}/a-file/maps"], "{tmp}/a-file/maps: cannot write the value maps"),
+    (["--out", "{tmp}/a-file/maps"], "{tmp}/a-file/maps: cannot write here: Not a directory"),
     (
         ["--exact", "--value-maps", "goto_B", "--config", "{tmp}/few.toml"],
         "did not converge in 2 sweeps",

@@ -3,7 +3,8 @@
 Everything is checked before anything is written: a bad flag, layout, config
 or an unreadable ``quality.json`` in the output folder is one line on
 stderr and exit status 2, and the folder is left as it was. Every file is
-written atomically.
+written atomically, and one run at a time holds the folder (its
+``.attentional.lock``): a second train into it is refused naming the first's process.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from attentional.experiments.config import SEED_MAX, load_training_config
 from attentional.inputs import validation_error
 from attentional.learning.levels import prepare_folder
 from attentional.learning.subproblems import goal_names
+from attentional.lock import FolderLock
 from attentional.world.layout import Layout, load_layout
 
 if TYPE_CHECKING:
@@ -145,19 +147,24 @@ def train(
         )
     layout = load_layout(layout_ref)
     chosen = parse_value_map_names(value_maps, layout)
-    quality = prepare_folder(out, layout)
+    if out.exists() and not out.is_dir():
+        raise InputError(out, "--out is not a folder")
 
     from attentional.learning.training import save_value_maps
 
-    try:
-        with _progress_bars(exact) as on_progress:
-            rows = save_value_maps(
-                out, quality, layout, chosen, training, world, seed, exact, on_progress
-            )
-    except OSError as error:
-        raise InputError(out, f"cannot write the value maps: {error.strerror or error}") from None
-    except RuntimeError as error:  # value iteration out of sweeps (vi_max_sweeps)
-        raise InputError(config or "--exact", str(error)) from None
+    # One run at a time in the folder: two trains would merge quality.json over each other.
+    with FolderLock(out):
+        quality = prepare_folder(out, layout)
+        try:
+            with _progress_bars(exact) as on_progress:
+                rows = save_value_maps(
+                    out, quality, layout, chosen, training, world, seed, exact, on_progress
+                )
+        except OSError as error:
+            why = error.strerror or error
+            raise InputError(out, f"cannot write the value maps: {why}") from None
+        except RuntimeError as error:  # value iteration out of sweeps (vi_max_sweeps)
+            raise InputError(config or "--exact", str(error)) from None
     _print_summary(console, layout, out, chosen, rows, exact, training.iterations)
 
 

@@ -1,13 +1,10 @@
 """A results folder (SPEC 4.4): held by one run at a time, holding only what runs wrote.
 
-**The lock.** A run takes an exclusive lock on ``OUT/.attentional.lock`` (``flock``) for as
-long as it reads and writes the folder, and writes its process id into it. A
-second run into the same folder is refused with one line naming the folder
-and that process. The lock belongs to the open file, so the kernel drops it
-when the holder dies, however it dies (``kill -9`` included): a lock left by a
-dead run is never mistaken for a live one, and the next run simply takes it.
-The lock file itself is never removed (removing it would let two runs lock two
-different files).
+**The lock.** A run takes an exclusive lock on ``OUT/.attentional.lock`` for as long
+as it reads and writes the folder (:class:`attentional.lock.FolderLock`, which
+``train`` holds on its folder too): a second run into the same folder is refused
+with one line naming the folder and the other run's process; the lock of a killed
+run is taken over.
 
 **The manifest.** ``OUT/.attentional.json`` lists what runs of this project
 wrote there: the kind of run, each output file with the SHA-256 of what was
@@ -26,12 +23,9 @@ are removed by the next run that holds the folder.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
 import json
-import os
 import re
-import time
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
@@ -39,9 +33,16 @@ from typing import Any
 
 from attentional.errors import InputError
 from attentional.io import is_temporary_of, write_json_atomic, write_text_atomic
+from attentional.lock import LOCK_FILE, FolderInUse, FolderLock
 
-LOCK_FILE = ".attentional.lock"
-"""The lock file's name inside a results folder."""
+__all__ = [
+    "LOCK_FILE",
+    "MANIFEST_FILE",
+    "RECORDS",
+    "FolderInUse",
+    "ResultsFolder",
+    "final_writes",
+]
 
 MANIFEST_FILE = ".attentional.json"
 """The manifest's name inside a results folder."""
@@ -52,10 +53,6 @@ RECORDS = "simulations"
 MANIFEST_FORMAT = 1
 
 _RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+\.json)\..+")
-
-
-class FolderInUse(InputError):
-    """Another live run holds the results folder."""
 
 
 class ResultsFolder:
@@ -82,45 +79,17 @@ class ResultsFolder:
         self.path = Path(path)
         self.kind = kind
         self.outputs = tuple(outputs)
-        self._lock: int | None = None
+        self._lock = FolderLock(self.path)
         self._manifest: dict[str, Any] = _empty_manifest(kind)
 
     def __enter__(self) -> ResultsFolder:
-        if self.path.exists() and not self.path.is_dir():
-            raise InputError(self.path, "--out is not a folder")
-        try:
-            self.path.mkdir(parents=True, exist_ok=True)
-            handle = os.open(self.path / LOCK_FILE, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-        except OSError as error:
-            raise InputError(self.path, f"cannot write here: {error.strerror or error}") from None
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = _holder(handle)
-            os.close(handle)
-            raise FolderInUse(
-                self.path,
-                f"in use by another run (process {holder}); wait for it to end or use"
-                " another --out",
-            ) from None
-        except OSError as error:
-            os.close(handle)
-            raise InputError(
-                self.path, f"cannot lock the folder: {error.strerror or error}"
-            ) from None
-        try:
-            os.ftruncate(handle, 0)
-            os.pwrite(handle, f"{os.getpid()}\n".encode("ascii"), 0)
-        except OSError as error:
-            os.close(handle)
-            raise InputError(self.path, f"cannot write here: {error.strerror or error}") from None
-        self._lock = handle
+        self._lock.acquire()
         try:
             self._manifest = self._read_manifest()
             self._check_outputs()
             self._remove_leftovers()
         except BaseException:
-            self._unlock()
+            self._lock.release()
             raise
         return self
 
@@ -130,7 +99,7 @@ class ResultsFolder:
         error: BaseException | None,
         traceback: TracebackType | None,
     ) -> None:
-        self._unlock()
+        self._lock.release()
 
     @property
     def settings(self) -> dict[str, Any] | None:
@@ -221,17 +190,6 @@ class ResultsFolder:
                     with contextlib.suppress(FileNotFoundError):
                         (folder / entry).unlink()
 
-    def _unlock(self) -> None:
-        if self._lock is None:
-            return
-        with contextlib.suppress(OSError):  # the id may stay; the lock goes all the same
-            os.ftruncate(self._lock, 0)
-        # Unlock before closing: forked workers may still share the open file.
-        fcntl.flock(self._lock, fcntl.LOCK_UN)
-        os.close(self._lock)
-        self._lock = None
-
-
 _ADVICE = "move it away or use another --out"
 
 
@@ -293,16 +251,6 @@ def _sha256(path: Path) -> str:
             return hashlib.file_digest(handle, "sha256").hexdigest()
     except OSError as error:
         raise InputError(path, f"cannot read it: {error.strerror or error}") from None
-
-
-def _holder(handle: int) -> str:
-    """The process id in a lock file held by another run ("unknown" if it has not written it)."""
-    for _ in range(20):  # the holder writes its id just after it takes the lock
-        text = os.pread(handle, 32, 0).decode("ascii", "replace").strip()
-        if text.isdigit():
-            return text
-        time.sleep(0.025)
-    return "unknown"
 
 
 @contextlib.contextmanager
