@@ -24,7 +24,6 @@ events are what the action caused.
 
 from __future__ import annotations
 
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,6 +33,7 @@ import numpy as np
 from attentional.agent.goals import GoalsTree
 from attentional.arbitration import Decision
 from attentional.errors import InputError
+from attentional.inputs import read_npz
 from attentional.io import atomic_path
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout
@@ -191,12 +191,9 @@ def load_trace(path: str | Path) -> dict[str, np.ndarray]:
     """
     path = Path(path)
     try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {key: data[key] for key in data.files}
+        arrays = read_npz(path, "trace")
     except FileNotFoundError:
         raise InputError(path, "no such trace file") from None
-    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as error:
-        raise InputError(path, f"not a readable trace: {error}") from None
     version = arrays.get("format")
     if version is None or version.shape != () or int(version) != FORMAT:
         found = "none" if version is None else str(version.tolist())[:20]

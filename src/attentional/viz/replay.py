@@ -18,7 +18,6 @@ from __future__ import annotations
 import base64
 import json
 import re
-import zipfile
 import zlib
 from importlib import resources
 from pathlib import Path
@@ -27,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from attentional.errors import InputError
+from attentional.inputs import read_npz
 from attentional.io import atomic_path, write_text_atomic
 from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB
 from attentional.world.objects import CELL_OBJECTS, ObservedClass
@@ -82,14 +82,9 @@ def read_trace(path: str | Path) -> dict[str, np.ndarray]:
     """
     path = Path(path)
     try:
-        with np.load(path, allow_pickle=False) as data:
-            trace = {key: data[key] for key in data.files}
+        trace = read_npz(path, "trace")
     except FileNotFoundError:
         raise InputError(path, "no such trace file") from None
-    except IsADirectoryError:
-        raise InputError(path, "is a folder, not a trace file") from None
-    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as error:
-        raise InputError(path, f"not a readable trace: {error}") from None
     check_trace(trace, str(path))
     return trace
 
