@@ -16,7 +16,7 @@ from attentional.arbitration.joint import JointRule
 from attentional.arbitration.negotiated_w import NegotiatedWRule
 from attentional.arbitration.priority import PriorityRule
 from attentional.arbitration.top_q import TopQRule
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 
 RULES: dict[str, type[ArbitrationRule]] = {}
 """The known rules, by name."""
@@ -35,7 +35,7 @@ def check_rule(name: str, where: str = "rule") -> None:
         InputError: ``WHERE: unknown rule 'NAME' (known: ...)``.
     """
     if name not in RULES:
-        raise InputError(where, f"unknown rule {name!r} (known: {', '.join(sorted(RULES))})")
+        raise InputError(where, f"unknown rule {quoted(name)} (known: {', '.join(sorted(RULES))})")
 
 
 def make_rule(name: str) -> ArbitrationRule:

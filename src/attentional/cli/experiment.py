@@ -267,11 +267,11 @@ def _rules_flag(rules: str | None) -> list[str]:
     if rules is None:
         return []
     from attentional.arbitration import check_rule
-    from attentional.errors import InputError
+    from attentional.errors import InputError, quoted
 
     names = [name.strip() for name in rules.split(",")]
     if not all(names):
-        raise InputError("--rules", f"expected rule names separated by commas, not {rules!r}")
+        raise InputError("--rules", f"expected rule names separated by commas, not {quoted(rules)}")
     for name in names:
         check_rule(name, "--rules")
     return [f"compare.rules={names!r}".replace("'", '"')]

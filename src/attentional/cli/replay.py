@@ -8,12 +8,14 @@ from typing import Annotated
 
 import typer
 
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 
 
 def _check_suffix(path: Path | None, option: str, suffix: str) -> None:
     if path is not None and path.suffix.lower() != suffix:
-        raise InputError(option, f"expected a file name ending in {suffix}, not {str(path)!r}")
+        raise InputError(
+            option, f"expected a file name ending in {suffix}, not {quoted(str(path))}"
+        )
 
 
 def replay(

@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 from attentional.inputs import read_json, validation_error
 from attentional.io import atomic_path, write_json_atomic
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, WINDOW_ENCODINGS, window
@@ -345,11 +345,11 @@ def load_value_map(
     if layout is not None and sidecar.layout_hash != layout.content_hash():
         raise InputError(
             npz_path,
-            f"made for layout {sidecar.layout!r} (hash {sidecar.layout_hash[:12]}), "
+            f"made for layout {quoted(sidecar.layout)} (hash {sidecar.layout_hash[:12]}), "
             f"not for {layout.name!r} (hash {layout.content_hash()[:12]})",
         )
     if goal is not None and sidecar.goal != goal:
-        raise InputError(npz_path, f"is the map of {sidecar.goal!r}, not of {goal!r}")
+        raise InputError(npz_path, f"is the map of {quoted(sidecar.goal)}, not of {goal!r}")
     built_for = _attention_range(npz_path, sidecar)
     if attention_range is not None and built_for not in (None, attention_range):
         raise InputError(

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 from attentional.inputs import read_json
 from attentional.io import write_json_atomic
 from attentional.learning.files import (
@@ -198,7 +198,7 @@ def refuse_other_layouts(directory: str | Path, layout: Layout) -> None:
         ):
             raise InputError(
                 folder,
-                f"holds value maps of layout {made_for.get('layout')!r} ({sidecar.name}); "
+                f"holds value maps of layout {quoted(made_for.get('layout'))} ({sidecar.name}); "
                 f"write the value maps of {layout.name!r} to another --out",
             )
 

@@ -51,7 +51,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 from attentional.inputs import load_toml, locate_toml_key, read_text
 from attentional.world.config import MAX_MOVING_OBJECTS
 from attentional.world.grid import Cell
@@ -228,7 +228,9 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
         layout = load_layout(layout_ref if is_named else Path(source).parent / layout_ref)
     except InputError as error:
         line, col = locate_toml_key(text, ("layout",))
-        raise InputError(source, f"layout {layout_ref!r}: {error.one_line()}", line, col) from None
+        # The file looked up stays whole in the inner message: it says where the layout was sought.
+        why = f"layout {quoted(layout_ref)}: {error.one_line()}"
+        raise InputError(source, why, line, col) from None
     if spec.generate is not None or not spec.moving:
         count = spec.generate.count if spec.generate is not None else None
         changes = spec.generate.route_changes if spec.generate is not None else 0
