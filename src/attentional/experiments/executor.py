@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -34,6 +35,9 @@ Task = Callable[[ExperimentConfig, int], dict[str, Any]]
 RecordCheck = Callable[[dict[str, Any], int], None]
 """``check(record, index)``: raises :class:`RecordError` if a record read back is unusable."""
 
+
+MAX_RECORD_BYTES = 256 << 20
+"""The largest simulation record read (a forward-models record is about 50 KB)."""
 
 NOT_IN_RECORDS = ("simulations", "trace_simulation", "bootstrap_resamples")
 """Experiment fields that change the final files but no simulation's record: a run with
@@ -86,6 +90,14 @@ def _load_record(
         return None
     redo = "delete it to run that simulation again"
     try:
+        # Looked at before it is read: a pipe would wait for a writer, a device never end.
+        status = path.stat()
+        if not (stat.S_ISREG(status.st_mode) or stat.S_ISDIR(status.st_mode)):
+            raise InputError(path, f"not a simulation record (not a regular file); {redo}")
+        if status.st_size > MAX_RECORD_BYTES:
+            raise InputError(
+                path, f"not a simulation record (more than {MAX_RECORD_BYTES} bytes); {redo}"
+            )
         record = json.loads(path.read_text(encoding="utf-8"))
     except OSError as error:
         raise InputError(path, f"cannot read it: {error.strerror or error}; {redo}") from None

@@ -26,6 +26,7 @@ import contextlib
 import hashlib
 import json
 import re
+import stat
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
@@ -51,6 +52,8 @@ RECORDS = "simulations"
 """The folder of simulation records inside a results folder."""
 
 MANIFEST_FORMAT = 1
+MAX_MANIFEST_BYTES = 16 << 20
+"""The largest manifest read (a run's lists about 1 KB)."""
 
 _RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+\.json)\..+")
 
@@ -141,6 +144,14 @@ class ResultsFolder:
         if not path.exists():
             return _empty_manifest(self.kind)
         try:
+            status = path.stat()
+            why = (
+                "not a regular file"  # a pipe would wait for a writer
+                if not stat.S_ISREG(status.st_mode)
+                else "too large" if status.st_size > MAX_MANIFEST_BYTES else None
+            )
+            if why:
+                raise InputError(path, f"not a results-folder manifest ({why}); use another --out")
             data = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError, RecursionError) as error:
             raise InputError(
