@@ -22,6 +22,7 @@ from attentional.cli.experiment import experiment_app
 from attentional.cli.replay import replay
 from attentional.cli.rollout import rollout
 from attentional.cli.simulate import simulate
+from attentional.cli.sweep import sweep
 from attentional.cli.train import train
 from attentional.cli.value_maps import value_maps_app
 from attentional.cli.world import world_app
@@ -84,6 +85,7 @@ app.add_typer(experiment_app, name="experiment")
 app.command("train")(train)
 app.add_typer(value_maps_app, name="value-maps")
 app.command("replay")(replay)
+app.command("sweep")(sweep)
 
 
 def _terminated(signum: int, frame: FrameType | None) -> None:
@@ -118,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
         return _main(argv)
 
 
-RESUMABLE = ("experiment",)
+RESUMABLE = ("experiment", "sweep")
 """Commands that resume where they stopped when run again."""
 
 

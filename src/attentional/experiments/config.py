@@ -363,6 +363,27 @@ def load_training_config(path: str | Path | None) -> tuple[TrainingConfig, World
         raise _validation_fault(error, {}, text, source) from None
 
 
+def validate_document(
+    document: dict[str, Any],
+    text: str,
+    source: str,
+    overrides: list[str] | None = None,
+    sections: tuple[str, ...] | None = None,
+) -> ExperimentConfig:
+    """An experiment config from tables already read (a sweep file less its ``[sweep]``).
+
+    As :func:`load_config` after reading the file: ``overrides`` are applied to a copy
+    of ``document``, then it is validated strictly; faults are named in ``text``.
+
+    Raises:
+        InputError: As :func:`load_config`.
+    """
+    copied = {
+        key: dict(value) if isinstance(value, dict) else value for key, value in document.items()
+    }
+    return _validated(copied, text, source, overrides or [], {}, sections)
+
+
 def _merge(document: dict[str, Any], loaded: dict[str, Any]) -> dict[str, Any]:
     """Lay a file's tables over ``document`` (in place), key by key within a table."""
     for section, values in loaded.items():

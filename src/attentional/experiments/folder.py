@@ -51,7 +51,7 @@ RECORDS = "simulations"
 
 MANIFEST_FORMAT = 1
 
-_RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+\.json)\..+")
+_RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+(-\d+)?\.json)\..+")
 
 
 class FolderInUse(InputError):

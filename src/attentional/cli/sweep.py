@@ -1,0 +1,105 @@
+"""``attentional sweep``: a grid over config fields crossed with seeds, locally or on Ray."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from attentional.cli.experiment import OutOption, SetOption, WorkersOption
+
+MAX_SHOWN = 40
+"""The most grid points printed (all of them are in points.csv)."""
+
+
+def sweep(
+    ctx: typer.Context,
+    config: Annotated[
+        Path, typer.Argument(help="An experiment TOML with a [sweep] table of fields to vary.")
+    ],
+    out: OutOption = Path("runs/sweep"),
+    set_: SetOption = None,
+    workers: WorkersOption = None,
+    backend: Annotated[
+        str, typer.Option(help="Where simulations run: 'local' (processes) or 'ray'.")
+    ] = "local",
+    address: Annotated[
+        str | None,
+        typer.Option(
+            help="With --backend ray: an existing cluster, 'auto' or HOST:PORT (default: a"
+            " local Ray with --workers CPUs)."
+        ),
+    ] = None,
+) -> None:
+    """Run every point of the grid with experiment.simulations seeds; one tidy table."""
+    from attentional.cli.experiment import _check_out, _workers
+    from attentional.cli.options import rerun_command
+    from attentional.errors import InputError
+    from attentional.experiments.provenance import Invocation
+    from attentional.experiments.sweep.backends import open_backend
+    from attentional.experiments.sweep.engine import run_sweep
+    from attentional.experiments.sweep.grid import load_sweep
+
+    if backend not in ("local", "ray"):
+        raise InputError("--backend", f"unknown backend {backend!r} (known: local, ray)")
+    if address is not None and backend != "ray":
+        raise InputError("--address", "is for --backend ray")
+    checked = load_sweep(config, set_)
+    _check_out(out)
+    count = _workers(workers)
+    invocation = Invocation(rerun_command(ctx), tuple(set_ or ()))
+    started = time.perf_counter()
+    result = run_sweep(
+        checked,
+        out,
+        lambda: open_backend(backend, count, address),  # type: ignore[arg-type]
+        invocation,
+    )
+    elapsed = time.perf_counter() - started
+    assert result.summary is not None
+    _print(checked, result.summary, out, elapsed, result)
+
+
+def _print(checked: Any, summary: dict[str, Any], out: Path, elapsed: float, result: Any) -> None:
+    from attentional.experiments.sweep.grid import LEVEL
+
+    console = Console(width=max(120, Console().width))
+    keys = [key for key in checked.grid_keys() if key != LEVEL]
+    table = Table(
+        title=f"Sweep: {summary['points']} grid points x {checked.simulations} simulations"
+    )
+    for heading in (*keys, "level", "full", "deliveries", "depleted", "coll/1k", "steps"):
+        table.add_column(heading, justify="right")
+    for entry in summary["point_summaries"][:MAX_SHOWN]:
+        table.add_row(
+            *(str(entry[key]) for key in keys),
+            entry["level"],
+            _with_interval(entry, "full_sessions"),
+            _with_interval(entry, "deliveries"),
+            _number(entry["depleted"]),
+            _with_interval(entry, "collisions_per_1000_steps"),
+            _number(entry["steps"], 0),
+        )
+    console.print(table)
+    if summary["points"] > MAX_SHOWN:
+        console.print(f"(the first {MAX_SHOWN} points; all of them in points.csv)")
+    console.print(
+        f"{result.ran} simulations run, {result.reused} already there, {result.value_map_sets}"
+        f" sets of value maps made; intervals: 95% bootstrap over simulations"
+    )
+    console.print(f"results in {out}/ ({elapsed:.1f} s)")
+
+
+def _number(value: float | None, digits: int = 2) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _with_interval(entry: dict[str, Any], name: str) -> str:
+    low, high = entry[f"{name}_ci_low"], entry[f"{name}_ci_high"]
+    if low is None:
+        return _number(entry[name])
+    return f"{_number(entry[name])} ({_number(low)}-{_number(high)})"

@@ -1,0 +1,321 @@
+"""Where a sweep's simulations run: a local process pool (the default) or a Ray cluster.
+
+Both take the same jobs and give the same records, so the files a sweep writes
+do not depend on the backend or the number of workers. Both keep only a few
+jobs per worker in flight (the driver never holds the whole sweep), make each
+set of value maps once, when the first simulation that needs it comes up, hand
+it to every simulation that uses it, and let it go after the last one: the
+local pool through ``OUT/value_maps/KEY.npz`` (removed then), Ray through its
+object store. Jobs come seed by seed, so only a few sets live at a time.
+
+**Faults.** A worker killed (``kill -9``, out of memory) costs only the
+simulations it was running: the local pool is started again and those
+simulations are submitted again (at most :data:`RESTARTS` times in a run, then
+the run stops with one line, its finished simulations kept); Ray reruns the
+task itself (``max_retries``). The driver dying takes its workers along: the
+local pool's workers die with their parent (:mod:`~attentional.experiments.workers`);
+a Ray instance the driver started shares its fate (Ray starts its processes
+so), and on an existing cluster Ray ends the tasks of a driver that is gone.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal, Protocol
+
+from attentional.errors import AttentionalError, InputError, RunFailed
+from attentional.experiments.config import ExperimentConfig
+from attentional.experiments.sweep.grid import SimulationTask
+from attentional.experiments.sweep.tasks import (
+    ValueMapSet,
+    make_set_file,
+    set_path,
+    simulate,
+    simulate_from_file,
+)
+from attentional.experiments.workers import signals_held, worker_pool
+
+BackendName = Literal["local", "ray"]
+
+RESTARTS = 3
+"""How often the local pool is started again after a worker was killed, in one run."""
+
+RAY_RETRIES = 3
+"""How often Ray runs a task again whose worker died."""
+
+IN_FLIGHT_PER_WORKER = 2
+"""Jobs submitted ahead per worker: enough to keep it busy, few enough to bound memory."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One simulation to run: its point's config and level, the task, its value-map set."""
+
+    config: ExperimentConfig
+    level: int | str
+    task: SimulationTask
+    value_maps: ValueMapSet
+
+
+Done = Iterator[tuple[Job, dict[str, Any]]]
+"""Each job with its record, as it finishes (in any order)."""
+
+
+class Backend(Protocol):
+    """What the sweep engine runs its jobs on."""
+
+    def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
+        """Run the jobs; ``uses``: how many of them use each set (to let it go after)."""
+        ...
+
+    def close(self) -> None:
+        """Stop the workers."""
+        ...
+
+
+def open_backend(name: BackendName, workers: int, address: str | None = None) -> Backend:
+    """The backend ``name`` with ``workers`` workers (Ray: on ``address``, if given).
+
+    Raises:
+        InputError: If Ray is asked for and is not installed, or its cluster cannot be reached.
+    """
+    if name == "ray":
+        return RayBackend(workers, address)
+    if address is not None:
+        raise InputError("--address", "is for --backend ray")
+    return LocalBackend(workers)
+
+
+Call = tuple[str, Any]
+"""``("set", ValueMapSet)`` or ``("sim", Job)``: one call to a worker."""
+
+
+class LocalBackend:
+    """Forked worker processes on this machine (one worker: everything in this process)."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+
+    def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
+        """Each job in a worker; its value maps made first if no worker made them yet."""
+        state = _Sets(out, uses)
+        if self.workers <= 1 or sum(uses.values()) <= 1:
+            for job in jobs:
+                spec = job.value_maps
+                if spec.key not in state.made:
+                    make_set_file(spec, state.path(spec))
+                    state.made.add(spec.key)
+                yield job, _simulate(out, job)
+                state.used(spec)
+            return
+        scheduler = _Scheduler(state, jobs, self.workers * IN_FLIGHT_PER_WORKER)
+        restarts = 0
+        while True:
+            try:
+                with worker_pool(self.workers) as pool:
+                    yield from scheduler.run(pool)
+                return
+            except BrokenProcessPool:
+                restarts += 1
+                if restarts > RESTARTS:
+                    raise RunFailed(
+                        f"a worker process died {restarts} times (killed, or out of memory?);"
+                        " the finished simulations are kept: run the same command again to"
+                        " resume"
+                    ) from None
+
+    def close(self) -> None:
+        """Nothing left running: each run's pool ends with it."""
+
+
+def _simulate(out: Path, job: Job) -> dict[str, Any]:
+    key = job.value_maps.key
+    return simulate_from_file(job.config, job.level, job.task, key, set_path(out, key))
+
+
+class _Sets:
+    """The value-map sets of a local run: made, or to be removed after their last use."""
+
+    def __init__(self, out: Path, uses: dict[str, int]) -> None:
+        self.out = out
+        self.left = dict(uses)
+        self.made = {key for key in uses if set_path(out, key).is_file()}
+
+    def path(self, spec: ValueMapSet) -> Path:
+        return set_path(self.out, spec.key)
+
+    def used(self, spec: ValueMapSet) -> None:
+        self.left[spec.key] -= 1
+        if self.left[spec.key] == 0:
+            self.path(spec).unlink(missing_ok=True)
+
+
+class _Scheduler:
+    """Jobs into a pool, a window at a time; a set made before the jobs that need it.
+
+    Survives a broken pool: what was in flight is submitted again to the next pool.
+    """
+
+    def __init__(self, sets: _Sets, jobs: Iterator[Job], window: int) -> None:
+        self.sets = sets
+        self.jobs = jobs
+        self.window = window
+        self.making: set[str] = set()
+        self.parked: dict[str, list[Job]] = {}
+        self.again: list[Call] = []
+
+    def run(self, pool: ProcessPoolExecutor) -> Done:
+        pending: dict[Future[Any], Call] = {}
+
+        def submit(call: Call) -> None:
+            kind, item = call
+            future: Future[Any]
+            if kind == "set":
+                future = pool.submit(make_set_file, item, self.sets.path(item))
+            else:
+                future = pool.submit(_simulate, self.sets.out, item)
+            pending[future] = call
+
+        try:
+            with signals_held():  # the first submit forks the workers
+                for call in self.again:
+                    submit(call)
+                self.again = []
+                self._pull(submit, pending)
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    call = pending.pop(future)
+                    try:
+                        result = future.result()
+                    except BrokenProcessPool:
+                        self.again.append(call)
+                        continue
+                    kind, item = call
+                    if kind == "set":
+                        self.making.discard(item.key)
+                        self.sets.made.add(item.key)
+                        for job in self.parked.pop(item.key, []):
+                            submit(("sim", job))
+                    else:
+                        yield item, result
+                        self.sets.used(item.value_maps)
+                if self.again:
+                    raise BrokenProcessPool
+                self._pull(submit, pending)
+        except BrokenProcessPool:
+            self.again.extend(pending.values())
+            raise
+
+    def _pull(self, submit: Callable[[Call], None], pending: dict[Future[Any], Call]) -> None:
+        """Take jobs while the window has room: run now, or wait for their set."""
+        while len(pending) + sum(map(len, self.parked.values())) < self.window:
+            job = next(self.jobs, None)
+            if job is None:
+                return
+            spec = job.value_maps
+            if spec.key in self.sets.made:
+                submit(("sim", job))
+                continue
+            self.parked.setdefault(spec.key, []).append(job)
+            if spec.key not in self.making:
+                self.making.add(spec.key)
+                submit(("set", spec))
+
+
+class RayBackend:
+    """Tasks on a Ray cluster: a local one with ``workers`` CPUs, or ``address``'s.
+
+    Value-map sets go through Ray's object store: each is made by one task, and the
+    simulations that use it take it from there. On an existing cluster the layout
+    and goals files named in the config must be readable at the same paths on every
+    node, with the same version of this package installed.
+    """
+
+    def __init__(self, workers: int, address: str | None) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise InputError(
+                "--backend ray", "Ray is not installed (pip install -e '.[ray]')"
+            ) from None
+        self._ray = ray
+        options: dict[str, Any] = {
+            "include_dashboard": False,
+            "log_to_driver": False,
+            "logging_level": "ERROR",
+        }
+        try:
+            if address is None:
+                ray.init(num_cpus=workers, **options)
+            else:
+                ray.init(address=address, **options)
+        except (ConnectionError, RuntimeError, ValueError) as error:
+            where = f"--address {address}" if address else "--backend ray"
+            raise InputError(where, f"cannot start or reach Ray: {_first_line(error)}") from None
+        self._cpus = max(1, int(ray.cluster_resources().get("CPU", workers)))
+        self._make = ray.remote(max_retries=RAY_RETRIES)(_make_set)
+        self._simulate = ray.remote(max_retries=RAY_RETRIES)(simulate)
+
+    def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
+        """One task per job (and per set), ``IN_FLIGHT_PER_WORKER`` per CPU at a time."""
+        window = self._cpus * IN_FLIGHT_PER_WORKER
+        left = dict(uses)
+        sets: dict[str, Any] = {}
+        pending: dict[Any, Job] = {}
+        while True:
+            while len(pending) < window:
+                job = next(jobs, None)
+                if job is None:
+                    break
+                spec = job.value_maps
+                if spec.key not in sets:
+                    sets[spec.key] = self._make.remote(spec)
+                ref = self._simulate.remote(
+                    job.config, job.level, job.task, spec.key, sets[spec.key]
+                )
+                pending[ref] = job
+            if not pending:
+                return
+            done, _ = self._ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                job = pending.pop(ref)
+                yield job, self._get(ref)
+                key = job.value_maps.key
+                left[key] -= 1
+                if left[key] == 0:
+                    del sets[key]  # the object store may let it go
+
+    def _get(self, ref: Any) -> Any:
+        ray = self._ray
+        try:
+            return ray.get(ref)
+        except ray.exceptions.RayTaskError as error:
+            cause = error.as_instanceof_cause()
+            if isinstance(cause, AttentionalError):
+                raise cause from None
+            raise
+        except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError) as error:
+            raise RunFailed(
+                f"a Ray worker died {RAY_RETRIES + 1} times ({_first_line(error)}); the finished"
+                " simulations are kept: run the same command again to resume"
+            ) from None
+
+    def close(self) -> None:
+        """Disconnect (and stop the Ray instance this process started)."""
+        with contextlib.suppress(Exception):
+            self._ray.shutdown()
+
+
+def _make_set(spec: ValueMapSet) -> Any:
+    return spec.make()
+
+
+def _first_line(error: BaseException) -> str:
+    text = str(error).strip() or type(error).__name__
+    return text.splitlines()[0]

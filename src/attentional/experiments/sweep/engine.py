@@ -1,0 +1,337 @@
+"""The sweep engine: list a sweep's simulations, run them on a backend, keep each as it lands.
+
+``run_sweep(sweep, out, backend)``:
+
+1. holds the results folder (:class:`~attentional.experiments.folder.ResultsFolder`,
+   kind ``sweep``); refuses one that holds another sweep, naming the first setting
+   that differs (more simulations per point is the same sweep, resumed);
+2. reads the records already there (``simulations/sim-POINT-SIM.json``), each
+   checked against its grid point's fingerprint; the rest are to run;
+3. makes the value-map sets those need, each once (:mod:`.tasks`);
+4. runs them on the backend and writes each record atomically as it lands (the
+   driver keeps none of them);
+5. when all are there, writes the tables from the records, one by one
+   (:mod:`.table`), ``provenance.json``, ``config.toml`` and ``summary.json`` last.
+
+The files depend only on the sweep: not on the backend, the number of workers,
+or how often the run was interrupted.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+from collections import Counter
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from attentional.errors import InputError, RunFailed
+from attentional.experiments.executor import NOT_IN_RECORDS, fingerprint
+from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
+from attentional.experiments.provenance import (
+    PROVENANCE,
+    Invocation,
+    Provenance,
+    inputs_of,
+    write_provenance,
+)
+from attentional.experiments.records import SessionRow
+from attentional.experiments.simulation import check_inputs, input_digest
+from attentional.experiments.sweep.backends import Backend, Job
+from attentional.experiments.sweep.grid import GridPoint, SimulationTask, Sweep
+from attentional.experiments.sweep.table import write_tables
+from attentional.experiments.sweep.tasks import VALUE_MAPS, value_map_set
+from attentional.io import is_temporary_of, write_json_atomic
+
+KIND = "sweep"
+
+OUTPUTS = (
+    "config.toml",
+    PROVENANCE,
+    "sweep.csv",
+    "sweep.parquet",
+    "points.csv",
+    "summary.json",
+    RECORDS,
+)
+"""What a sweep writes into its results folder (and ``value_maps/``, the local backend's)."""
+
+
+def record_path(out: Path, point: int, simulation: int) -> Path:
+    """Where a simulation's record lives."""
+    return out / RECORDS / f"sim-{point:05d}-{simulation:05d}.json"
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What a sweep run did.
+
+    Attributes:
+        summary: ``summary.json`` (None if the run stopped early, by ``limit``).
+        ran: Simulations run by this call.
+        reused: Simulations whose records were there already.
+        value_map_sets: Sets of value maps made by this call.
+    """
+
+    summary: dict[str, Any] | None
+    ran: int
+    reused: int
+    value_map_sets: int
+
+
+def has_parquet() -> bool:
+    """Whether pyarrow is installed (``sweep.parquet`` is written only then)."""
+    try:
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def run_sweep(
+    sweep: Sweep,
+    out: Path,
+    backend: Callable[[], Backend],
+    invocation: Invocation | None = None,
+    show_progress: bool = True,
+    limit: int | None = None,
+) -> SweepResult:
+    """Run (or resume) a sweep into ``out``; see the module's description.
+
+    Args:
+        sweep: The checked sweep (:func:`~.grid.load_sweep`).
+        out: The results folder.
+        backend: Opens the backend (called only if something is left to run).
+        invocation: The command line, for ``provenance.json``.
+        show_progress: Draw a progress bar.
+        limit: Stop after this many new simulations (for tests of resuming).
+
+    Raises:
+        InputError: For a folder of another sweep, or a record there this sweep cannot use.
+        FolderInUse: If another run holds the folder.
+        RunFailed: If workers kept dying.
+    """
+    for point in sweep.points:
+        check_inputs(point.config)
+    with ResultsFolder(out, KIND, OUTPUTS) as folder:
+        _check_same_sweep(folder, sweep)
+        prints = {
+            p.index: fingerprint(p.config, f"{KIND}/{p.level}", input_digest(p.config))
+            for p in sweep.points
+        }
+        points = {p.index: p for p in sweep.points}
+        done = {t.index for t in sweep.tasks() if _has_record(out, points[t.point], t, prints)}
+        folder.claim_records(sweep.settings())
+        provenance = _provenance(sweep, invocation)
+        with folder.writing([PROVENANCE]):
+            write_provenance(out, provenance)
+        todo = [task for task in sweep.tasks() if task.index not in done]
+        if limit is not None:
+            todo = todo[:limit]
+        made = _run(sweep, out, backend, todo, prints, show_progress, len(done)) if todo else 0
+        if len(done) + len(todo) < sweep.size:
+            return SweepResult(None, len(todo), len(done), made)
+        summary = _finish(sweep, folder, provenance, prints)
+    return SweepResult(summary, len(todo), len(done), made)
+
+
+def _run(
+    sweep: Sweep,
+    out: Path,
+    backend: Callable[[], Backend],
+    todo: list[SimulationTask],
+    prints: dict[int, str],
+    show_progress: bool,
+    already: int,
+) -> int:
+    points = {point.index: point for point in sweep.points}
+    levels = _learned_levels(sweep)
+    jobs = []
+    for task in sorted(todo, key=lambda t: (t.simulation, t.point)):  # seed by seed
+        point = points[task.point]
+        spec = value_map_set(point.config, point.level, task.seed, levels[_training_of(point)])
+        jobs.append(Job(point.config, point.level, task, spec))
+    uses = Counter(job.value_maps.key for job in jobs)
+    _remove_unused_sets(out, set(uses))
+    progress = Progress(
+        TextColumn(KIND),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        disable=not show_progress,
+    )
+    opened = backend()
+    try:
+        with progress:
+            bar = progress.add_task(KIND, total=sweep.size, completed=already)
+            for job, record in opened.run(iter(jobs), dict(uses), out):
+                record = {"fingerprint": prints[job.task.point], **record}
+                write_json_atomic(record_path(out, job.task.point, job.task.simulation), record)
+                progress.advance(bar)
+    except RunFailed as error:
+        raise RunFailed(f"{out}: {error}") from None
+    finally:
+        opened.close()
+    with contextlib.suppress(OSError):
+        (out / VALUE_MAPS).rmdir()  # empty once every set has been used
+    return len(uses)
+
+
+def _training_of(point: GridPoint) -> str:
+    config = point.config
+    return (
+        config.experiment.layout
+        + config.training.model_dump_json()
+        + config.world.model_dump_json()
+    )
+
+
+def _learned_levels(sweep: Sweep) -> dict[str, tuple[int, ...]]:
+    """The learned levels that the points of each training use (a set keeps only those)."""
+    levels: dict[str, set[int]] = {}
+    for point in sweep.points:
+        found = levels.setdefault(_training_of(point), set())
+        if isinstance(point.level, int):
+            found.add(point.level)
+    return {key: tuple(sorted(found)) for key, found in levels.items()}
+
+
+def _remove_unused_sets(out: Path, keys: set[str]) -> None:
+    """Sets left by an interrupted run that no simulation left to run needs, and leftovers."""
+    folder = out / VALUE_MAPS
+    if not folder.is_dir():
+        return
+    for entry in folder.iterdir():
+        if entry.name.endswith(".npz") and entry.name[: -len(".npz")] not in keys:
+            entry.unlink(missing_ok=True)
+        elif entry.name.startswith("."):
+            stem = entry.name[1:].split(".npz.", 1)[0] + ".npz"
+            if is_temporary_of(entry.name, stem):
+                entry.unlink(missing_ok=True)
+
+
+def _finish(
+    sweep: Sweep, folder: ResultsFolder, provenance: Provenance, prints: dict[int, str]
+) -> dict[str, Any]:
+    out = folder.path
+    sets: dict[str, str] = {}
+
+    def records(point: GridPoint) -> Iterator[dict[str, Any]]:
+        for simulation in range(sweep.simulations):
+            record = _read(record_path(out, point.index, simulation))
+            used = record.get("value_maps", {})
+            sets[used["set"]] = used["sha256"]
+            yield record
+
+    parquet = has_parquet()
+    outputs = tuple(name for name in OUTPUTS if parquet or name != "sweep.parquet")
+    summary: dict[str, Any] = {"simulations": sweep.size, "points": len(sweep.points)}
+    with final_writes(folder, outputs, sweep.to_toml(), summary):
+        table = write_tables(sweep, records, out, parquet)
+        summary["grid"] = {key: list(values) for key, values in sweep.axes}
+        summary["point_summaries"] = table
+        provenance.value_maps = sets
+        write_provenance(out, provenance)
+    return summary
+
+
+def _provenance(sweep: Sweep, invocation: Invocation | None) -> Provenance:
+    layouts, goals = inputs_of(
+        sorted({p.config.experiment.layout for p in sweep.points}),
+        list(dict.fromkeys(p.config.experiment.goals for p in sweep.points)),
+    )
+    return Provenance(
+        KIND,
+        sweep.base.model_dump(mode="json", exclude_none=True),
+        invocation or Invocation(),
+        layouts,
+        goals,
+        extra={"sweep": {key: list(values) for key, values in sweep.axes}},
+    )
+
+
+def _has_record(out: Path, point: GridPoint, task: SimulationTask, prints: dict[int, str]) -> bool:
+    """Whether the task's record is there (checked: this sweep's, and whole)."""
+    path = record_path(out, task.point, task.simulation)
+    if not (path.exists() or path.is_symlink()):
+        return False
+    record = _read(path)
+    redo = "delete it to run that simulation again"
+    if record.get("fingerprint") != prints[point.index]:
+        raise InputError(path, "was written by another sweep; use another --out or delete it")
+    for key, expected in (
+        ("point", point.index),
+        ("simulation", task.simulation),
+        ("seed", task.seed),
+    ):
+        value = record.get(key)
+        if type(value) is not int or value != expected:
+            raise InputError(path, f"{key}: expected {expected}, found {value!r}; {redo}")
+    used = record.get("value_maps")
+    if not (
+        isinstance(used, dict) and all(isinstance(used.get(k), str) for k in ("set", "sha256"))
+    ):
+        raise InputError(path, f"value_maps: expected its set and checksum; {redo}")
+    try:
+        SessionRow.model_validate(record.get("session"))
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(part) for part in ("session", *first["loc"]))
+        raise InputError(
+            path, f"not a record this sweep can use ({where}: {first['msg']}); {redo}"
+        ) from None
+    return True
+
+
+def _read(path: Path) -> dict[str, Any]:
+    redo = "delete it to run that simulation again"
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as error:
+        raise InputError(
+            path, f"not a simulation record ({type(error).__name__}); {redo}"
+        ) from None
+    if not isinstance(record, dict):
+        raise InputError(path, f"not a simulation record (not a JSON object); {redo}")
+    return record
+
+
+def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
+    """Refuse a folder whose records belong to another sweep, naming what differs."""
+    before = folder.settings
+    if before is None:
+        return
+    now = sweep.settings()
+    old_grid, new_grid = before.get("sweep", {}), now["sweep"]
+    for key in [*old_grid, *(k for k in new_grid if k not in old_grid)]:
+        if old_grid.get(key) != new_grid.get(key):
+            raise InputError(
+                folder.path,
+                f"holds another sweep ([sweep] {json.dumps(key)}: {_shown(old_grid.get(key))}"
+                f" there, {_shown(new_grid.get(key))} here); use another --out",
+            )
+    old, new = before.get("config", {}), now["config"]
+    for section in sorted(set(old) | set(new)):
+        a, b = old.get(section, {}), new.get(section, {})
+        for key in sorted(set(a) | set(b)):
+            if section == "experiment" and key in NOT_IN_RECORDS:
+                continue
+            if _normal(a.get(key)) != _normal(b.get(key)):
+                raise InputError(
+                    folder.path,
+                    f"holds another sweep ({section}.{key}: {_shown(a.get(key))} there,"
+                    f" {_shown(b.get(key))} here); use another --out",
+                )
+
+
+def _shown(value: Any) -> str:
+    return "unset" if value is None else json.dumps(value)
+
+
+def _normal(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple | list) else value
