@@ -30,8 +30,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from attentional.arbitration import check_rule
 from attentional.errors import InputError, quoted
 from attentional.experiments.config import ExperimentConfig, validate_document
+from attentional.experiments.simulation import check_inputs
 from attentional.inputs import load_toml, read_text
 from attentional.learning.files import EXACT
 
@@ -270,11 +272,16 @@ def _point(
             where.fail(f"[{section}] is not a table in the file")
         table[name] = value
     try:
-        return validate_document(laid, "", source, overrides)
+        config = validate_document(laid, "", source, overrides)
+        if "agent.rule" in fields:
+            check_rule(config.agent.rule, "agent.rule")
+        if {"experiment.layout", "experiment.goals"} & set(fields):
+            check_inputs(config)  # the file is read, and a bad one named, here
+        return config
     except InputError as error:
         message = error.message
         for key in fields:
-            message = message.removeprefix(f"{key}: ")
+            message = message.removeprefix(f"{key}: ").removeprefix(f"{key.split('.')[1]}: ")
         where.fail(message)
     raise AssertionError("unreachable")
 

@@ -1,0 +1,41 @@
+"""Small sweeps shared by the tests: value maps of 400 updates, sessions of at most 300 steps."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+BASE = """\
+[experiment]
+simulations = 2
+moving = 3
+
+[training]
+iterations = 400
+snapshots = [200]
+
+[world]
+max_steps = 300
+"""
+"""A second or so per simulation: the maps are poor, the sessions short."""
+
+GRID = """
+[sweep]
+"agent.decay" = [0.1, 0.9]
+level = [400, "exact"]
+"""
+
+TABLES = ("sweep.csv", "sweep.parquet", "points.csv", "summary.json", "config.toml")
+"""The files of a finished sweep that must not depend on how it ran."""
+
+
+def write_sweep(folder: Path, grid: str = GRID, base: str = BASE, name: str = "sweep.toml") -> Path:
+    path = folder / name
+    path.write_text(base + grid, encoding="utf-8")
+    return path
+
+
+def table_bytes(out: Path) -> dict[str, bytes]:
+    files = {name: (out / name).read_bytes() for name in TABLES}
+    for record in sorted((out / "simulations").glob("sim-*.json")):
+        files[f"simulations/{record.name}"] = record.read_bytes()
+    return files
