@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
+from attentional.cli import main
+
 BASE = """\
 [experiment]
 simulations = 2
@@ -39,3 +43,12 @@ def table_bytes(out: Path) -> dict[str, bytes]:
     for record in sorted((out / "simulations").glob("sim-*.json")):
         files[f"simulations/{record.name}"] = record.read_bytes()
     return files
+
+
+@pytest.fixture(scope="session")
+def straight(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The shared sweep run straight through with 1 worker (in this process)."""
+    folder = tmp_path_factory.mktemp("straight")
+    path = write_sweep(folder)
+    assert main(["sweep", str(path), "--out", str(folder / "out"), "--workers", "1"]) == 0
+    return folder / "out"

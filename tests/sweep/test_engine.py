@@ -21,15 +21,6 @@ from attentional.experiments.sweep.grid import load_sweep
 from tests.sweep.conftest import table_bytes, write_sweep
 
 
-@pytest.fixture(scope="module")
-def straight(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The shared sweep run straight through with 1 worker (in this process)."""
-    folder = tmp_path_factory.mktemp("straight")
-    path = write_sweep(folder)
-    assert main(["sweep", str(path), "--out", str(folder / "out"), "--workers", "1"]) == 0
-    return folder / "out"
-
-
 def test_the_table_has_a_row_per_simulation_with_grid_and_measures(straight: Path) -> None:
     with (straight / "sweep.csv").open(encoding="utf-8", newline="") as handle:
         rows = list(csv.DictReader(handle))

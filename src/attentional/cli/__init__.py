@@ -21,6 +21,7 @@ from typer.core import TyperGroup
 from attentional.cli.experiment import experiment_app
 from attentional.cli.replay import replay
 from attentional.cli.rollout import rollout
+from attentional.cli.show import show
 from attentional.cli.simulate import simulate
 from attentional.cli.sweep import sweep
 from attentional.cli.train import train
@@ -86,6 +87,7 @@ app.command("train")(train)
 app.add_typer(value_maps_app, name="value-maps")
 app.command("replay")(replay)
 app.command("sweep")(sweep)
+app.command("show")(show)
 
 
 def _terminated(signum: int, frame: FrameType | None) -> None:

@@ -93,6 +93,14 @@ def _workers(workers: int | None) -> int:
     return workers if workers is not None else min(default_workers(), MAX_WORKERS)
 
 
+def _invocation(ctx: typer.Context, overrides: list[str] | None) -> Any:
+    """The command line of an experiment, for its ``provenance.json``."""
+    from attentional.cli.options import rerun_command
+    from attentional.experiments.provenance import Invocation
+
+    return Invocation(rerun_command(ctx), tuple(overrides or ()))
+
+
 def _level(level: Any) -> str:
     return "exact" if level == "exact" else f"{int(level):,}"
 
@@ -103,6 +111,7 @@ def _number(value: float | None, digits: int = 3) -> str:
 
 @experiment_app.command("fig3")
 def fig3(
+    ctx: typer.Context,
     out: OutOption = Path("runs/fig3"),
     config: ConfigOption = None,
     set_: SetOption = None,
@@ -117,7 +126,7 @@ def fig3(
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_fig3(resolved, out, _workers(workers))
+    summary = run_fig3(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
     elapsed = time.perf_counter() - started
     console = Console(width=max(100, Console().width))
     table = Table(title=f"Fig. 3: {summary['simulations']} simulations on {summary['layout']}")
@@ -167,6 +176,7 @@ def fig3(
 
 @experiment_app.command("forward-models")
 def forward_models(
+    ctx: typer.Context,
     out: OutOption = Path("runs/forward-models"),
     config: ConfigOption = None,
     set_: SetOption = None,
@@ -181,7 +191,9 @@ def forward_models(
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_forward_models(resolved, out, _workers(workers))
+    summary = run_forward_models(
+        resolved, out, _workers(workers), invocation=_invocation(ctx, set_)
+    )
     elapsed = time.perf_counter() - started
     console = Console(width=max(100, Console().width))
     for world, modes in summary["forward_models"].items():
@@ -210,6 +222,7 @@ def forward_models(
 
 @experiment_app.command("ablations")
 def ablations(
+    ctx: typer.Context,
     out: OutOption = Path("runs/ablations"),
     config: ConfigOption = None,
     set_: SetOption = None,
@@ -224,7 +237,7 @@ def ablations(
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    table_rows = run_ablations(resolved, out, _workers(workers))
+    table_rows = run_ablations(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
     table = Table(title=f"Ablations: {resolved.experiment.simulations} simulations")

@@ -17,11 +17,12 @@ from attentional.experiments.config import MAX_PRETRAIN_STEPS, SEED_MAX
 from attentional.learning.levels import choose_level, parse_level
 from attentional.world.config import MAX_MOVING_OBJECTS
 
-SIMULATE_OUTPUTS = ("summary.json", "trace.npz")
+SIMULATE_OUTPUTS = ("summary.json", "trace.npz", "provenance.json")
 """What ``simulate`` writes into its ``--out`` folder."""
 
 
 def simulate(
+    ctx: typer.Context,
     value_maps_dir: Annotated[
         Path, typer.Option("--value-maps", help="Folder written by `attentional train`.")
     ],
@@ -142,6 +143,7 @@ def simulate(
     )
     on_step = _live_view(delay) if render == "ansi" else None
     with ResultsFolder(out, "simulate", SIMULATE_OUTPUTS) as folder:
+        _provenance(ctx, folder, settings, set_, loaded_maps, layout, goals)
         result = run_session(env, agent, seed=seed, on_step=on_step)
         summary = _summary(result.summary, layout.name, seed, chosen, env, agent_config)
         assert result.trace is not None
@@ -157,6 +159,25 @@ def simulate(
         table.add_row(key, str(value))
     Console().print(table)
     Console().print(f"wrote {out / 'summary.json'} and {out / 'trace.npz'}")
+
+
+def _provenance(
+    ctx: typer.Context,
+    folder: Any,
+    settings: Any,
+    overrides: list[str] | None,
+    value_maps: dict[str, Any],
+    layout: Any,
+    goals: Path | None,
+) -> None:
+    """``provenance.json``: the settings, the command, the layout's, tree's and maps' hashes."""
+    from attentional.cli.options import rerun_command
+    from attentional.experiments.provenance import Invocation, checksum, record_provenance
+
+    invocation = Invocation(rerun_command(ctx), tuple(overrides or ()))
+    sums = {"value_maps": checksum(value_maps)}
+    goals_ref = str(goals) if goals is not None else None
+    record_provenance(folder, "simulate", settings, invocation, sums, layout, goals_ref)
 
 
 def _summary(

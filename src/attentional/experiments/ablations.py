@@ -26,6 +26,15 @@ from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio, pooled_ratio
+from attentional.experiments.provenance import (
+    PROVENANCE,
+    Invocation,
+    checksum,
+    learned_checksums,
+    provenance_of,
+    record_provenance,
+    write_provenance,
+)
 from attentional.experiments.records import check_record
 from attentional.experiments.simulation import (
     _layout,
@@ -105,7 +114,8 @@ def run_simulation(
             )
             row, _ = run_level(config, seed, value_maps, agent=agent)
             rows[f"{variant.name}/{level}"] = row
-    return {"simulation": index, "seed": seed, "sessions": rows}
+    learned = by_level[config.training.iterations]
+    return {"simulation": index, "seed": seed, "sessions": rows, "value_maps": checksum(learned)}
 
 
 COLUMNS = (
@@ -215,23 +225,33 @@ def _fmt(value: float | None, digits: int = 3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-OUTPUTS = ("config.toml", "summary.json", "ablations.csv", "ablations.md", RECORDS)
+OUTPUTS = ("config.toml", "summary.json", "ablations.csv", "ablations.md", PROVENANCE, RECORDS)
 """What the ablations write into their results folder."""
 
 
 def run_ablations(
-    config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
+    config: ExperimentConfig,
+    out: Path,
+    workers: int,
+    show_progress: bool = True,
+    invocation: Invocation | None = None,
 ) -> list[dict[str, Any]]:
     """Run (or resume) the ablations of SPEC 4.5 and write their folder.
 
     The folder is held for the whole run: a second run into it is refused.
+    ``invocation``: the command line, for ``provenance.json``.
     """
     check_inputs(config)
     keys = [f"{v.name}/{level}" for v in VARIANTS for level in levels(config)]
     with ResultsFolder(out, "ablations", OUTPUTS) as folder:
         # The exact value maps are the same for every simulation: made once, here, handed over.
         exact = ExactValueMapCache()
-        exact_value_maps(_layout(config.experiment.layout), config.training, config.world, exact)
+        exact_maps = exact_value_maps(
+            _layout(config.experiment.layout), config.training, config.world, exact
+        )
+        sums = {EXACT: checksum(exact_maps)}
+        if folder.settings is None:  # a new folder: say what it is before any record lands
+            record_provenance(folder, "ablations", config, invocation, sums)
         records = run_all(
             config,
             folder,
@@ -243,7 +263,9 @@ def run_ablations(
         )
         table = summarise(config, records)
         summary = {"simulations": len(records), "ablations": table}
+        sums.update(learned_checksums(records))
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
+            write_provenance(folder.path, provenance_of("ablations", config, invocation, sums))
             write_text_atomic(folder.path / "ablations.csv", csv_table(table))
             write_text_atomic(folder.path / "ablations.md", markdown_table(table))
     return table

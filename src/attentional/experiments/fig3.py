@@ -21,6 +21,15 @@ from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio, pooled_ratio
+from attentional.experiments.provenance import (
+    PROVENANCE,
+    Invocation,
+    checksum,
+    learned_checksums,
+    provenance_of,
+    record_provenance,
+    write_provenance,
+)
 from attentional.experiments.records import check_record
 from attentional.experiments.session import SUMMARY_KEYS
 from attentional.experiments.simulation import (
@@ -67,6 +76,7 @@ FIG3_OUTPUTS = (
     "trajectory.png",
     "attention.png",
     "value_maps.png",
+    PROVENANCE,
     RECORDS,
 )
 """What the Fig. 3 experiment writes into its results folder."""
@@ -83,27 +93,41 @@ def _fig3_task(
 
 
 def run_fig3(
-    config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
+    config: ExperimentConfig,
+    out: Path,
+    workers: int,
+    show_progress: bool = True,
+    invocation: Invocation | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the Fig. 3 experiment and write its results folder.
 
     The folder is held for the whole run: a second run into it is refused.
+    ``invocation``: the command line, for ``provenance.json``.
 
     Returns:
         The summary written to ``summary.json``.
     """
     check_inputs(config)
     with ResultsFolder(out, "fig3", FIG3_OUTPUTS) as folder:
-        return _fig3_folder(config, folder, workers, show_progress)
+        return _fig3_folder(config, folder, workers, show_progress, invocation)
 
 
 def _fig3_folder(
-    config: ExperimentConfig, folder: ResultsFolder, workers: int, show_progress: bool
+    config: ExperimentConfig,
+    folder: ResultsFolder,
+    workers: int,
+    show_progress: bool,
+    invocation: Invocation | None,
 ) -> dict[str, Any]:
     out = folder.path
     # The exact value maps are the same for every simulation: made once, here, and handed over.
     exact = ExactValueMapCache()
-    exact_value_maps(_layout(config.experiment.layout), config.training, config.world, exact)
+    exact_maps = exact_value_maps(
+        _layout(config.experiment.layout), config.training, config.world, exact
+    )
+    sums = {EXACT: checksum(exact_maps)}
+    if folder.settings is None:  # a new folder: say what it is before any record lands
+        record_provenance(folder, "fig3", config, invocation, sums)
     levels = [str(level) for level in config.levels()]
     records = run_all(
         config,
@@ -120,8 +144,10 @@ def _fig3_folder(
         for level in levels
     ]
     summary = summarise_fig3(config, records)
+    sums.update(learned_checksums(records))
     with final_writes(folder, FIG3_OUTPUTS, config.to_toml(), summary):
         _write_fig3(config, out, rows, summary, exact)
+        write_provenance(folder.path, provenance_of("fig3", config, invocation, sums))
     return summary
 
 

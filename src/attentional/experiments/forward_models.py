@@ -23,6 +23,15 @@ from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio
+from attentional.experiments.provenance import (
+    PROVENANCE,
+    Invocation,
+    checksum,
+    learned_checksums,
+    provenance_of,
+    record_provenance,
+    write_provenance,
+)
 from attentional.experiments.records import check_record
 from attentional.experiments.session import ExperienceChain
 from attentional.experiments.simulation import (
@@ -88,7 +97,7 @@ def run_simulation(config: ExperimentConfig, index: int) -> dict[str, Any]:
                 chain.advance(experience)
                 row, _ = run_level(variant, seed, value_maps, agent=chain.snapshot())
                 rows[cell_key(world, mode, experience)] = row
-    return {"simulation": index, "seed": seed, "sessions": rows}
+    return {"simulation": index, "seed": seed, "sessions": rows, "value_maps": checksum(value_maps)}
 
 
 def _task(config: ExperimentConfig, index: int) -> dict[str, Any]:
@@ -169,7 +178,14 @@ def markdown_table(summary: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-OUTPUTS = ("config.toml", "summary.json", "forward_models.md", "forward_models.png", RECORDS)
+OUTPUTS = (
+    "config.toml",
+    "summary.json",
+    "forward_models.md",
+    "forward_models.png",
+    PROVENANCE,
+    RECORDS,
+)
 """What the forward-model experiment writes into its results folder."""
 
 
@@ -184,15 +200,22 @@ def session_keys(config: ExperimentConfig) -> list[str]:
 
 
 def run_forward_models(
-    config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
+    config: ExperimentConfig,
+    out: Path,
+    workers: int,
+    show_progress: bool = True,
+    invocation: Invocation | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the forward-model experiment of SPEC 4.3 and write its folder.
 
     The folder is held for the whole run: a second run into it is refused.
+    ``invocation``: the command line, for ``provenance.json``.
     """
     check_inputs(config)
     keys = session_keys(config)
     with ResultsFolder(out, "forward-models", OUTPUTS) as folder:
+        if folder.settings is None:  # a new folder: say what it is before any record lands
+            record_provenance(folder, "forward-models", config, invocation)
         records = run_all(
             config,
             folder,
@@ -204,6 +227,8 @@ def run_forward_models(
         )
         summary = summarise(config, records)
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
+            sums = learned_checksums(records)
+            write_provenance(folder.path, provenance_of("forward-models", config, invocation, sums))
             write_text_atomic(folder.path / "forward_models.md", markdown_table(summary))
             from attentional.viz import plots
 

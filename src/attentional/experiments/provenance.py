@@ -100,47 +100,73 @@ def write_provenance(out: Path, provenance: Provenance) -> None:
     write_json_atomic(out / PROVENANCE, provenance.as_json())
 
 
-def record_provenance(
-    folder: Any,
+def checksum(value_maps: dict[str, Any]) -> str:
+    """SHA-256 of a set of value maps: names, dtypes, shapes and contents, in name order.
+
+    ``value_maps``: ``{name: Q}`` (a :class:`~attentional.learning.files.ValueMap` counts
+    as its ``q``).
+    """
+    import numpy as np
+
+    digest = hashlib.sha256()
+    for name in sorted(value_maps):
+        array = np.ascontiguousarray(getattr(value_maps[name], "q", value_maps[name]))
+        digest.update(f"{name}|{array.dtype.str}|{array.shape}|".encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
+
+
+def learned_checksums(records: Iterable[dict[str, Any]]) -> dict[str, str]:
+    """Each simulation's learned value maps' checksum (as its record holds it), by ``seedS``."""
+    found = {}
+    for record in records:
+        value = record.get("value_maps")
+        if isinstance(value, str) and isinstance(record.get("seed"), int):
+            found[f"seed{record['seed']}"] = value
+    return found
+
+
+def provenance_of(
     kind: str,
     config: Any,
     invocation: Invocation | None = None,
-    value_maps: dict[str, Any] | None = None,
+    value_maps: dict[str, str] | None = None,
     layout: Any = None,
     goals: str | None = None,
-) -> None:
-    """One call for a command's folder: write its ``provenance.json`` through the folder.
+) -> Provenance:
+    """The provenance of a command's folder.
 
     Args:
-        folder: The :class:`~attentional.experiments.folder.ResultsFolder` it holds.
         kind: The kind of run.
         config: Its :class:`~attentional.experiments.config.ExperimentConfig`.
         invocation: The command line.
-        value_maps: The value maps used: ``{name: ValueMap or array}``, checksummed.
+        value_maps: Checksums (:func:`checksum`) of the value maps used, by name.
         layout: The :class:`~attentional.world.layout.Layout` used (default: the config's).
         goals: The goals tree file used (default: the config's).
     """
-    from attentional.experiments.sweep.tasks import checksum
-
     if layout is not None:
         layouts = {layout.name: layout.content_hash()}
         _, tree = inputs_of((), (goals,))
     else:
         layouts, tree = inputs_of((config.experiment.layout,), (config.experiment.goals,))
-    sums = {}
-    if value_maps:
-        arrays = {name: getattr(value, "q", value) for name, value in value_maps.items()}
-        sums["value_maps"] = checksum(arrays)
-    record = Provenance(
+    return Provenance(
         kind,
         config.model_dump(mode="json", exclude_none=True),
         invocation or Invocation(),
         layouts,
         tree,
-        sums,
+        dict(value_maps or {}),
     )
+
+
+def record_provenance(folder: Any, *args: Any, **kwargs: Any) -> None:
+    """One call for a command's folder: :func:`provenance_of` written through the folder.
+
+    ``folder``: the :class:`~attentional.experiments.folder.ResultsFolder` it holds (its
+    manifest lists the file); the other arguments are :func:`provenance_of`'s.
+    """
     with folder.writing([PROVENANCE]):
-        write_provenance(folder.path, record)
+        write_provenance(folder.path, provenance_of(*args, **kwargs))
 
 
 def read_provenance(out: Path) -> dict[str, Any] | None:
@@ -159,3 +185,97 @@ def read_provenance(out: Path) -> dict[str, Any] | None:
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise InputError(path, "not a provenance file of this version")
     return data
+
+
+def differing_settings(config: dict[str, Any]) -> list[tuple[str, Any]]:
+    """``(section.key, value)`` of each setting of ``config`` that is not its default."""
+    from attentional.experiments.config import ExperimentConfig
+
+    defaults = ExperimentConfig().model_dump(mode="json", exclude_none=True)
+    found = []
+    for section, values in config.items():
+        if not isinstance(values, dict):
+            continue
+        for key, value in values.items():
+            if defaults.get(section, {}).get(key) != value:
+                found.append((f"{section}.{key}", value))
+    return found
+
+
+def describe(out: Path) -> list[str]:
+    """What a results folder is, as lines: kind, settings, records, status, the rerun command.
+
+    Raises:
+        InputError: If ``out`` is not a results folder.
+    """
+    from attentional.experiments.folder import MANIFEST_FILE, RECORDS
+
+    manifest_path = out / MANIFEST_FILE
+    if not out.is_dir():
+        raise InputError(out, "not a folder")
+    try:
+        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(out, "not a results folder (no .attentional.json)") from None
+    except (OSError, ValueError, RecursionError) as error:
+        raise InputError(manifest_path, f"not a results-folder manifest ({error})") from None
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("files"), dict):
+        raise InputError(manifest_path, "not a results-folder manifest")
+    provenance = read_provenance(out)
+    kind = str(manifest.get("kind", "?"))
+    records = out / RECORDS
+    count = len(list(records.glob("sim-*.json"))) if records.is_dir() else 0
+    finished = "summary.json" in manifest["files"] and not manifest.get("pending")
+    lines = [f"{out}: {kind}"]
+    if provenance is None:
+        lines.append("no provenance.json (written by an older version)")
+    else:
+        lines[0] += f" (attentional {provenance.get('version')})"
+    expected = _expected_records(kind, provenance)
+    recorded = f"{count} of {expected}" if expected is not None else str(count)
+    status = "finished" if finished else "unfinished (run the command again to resume)"
+    lines.append(f"status: {status}; simulation records: {recorded}")
+    if provenance is None:
+        return lines
+    grid = provenance.get("sweep")
+    if isinstance(grid, dict):
+        points = 1
+        for values in grid.values():
+            points *= len(values)
+        axes = "; ".join(
+            f"{json.dumps(key)} = {json.dumps(values)}" for key, values in grid.items()
+        )
+        lines.append(f"grid ({points} points): {axes}")
+    changed = differing_settings(provenance.get("config", {}))
+    lines.append("settings that differ from the defaults:" if changed else "default settings")
+    lines += [f"  {name} = {json.dumps(value)}" for name, value in changed]
+    if provenance.get("overrides"):
+        lines.append(f"--set: {' '.join(provenance['overrides'])}")
+    layouts = ", ".join(f"{name} ({sha[:12]})" for name, sha in provenance["layouts"].items())
+    goals = ", ".join(f"{name} ({sha[:12]})" for name, sha in provenance["goals"].items())
+    lines.append(f"layouts: {layouts}; goals tree: {goals}")
+    lines.append(f"value maps: {len(provenance['value_maps'])} checksummed in provenance.json")
+    command = provenance.get("command") or []
+    if command:
+        lines.append(f"rerun: {' '.join(_shell_word(word) for word in command)}")
+    return lines
+
+
+def _expected_records(kind: str, provenance: dict[str, Any] | None) -> int | None:
+    if provenance is None:
+        return None
+    config = provenance.get("config", {})
+    simulations = config.get("experiment", {}).get("simulations")
+    if kind == "simulate" or not isinstance(simulations, int):
+        return None
+    grid = provenance.get("sweep")
+    if isinstance(grid, dict):
+        for values in grid.values():
+            simulations *= len(values)
+    return int(simulations)
+
+
+def _shell_word(word: str) -> str:
+    import shlex
+
+    return shlex.quote(word)

@@ -189,18 +189,29 @@ def run_simulation(
     ``exact`` holds the exact value maps made before (made here without it).
 
     Returns:
-        ``{"simulation", "seed", "levels": {level: row}}`` and the trace of the
-        level ``keep_trace_at`` (None if not asked).
+        ``{"simulation", "seed", "levels": {level: row}, "value_maps": checksum}`` (of
+        its learned maps, every level) and the trace of the level ``keep_trace_at``
+        (None if not asked).
     """
+    from attentional.experiments.provenance import checksum
+
     seed = config.experiment.seed + index
     rows: dict[str, dict[str, Any]] = {}
     kept = None
-    for level, value_maps in level_value_maps(config, seed, exact).items():
+    by_level = level_value_maps(config, seed, exact)
+    for level, value_maps in by_level.items():
         row, trace = run_level(config, seed, value_maps, keep_trace=level == keep_trace_at)
         rows[str(level)] = row
         if trace is not None:
             kept = trace
-    return {"simulation": index, "seed": seed, "levels": rows}, kept
+    learned = {
+        f"{level}/{goal}": q
+        for level, value_maps in by_level.items()
+        if level != EXACT
+        for goal, q in value_maps.items()
+    }
+    record = {"simulation": index, "seed": seed, "levels": rows, "value_maps": checksum(learned)}
+    return record, kept
 
 
 def check_inputs(config: ExperimentConfig) -> None:

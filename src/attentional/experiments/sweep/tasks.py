@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from attentional.experiments.config import ExperimentConfig
+from attentional.experiments.provenance import checksum
 from attentional.experiments.simulation import _layout, run_level, trained_value_maps
 from attentional.experiments.sweep.grid import SimulationTask
 from attentional.io import atomic_path
@@ -95,16 +96,6 @@ def value_map_set(
     if level == EXACT:
         return ValueMapSet(config.experiment.layout, config.training, config.world, None)
     return ValueMapSet(config.experiment.layout, config.training, config.world, seed, levels)
-
-
-def checksum(value_maps: FlatValueMaps) -> str:
-    """SHA-256 of a set's arrays: names, dtypes, shapes and contents, in name order."""
-    digest = hashlib.sha256()
-    for name in sorted(value_maps):
-        array = np.ascontiguousarray(value_maps[name])
-        digest.update(f"{name}|{array.dtype.str}|{array.shape}|".encode())
-        digest.update(array.tobytes())
-    return digest.hexdigest()
 
 
 def at_level(value_maps: FlatValueMaps, level: int | str) -> ValueMaps:
