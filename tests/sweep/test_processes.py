@@ -1,0 +1,53 @@
+"""No process of a sweep outlives its driver, killed (SIGKILL) or stopped (SIGTERM)."""
+
+from __future__ import annotations
+
+import signal
+from pathlib import Path
+
+import pytest
+
+from tests.experiments.runs import is_alive, kill_all, wait_for
+from tests.sweep.conftest import write_sweep
+from tests.sweep.processes import LONG_BASE, LONG_GRID, descendants, start_sweep, title
+
+INTERRUPTED = "attentional: interrupted: run the same command again to resume\n"
+
+
+def _stopped(tmp_path: Path, signum: int, *flags: str, busy: str) -> tuple[int, str]:
+    """Start a sweep, wait for a process whose title holds ``busy``, send ``signum``."""
+    path = write_sweep(tmp_path, LONG_GRID, LONG_BASE)
+    run = start_sweep(path, tmp_path / "out", *flags)
+    mine: set[int] = set()
+
+    def working() -> bool:
+        mine.update(descendants(run.pid))
+        return any(busy in title(p) for p in mine) or run.poll() is not None
+
+    try:
+        wait_for(working, 120, f"a process {busy!r}")
+        assert run.poll() is None, run.communicate()[1]
+        run.send_signal(signum)
+        err = run.communicate(timeout=60)[1]
+        wait_for(lambda: not any(is_alive(p) for p in mine), 30, "every process to end")
+    finally:
+        kill_all(mine | {run.pid})
+    return run.returncode, err
+
+
+@pytest.mark.parametrize("signum", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
+def test_no_local_worker_outlives_the_driver(signum: int, tmp_path: Path) -> None:
+    # Two forked workers: the driver's children that are not the driver itself.
+    status, err = _stopped(tmp_path, signum, "--workers", "2", busy="attentional.cli")
+    if signum == signal.SIGTERM:
+        assert status == 143
+        assert err == INTERRUPTED
+
+
+def test_sigterm_of_a_ray_driver_stops_its_ray(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    status, err = _stopped(
+        tmp_path, signal.SIGTERM, "--backend", "ray", "--workers", "2", busy="ray::simulate"
+    )
+    assert status == 143, err
+    assert err == INTERRUPTED
