@@ -11,9 +11,11 @@
    on a local Ray head with 2 CPUs, Ray's start-up timed apart. Ratio: Ray's
    time over the pool's (goal: at most 1.15).
 3. **Memory.** The driver's peak resident memory for ``--tiny`` and a tenth of
-   it tiny simulations (a 5x5 layout, exact maps, sessions of 20 steps, 2
-   workers), each sweep in a process of its own. Ratio: the large over the small
-   (1.0: bounded, it does not grow with the number of simulations).
+   it tiny simulations (100 grid points, a 5x5 layout, exact maps, sessions of
+   20 steps, 2 workers), each sweep in a process of its own. Ratio: the large
+   over the small (1.0: bounded, it does not grow with the number of
+   simulations). The bootstrap of one grid point's intervals holds resamples x
+   simulations draws at once (at most 10^7, 80 MB: the config's bound).
 
 Run: ``.venv/bin/python benchmarks/sweep.py [--simulations 200] [--tiny 10000] [--no-ray]``
 """
@@ -45,6 +47,9 @@ max_steps = 300
 "agent.decay" = [0.1, 0.9]
 """
 
+POINTS = 100
+"""Grid points of the tiny sweeps (each with a hundredth of the simulations)."""
+
 TINY_LAYOUT = "A....\n.....\n.....\n.....\nB...C\n"
 
 TINY = """\
@@ -52,11 +57,13 @@ TINY = """\
 simulations = {simulations}
 moving = 0
 layout = "{layout}"
+bootstrap_resamples = 1000
 
 [world]
 max_steps = 20
 
 [sweep]
+"agent.decay" = {decays}
 level = ["exact"]
 """
 
@@ -133,7 +140,10 @@ def peak_memory(simulations: int) -> None:
     with tempfile.TemporaryDirectory() as name:
         folder = Path(name)
         (folder / "tiny.txt").write_text(TINY_LAYOUT, encoding="utf-8")
-        text = TINY.format(simulations=simulations, layout=folder / "tiny.txt")
+        decays = [round(0.01 * k, 2) for k in range(POINTS)]  # 100 grid points
+        text = TINY.format(
+            simulations=max(1, simulations // POINTS), layout=folder / "tiny.txt", decays=decays
+        )
         sweep = load_sweep(_sweep(folder, text))
         started = time.perf_counter()
         run_sweep(sweep, folder / "out", lambda: LocalBackend(2), show_progress=False)

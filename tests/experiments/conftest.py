@@ -18,8 +18,7 @@ import pytest
 
 from attentional.cli import main
 from attentional.experiments.config import ExperimentConfig, load_config
-from attentional.experiments.executor import run_all
-from attentional.experiments.fig3 import _fig3_task
+from attentional.experiments.fig3 import run_fig3
 
 SIMULATIONS = 3
 ITERATIONS = 20_000
@@ -104,17 +103,19 @@ def fig3_two_workers(shared_runs: SharedRuns) -> Path:
 
 @pytest.fixture(scope="session")
 def fig3_resumed(shared_runs: SharedRuns) -> Path:
-    """Stopped after 2 simulations (run in 2 processes), then resumed by the same command.
+    """Stopped after 2 sessions (run in 2 processes), then resumed by the same command.
 
-    The third simulation's record is left half-written in its temporary file, as by
-    a writer killed mid-file: it must be removed and the simulation redone.
+    The third session's record is left half-written in its temporary file, as by a
+    writer killed mid-file: it must be removed and the session redone.
     """
 
     def build(folder: Path) -> None:
-        records = run_all(small_config(), folder, "fig3", _fig3_task, 2, False, limit=2)
-        assert [r["simulation"] for r in records] == [0, 1]
+        # Level by level: 2 of the 3 simulations of 5000 iterations, in 2 processes.
+        assert run_fig3(small_config(), folder, 2, show_progress=False, limit=2) is None
+        records = sorted(p.name for p in (folder / "simulations").glob("sim-*.json"))
+        assert records == ["sim-00000-00000.json", "sim-00000-00001.json"]
         assert not (folder / "summary.json").exists()
-        half = folder / "simulations" / ".sim-00002.json.x7k2m9q4.tmp"
+        half = folder / "simulations" / ".sim-00000-00002.json.x7k2m9q4.tmp"
         half.write_text('{"fingerprint": "', "utf-8")
         _fig3_cli(1)(folder)
         assert not half.exists()

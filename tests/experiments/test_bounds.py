@@ -10,8 +10,9 @@ from pydantic import ValidationError
 from attentional.agent.config import AgentConfig
 from attentional.cli import main
 from attentional.errors import QUOTE_LIMIT
-from attentional.experiments import ablations, executor, fig3, forward_models
+from attentional.experiments import ablations, fig3, forward_models
 from attentional.experiments.config import RunConfig
+from attentional.experiments.sweep import backends
 from tests.agent.conftest import LANE
 from tests.experiments.runs import QUICK
 from tests.hostile import refused
@@ -22,7 +23,7 @@ def out(tmp_path: Path) -> Path:
     return tmp_path / "out"
 
 
-RUNS = {"test_workers_are_bounded_and_never_more_than_the_simulations"}
+RUNS = {"test_workers_are_bounded_and_never_more_than_the_sessions"}
 """The tests here that do run an experiment."""
 
 
@@ -207,22 +208,23 @@ def test_messages_quote_at_most_80_characters_of_a_bad_value(
     assert longest <= QUOTE_LIMIT, err
 
 
-def test_workers_are_bounded_and_never_more_than_the_simulations(
+def test_workers_are_bounded_and_never_more_than_the_sessions(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     err = refused(["experiment", "fig3", "--out", str(tmp_path / "a"), "--workers", "100"], capsys)
     assert err.startswith("attentional experiment fig3: Invalid value for '--workers'"), err
     started: list[int] = []
-    real = executor.worker_pool
+    real = backends.worker_pool
 
     def counted(workers: int) -> object:
         started.append(workers)
         return real(workers)
 
-    monkeypatch.setattr(executor, "worker_pool", counted)
-    argv = ["experiment", "fig3", "--out", str(tmp_path / "b"), "--simulations", "2"]
+    monkeypatch.setattr(backends, "worker_pool", counted)
+    # One simulation: a session at each of 5 levels (100, 200, 300, 400 updates, exact).
+    argv = ["experiment", "fig3", "--out", str(tmp_path / "b"), "--simulations", "1"]
     assert main([*argv, "--workers", "8", *QUICK]) == 0
-    assert started == [2]
+    assert started == [5]
 
 
 # --- simulate ------------------------------------------------------------------------------

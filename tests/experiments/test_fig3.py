@@ -46,8 +46,12 @@ def _rows(folder: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
+RECORDS = [f"sim-{p:05d}-{i:05d}.json" for p in range(len(LEVELS)) for i in range(SIMULATIONS)]
+"""A record per level (the grid point) and simulation."""
+
+
 def _bytes(folder: Path) -> dict[str, bytes]:
-    files = [*RESULT_FILES, *(f"simulations/sim-{i:05d}.json" for i in range(SIMULATIONS))]
+    files = [*RESULT_FILES, *(f"simulations/{name}" for name in RECORDS)]
     return {name: (folder / name).read_bytes() for name in files}
 
 
@@ -58,7 +62,7 @@ def test_every_result_file_is_written(fig3_one_worker: Path) -> None:
         if name.endswith(".png"):
             assert (fig3_one_worker / name).read_bytes()[:8] == PNG_MAGIC, name
     records = sorted((fig3_one_worker / "simulations").glob("sim-*.json"))
-    assert [p.name for p in records] == [f"sim-{i:05d}.json" for i in range(SIMULATIONS)]
+    assert [p.name for p in records] == RECORDS
 
 
 def test_config_toml_is_the_resolved_config(fig3_one_worker: Path) -> None:
@@ -211,8 +215,10 @@ def test_resuming_with_another_config_is_refused(
     err = capsys.readouterr().err
     assert status == 2
     assert err.count("\n") == 1
-    assert err.startswith(str(folder / "simulations" / "sim-00000.json") + ": ")
-    assert "another configuration" in err
+    assert err == (
+        f"{folder}: holds the records of another configuration (experiment.seed: 0 there,"
+        " 7 here); use another --out\n"
+    )
     assert _bytes(folder) == before  # config.toml included: the folder is left as it was
 
 
@@ -220,9 +226,9 @@ def test_more_simulations_reuse_the_records_of_fewer(fig3_one_worker: Path, tmp_
     folder = tmp_path / "grown"
     fewer = ["--simulations", str(SIMULATIONS - 1), "--iterations", SMALL[3]]
     assert main(["experiment", "fig3", "--out", str(folder), *fewer, "--workers", "1"]) == 0
-    first = (folder / "simulations" / "sim-00000.json").read_bytes()
+    first = (folder / "simulations" / "sim-00000-00000.json").read_bytes()
     assert main(["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", "1"]) == 0
-    assert (folder / "simulations" / "sim-00000.json").read_bytes() == first
+    assert (folder / "simulations" / "sim-00000-00000.json").read_bytes() == first
     assert _bytes(folder) == _bytes(fig3_one_worker)
 
 

@@ -58,11 +58,12 @@ def test_two_runs_into_one_folder_at_once_exactly_one_runs(tmp_path: Path) -> No
     assert config.experiment.seed == int(winner)
     summary = json.loads((out / "summary.json").read_text("utf-8"))
     assert summary["simulations"] == 2
-    records = sorted((out / "simulations").iterdir())
+    records = sorted((out / "simulations").iterdir())  # a record per level and simulation
+    levels = len(config.levels())
     assert [json.loads(p.read_text("utf-8"))["seed"] for p in records] == [
         int(winner),
         int(winner) + 1,
-    ]
+    ] * levels
 
 
 # --- files the project did not write -----------------------------------------------------------

@@ -168,9 +168,10 @@ def records(draw: st.DrawFn) -> bytes:
         return draw(st.binary(max_size=200))
     if kind == "json":
         return json.dumps(draw(VALUES), default=str).encode("utf-8")
-    record: dict[str, Any] = {"fingerprint": draw(st.text(max_size=64)), "simulation": 0}
-    record["seed"] = draw(st.sampled_from([0, "0", None, True]))
-    record["levels"] = draw(VALUES)
+    record: dict[str, Any] = {"fingerprint": draw(st.text(max_size=64)), "simulation": 1}
+    record["point"] = draw(st.sampled_from([0, "0", None, True]))
+    record["seed"] = draw(st.sampled_from([1, "1", None, True]))
+    record["session"] = draw(VALUES)
     return json.dumps(record, default=str).encode("utf-8")
 
 
@@ -186,9 +187,9 @@ def test_random_records(
     shutil.copy(fig3_one_worker / MANIFEST_FILE, folder / MANIFEST_FILE)
     for record in sorted((fig3_one_worker / "simulations").iterdir()):
         shutil.copy(record, folder / "simulations" / record.name)
-    (folder / "simulations" / "sim-00001.json").write_bytes(content)
+    (folder / "simulations" / "sim-00000-00001.json").write_bytes(content)
     err = refused(["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", "1"], capsys)
-    assert err.startswith(str(folder / "simulations" / "sim-00001.json")), err
+    assert err.startswith(str(folder / "simulations" / "sim-00000-00001.json")), err
 
 
 # --- simulate ------------------------------------------------------------------------------

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
-from attentional.experiments import fig3
 from attentional.experiments import workers as worker_module
 from attentional.experiments.folder import ResultsFolder
+from attentional.experiments.sweep import backends
 from tests.experiments.runs import QUICK, children, is_alive, kill_all, start, wait_for
 
 INTERRUPTED = "attentional: interrupted: run the same command again to resume\n"
@@ -59,21 +59,21 @@ def test_ctrl_c_stops_every_process_with_one_line(tmp_path: Path) -> None:
     assert err == INTERRUPTED
 
 
-def _interrupt(config: object, index: int, exact: object = None) -> dict[str, object]:
+def _interrupt(*args: object) -> dict[str, object]:
     raise KeyboardInterrupt
 
 
-def _die(config: object, index: int, exact: object = None) -> dict[str, object]:
-    if index == 1:
+def _die(out: object, job: backends.Job) -> dict[str, object]:
+    if job.task.simulation == 1:  # every time: the pool is started again, then the run stops
         os.kill(os.getpid(), signal.SIGKILL)
     time.sleep(0.5)
-    return {"simulation": index}
+    return {"simulation": job.task.simulation}
 
 
 def test_ctrl_c_in_process_is_one_line_and_status_130(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    monkeypatch.setattr(fig3, "_fig3_task", _interrupt)
+    monkeypatch.setattr(backends, "simulate", _interrupt)  # one worker: in this process
     capsys.readouterr()
     argv = ["experiment", "fig3", "--out", str(tmp_path / "run"), "--workers", "1", *QUICK]
     assert main(argv) == 130
@@ -83,7 +83,7 @@ def test_ctrl_c_in_process_is_one_line_and_status_130(
 def test_a_killed_worker_is_one_line(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    monkeypatch.setattr(fig3, "_fig3_task", _die)
+    monkeypatch.setattr(backends, "_simulate", _die)
     out = tmp_path / "run"
     capsys.readouterr()
     argv = ["experiment", "fig3", "--out", str(out), "--simulations", "3", "--workers", "2"]

@@ -13,7 +13,8 @@ import pytest
 from tests.experiments.conftest import SMALL
 from tests.hostile import refused
 
-RECORD = "simulations/sim-00001.json"
+RECORD = "simulations/sim-00000-00001.json"
+"""The record of simulation 1's session at the first level (5000 updates)."""
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -25,47 +26,47 @@ def _files(folder: Path) -> dict[str, bytes]:
 
 
 def _edited(record: dict[str, Any], change: str) -> Any:
-    level = record["levels"]["5000"]
-    if change == "no levels":
-        del record["levels"]
-    elif change == "a level missing":
-        del record["levels"]["5000"]
+    session = record["session"]
+    if change == "no session":
+        del record["session"]
     elif change == "a key missing":
-        del level["steps"]
+        del session["steps"]
     elif change == "a string for a count":
-        level["steps"] = "many"
+        session["steps"] = "many"
     elif change == "a float for a count":
-        level["deliveries"] = 2.5
+        session["deliveries"] = 2.5
     elif change == "a negative count":
-        level["collisions_mobj"] = -1
+        session["collisions_mobj"] = -1
     elif change == "an unknown outcome":
-        level["outcome"] = "won"
-    elif change == "a list for a row":
-        record["levels"]["5000"] = [1, 2]
+        session["outcome"] = "won"
+    elif change == "a list for a session":
+        record["session"] = [1, 2]
     elif change == "NaN":
-        level["mean_recharge_cycle_length"] = float("nan")
-    elif change == "another index":
+        session["mean_recharge_cycle_length"] = float("nan")
+    elif change == "another simulation":
         record["simulation"] = 2
     elif change == "another seed":
         record["seed"] = 99
-    elif change == "a bool for the index":
+    elif change == "a bool for the simulation":
         record["simulation"] = True
+    elif change == "no value maps":
+        del record["value_maps"]
     return record
 
 
 EDITS = [
-    "no levels",
-    "a level missing",
+    "no session",
     "a key missing",
     "a string for a count",
     "a float for a count",
     "a negative count",
     "an unknown outcome",
-    "a list for a row",
+    "a list for a session",
     "NaN",
-    "another index",
+    "another simulation",
     "another seed",
-    "a bool for the index",
+    "a bool for the simulation",
+    "no value maps",
 ]
 
 

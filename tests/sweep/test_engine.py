@@ -92,8 +92,8 @@ def test_another_sweep_in_the_folder_is_refused_naming_the_difference(
     assert main(["sweep", str(other), "--out", str(straight)]) == 2
     err = capsys.readouterr().err
     assert err == (
-        f'{straight}: holds another sweep ([sweep] "agent.decay": [0.1, 0.9] there, [0.1, 0.5]'
-        " here); use another --out\n"
+        f"{straight}: holds the records of another configuration"
+        ' ([sweep] "agent.decay": [0.1, 0.9] there, [0.1, 0.5] here); use another --out\n'
     )
     changed = write_sweep(tmp_path, name="moved.toml")
     status = main(["sweep", str(changed), "--out", str(straight), "--set", "world.max_steps=301"])
@@ -201,5 +201,5 @@ def test_a_record_edited_by_hand_is_refused(straight: Path, tmp_path: Path) -> N
     data["session"]["deliveries"] = -1
     record.write_text(json.dumps(data), "utf-8")
     sweep = load_sweep(write_sweep(tmp_path))
-    with pytest.raises(InputError, match=r"session.deliveries: Input should be greater"):
+    with pytest.raises(InputError, match=r"can use \(session.deliveries: Input should be greater"):
         run_sweep(sweep, out, lambda: LocalBackend(1), show_progress=False)

@@ -61,7 +61,7 @@ def test_fig3_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     provenance = json.loads((out / "provenance.json").read_text("utf-8"))
     assert provenance["kind"] == "fig3"
     assert provenance["overrides"] == ["world.max_steps=200"]
-    assert sorted(provenance["value_maps"]) == ["exact", "seed0"]
+    assert sorted(name.split("-")[0] for name in provenance["value_maps"]) == ["exact", "seed0"]
     lines = _shown(out, capsys)
     assert lines[1] == "status: finished; simulation records: 1 of 1"
     assert "  world.max_steps = 200" in lines

@@ -57,6 +57,27 @@ WorkersOption = Annotated[
     ),
 ]
 OutOption = Annotated[Path, typer.Option("--out", help="Results folder (a rerun resumes).")]
+BackendOption = Annotated[
+    str, typer.Option(help="Where simulations run: 'local' (processes) or 'ray'.")
+]
+AddressOption = Annotated[
+    str | None,
+    typer.Option(
+        help="With --backend ray: an existing cluster, 'auto' or HOST:PORT (default: a"
+        " local Ray with --workers CPUs)."
+    ),
+]
+
+
+def check_backend(backend: str, address: str | None) -> Any:
+    """``--backend`` and ``--address`` checked together."""
+    from attentional.errors import InputError
+
+    if backend not in ("local", "ray"):
+        raise InputError("--backend", f"unknown backend {backend!r} (known: local, ray)")
+    if address is not None and backend != "ray":
+        raise InputError("--address", "is for --backend ray")
+    return backend
 
 
 def _config(
@@ -119,14 +140,19 @@ def fig3(
     iterations: IterationsOption = None,
     seed: SeedOption = None,
     workers: WorkersOption = None,
+    backend: BackendOption = "local",
+    address: AddressOption = None,
 ) -> None:
     """Fig. 3 (ratio against training), switching and collisions (SPEC 4.1, 4.2)."""
     from attentional.experiments.fig3 import run_fig3
 
+    chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_fig3(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
+    invocation = _invocation(ctx, set_)
+    summary = run_fig3(resolved, out, _workers(workers), True, invocation, chosen, address)
+    assert summary is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(100, Console().width))
     table = Table(title=f"Fig. 3: {summary['simulations']} simulations on {summary['layout']}")

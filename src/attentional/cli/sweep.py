@@ -10,7 +10,13 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from attentional.cli.experiment import OutOption, SetOption, WorkersOption
+from attentional.cli.experiment import (
+    AddressOption,
+    BackendOption,
+    OutOption,
+    SetOption,
+    WorkersOption,
+)
 
 MAX_SHOWN = 40
 """The most grid points printed (all of them are in points.csv)."""
@@ -24,30 +30,18 @@ def sweep(
     out: OutOption = Path("runs/sweep"),
     set_: SetOption = None,
     workers: WorkersOption = None,
-    backend: Annotated[
-        str, typer.Option(help="Where simulations run: 'local' (processes) or 'ray'.")
-    ] = "local",
-    address: Annotated[
-        str | None,
-        typer.Option(
-            help="With --backend ray: an existing cluster, 'auto' or HOST:PORT (default: a"
-            " local Ray with --workers CPUs)."
-        ),
-    ] = None,
+    backend: BackendOption = "local",
+    address: AddressOption = None,
 ) -> None:
     """Run every point of the grid with experiment.simulations seeds; one tidy table."""
-    from attentional.cli.experiment import _check_out, _workers
+    from attentional.cli.experiment import _check_out, _workers, check_backend
     from attentional.cli.options import rerun_command
-    from attentional.errors import InputError
     from attentional.experiments.provenance import Invocation
     from attentional.experiments.sweep.backends import open_backend
     from attentional.experiments.sweep.engine import run_sweep
     from attentional.experiments.sweep.grid import load_sweep
 
-    if backend not in ("local", "ray"):
-        raise InputError("--backend", f"unknown backend {backend!r} (known: local, ray)")
-    if address is not None and backend != "ray":
-        raise InputError("--address", "is for --backend ray")
+    chosen = check_backend(backend, address)
     checked = load_sweep(config, set_)
     _check_out(out)
     count = _workers(workers)
@@ -56,7 +50,7 @@ def sweep(
     result = run_sweep(
         checked,
         out,
-        lambda: open_backend(backend, count, address),  # type: ignore[arg-type]
+        lambda: open_backend(chosen, count, address),
         invocation,
     )
     elapsed = time.perf_counter() - started

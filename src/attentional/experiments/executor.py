@@ -24,7 +24,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from attentional.errors import InputError, RunFailed
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.folder import RECORDS, ResultsFolder
-from attentional.experiments.records import RecordError
+from attentional.experiments.records import REDO, RecordError, read_record_file
 from attentional.experiments.workers import signals_held, worker_pool
 from attentional.io import write_json_atomic
 
@@ -84,21 +84,8 @@ def _load_record(
     """
     if not (path.exists() or path.is_symlink()):
         return None
-    redo = "delete it to run that simulation again"
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise InputError(path, f"cannot read it: {error.strerror or error}; {redo}") from None
-    except UnicodeDecodeError:
-        raise InputError(path, f"not a simulation record (not UTF-8 text); {redo}") from None
-    except json.JSONDecodeError as error:
-        raise InputError(
-            path, f"not a simulation record (not valid JSON: {error.msg}); {redo}"
-        ) from None
-    except RecursionError:
-        raise InputError(path, f"not a simulation record (nested too deeply); {redo}") from None
-    if not isinstance(record, dict):
-        raise InputError(path, f"not a simulation record (not a JSON object); {redo}")
+    redo = REDO
+    record = read_record_file(path)
     if record.get("fingerprint") != expected:
         raise InputError(
             path,

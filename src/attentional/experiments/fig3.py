@@ -7,7 +7,6 @@ the ablations (SPEC 4.5) :mod:`attentional.experiments.ablations`.
 from __future__ import annotations
 
 import csv
-import functools
 import io
 import math
 from pathlib import Path
@@ -18,27 +17,25 @@ import numpy as np
 
 from attentional import ENV_ID
 from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.executor import run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.experiments.provenance import (
     PROVENANCE,
     Invocation,
-    checksum,
-    learned_checksums,
     provenance_of,
     record_provenance,
     write_provenance,
 )
-from attentional.experiments.records import check_record
 from attentional.experiments.session import SUMMARY_KEYS
 from attentional.experiments.simulation import (
     _layout,
     check_inputs,
     level_value_maps,
     run_level,
-    run_simulation,
 )
+from attentional.experiments.sweep.backends import BackendName, open_backend
+from attentional.experiments.sweep.engine import read_records, run_records
+from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of
 from attentional.experiments.trace import save_trace
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
@@ -85,11 +82,13 @@ BOOTSTRAP_STREAM = 43
 """Spawn key of the bootstrap intervals' streams of the experiment seed."""
 
 
-def _fig3_task(
-    config: ExperimentConfig, index: int, exact: ExactValueMapCache | None = None
-) -> dict[str, Any]:
-    record, _ = run_simulation(config, index, exact=exact)
-    return record
+def fig3_sweep(config: ExperimentConfig) -> Sweep:
+    """Fig. 3 as a sweep: one grid key, the level (every checkpoint, then the exact maps).
+
+    Simulation ``i`` at every level has seed ``experiment.seed + i``: its learned maps
+    are trained once, and each level's session takes its snapshot of them.
+    """
+    return sweep_of(config.model_dump(mode="json", exclude_none=True), {LEVEL: config.levels()})
 
 
 def run_fig3(
@@ -98,53 +97,81 @@ def run_fig3(
     workers: int,
     show_progress: bool = True,
     invocation: Invocation | None = None,
-) -> dict[str, Any]:
+    backend: BackendName = "local",
+    address: str | None = None,
+    limit: int | None = None,
+) -> dict[str, Any] | None:
     """Run (or resume) the Fig. 3 experiment and write its results folder.
 
-    The folder is held for the whole run: a second run into it is refused.
-    ``invocation``: the command line, for ``provenance.json``.
+    The sessions run on the sweep engine (:mod:`~attentional.experiments.sweep`),
+    each recorded as it lands. The folder is held for the whole run: a second run
+    into it is refused.
+
+    Args:
+        config: The experiment.
+        out: The results folder.
+        workers: Worker processes (Ray: CPUs of the local Ray).
+        show_progress: Draw a progress bar.
+        invocation: The command line, for ``provenance.json``.
+        backend: ``"local"`` or ``"ray"``.
+        address: With Ray, an existing cluster's address.
+        limit: Stop after this many new sessions (for tests of resuming).
 
     Returns:
-        The summary written to ``summary.json``.
+        The summary written to ``summary.json`` (None if stopped by ``limit``).
     """
     check_inputs(config)
+    sweep = fig3_sweep(config)
     with ResultsFolder(out, "fig3", FIG3_OUTPUTS) as folder:
-        return _fig3_folder(config, folder, workers, show_progress, invocation)
+
+        def started() -> None:
+            record_provenance(folder, "fig3", config, invocation)
+
+        result = run_records(
+            sweep,
+            folder,
+            lambda: open_backend(backend, workers, address),
+            show_progress,
+            limit,
+            started,
+        )
+        if not result.finished:
+            return None
+        return _fig3_folder(config, sweep, folder, invocation)
+
+
+def fig3_records(out: Path, sweep: Sweep) -> tuple[list[dict[str, Any]], dict[str, str]]:
+    """Per simulation ``{"simulation", "seed", "levels": {level: row}}``; the maps' checksums."""
+    records = [
+        {"simulation": task.simulation, "seed": task.seed, "levels": {}}
+        for task in sweep.tasks()
+        if task.point == 0
+    ]
+    sums: dict[str, str] = {}
+    for point in sweep.points:
+        for record in read_records(out, sweep, point):
+            records[record["simulation"]]["levels"][str(point.level)] = record["session"]
+            sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
+    return records, sums
 
 
 def _fig3_folder(
     config: ExperimentConfig,
+    sweep: Sweep,
     folder: ResultsFolder,
-    workers: int,
-    show_progress: bool,
     invocation: Invocation | None,
 ) -> dict[str, Any]:
     out = folder.path
-    # The exact value maps are the same for every simulation: made once, here, and handed over.
-    exact = ExactValueMapCache()
-    exact_maps = exact_value_maps(
-        _layout(config.experiment.layout), config.training, config.world, exact
-    )
-    sums = {EXACT: checksum(exact_maps)}
-    if folder.settings is None:  # a new folder: say what it is before any record lands
-        record_provenance(folder, "fig3", config, invocation, sums)
+    records, sums = fig3_records(out, sweep)
     levels = [str(level) for level in config.levels()]
-    records = run_all(
-        config,
-        folder,
-        "fig3",
-        functools.partial(_fig3_task, exact=exact),
-        workers,
-        show_progress,
-        check=lambda record, index: check_record(record, config, index, "levels", levels),
-    )
     rows = [
         {"simulation": r["simulation"], "seed": r["seed"], "level": level, **r["levels"][level]}
         for r in records
         for level in levels
     ]
     summary = summarise_fig3(config, records)
-    sums.update(learned_checksums(records))
+    exact = ExactValueMapCache()  # for the traced simulation's pictures
+    exact_value_maps(_layout(config.experiment.layout), config.training, config.world, exact)
     with final_writes(folder, FIG3_OUTPUTS, config.to_toml(), summary):
         _write_fig3(config, out, rows, summary, exact)
         write_provenance(folder.path, provenance_of("fig3", config, invocation, sums))

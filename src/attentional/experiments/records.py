@@ -10,11 +10,13 @@ instead of failing half-way through the summary.
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from attentional.errors import quoted
+from attentional.errors import InputError, quoted
 from attentional.experiments.config import ExperimentConfig
 
 Count = Annotated[int, Field(ge=0)]
@@ -89,3 +91,56 @@ def check_record(
             first = error.errors()[0]
             where = ".".join(str(part) for part in (sessions, key, *first["loc"]))
             raise RecordError(f"{where}: {first['msg']}") from None
+
+
+REDO = "delete it to run that simulation again"
+"""What a message about a record that cannot be used advises."""
+
+
+def read_record_file(path: Path) -> dict[str, Any]:
+    """A record file's JSON object, whatever it is inside.
+
+    Raises:
+        InputError: If it cannot be read or is not a JSON object, naming it and why.
+    """
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise InputError(path, f"cannot read it: {error.strerror or error}; {REDO}") from None
+    except UnicodeDecodeError:
+        raise InputError(path, f"not a simulation record (not UTF-8 text); {REDO}") from None
+    except json.JSONDecodeError as error:
+        raise InputError(
+            path, f"not a simulation record (not valid JSON: {error.msg}); {REDO}"
+        ) from None
+    except RecursionError:
+        raise InputError(path, f"not a simulation record (nested too deeply); {REDO}") from None
+    if not isinstance(record, dict):
+        raise InputError(path, f"not a simulation record (not a JSON object); {REDO}")
+    return record
+
+
+def check_session_record(record: dict[str, Any], expected: dict[str, int]) -> None:
+    """Check a one-session record (a sweep's): its identity fields and its session row.
+
+    Args:
+        record: The record, its fingerprint already checked.
+        expected: The integer fields it must hold (``point``, ``simulation``, ``seed``).
+
+    Raises:
+        RecordError: Naming the first field that is missing or wrong.
+    """
+    for key, value in expected.items():
+        found = record.get(key)
+        if type(found) is not int or found != value:
+            raise RecordError(f"{key}: expected {value}, found {quoted(found)}")
+    used = record.get("value_maps")
+    named = isinstance(used, dict) and all(isinstance(used.get(k), str) for k in ("set", "sha256"))
+    if not named:
+        raise RecordError(f"value_maps: expected its set and checksum, found {quoted(used)}")
+    try:
+        SessionRow.model_validate(record.get("session"))
+    except ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(part) for part in ("session", *first["loc"]))
+        raise RecordError(f"{where}: {first['msg']}") from None

@@ -178,42 +178,6 @@ def run_level(
     return row, (trace if keep_trace else None)
 
 
-def run_simulation(
-    config: ExperimentConfig,
-    index: int,
-    keep_trace_at: Level | None = None,
-    exact: ExactValueMapCache | None = None,
-) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
-    """Simulation ``index`` of Fig. 3: train its value maps, run a session at every level.
-
-    ``exact`` holds the exact value maps made before (made here without it).
-
-    Returns:
-        ``{"simulation", "seed", "levels": {level: row}, "value_maps": checksum}`` (of
-        its learned maps, every level) and the trace of the level ``keep_trace_at``
-        (None if not asked).
-    """
-    from attentional.experiments.provenance import checksum
-
-    seed = config.experiment.seed + index
-    rows: dict[str, dict[str, Any]] = {}
-    kept = None
-    by_level = level_value_maps(config, seed, exact)
-    for level, value_maps in by_level.items():
-        row, trace = run_level(config, seed, value_maps, keep_trace=level == keep_trace_at)
-        rows[str(level)] = row
-        if trace is not None:
-            kept = trace
-    learned = {
-        f"{level}/{goal}": q
-        for level, value_maps in by_level.items()
-        if level != EXACT
-        for goal, q in value_maps.items()
-    }
-    record = {"simulation": index, "seed": seed, "levels": rows, "value_maps": checksum(learned)}
-    return record, kept
-
-
 def check_inputs(config: ExperimentConfig) -> None:
     """Load the layout and the goals tree here, so that a bad one is one clear error.
 

@@ -5,8 +5,9 @@ do not depend on the backend or the number of workers. Both keep only a few
 jobs per worker in flight (the driver never holds the whole sweep), make each
 set of value maps once, when the first simulation that needs it comes up, hand
 it to every simulation that uses it, and let it go after the last one: the
-local pool through ``OUT/value_maps/KEY.npz`` (removed then), Ray through its
-object store. Jobs come seed by seed, so only a few sets live at a time.
+local pool through ``OUT/value_maps/KEY.npz`` (removed then; one worker keeps
+them in memory instead), Ray through its object store. Jobs come seed by seed,
+so only a few sets live at a time.
 
 **Faults.** A worker killed (``kill -9``, out of memory) costs only the
 simulations it was running: the local pool is started again and those
@@ -37,9 +38,12 @@ from typing import Any, Literal, Protocol
 
 from attentional.errors import AttentionalError, InputError, RunFailed
 from attentional.experiments.config import ExperimentConfig
+from attentional.experiments.provenance import checksum
 from attentional.experiments.sweep.grid import SimulationTask
 from attentional.experiments.sweep.tasks import (
+    FlatValueMaps,
     ValueMapSet,
+    load_set,
     make_set_file,
     set_path,
     simulate,
@@ -111,20 +115,27 @@ class LocalBackend:
     def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
         """Each job in a worker; its value maps made first if no worker made them yet."""
         state = _Sets(out, uses)
-        if self.workers <= 1 or sum(uses.values()) <= 1:
+        workers = min(self.workers, sum(uses.values()))  # no process without a job to run
+        if workers <= 1:  # in this process: the sets stay in memory, no file
+            held: dict[str, tuple[FlatValueMaps, str]] = {}
             for job in jobs:
                 spec = job.value_maps
-                if spec.key not in state.made:
-                    make_set_file(spec, state.path(spec))
-                    state.made.add(spec.key)
-                yield job, _simulate(out, job)
-                state.used(spec)
+                if spec.key not in held:
+                    if spec.key in state.made:  # left by an interrupted run of a pool
+                        held[spec.key] = load_set(state.path(spec))
+                    else:
+                        made = spec.make()
+                        held[spec.key] = made, checksum(made)
+                maps, sha256 = held[spec.key]
+                yield job, simulate(job.config, job.level, job.task, spec.key, maps, sha256)
+                if state.used(spec):
+                    del held[spec.key]
             return
-        scheduler = _Scheduler(state, jobs, self.workers * IN_FLIGHT_PER_WORKER)
+        scheduler = _Scheduler(state, jobs, workers * IN_FLIGHT_PER_WORKER)
         restarts = 0
         while True:
             try:
-                with worker_pool(self.workers) as pool:
+                with worker_pool(workers) as pool:
                     yield from scheduler.run(pool)
                 return
             except BrokenProcessPool:
@@ -156,10 +167,13 @@ class _Sets:
     def path(self, spec: ValueMapSet) -> Path:
         return set_path(self.out, spec.key)
 
-    def used(self, spec: ValueMapSet) -> None:
+    def used(self, spec: ValueMapSet) -> bool:
+        """Note one use; after the last one, remove the set's file and say so."""
         self.left[spec.key] -= 1
         if self.left[spec.key] == 0:
             self.path(spec).unlink(missing_ok=True)
+            return True
+        return False
 
 
 class _Scheduler:

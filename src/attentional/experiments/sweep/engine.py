@@ -27,7 +27,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from attentional.errors import InputError, RunFailed
@@ -40,13 +39,19 @@ from attentional.experiments.provenance import (
     inputs_of,
     write_provenance,
 )
-from attentional.experiments.records import SessionRow
+from attentional.experiments.records import (
+    REDO,
+    RecordError,
+    check_session_record,
+    read_record_file,
+)
 from attentional.experiments.simulation import check_inputs, input_digest
 from attentional.experiments.sweep.backends import Backend, Job
 from attentional.experiments.sweep.grid import GridPoint, SimulationTask, Sweep
 from attentional.experiments.sweep.table import write_tables
-from attentional.experiments.sweep.tasks import VALUE_MAPS, value_map_set
+from attentional.experiments.sweep.tasks import VALUE_MAPS, ValueMapSet, value_map_set
 from attentional.io import is_temporary_of, write_json_atomic
+from attentional.learning.files import EXACT
 
 KIND = "sweep"
 
@@ -82,6 +87,11 @@ class SweepResult:
     ran: int
     reused: int
     value_map_sets: int
+
+    @property
+    def finished(self) -> bool:
+        """Every simulation of the sweep has its record."""
+        return self.summary is not None
 
 
 def has_parquet() -> bool:
@@ -119,25 +129,72 @@ def run_sweep(
     for point in sweep.points:
         check_inputs(point.config)
     with ResultsFolder(out, KIND, OUTPUTS) as folder:
-        _check_same_sweep(folder, sweep)
-        prints = {
-            p.index: fingerprint(p.config, f"{KIND}/{p.level}", input_digest(p.config))
-            for p in sweep.points
-        }
-        points = {p.index: p for p in sweep.points}
-        done = {t.index for t in sweep.tasks() if _has_record(out, points[t.point], t, prints)}
-        folder.claim_records(sweep.settings())
         provenance = _provenance(sweep, invocation)
-        with folder.writing([PROVENANCE]):
-            write_provenance(out, provenance)
-        todo = [task for task in sweep.tasks() if task.index not in done]
-        if limit is not None:
-            todo = todo[:limit]
-        made = _run(sweep, out, backend, todo, prints, show_progress, len(done)) if todo else 0
-        if len(done) + len(todo) < sweep.size:
-            return SweepResult(None, len(todo), len(done), made)
-        summary = _finish(sweep, folder, provenance, prints)
-    return SweepResult(summary, len(todo), len(done), made)
+
+        def started() -> None:
+            with folder.writing([PROVENANCE]):
+                write_provenance(out, provenance)
+
+        result = run_records(sweep, folder, backend, show_progress, limit, started)
+        if not result.finished:
+            return result
+        summary = _finish(sweep, folder, provenance)
+    return SweepResult(summary, result.ran, result.reused, result.value_map_sets)
+
+
+def run_records(
+    sweep: Sweep,
+    folder: ResultsFolder,
+    backend: Callable[[], Backend],
+    show_progress: bool = True,
+    limit: int | None = None,
+    started: Callable[[], None] | None = None,
+) -> SweepResult:
+    """Steps 1 to 4 on a folder this run holds: every record there, checked, or run now.
+
+    An experiment with a fixed grid (Fig. 3's levels) runs on this, then writes
+    its own files from :func:`read_records`.
+
+    Args:
+        sweep: The sweep.
+        folder: The results folder, held.
+        backend: Opens the backend (called only if something is left to run).
+        show_progress: Draw a progress bar.
+        limit: Stop after this many new simulations.
+        started: Called once the records there are known to be this sweep's, before
+            anything runs (to write ``provenance.json``).
+
+    Returns:
+        Its ``summary`` is ``{}`` when every record is there, None if some are not.
+    """
+    out = folder.path
+    _check_same_sweep(folder, sweep)
+    prints = fingerprints(sweep)
+    points = {p.index: p for p in sweep.points}
+    done = {t.index for t in sweep.tasks() if _has_record(out, points[t.point], t, prints)}
+    folder.claim_records(sweep.settings())
+    if started is not None:
+        started()
+    todo = [task for task in sweep.tasks() if task.index not in done]
+    if limit is not None:
+        todo = todo[:limit]
+    made = _run(sweep, out, backend, todo, prints, show_progress, len(done)) if todo else 0
+    finished = len(done) + len(todo) == sweep.size
+    return SweepResult({} if finished else None, len(todo), len(done), made)
+
+
+def fingerprints(sweep: Sweep) -> dict[int, str]:
+    """Each grid point's fingerprint: what its records depend on (its config, level, inputs)."""
+    return {
+        p.index: fingerprint(p.config, f"{KIND}/{p.level}", input_digest(p.config))
+        for p in sweep.points
+    }
+
+
+def read_records(out: Path, sweep: Sweep, point: GridPoint) -> Iterator[dict[str, Any]]:
+    """A grid point's records, in simulation order, read one by one."""
+    for simulation in range(sweep.simulations):
+        yield read_record_file(record_path(out, point.index, simulation))
 
 
 def _run(
@@ -151,13 +208,23 @@ def _run(
 ) -> int:
     points = {point.index: point for point in sweep.points}
     levels = _learned_levels(sweep)
-    jobs = []
-    for task in sorted(todo, key=lambda t: (t.simulation, t.point)):  # seed by seed
+    specs: dict[tuple[str, int | None], ValueMapSet] = {}
+
+    def set_of(task: SimulationTask) -> ValueMapSet:
+        """The task's set, made once per training and seed (its key is costly)."""
         point = points[task.point]
-        spec = value_map_set(point.config, point.level, task.seed, levels[_training_of(point)])
-        jobs.append(Job(point.config, point.level, task, spec))
-    uses = Counter(job.value_maps.key for job in jobs)
+        training = _training_of(point)
+        seed = None if point.level == EXACT else task.seed
+        if (training, seed) not in specs:
+            specs[training, seed] = value_map_set(
+                point.config, point.level, task.seed, levels[training]
+            )
+        return specs[training, seed]
+
+    todo = sorted(todo, key=lambda t: (t.simulation, t.point))  # seed by seed
+    uses = Counter(set_of(task).key for task in todo)
     _remove_unused_sets(out, set(uses))
+    jobs = (Job(points[t.point].config, points[t.point].level, t, set_of(t)) for t in todo)
     progress = Progress(
         TextColumn(KIND),
         BarColumn(),
@@ -169,7 +236,7 @@ def _run(
     try:
         with progress:
             bar = progress.add_task(KIND, total=sweep.size, completed=already)
-            for job, record in opened.run(iter(jobs), dict(uses), out):
+            for job, record in opened.run(jobs, dict(uses), out):
                 record = {"fingerprint": prints[job.task.point], **record}
                 write_json_atomic(record_path(out, job.task.point, job.task.simulation), record)
                 progress.advance(bar)
@@ -215,16 +282,13 @@ def _remove_unused_sets(out: Path, keys: set[str]) -> None:
                 entry.unlink(missing_ok=True)
 
 
-def _finish(
-    sweep: Sweep, folder: ResultsFolder, provenance: Provenance, prints: dict[int, str]
-) -> dict[str, Any]:
+def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> dict[str, Any]:
     out = folder.path
     sets: dict[str, str] = {}
 
     def records(point: GridPoint) -> Iterator[dict[str, Any]]:
-        for simulation in range(sweep.simulations):
-            record = _read(record_path(out, point.index, simulation))
-            used = record.get("value_maps", {})
+        for record in read_records(out, sweep, point):
+            used = record["value_maps"]
             sets[used["set"]] = used["sha256"]
             yield record
 
@@ -260,45 +324,17 @@ def _has_record(out: Path, point: GridPoint, task: SimulationTask, prints: dict[
     path = record_path(out, task.point, task.simulation)
     if not (path.exists() or path.is_symlink()):
         return False
-    record = _read(path)
-    redo = "delete it to run that simulation again"
+    record = read_record_file(path)
     if record.get("fingerprint") != prints[point.index]:
-        raise InputError(path, "was written by another sweep; use another --out or delete it")
-    for key, expected in (
-        ("point", point.index),
-        ("simulation", task.simulation),
-        ("seed", task.seed),
-    ):
-        value = record.get(key)
-        if type(value) is not int or value != expected:
-            raise InputError(path, f"{key}: expected {expected}, found {value!r}; {redo}")
-    used = record.get("value_maps")
-    if not (
-        isinstance(used, dict) and all(isinstance(used.get(k), str) for k in ("set", "sha256"))
-    ):
-        raise InputError(path, f"value_maps: expected its set and checksum; {redo}")
-    try:
-        SessionRow.model_validate(record.get("session"))
-    except ValidationError as error:
-        first = error.errors()[0]
-        where = ".".join(str(part) for part in ("session", *first["loc"]))
         raise InputError(
-            path, f"not a record this sweep can use ({where}: {first['msg']}); {redo}"
-        ) from None
+            path, "was written by a run with another configuration; use another --out or delete it"
+        )
+    expected = {"point": point.index, "simulation": task.simulation, "seed": task.seed}
+    try:
+        check_session_record(record, expected)
+    except RecordError as error:
+        raise InputError(path, f"not a record this run can use ({error}); {REDO}") from None
     return True
-
-
-def _read(path: Path) -> dict[str, Any]:
-    redo = "delete it to run that simulation again"
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as error:
-        raise InputError(
-            path, f"not a simulation record ({type(error).__name__}); {redo}"
-        ) from None
-    if not isinstance(record, dict):
-        raise InputError(path, f"not a simulation record (not a JSON object); {redo}")
-    return record
 
 
 def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
@@ -306,14 +342,19 @@ def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
     before = folder.settings
     if before is None:
         return
+    if "sweep" not in before:
+        raise InputError(
+            folder.path, "holds records of an older version of this run; use another --out"
+        )
     now = sweep.settings()
     old_grid, new_grid = before.get("sweep", {}), now["sweep"]
     for key in [*old_grid, *(k for k in new_grid if k not in old_grid)]:
         if old_grid.get(key) != new_grid.get(key):
             raise InputError(
                 folder.path,
-                f"holds another sweep ([sweep] {json.dumps(key)}: {_shown(old_grid.get(key))}"
-                f" there, {_shown(new_grid.get(key))} here); use another --out",
+                f"holds the records of another configuration ([sweep] {json.dumps(key)}:"
+                f" {_shown(old_grid.get(key))} there, {_shown(new_grid.get(key))} here);"
+                " use another --out",
             )
     old, new = before.get("config", {}), now["config"]
     for section in sorted(set(old) | set(new)):
@@ -324,8 +365,8 @@ def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
             if _normal(a.get(key)) != _normal(b.get(key)):
                 raise InputError(
                     folder.path,
-                    f"holds another sweep ({section}.{key}: {_shown(a.get(key))} there,"
-                    f" {_shown(b.get(key))} here); use another --out",
+                    f"holds the records of another configuration ({section}.{key}:"
+                    f" {_shown(a.get(key))} there, {_shown(b.get(key))} here); use another --out",
                 )
 
 
