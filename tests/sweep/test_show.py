@@ -62,8 +62,10 @@ def test_fig3_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     assert provenance["kind"] == "fig3"
     assert provenance["overrides"] == ["world.max_steps=200"]
     assert sorted(name.split("-")[0] for name in provenance["value_maps"]) == ["exact", "seed0"]
+    assert provenance["sweep"] == {"level": [100, 200, 300, 400, "exact"]}
     lines = _shown(out, capsys)
-    assert lines[1] == "status: finished; simulation records: 1 of 1"
+    assert lines[1] == "status: finished; simulation records: 5 of 5"  # a session per level
+    assert lines[2] == 'grid (5 points): "level" = [100, 200, 300, 400, "exact"]'
     assert "  world.max_steps = 200" in lines
     assert lines[-1] == (
         f"rerun: attentional experiment fig3 --out {out} --set world.max_steps=200"

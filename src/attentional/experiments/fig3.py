@@ -125,7 +125,7 @@ def run_fig3(
     with ResultsFolder(out, "fig3", FIG3_OUTPUTS) as folder:
 
         def started() -> None:
-            record_provenance(folder, "fig3", config, invocation)
+            record_provenance(folder, "fig3", config, invocation, extra=_grid(sweep))
 
         result = run_records(
             sweep,
@@ -138,6 +138,10 @@ def run_fig3(
         if not result.finished:
             return None
         return _fig3_folder(config, sweep, folder, invocation)
+
+
+def _grid(sweep: Sweep) -> dict[str, Any]:
+    return {"sweep": {key: list(values) for key, values in sweep.axes}}
 
 
 def fig3_records(out: Path, sweep: Sweep) -> tuple[list[dict[str, Any]], dict[str, str]]:
@@ -174,7 +178,8 @@ def _fig3_folder(
     exact_value_maps(_layout(config.experiment.layout), config.training, config.world, exact)
     with final_writes(folder, FIG3_OUTPUTS, config.to_toml(), summary):
         _write_fig3(config, out, rows, summary, exact)
-        write_provenance(folder.path, provenance_of("fig3", config, invocation, sums))
+        provenance = provenance_of("fig3", config, invocation, sums, extra=_grid(sweep))
+        write_provenance(folder.path, provenance)
     return summary
 
 

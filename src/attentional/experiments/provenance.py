@@ -133,6 +133,7 @@ def provenance_of(
     value_maps: dict[str, str] | None = None,
     layout: Any = None,
     goals: str | None = None,
+    extra: dict[str, Any] | None = None,
 ) -> Provenance:
     """The provenance of a command's folder.
 
@@ -143,6 +144,7 @@ def provenance_of(
         value_maps: Checksums (:func:`checksum`) of the value maps used, by name.
         layout: The :class:`~attentional.world.layout.Layout` used (default: the config's).
         goals: The goals tree file used (default: the config's).
+        extra: What else the kind of run records (``{"sweep": grid}`` for a fixed grid).
     """
     if layout is not None:
         layouts = {layout.name: layout.content_hash()}
@@ -156,6 +158,7 @@ def provenance_of(
         layouts,
         tree,
         dict(value_maps or {}),
+        dict(extra or {}),
     )
 
 
