@@ -28,7 +28,7 @@ GRID = """
 level = [400, "exact"]
 """
 
-TABLES = ("sweep.csv", "sweep.parquet", "points.csv", "summary.json", "config.toml")
+TABLES = ("sweep.csv", "sweep.parquet", "points.csv", "sweep.png", "summary.json", "config.toml")
 """The files of a finished sweep that must not depend on how it ran."""
 
 

@@ -323,6 +323,7 @@ def _rules_flag(rules: str | None) -> list[str]:
 
 @experiment_app.command("compare", short_help="The arbitration rules side by side (SPEC 5.1).")
 def compare(
+    ctx: typer.Context,
     out: OutOption = Path("runs/compare"),
     rules: Annotated[
         str | None,
@@ -342,7 +343,7 @@ def compare(
     resolved = _config(config, [*(set_ or []), *_rules_flag(rules)], simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_compare(resolved, out, _workers(workers))
+    summary = run_compare(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
     timing = {row["rule"]: row for row in summary["timing"]}

@@ -73,7 +73,7 @@ def _print(checked: Any, summary: dict[str, Any], out: Path, elapsed: float, res
             *(str(entry[key]) for key in keys),
             entry["level"],
             _with_interval(entry, "full_sessions"),
-            _with_interval(entry, "deliveries"),
+            _number(entry["deliveries"]),
             _number(entry["depleted"]),
             _with_interval(entry, "collisions_per_1000_steps"),
             _number(entry["steps"], 0),

@@ -43,6 +43,15 @@ from attentional.experiments.compare_report import (
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import RecordCheck, Task, run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
+from attentional.experiments.provenance import (
+    PROVENANCE,
+    Invocation,
+    checksum,
+    learned_checksums,
+    provenance_of,
+    record_provenance,
+    write_provenance,
+)
 from attentional.experiments.records import check_record
 from attentional.experiments.session import run_session
 from attentional.experiments.simulation import (
@@ -72,6 +81,7 @@ OUTPUTS = (
     "compare.png",
     "timing.csv",
     "timing.md",
+    PROVENANCE,
     RECORDS,
 )
 """What the comparison writes into its results folder."""
@@ -132,6 +142,7 @@ def _main_task(
             **_run_rules(config, seed, "default", {str(iterations): learned, EXACT: exact_maps}),
             **_run_rules(config, seed, "scaled", {EXACT: scaled_maps(config, exact_maps)}),
         },
+        "value_maps": checksum(learned),
     }
 
 
@@ -216,7 +227,11 @@ def check_compare_inputs(config: ExperimentConfig) -> None:
 
 
 def run_compare(
-    config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
+    config: ExperimentConfig,
+    out: Path,
+    workers: int,
+    show_progress: bool = True,
+    invocation: Invocation | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the comparison and write its results folder.
 
@@ -227,6 +242,7 @@ def run_compare(
         out: The results folder.
         workers: Processes to use.
         show_progress: Draw progress bars.
+        invocation: The command line, for ``provenance.json``.
 
     Returns:
         The summary written to ``summary.json``.
@@ -236,7 +252,7 @@ def run_compare(
     )
     check_compare_inputs(config)
     with ResultsFolder(out, "compare", OUTPUTS) as folder:
-        return _compare_folder(config, folder, workers, show_progress)
+        return _compare_folder(config, folder, workers, show_progress, invocation)
 
 
 def _checker(config: ExperimentConfig, studies: tuple[str, ...]) -> RecordCheck:
@@ -251,12 +267,21 @@ def _checker(config: ExperimentConfig, studies: tuple[str, ...]) -> RecordCheck:
 
 
 def _compare_folder(
-    config: ExperimentConfig, folder: ResultsFolder, workers: int, show_progress: bool
+    config: ExperimentConfig,
+    folder: ResultsFolder,
+    workers: int,
+    show_progress: bool,
+    invocation: Invocation | None,
 ) -> dict[str, Any]:
     out = folder.path
     # The exact value maps of the layout are the same for every simulation: made once, here.
     exact = ExactValueMapCache()
-    exact_value_maps(_layout(config.experiment.layout), config.training, config.world, exact)
+    exact_maps = exact_value_maps(
+        _layout(config.experiment.layout), config.training, config.world, exact
+    )
+    sums = {EXACT: checksum(exact_maps)}
+    if folder.settings is None:  # a new folder: say what it is before any record lands
+        record_provenance(folder, "compare", config, invocation, sums)
     main = run_all(
         config,
         folder,
@@ -297,9 +322,11 @@ def _compare_folder(
         )
     summary = summarise(config, records, skipped)
     timing = time_decisions(config, exact)
+    sums.update(learned_checksums(main))
     with final_writes(folder, OUTPUTS, config.to_toml(), summary):
         write_report(config, records, summary, out)
         timing_rows = write_timing(timing, out)
+        write_provenance(out, provenance_of("compare", config, invocation, sums))
     return {**summary, "timing": timing_rows}
 
 

@@ -11,7 +11,8 @@
 4. runs them on the backend and writes each record atomically as it lands (the
    driver keeps none of them);
 5. when all are there, writes the tables from the records, one by one
-   (:mod:`.table`), ``provenance.json``, ``config.toml`` and ``summary.json`` last.
+   (:mod:`.table`), ``sweep.png``, ``provenance.json``, ``config.toml`` and
+   ``summary.json`` last.
 
 The files depend only on the sweep: not on the backend, the number of workers,
 or how often the run was interrupted.
@@ -47,7 +48,7 @@ from attentional.experiments.records import (
 )
 from attentional.experiments.simulation import check_inputs, input_digest
 from attentional.experiments.sweep.backends import Backend, Job
-from attentional.experiments.sweep.grid import GridPoint, SimulationTask, Sweep
+from attentional.experiments.sweep.grid import LEVEL, GridPoint, SimulationTask, Sweep
 from attentional.experiments.sweep.table import write_tables
 from attentional.experiments.sweep.tasks import VALUE_MAPS, ValueMapSet, value_map_set
 from attentional.io import is_temporary_of, write_json_atomic
@@ -61,6 +62,7 @@ OUTPUTS = (
     "sweep.csv",
     "sweep.parquet",
     "points.csv",
+    "sweep.png",
     "summary.json",
     RECORDS,
 )
@@ -297,6 +299,10 @@ def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> dict
     summary: dict[str, Any] = {"simulations": sweep.size, "points": len(sweep.points)}
     with final_writes(folder, outputs, sweep.to_toml(), summary):
         table = write_tables(sweep, records, out, parquet)
+        from attentional.viz.sweep_plot import sweep as draw
+
+        keys = [key for key in sweep.grid_keys() if key != LEVEL]
+        draw(table, keys, out / "sweep.png", sweep.simulations)
         summary["grid"] = {key: list(values) for key, values in sweep.axes}
         summary["point_summaries"] = table
         provenance.value_maps = sets
