@@ -9,6 +9,7 @@ from pathlib import Path
 from attentional.agent.tree import load_tree
 from attentional.cli import main
 from attentional.experiments.ablations import COLUMNS, VARIANTS
+from attentional.experiments.provenance import describe
 
 
 def test_the_rows_are_the_default_and_one_change_each() -> None:
@@ -46,3 +47,7 @@ def test_the_experiment_writes_its_table(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text("utf-8"))
     assert len(summary["ablations"]) == len(rows)
     assert (out / "ablations.md").read_text("utf-8").count("\n") == len(rows) + 2
+    provenance = json.loads((out / "provenance.json").read_text("utf-8"))
+    assert provenance["kind"] == "ablations"
+    assert sorted(provenance["value_maps"]) == ["exact", "seed0", "seed1"]
+    assert describe(out)[1] == "status: finished; simulation records: 2 of 2"

@@ -288,3 +288,13 @@ def test_bad_compare_input_is_one_line(
     assert status == 2
     assert err.count("\n") == 1 and "Traceback" not in err
     assert expected in err
+
+
+def test_the_folder_says_what_made_it(compare_one: Path) -> None:
+    from attentional.experiments.provenance import describe
+
+    provenance = json.loads((compare_one / "provenance.json").read_text("utf-8"))
+    assert provenance["kind"] == "compare"
+    assert "exact" in provenance["value_maps"]
+    assert describe(compare_one)[0].startswith(f"{compare_one}: compare (attentional ")
+    assert describe(compare_one)[-1].startswith("rerun: attentional experiment compare --out")

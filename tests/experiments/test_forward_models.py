@@ -14,6 +14,7 @@ from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.cli import main
 from attentional.experiments.config import load_config
+from attentional.experiments.provenance import describe
 from attentional.experiments.session import ExperienceChain, run_session
 from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, layout_of, value_maps_of
@@ -80,6 +81,13 @@ def test_the_experiment_writes_its_folder(tmp_path: Path) -> None:
     assert load_config(out / "config.toml").experiment.experience_levels == (0, 50)
     assert (out / "forward_models.png").read_bytes()[:8] == PNG_MAGIC
     assert (out / "forward_models.md").read_text("utf-8").startswith("| world | learning")
+    provenance = json.loads((out / "provenance.json").read_text("utf-8"))
+    assert provenance["kind"] == "forward-models"
+    assert provenance["overrides"] == args[-3::2]  # the two --set, as given
+    assert sorted(provenance["value_maps"]) == ["seed0", "seed1"]
+    lines = describe(out)
+    assert lines[1] == "status: finished; simulation records: 2 of 2"
+    assert lines[-1].startswith("rerun: attentional experiment forward-models --out")
 
 
 @pytest.mark.parametrize("mode", ["attention", "none"])

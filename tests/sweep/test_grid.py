@@ -114,3 +114,20 @@ def test_a_bad_combination_names_the_point(tmp_path: Path) -> None:
         InputError, match=r'"agent.attention_range" = 2, "training.attention_range" = 3'
     ):
         load_sweep(write_sweep(tmp_path, grid))
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--backend", "spark"], "--backend: unknown backend 'spark' (known: local, ray)\n"),
+        (["--address", "auto"], "--address: is for --backend ray\n"),
+    ],
+)
+def test_a_bad_backend_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    path = write_sweep(tmp_path)
+    capsys.readouterr()
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), *flags]) == 2
+    assert capsys.readouterr().err == message
+    assert not (tmp_path / "out").exists()
