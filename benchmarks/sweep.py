@@ -30,6 +30,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 SMALL = """\
 [experiment]
@@ -75,6 +76,10 @@ def _sweep(folder: Path, text: str) -> Path:
     return path
 
 
+REPEATS = 2
+"""Each side is timed this many times, alternately; the fastest counts (a shared machine)."""
+
+
 def engine_against_loop(folder: Path, simulations: int) -> float:
     from attentional.experiments.sweep.backends import LocalBackend
     from attentional.experiments.sweep.engine import run_sweep
@@ -83,52 +88,90 @@ def engine_against_loop(folder: Path, simulations: int) -> float:
 
     sweep = load_sweep(_sweep(folder, SMALL.format(seeds=simulations // 2)))
     points = {point.index: point for point in sweep.points}
-    started = time.perf_counter()
-    sets = {}
-    for task in sweep.tasks():
-        point = points[task.point]
-        spec = value_map_set(point.config, point.level, task.seed, (400,))
-        if spec.key not in sets:
-            sets[spec.key] = spec.make()
-        simulate(point.config, point.level, task, spec.key, sets[spec.key])
-    loop = time.perf_counter() - started
-    started = time.perf_counter()
-    run_sweep(sweep, folder / "engine", lambda: LocalBackend(1), show_progress=False)
-    engine = time.perf_counter() - started
+
+    def loop() -> None:
+        sets = {}
+        for task in sweep.tasks():
+            point = points[task.point]
+            spec = value_map_set(point.config, point.level, task.seed, (400,))
+            if spec.key not in sets:
+                sets[spec.key] = spec.make()
+            simulate(point.config, point.level, task, spec.key, sets[spec.key])
+
+    def engine(run: int) -> None:
+        out = folder / f"engine-{run}"
+        run_sweep(sweep, out, lambda: LocalBackend(1), show_progress=False)
+
+    warm = load_sweep(_sweep(folder / "warm", SMALL.format(seeds=1)))  # compiles, caches
+    run_sweep(warm, folder / "warm" / "out", lambda: LocalBackend(1), show_progress=False)
+    loops, engines = [], []
+    for run in range(REPEATS):
+        loops.append(_timed(loop))
+        engines.append(_timed(lambda run=run: engine(run)))
+    best_loop, best_engine = min(loops), min(engines)
     print(
-        f"{sweep.size} simulations, in this process: plain loop {loop:.1f} s, engine {engine:.1f} s"
+        f"{sweep.size} simulations, in this process: plain loop {best_loop:.1f} s, engine"
+        f" {best_engine:.1f} s (fastest of {REPEATS} each)"
     )
-    print(f"  ratio engine / loop: {engine / loop:.2f} (1.00: no overhead)")
-    return engine / loop
+    print(f"  ratio engine / loop: {best_engine / best_loop:.2f} (1.00: no overhead)")
+    return best_engine / best_loop
+
+
+def _timed(work: Any) -> float:
+    started = time.perf_counter()
+    work()
+    return time.perf_counter() - started
 
 
 def ray_against_local(folder: Path, simulations: int) -> float:
-    from attentional.experiments.sweep.backends import LocalBackend, RayBackend
+    from attentional.experiments.sweep.backends import LocalBackend
     from attentional.experiments.sweep.engine import run_sweep
     from attentional.experiments.sweep.grid import load_sweep
+    from attentional.experiments.sweep.ray_backend import RayBackend
 
     sweep = load_sweep(_sweep(folder, SMALL.format(seeds=simulations // 2)))
     started = time.perf_counter()
-    run_sweep(sweep, folder / "local", lambda: LocalBackend(2), show_progress=False)
-    local = time.perf_counter() - started
-    started = time.perf_counter()
     backend = RayBackend(2, None)
     startup = time.perf_counter() - started
+    locals_, rays = [], []
     try:
-        started = time.perf_counter()
-        run_sweep(sweep, folder / "ray", lambda: backend, show_progress=False)
-        ray = time.perf_counter() - started
+        for run in range(REPEATS):
+            out = folder / f"local-{run}"
+            locals_.append(
+                _timed(lambda out=out: run_sweep(sweep, out, lambda: LocalBackend(2), None, False))
+            )
+            out = folder / f"ray-{run}"
+            rays.append(
+                _timed(
+                    lambda out=out: run_sweep(sweep, out, lambda: _KeptOpen(backend), None, False)
+                )
+            )
     finally:
         backend.close()
-    same = (folder / "local" / "sweep.csv").read_bytes() == (
-        folder / "ray" / "sweep.csv"
+    same = (folder / "local-0" / "sweep.csv").read_bytes() == (
+        folder / "ray-0" / "sweep.csv"
     ).read_bytes()
+    local, ray = min(locals_), min(rays)
     print(
         f"{sweep.size} simulations, 2 workers: local pool {local:.1f} s, Ray {ray:.1f} s"
-        f" (+ {startup:.1f} s to start its head); same table: {same}"
+        f" (fastest of {REPEATS} each; + {startup:.1f} s to start Ray's head once); same"
+        f" table: {same}"
     )
     print(f"  ratio Ray / local: {ray / local:.2f} (goal: <= 1.15)")
     return ray / local
+
+
+class _KeptOpen:
+    """A backend whose ``close`` does nothing (so that two runs share one Ray head)."""
+
+    def __init__(self, backend: Any) -> None:
+        self.backend = backend
+
+    def run(self, *args: Any) -> Any:
+        return self.backend.run(*args)
+
+    def close(self) -> None:
+        pass
 
 
 def peak_memory(simulations: int) -> None:

@@ -20,7 +20,7 @@ pytest.importorskip("ray")
 @pytest.fixture(scope="module")
 def ray_head() -> Iterator[tuple[str, int]]:
     """``ray start --head`` on 127.0.0.1 with 2 CPUs: its address and process id."""
-    from attentional.experiments.sweep.backends import _start_head, _stop_head
+    from attentional.experiments.sweep.ray_backend import _start_head, _stop_head
 
     head, address = _start_head(2)
     try:

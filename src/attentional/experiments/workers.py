@@ -103,6 +103,11 @@ def _die_with_parent(parent: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent,), name="watch-parent", daemon=True).start()
 
 
+def set_parent_death_signal(signum: int) -> None:
+    """Ask Linux to send ``signum`` to this process when its parent dies (elsewhere: nothing)."""
+    _set_parent_death_signal(signum)
+
+
 def _set_parent_death_signal(signum: int) -> None:
     if not sys.platform.startswith("linux"):
         return

@@ -21,14 +21,6 @@ so), and on an existing cluster Ray ends the tasks of a driver that is gone.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import signal
-import socket
-import subprocess
-import sys
-import threading
-import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -36,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, Protocol
 
-from attentional.errors import AttentionalError, InputError, RunFailed
+from attentional.errors import InputError, RunFailed
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.provenance import checksum
 from attentional.experiments.sweep.grid import SimulationTask
@@ -49,15 +41,12 @@ from attentional.experiments.sweep.tasks import (
     simulate,
     simulate_from_file,
 )
-from attentional.experiments.workers import _set_parent_death_signal, signals_held, worker_pool
+from attentional.experiments.workers import signals_held, worker_pool
 
 BackendName = Literal["local", "ray"]
 
 RESTARTS = 3
 """How often the local pool is started again after a worker was killed, in one run."""
-
-RAY_RETRIES = 3
-"""How often Ray runs a task again whose worker died."""
 
 IN_FLIGHT_PER_WORKER = 2
 """Jobs submitted ahead per worker: enough to keep it busy, few enough to bound memory."""
@@ -96,6 +85,8 @@ def open_backend(name: BackendName, workers: int, address: str | None = None) ->
         InputError: If Ray is asked for and is not installed, or its cluster cannot be reached.
     """
     if name == "ray":
+        from attentional.experiments.sweep.ray_backend import RayBackend
+
         return RayBackend(workers, address)
     if address is not None:
         raise InputError("--address", "is for --backend ray")
@@ -247,189 +238,3 @@ class _Scheduler:
             if spec.key not in self.making:
                 self.making.add(spec.key)
                 submit(("set", spec))
-
-
-class RayBackend:
-    """Tasks on a Ray cluster: a local one with ``workers`` CPUs, or ``address``'s.
-
-    Value-map sets go through Ray's object store: each is made by one task, and the
-    simulations that use it take it from there. On an existing cluster the layout
-    and goals files named in the config must be readable at the same paths on every
-    node, with the same version of this package installed.
-
-    Without ``address``, the local Ray is a head of its own (``ray start --head
-    --block`` on a free loopback port, in a session of its own) that Linux stops
-    when this process dies, however it dies: its ``ray start`` then shuts down
-    every process of that Ray (a Ray started inside this process by ``ray.init``
-    would leave its agents running after a ``kill -9``).
-    """
-
-    def __init__(self, workers: int, address: str | None) -> None:
-        try:
-            import ray
-        except ImportError:
-            raise InputError(
-                "--backend ray", "Ray is not installed (pip install -e '.[ray]')"
-            ) from None
-        self._ray = ray
-        self._head: subprocess.Popen[str] | None = None
-        where = f"--address {address}" if address else "--backend ray"
-        options: dict[str, Any] = {"log_to_driver": False, "logging_level": "ERROR"}
-        try:
-            if address is None:
-                self._head, address = _start_head(workers)
-                options["_node_ip_address"] = LOOPBACK
-            with _handlers_kept():
-                ray.init(address=address, **options)
-        except (ConnectionError, RuntimeError, ValueError, OSError) as error:
-            self.close()
-            raise InputError(where, f"cannot start or reach Ray: {_first_line(error)}") from None
-        except BaseException:
-            self.close()
-            raise
-        self._cpus = max(1, int(ray.cluster_resources().get("CPU", workers)))
-        self._make = ray.remote(max_retries=RAY_RETRIES)(_make_set)
-        self._simulate = ray.remote(max_retries=RAY_RETRIES)(simulate)
-
-    def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
-        """One task per job (and per set), ``IN_FLIGHT_PER_WORKER`` per CPU at a time."""
-        window = self._cpus * IN_FLIGHT_PER_WORKER
-        left = dict(uses)
-        sets: dict[str, Any] = {}
-        pending: dict[Any, Job] = {}
-        while True:
-            while len(pending) < window:
-                job = next(jobs, None)
-                if job is None:
-                    break
-                spec = job.value_maps
-                if spec.key not in sets:
-                    sets[spec.key] = self._make.remote(spec)
-                ref = self._simulate.remote(
-                    job.config, job.level, job.task, spec.key, sets[spec.key]
-                )
-                pending[ref] = job
-            if not pending:
-                return
-            done, _ = self._ray.wait(list(pending), num_returns=1)
-            for ref in done:
-                job = pending.pop(ref)
-                yield job, self._get(ref)
-                key = job.value_maps.key
-                left[key] -= 1
-                if left[key] == 0:
-                    del sets[key]  # the object store may let it go
-
-    def _get(self, ref: Any) -> Any:
-        ray = self._ray
-        try:
-            return ray.get(ref)
-        except ray.exceptions.RayTaskError as error:
-            cause = error.as_instanceof_cause()
-            if isinstance(cause, AttentionalError):
-                raise cause from None
-            raise
-        except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError) as error:
-            raise RunFailed(
-                f"a Ray worker died {RAY_RETRIES + 1} times ({_first_line(error)}); the finished"
-                " simulations are kept: run the same command again to resume"
-            ) from None
-
-    def close(self) -> None:
-        """Disconnect, and stop the local Ray head if this process started one."""
-        with contextlib.suppress(Exception):
-            self._ray.shutdown()
-        head, self._head = self._head, None
-        if head is not None:
-            _stop_head(head)
-
-
-LOOPBACK = "127.0.0.1"
-"""The address of a local Ray head: nothing of it listens beyond this machine."""
-
-HEAD_START_SECONDS = 120.0
-"""How long a local Ray head may take to start."""
-
-
-def _start_head(cpus: int) -> tuple[subprocess.Popen[str], str]:
-    """A local Ray head with ``cpus`` CPUs on a free loopback port, that dies with this process."""
-    with socket.socket() as probe:
-        probe.bind((LOOPBACK, 0))
-        port = probe.getsockname()[1]
-    command = [sys.executable, "-m", "ray.scripts.scripts", "start", "--head", "--block"]
-    command += ["--node-ip-address", LOOPBACK, "--port", str(port), "--num-cpus", str(cpus)]
-    command += ["--include-dashboard", "false", "--disable-usage-stats"]
-    head = subprocess.Popen(
-        command,
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # Ctrl-C at the terminal is this process's to handle
-        preexec_fn=_head_dies_with_parent,
-    )
-    assert head.stdout is not None
-    deadline = time.monotonic() + HEAD_START_SECONDS
-    lines = []
-    for line in head.stdout:
-        lines.append(line.strip())
-        if "Ray runtime started" in line:
-            break
-        if time.monotonic() > deadline:
-            break
-    else:
-        _stop_head(head)
-        raise RuntimeError(next((t for t in reversed(lines) if t), "ray start ended"))
-    threading.Thread(target=_drain, args=(head.stdout,), daemon=True).start()
-    return head, f"{LOOPBACK}:{port}"
-
-
-@contextlib.contextmanager
-def _handlers_kept() -> Iterator[None]:
-    """Keep this process's SIGTERM and SIGINT handlers across ``ray.init``.
-
-    Ray installs its own for the driver, which abort the process with a stack dump;
-    the command line's own (stop as Ctrl-C does: one line, status 143) stay instead.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    kept = {signum: signal.getsignal(signum) for signum in (signal.SIGTERM, signal.SIGINT)}
-    try:
-        yield
-    finally:
-        for signum, handler in kept.items():
-            if handler is not None:
-                signal.signal(signum, handler)
-
-
-def _head_dies_with_parent() -> None:
-    """In the head's process, before ``ray start`` runs: SIGTERM when its parent dies."""
-    _set_parent_death_signal(signal.SIGTERM)
-
-
-def _drain(stream: Any) -> None:
-    """Read the head's output to its end (a full pipe would stop it)."""
-    for _ in stream:
-        pass
-
-
-def _stop_head(head: subprocess.Popen[str]) -> None:
-    """End ``ray start --block`` (it stops its Ray), then anything left in its session."""
-    with contextlib.suppress(OSError):
-        head.terminate()
-    with contextlib.suppress(subprocess.TimeoutExpired):
-        head.wait(timeout=30)
-    with contextlib.suppress(OSError):
-        os.killpg(head.pid, signal.SIGKILL)
-    with contextlib.suppress(subprocess.TimeoutExpired):
-        head.wait(timeout=5)
-
-
-def _make_set(spec: ValueMapSet) -> Any:
-    return spec.make()
-
-
-def _first_line(error: BaseException) -> str:
-    text = str(error).strip() or type(error).__name__
-    return text.splitlines()[0]
