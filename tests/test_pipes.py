@@ -30,7 +30,7 @@ def _piped(path: Path) -> None:
     ("name", "message"),
     [
         (
-            "simulations/sim-00000.json",
+            "simulations/sim-00000-00000.json",
             "not a simulation record (not a regular file); delete it to run that simulation again",
         ),
         (

@@ -11,6 +11,7 @@ import pytest
 
 from attentional.cli import main
 from attentional.experiments.folder import LOCK_FILE, MANIFEST_FILE
+from attentional.experiments.provenance import PROVENANCE
 from attentional.experiments.session_folder import SESSION_OUTPUTS
 from attentional.experiments.trace import load_trace
 from tests.agent.conftest import LANE
@@ -50,7 +51,8 @@ def _names(folder: Path) -> set[str]:
 
 
 def test_the_folder_holds_what_an_experiment_writes(run: Path) -> None:
-    assert _names(run) == {*SESSION_OUTPUTS, LOCK_FILE, MANIFEST_FILE}  # no temporary left
+    # no temporary left; provenance.json: what made the folder
+    assert _names(run) == {*SESSION_OUTPUTS, PROVENANCE, LOCK_FILE, MANIFEST_FILE}
     assert set(SESSION_OUTPUTS) == {
         "config.toml",
         "summary.json",
@@ -67,7 +69,8 @@ def test_the_folder_holds_what_an_experiment_writes(run: Path) -> None:
     assert len(trace["energy"]) == summary["steps"]
     manifest = json.loads((run / MANIFEST_FILE).read_text(encoding="utf-8"))
     assert manifest["kind"] == "simulate"
-    assert set(manifest["files"]) == set(SESSION_OUTPUTS) and manifest["pending"] == []
+    assert set(manifest["files"]) == {*SESSION_OUTPUTS, PROVENANCE}
+    assert manifest["pending"] == []
 
 
 def test_config_toml_holds_the_world_and_agent_the_session_used(run: Path) -> None:
@@ -114,9 +117,10 @@ def test_no_html_and_no_plots_leave_them_out(lane: tuple[Path, Path], tmp_path: 
     assert "replay.html" not in _names(out)
     assert {"trajectory.png", "attention.png", "config.toml", "summary.json"} <= _names(out)
     assert _simulate(lane, out, "--no-plots", "--no-html") == 0
-    assert _names(out) == {"config.toml", "summary.json", "trace.npz", LOCK_FILE, MANIFEST_FILE}
+    kept = {"config.toml", "summary.json", "trace.npz", PROVENANCE}
+    assert _names(out) == {*kept, LOCK_FILE, MANIFEST_FILE}
     manifest = json.loads((out / MANIFEST_FILE).read_text(encoding="utf-8"))
-    assert set(manifest["files"]) == {"config.toml", "summary.json", "trace.npz"}
+    assert set(manifest["files"]) == kept
 
 
 def test_a_rerun_without_the_page_removes_the_earlier_one(

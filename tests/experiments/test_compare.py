@@ -404,3 +404,13 @@ def test_a_ppo_policy_gets_a_row_of_its_own(
 def test_ppo_in_the_rules_says_where_its_policy_goes() -> None:
     with pytest.raises(InputError, match=r"compare\.rules: ppo is not a rule: name its policy"):
         resolved_rules(load_config(None, ['compare.rules=["ppo"]']))
+
+
+def test_the_folder_says_what_made_it(compare_one: Path) -> None:
+    from attentional.experiments.provenance import describe
+
+    provenance = json.loads((compare_one / "provenance.json").read_text("utf-8"))
+    assert provenance["kind"] == "compare"
+    assert "exact" in provenance["value_maps"]
+    assert describe(compare_one)[0].startswith(f"{compare_one}: compare (attentional ")
+    assert describe(compare_one)[-1].startswith("rerun: attentional experiment compare --out")

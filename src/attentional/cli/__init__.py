@@ -23,7 +23,9 @@ from attentional.cli.config import config_app
 from attentional.cli.experiment import experiment_app
 from attentional.cli.replay import replay
 from attentional.cli.rollout import rollout
+from attentional.cli.show import show
 from attentional.cli.simulate import simulate
+from attentional.cli.sweep import sweep
 from attentional.cli.train import train
 from attentional.cli.value_maps import value_maps_app
 from attentional.cli.world import world_app
@@ -95,6 +97,8 @@ app.add_typer(config_app, name="config")
 app.add_typer(
     baseline_app, name="baseline", short_help="Train the deep-RL point of reference (PPO)."
 )
+app.command("sweep", short_help="A grid over config fields crossed with seeds; one table.")(sweep)
+app.command("show", short_help="What a results folder is and the command that reruns it.")(show)
 
 
 def _terminated(signum: int, frame: FrameType | None) -> None:
@@ -129,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
         return _main(argv)
 
 
-RESUMABLE = ("experiment",)
+RESUMABLE = ("experiment", "sweep")
 """Commands that resume where they stopped when run again."""
 
 

@@ -58,6 +58,27 @@ WorkersOption = Annotated[
     ),
 ]
 OutOption = Annotated[Path, typer.Option("--out", help="Results folder (a rerun resumes).")]
+BackendOption = Annotated[
+    str, typer.Option(help="Where simulations run: 'local' (processes) or 'ray'.")
+]
+AddressOption = Annotated[
+    str | None,
+    typer.Option(
+        help="With --backend ray: an existing cluster, 'auto' or HOST:PORT (default: a"
+        " local Ray with --workers CPUs)."
+    ),
+]
+
+
+def check_backend(backend: str, address: str | None) -> Any:
+    """``--backend`` and ``--address`` checked together."""
+    from attentional.errors import InputError
+
+    if backend not in ("local", "ray"):
+        raise InputError("--backend", f"unknown backend {backend!r} (known: local, ray)")
+    if address is not None and backend != "ray":
+        raise InputError("--address", "is for --backend ray")
+    return backend
 
 
 def _config(
@@ -94,6 +115,14 @@ def _workers(workers: int | None) -> int:
     return workers if workers is not None else min(default_workers(), MAX_WORKERS)
 
 
+def _invocation(ctx: typer.Context, overrides: list[str] | None) -> Any:
+    """The command line of an experiment, for its ``provenance.json``."""
+    from attentional.cli.options import rerun_command
+    from attentional.experiments.provenance import Invocation
+
+    return Invocation(rerun_command(ctx), tuple(overrides or ()))
+
+
 def _level(level: Any) -> str:
     return "exact" if level == "exact" else f"{int(level):,}"
 
@@ -104,6 +133,7 @@ def _number(value: float | None, digits: int = 3) -> str:
 
 @experiment_app.command("fig3", short_help="The paper's Fig. 3, switching and collisions.")
 def fig3(
+    ctx: typer.Context,
     out: OutOption = Path("runs/fig3"),
     config: ConfigOption = None,
     set_: SetOption = None,
@@ -111,14 +141,19 @@ def fig3(
     iterations: IterationsOption = None,
     seed: SeedOption = None,
     workers: WorkersOption = None,
+    backend: BackendOption = "local",
+    address: AddressOption = None,
 ) -> None:
     """Fig. 3 (ratio against training), switching and collisions (SPEC 4.1, 4.2)."""
     from attentional.experiments.fig3 import run_fig3
 
+    chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_fig3(resolved, out, _workers(workers))
+    invocation = _invocation(ctx, set_)
+    summary = run_fig3(resolved, out, _workers(workers), True, invocation, chosen, address)
+    assert summary is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(100, Console().width))
     table = Table(title=f"Fig. 3: {summary['simulations']} simulations on {summary['layout']}")
@@ -170,6 +205,7 @@ def fig3(
     "forward-models", short_help="Forward-model error and collisions against experience."
 )
 def forward_models(
+    ctx: typer.Context,
     out: OutOption = Path("runs/forward-models"),
     config: ConfigOption = None,
     set_: SetOption = None,
@@ -184,7 +220,9 @@ def forward_models(
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_forward_models(resolved, out, _workers(workers))
+    summary = run_forward_models(
+        resolved, out, _workers(workers), invocation=_invocation(ctx, set_)
+    )
     elapsed = time.perf_counter() - started
     console = Console(width=max(100, Console().width))
     for world, modes in summary["forward_models"].items():
@@ -215,6 +253,7 @@ def forward_models(
     "ablations", short_help="What each mechanism contributes: one change a row."
 )
 def ablations(
+    ctx: typer.Context,
     out: OutOption = Path("runs/ablations"),
     config: ConfigOption = None,
     set_: SetOption = None,
@@ -229,7 +268,7 @@ def ablations(
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    table_rows = run_ablations(resolved, out, _workers(workers))
+    table_rows = run_ablations(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
     table = Table(title=f"Ablations: {resolved.experiment.simulations} simulations")
@@ -284,6 +323,7 @@ def _rules_flag(rules: str | None) -> list[str]:
 
 @experiment_app.command("compare", short_help="The arbitration rules side by side (SPEC 5.1).")
 def compare(
+    ctx: typer.Context,
     out: OutOption = Path("runs/compare"),
     rules: Annotated[
         str | None,
@@ -303,7 +343,7 @@ def compare(
     resolved = _config(config, [*(set_ or []), *_rules_flag(rules)], simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_compare(resolved, out, _workers(workers))
+    summary = run_compare(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
     timing = {row["rule"]: row for row in summary["timing"]}

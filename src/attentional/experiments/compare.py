@@ -63,6 +63,15 @@ from attentional.experiments.compare_timing import time_decisions
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import RecordCheck, Task, run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
+from attentional.experiments.provenance import (
+    PROVENANCE,
+    Invocation,
+    checksum,
+    learned_checksums,
+    provenance_of,
+    record_provenance,
+    write_provenance,
+)
 from attentional.experiments.records import check_record
 from attentional.experiments.simulation import (
     ValueMaps,
@@ -92,6 +101,7 @@ OUTPUTS = (
     "compare.png",
     "timing.csv",
     "timing.md",
+    PROVENANCE,
     RECORDS,
 )
 """What the comparison writes into its results folder."""
@@ -208,6 +218,7 @@ def _main_task(
             **_run_rules(config, seed, "default", levels, joint),
             **_run_rules(config, seed, "scaled", {EXACT: scaled_maps(config, exact_maps)}),
         },
+        "value_maps": checksum(learned),
     }
 
 
@@ -304,7 +315,11 @@ def _kind(config: ExperimentConfig, kind: str) -> str:
 
 
 def run_compare(
-    config: ExperimentConfig, out: Path, workers: int, show_progress: bool = True
+    config: ExperimentConfig,
+    out: Path,
+    workers: int,
+    show_progress: bool = True,
+    invocation: Invocation | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the comparison and write its results folder.
 
@@ -315,6 +330,7 @@ def run_compare(
         out: The results folder.
         workers: Processes to use.
         show_progress: Draw progress bars.
+        invocation: The command line, for ``provenance.json``.
 
     Returns:
         The summary written to ``summary.json``.
@@ -324,7 +340,7 @@ def run_compare(
     )
     check_compare_inputs(config)
     with ResultsFolder(out, "compare", OUTPUTS) as folder:
-        return _compare_folder(config, folder, workers, show_progress)
+        return _compare_folder(config, folder, workers, show_progress, invocation)
 
 
 def _checker(config: ExperimentConfig, studies: tuple[str, ...]) -> RecordCheck:
@@ -338,16 +354,23 @@ def _checker(config: ExperimentConfig, studies: tuple[str, ...]) -> RecordCheck:
 
 
 def _compare_folder(
-    config: ExperimentConfig, folder: ResultsFolder, workers: int, show_progress: bool
+    config: ExperimentConfig,
+    folder: ResultsFolder,
+    workers: int,
+    show_progress: bool,
+    invocation: Invocation | None,
 ) -> dict[str, Any]:
     out = folder.path
     # The exact value maps of the layout are the same for every simulation: made once, here,
     # and so is the joint's exact table (a few tens of seconds on fig2).
     exact = ExactValueMapCache()
     layout = _layout(config.experiment.layout)
-    exact_value_maps(layout, config.training, config.world, exact)
+    exact_maps = exact_value_maps(layout, config.training, config.world, exact)
     if JOINT in config.compare.rules:
         exact_joint_table(layout, config.training, config.world, exact)
+    sums = {EXACT: checksum(exact_maps)}
+    if folder.settings is None:  # a new folder: say what it is before any record lands
+        record_provenance(folder, "compare", config, invocation, sums)
     main = run_all(
         config,
         folder,
@@ -388,9 +411,11 @@ def _compare_folder(
         )
     summary = summarise(config, records, skipped)
     timing = time_decisions(config, exact)
+    sums.update(learned_checksums(main))
     with final_writes(folder, OUTPUTS, config.to_toml(), summary):
         write_report(config, records, summary, out)
         timing_rows = write_timing(timing, out)
+        write_provenance(out, provenance_of("compare", config, invocation, sums))
     return {**summary, "timing": timing_rows}
 
 

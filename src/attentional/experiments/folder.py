@@ -55,7 +55,7 @@ MANIFEST_FORMAT = 1
 MAX_MANIFEST_BYTES = 16 << 20
 """The largest manifest read (a run's lists about 1 KB)."""
 
-_RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+\.json)\..+")
+_RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+(-\d+)?\.json)\..+")
 
 
 class ResultsFolder:
