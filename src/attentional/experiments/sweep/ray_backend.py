@@ -56,7 +56,7 @@ class RayBackend:
             if address is None:
                 self._head, address = _start_head(workers)
                 options["_node_ip_address"] = LOOPBACK
-            with _handlers_kept():
+            with _handlers_kept(), _stderr_quiet():
                 ray.init(address=address, **options)
         except (ConnectionError, RuntimeError, ValueError, OSError) as error:
             self.close()
@@ -114,7 +114,7 @@ class RayBackend:
 
     def close(self) -> None:
         """Disconnect, and stop the local Ray head if this process started one."""
-        with contextlib.suppress(Exception):
+        with contextlib.suppress(Exception), _stderr_quiet():
             self._ray.shutdown()
         head, self._head = self._head, None
         if head is not None:
@@ -159,6 +159,28 @@ def _start_head(cpus: int) -> tuple[subprocess.Popen[str], str]:
         raise RuntimeError(next((t for t in reversed(lines) if t), "ray start ended"))
     threading.Thread(target=_drain, args=(head.stdout,), daemon=True).start()
     return head, f"{LOOPBACK}:{port}"
+
+
+@contextlib.contextmanager
+def _stderr_quiet() -> Iterator[None]:
+    """Send what is written to file descriptor 2 to /dev/null while the block runs.
+
+    Ray's core logs from C++ straight to the process's stderr (a new token, a
+    task it could not report while shutting down), where a command writes its one
+    line; its faults reach us as exceptions all the same.
+    """
+    try:
+        saved = os.dup(2)
+    except OSError:
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as nowhere:
+            os.dup2(nowhere.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 @contextlib.contextmanager
