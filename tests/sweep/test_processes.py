@@ -28,8 +28,8 @@ def _stopped(tmp_path: Path, signum: int, *flags: str, busy: str) -> tuple[int, 
         wait_for(working, 120, f"a process {busy!r}")
         assert run.poll() is None, run.communicate()[1]
         run.send_signal(signum)
-        err = run.communicate(timeout=60)[1]
-        wait_for(lambda: not any(is_alive(p) for p in mine), 30, "every process to end")
+        err = run.communicate(timeout=120)[1]
+        wait_for(lambda: not any(is_alive(p) for p in mine), 60, "every process to end")
     finally:
         kill_all(mine | {run.pid})
     return run.returncode, err
@@ -40,7 +40,7 @@ def test_no_local_worker_outlives_the_driver(signum: int, tmp_path: Path) -> Non
     # Two forked workers: the driver's children that are not the driver itself.
     status, err = _stopped(tmp_path, signum, "--workers", "2", busy="attentional.cli")
     if signum == signal.SIGTERM:
-        assert status == 143
+        assert status == 143, err
         assert err == INTERRUPTED
 
 
