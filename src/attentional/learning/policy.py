@@ -57,10 +57,14 @@ def collect_ties(values: Sequence[float], tolerance: float, ties: MutableSequenc
 
 @cache
 def compiled(function: Callable[..., Any]) -> Any:
-    """The numba-compiled version of a function of this module (one per process)."""
+    """The numba-compiled version of a function of this module (one per process).
+
+    It is inlined into the kernels that call it: a call per greedy choice cost the
+    Q-learning kernel about an eighth of its instructions.
+    """
     from numba import njit
 
-    return njit(cache=True)(function)
+    return njit(cache=True, inline="always")(function)
 
 
 def tied_actions(values: Sequence[float], tolerance: float = TIE_TOLERANCE) -> list[int]:

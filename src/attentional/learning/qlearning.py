@@ -141,8 +141,8 @@ def run_kernel(
         if num_outcomes > 1:
             u = uniforms[position]
             position += 1
-            edges = cumulative[state, action]
-            while u >= edges[k]:
+            # Indexed in place: a row view would cost a reference count per update.
+            while u >= cumulative[state, action, k]:
                 k += 1
         following = next_state[state, action, k]
         terminal = is_terminal[state, action, k]
@@ -225,7 +225,8 @@ def q_learning(
         config.epsilon,
         config.tie_tolerance,
     )
-    uniforms = rng.random(BLOCK_SIZE)
+    buffer = np.empty(UNIFORMS_PER_UPDATE + BLOCK_SIZE)
+    uniforms = _next_block(buffer, buffer[:0], 0, rng)
     position = 0
     snapshots: dict[int, np.ndarray] = {}
     for count in counts:
@@ -235,9 +236,23 @@ def q_learning(
                 q, *tables, *settings, uniforms, position, cursor, stop_updates, stop_episodes
             )
             if len(uniforms) - position < UNIFORMS_PER_UPDATE:
-                uniforms = np.concatenate((uniforms[position:], rng.random(BLOCK_SIZE)))
+                uniforms = _next_block(buffer, uniforms, position, rng)
                 position = 0
             if on_progress is not None:
                 on_progress(int(cursor[3] if by_episode else cursor[2]))
         snapshots[count] = q.copy()
     return snapshots
+
+
+def _next_block(
+    buffer: np.ndarray, uniforms: np.ndarray, position: int, rng: np.random.Generator
+) -> np.ndarray:
+    """The unused end of ``uniforms`` followed by a new block of the generator's, in ``buffer``.
+
+    The block is drawn into ``buffer`` in place, so that no array is allocated per block
+    (the stream is the one that ``rng.random(BLOCK_SIZE)`` block after block would give).
+    """
+    left = len(uniforms) - position
+    buffer[:left] = uniforms[position:]
+    rng.random(out=buffer[left : left + BLOCK_SIZE])
+    return buffer[: left + BLOCK_SIZE]
