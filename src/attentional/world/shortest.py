@@ -7,6 +7,7 @@ border block; moving objects are ignored.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Sequence
 
@@ -38,7 +39,18 @@ def distances_from(
 
 def shortest_length(layout: Layout, start: Cell, goal: Cell, connectivity: int = 8) -> int:
     """Moves on a shortest path from ``start`` to ``goal``; -1 if none exists."""
-    return int(distances_from(layout, start, connectivity)[goal])
+    return int(_kept_distances_from(layout, start, connectivity)[goal])
+
+
+@functools.lru_cache(maxsize=256)
+def _kept_distances_from(layout: Layout, start: Cell, connectivity: int) -> np.ndarray:
+    """:func:`distances_from`, searched once per layout, cell and connectivity (read-only).
+
+    Every session's measures ask for the same few tours between the terminals.
+    """
+    counts = distances_from(layout, start, connectivity)
+    counts.setflags(write=False)
+    return counts
 
 
 def tour_length(layout: Layout, waypoints: Sequence[Cell], connectivity: int = 8) -> int:
