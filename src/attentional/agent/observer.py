@@ -10,7 +10,6 @@ everything that changes is learned from observations only.
 
 from __future__ import annotations
 
-import functools
 from bisect import bisect_left, bisect_right
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple, get_args
@@ -90,7 +89,7 @@ class Percept:
         self.moving_novelty = novelty
         self.predicted = frozenset(obj.predicted_next for obj in self.moving)
 
-    @functools.cached_property
+    @property
     def prediction_errors(self) -> tuple[float, ...]:
         """One-step errors ``|p_o(t) - p̂_o(t)|_inf`` of the objects in range, in cells.
 

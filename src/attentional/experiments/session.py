@@ -148,16 +148,14 @@ def run_session(
         else None
     )
     totals: dict[str, Any] = dict.fromkeys(SUMMARY_KEYS, 0)
-    totals["min_energy"] = int(observation["energy"][0])
+    energy = int(observation["energy"][0])
+    totals["min_energy"] = energy
     previous_motor_goal: str | None = None
     avoidance_ids = {goal.id for goal in agent.tree.avoiding}
     terminated = truncated = False
     while not (terminated or truncated):
-        state = (
-            (int(observation["position"][0]), int(observation["position"][1])),
-            int(observation["energy"][0]),
-            bool(observation["carrying"]),
-        )
+        row, col = np.asarray(observation["position"]).tolist()
+        state = ((row, col), energy, bool(observation["carrying"]))
         mobj_cells = list(world.mobj_cells) if trace is not None and detailed_trace else None
         action, decision = agent.act(observation)
         observation, _, terminated, truncated, info = env.step(action)
@@ -171,7 +169,8 @@ def run_session(
         totals["touches_minus"] += int(info["touched_minus"])
         totals["collected_plus"] += int(info["touched_plus"])
         totals["recharges"] += int(info["recharge"])
-        totals["min_energy"] = min(totals["min_energy"], int(observation["energy"][0]))
+        energy = int(observation["energy"][0])
+        totals["min_energy"] = min(totals["min_energy"], energy)
         if decision.percept is not None:
             errors = decision.percept.prediction_errors
             totals["predictions"] += len(errors)

@@ -64,6 +64,8 @@ _WINNERS = ("motor_goal", "motor_leaf", "gripper_goal", "gripper_leaf")
 _FLAGS = ("carrying", "switched", "suspended")
 _PAIRS = ("action", "position", "intended")
 _REQUIRED = ("goal_ids", "position", "energy", "action", *_WINNERS, *EVENT_KEYS)
+_STEP_FIELDS = (*_WINNERS, "energy", *_FLAGS, *_PAIRS, *EVENT_KEYS)
+"""The fields of a row of :meth:`Trace.record`, in order."""
 
 
 @dataclass
@@ -84,13 +86,11 @@ class Trace:
     mobj_ids: tuple[int, ...] = ()
     rule: str = "attention"
     detailed: bool = True
-    _columns: dict[str, list[Any]] = field(default_factory=dict)
+    _steps: list[tuple[Any, ...]] = field(default_factory=list)
+    _goal_rows: list[tuple[list[float], ...]] = field(default_factory=list)
+    _mobj_rows: list[tuple[list[Cell], list[Cell]]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        names = [*_WINNERS, "energy", *_FLAGS, *_PAIRS, *EVENT_KEYS]
-        if self.detailed:
-            names += [*GOAL_FIELDS, "mobj_cells", "mobj_predicted"]
-        self._columns = {name: [] for name in names}
         self._slot = {object_id: i for i, object_id in enumerate(self.mobj_ids)}
 
     def record(
@@ -110,45 +110,51 @@ class Trace:
             events: The env's ``info`` of the step.
             mobj_cells: The moving objects' true cells before the step (detailed traces).
         """
-        columns = self._columns
+        # One row per step, in the order of _STEP_FIELDS; arrays() turns rows into columns.
         index = tree.index
-        columns["motor_goal"].append(index(decision.motor_goal))
-        columns["motor_leaf"].append(index(decision.motor_leaf))
-        columns["gripper_goal"].append(index(decision.gripper_goal))
-        columns["gripper_leaf"].append(index(decision.gripper_leaf))
         position, energy, carrying = state
-        columns["energy"].append(energy)
-        columns["carrying"].append(carrying)
-        columns["switched"].append(decision.switched)
-        columns["suspended"].append(bool(decision.suspended))
-        columns["action"].append((decision.motor_action, decision.gripper_action))
-        columns["position"].append(position)
-        columns["intended"].append(decision.intended)
-        for key in EVENT_KEYS:
-            columns[key].append(int(events.get(key, 0)))
+        self._steps.append(
+            (
+                index(decision.motor_goal),
+                index(decision.motor_leaf),
+                index(decision.gripper_goal),
+                index(decision.gripper_leaf),
+                energy,
+                carrying,
+                decision.switched,
+                bool(decision.suspended),
+                (decision.motor_action, decision.gripper_action),
+                position,
+                decision.intended,
+                *[int(events.get(key, 0)) for key in EVENT_KEYS],
+            )
+        )
         if self.detailed:
             goals = tree.goals
-            columns["priority"].append([g.priority for g in goals])
-            columns["sensory_attention"].append([g.sensory_attention for g in goals])
-            columns["motor_attention"].append([g.motor_attention for g in goals])
-            columns["boundary_attention"].append([g.boundary_attention for g in goals])
-            columns["mobj_cells"].append(list(mobj_cells or ()))
+            self._goal_rows.append(
+                (
+                    [g.priority for g in goals],
+                    [g.sensory_attention for g in goals],
+                    [g.motor_attention for g in goals],
+                    [g.boundary_attention for g in goals],
+                )
+            )
             predicted = [(NONE, NONE)] * len(self.mobj_ids)
             if decision.percept is not None:
                 for obj in decision.percept.moving:
                     slot = self._slot.get(obj.id)
                     if slot is not None:
                         predicted[slot] = obj.predicted_next
-            columns["mobj_predicted"].append(predicted)
+            self._mobj_rows.append((list(mobj_cells or ()), predicted))
 
     def __len__(self) -> int:
-        return len(self._columns["energy"])
+        return len(self._steps)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The trace as named arrays (format 2; see the module docstring)."""
-        columns = self._columns
         goals = self.tree.goals
         steps = len(self)
+        columns = _columns(self._steps, _STEP_FIELDS)
         out: dict[str, np.ndarray] = {
             "format": np.array(FORMAT, dtype=np.int64),
             "rule": np.array(self.rule, dtype=np.str_),
@@ -167,13 +173,22 @@ class Trace:
         for name in _PAIRS:
             out[name] = np.array(columns[name], dtype=np.int64).reshape(steps, 2)
         if self.detailed:
+            per_goal = _columns(self._goal_rows, GOAL_FIELDS)
             for name in GOAL_FIELDS:
-                out[name] = np.array(columns[name], dtype=np.float64).reshape(steps, len(goals))
+                out[name] = np.array(per_goal[name], dtype=np.float64).reshape(steps, len(goals))
             count = len(self.mobj_ids)
             out["mobj_ids"] = np.array(self.mobj_ids, dtype=np.int64)
+            per_object = _columns(self._mobj_rows, ("mobj_cells", "mobj_predicted"))
             for name in ("mobj_cells", "mobj_predicted"):
-                out[name] = np.array(columns[name], dtype=np.int64).reshape(steps, count, 2)
+                out[name] = np.array(per_object[name], dtype=np.int64).reshape(steps, count, 2)
         return out
+
+
+def _columns(rows: list[tuple[Any, ...]], names: tuple[str, ...]) -> dict[str, list[Any]]:
+    """Rows of fields as one list per field name (empty lists for no rows)."""
+    if not rows:
+        return {name: [] for name in names}
+    return {name: list(column) for name, column in zip(names, zip(*rows, strict=True), strict=True)}
 
 
 def save_trace(arrays: dict[str, np.ndarray], path: str | Path) -> None:

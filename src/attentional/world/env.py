@@ -13,7 +13,7 @@ from gymnasium import spaces
 from attentional.errors import InputError
 from attentional.world.config import MAX_MOVING_OBJECTS, WorldConfig
 from attentional.world.dynamics import StepEvents, World
-from attentional.world.grid import NUM_GRIPPER_ACTIONS, distance, moves
+from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import Layout, load_layout
 from attentional.world.moving import (
     MAX_MOBJ_ID,
@@ -26,6 +26,10 @@ from attentional.world.moving import (
 from attentional.world.objects import NUM_OBSERVED_CLASSES, ObservedClass
 from attentional.world.routes import MAX_ROUTE_CHANGES, draw_route_changes, route_fault
 from attentional.world.scenario import Scenario, load_scenario
+
+# Written into the window every step: plain ints convert faster than enum members.
+_FREE = int(ObservedClass.FREE)
+_MOBJ = int(ObservedClass.MOBJ)
 
 ObsType = dict[str, Any]
 
@@ -250,7 +254,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
     ) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
         """Apply ``(motor, gripper)`` for one step (SPEC 1.5)."""
         world = self._require_world()
-        motor, gripper = (int(part) for part in action)
+        motor_part, gripper_part = action
+        motor, gripper = int(motor_part), int(gripper_part)
         if not (0 <= motor < self._num_motor and 0 <= gripper < NUM_GRIPPER_ACTIONS):
             raise ValueError(f"action {list(action)} is outside {self.action_space}")
         events = world.step(motor, gripper)
@@ -277,25 +282,30 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
         radius = self.config.sensor_range
         row, col = world.agent
         window = self._padded[row : row + 2 * radius + 1, col : col + 2 * radius + 1].copy()
-        here = world.agent
+        # In sensor range: within ``radius`` in both coordinates (Chebyshev), the window.
+        top, left = row - radius, col - radius
+        bottom, right = row + radius, col + radius
         for r, c in world.ready_at:
-            if not world.is_charged((r, c)) and distance((r, c), here) <= radius:
-                window[r - row + radius, c - col + radius] = ObservedClass.FREE
+            if top <= r <= bottom and left <= c <= right and not world.is_charged((r, c)):
+                window[r - top, c - left] = _FREE
+        objects, cells = world.moving_objects, world.mobj_cells
+        seen_ids: list[int] = []
+        seen_cells: list[tuple[int, int]] = []
+        for i in self._id_order:
+            r, c = cells[i]
+            if top <= r <= bottom and left <= c <= right:
+                window[r - top, c - left] = _MOBJ
+                seen_ids.append(objects[i].id)
+                seen_cells.append((r, c))
         slots = self.config.max_observed_mobjs
+        seen = min(len(seen_ids), slots)
         mask = np.zeros(slots, dtype=np.int8)
         ids = np.zeros(slots, dtype=np.int64)
         positions = np.zeros((slots, 2), dtype=np.int64)
-        seen = 0
-        objects, cells = world.moving_objects, world.mobj_cells
-        for i in self._id_order:
-            r, c = cells[i]
-            if distance((r, c), here) <= radius:
-                window[r - row + radius, c - col + radius] = ObservedClass.MOBJ
-                if seen < slots:
-                    mask[seen] = 1
-                    ids[seen] = objects[i].id
-                    positions[seen] = r, c
-                    seen += 1
+        if seen:
+            mask[:seen] = 1
+            ids[:seen] = seen_ids[:seen]
+            positions[:seen] = seen_cells[:seen]
         return {
             "position": np.array(world.agent, dtype=np.int64),
             "energy": np.array([world.energy], dtype=np.int64),
