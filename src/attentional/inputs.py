@@ -83,7 +83,7 @@ def _refuse_constant(name: str) -> Any:
 MAX_NPZ_ARRAY_BYTES = 16 << 30
 """The most bytes the arrays of one ``.npz`` may hold in all, as its archive declares them."""
 
-_NPZ_ERRORS = (
+NPZ_ERRORS = (
     ValueError,
     zipfile.BadZipFile,
     zlib.error,
@@ -146,7 +146,7 @@ def read_npz(path: str | Path, what: str) -> dict[str, np.ndarray]:
                 return arrays
     except InputError:
         raise
-    except _NPZ_ERRORS as error:
+    except NPZ_ERRORS as error:
         reason = shortened(str(error).splitlines()[0] if str(error) else type(error).__name__)
         raise InputError(path, f"not a readable {what}: {reason}") from None
 

@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import re
-import tokenize
 import zipfile
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -25,7 +23,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.errors import InputError, quoted
-from attentional.inputs import read_json, validation_error
+from attentional.inputs import NPZ_ERRORS, read_json, validation_error
 from attentional.io import atomic_path, write_json_atomic
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, WINDOW_ENCODINGS, window
 from attentional.world.layout import Layout
@@ -224,20 +222,6 @@ def _corrupt(npz_path: Path, error: Exception) -> InputError:
     )
 
 
-_READ_ERRORS = (
-    ValueError,
-    zipfile.BadZipFile,
-    zlib.error,
-    EOFError,
-    OSError,
-    KeyError,
-    RecursionError,
-    MemoryError,
-    SyntaxError,
-    tokenize.TokenError,
-)
-"""What reading a damaged archive raises (numpy parses an .npy header with ``ast`` and
-``tokenize``)."""
 _NPY_MAGIC = b"\x93NUMPY"
 _ZIP_MAGIC = b"PK\x03\x04"
 
@@ -276,7 +260,7 @@ def _read_q(npz_path: Path, shape: tuple[int, int]) -> np.ndarray:
                     return _read_checked_array(npz_path, array_file, shape, member.file_size)
     except InputError:
         raise
-    except _READ_ERRORS as error:
+    except NPZ_ERRORS as error:
         raise _corrupt(npz_path, error) from None
 
 
