@@ -9,10 +9,11 @@ neither timed run pays them alone (its time is printed too); each run makes
 its exact value maps once, as a real run does.
 
 During the 1-worker run (all of it in this process) the pieces are timed
-directly: training (``level_value_maps``: every learned value map of a simulation,
-snapshots included, for each simulation and once more for the traced one),
-simulation (``run_level``: the sessions at every level, and the traced one)
-and plotting (the PNGs). They are printed as shares of that run's CPU time
+directly: training (``trained_value_maps``: every learned value map of a
+seed, snapshots included, once per seed and once more for the traced one),
+the exact maps (solved once by the run and once for the pictures), simulation
+(``run_level``: the sessions at every level, and the traced one) and plotting
+(the PNGs). They are printed as shares of that run's CPU time
 (``time.process_time``, which other load on the machine does not inflate);
 the rest is "other" (records, CSV, summary, the trace file). The wall-time
 ratio, by its nature, needs a quiet machine: the load average is printed.
@@ -91,9 +92,10 @@ def timing_pieces() -> Iterator[dict[str, float]]:
     Only calls in this process are counted (use it with 1 worker).
     """
     from attentional.experiments import fig3, simulation
+    from attentional.experiments.sweep import tasks
     from attentional.viz import plots
 
-    seconds = {"training": 0.0, "simulation": 0.0, "plotting": 0.0}
+    seconds = {"training": 0.0, "exact maps": 0.0, "simulation": 0.0, "plotting": 0.0}
 
     def timed(piece: str, function: Callable[..., Any]) -> Callable[..., Any]:
         def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -108,6 +110,10 @@ def timing_pieces() -> Iterator[dict[str, float]]:
     targets: list[tuple[Any, str, str]] = [
         (simulation, "level_value_maps", "training"),
         (fig3, "level_value_maps", "training"),
+        (tasks, "trained_value_maps", "training"),
+        (tasks, "exact_value_maps", "exact maps"),
+        (fig3, "exact_value_maps", "exact maps"),
+        (tasks, "run_level", "simulation"),
         (simulation, "run_level", "simulation"),
         (fig3, "run_level", "simulation"),
         *((plots, name, "plotting") for name in PLOTS),

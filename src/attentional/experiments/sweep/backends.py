@@ -49,7 +49,15 @@ RESTARTS = 3
 """How often the local pool is started again after a worker was killed, in one run."""
 
 IN_FLIGHT_PER_WORKER = 2
-"""Jobs submitted ahead per worker: enough to keep it busy, few enough to bound memory."""
+"""Calls submitted ahead per worker: enough to keep it busy, few enough to bound memory."""
+
+PARKED_PER_WORKER = 8
+"""Jobs per worker that may wait for their set of value maps while it is made.
+
+While one worker makes a seed's set, the jobs that need it wait; the next jobs
+are taken meanwhile (their own sets started), so that the other workers have
+something to do. A job waiting is small (its config and task): this bounds them.
+"""
 
 
 @dataclass(frozen=True)
@@ -122,7 +130,9 @@ class LocalBackend:
                 if state.used(spec):
                     del held[spec.key]
             return
-        scheduler = _Scheduler(state, jobs, workers * IN_FLIGHT_PER_WORKER)
+        scheduler = _Scheduler(
+            state, jobs, workers * IN_FLIGHT_PER_WORKER, workers * PARKED_PER_WORKER
+        )
         restarts = 0
         while True:
             try:
@@ -173,10 +183,11 @@ class _Scheduler:
     Survives a broken pool: what was in flight is submitted again to the next pool.
     """
 
-    def __init__(self, sets: _Sets, jobs: Iterator[Job], window: int) -> None:
+    def __init__(self, sets: _Sets, jobs: Iterator[Job], window: int, parking: int) -> None:
         self.sets = sets
         self.jobs = jobs
         self.window = window
+        self.parking = parking
         self.making: set[str] = set()
         self.parked: dict[str, list[Job]] = {}
         self.again: list[Call] = []
@@ -225,8 +236,12 @@ class _Scheduler:
             raise
 
     def _pull(self, submit: Callable[[Call], None], pending: dict[Future[Any], Call]) -> None:
-        """Take jobs while the window has room: run now, or wait for their set."""
-        while len(pending) + sum(map(len, self.parked.values())) < self.window:
+        """Take jobs while the window has room: run now, or wait for their set.
+
+        The window counts the calls in flight; jobs waiting for a set count apart
+        (``parking``), so that a worker making a set does not keep the others idle.
+        """
+        while len(pending) < self.window and sum(map(len, self.parked.values())) < self.parking:
             job = next(self.jobs, None)
             if job is None:
                 return
