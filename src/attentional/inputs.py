@@ -182,7 +182,6 @@ def _npy_of(path: Path, what: str, stream: Any, member: zipfile.ZipInfo) -> np.n
     return array.reshape(shape, order="F" if fortran_order else "C")
 
 
-
 def read_text(
     path: str | Path, what: str, missing: str | None = None, max_bytes: int = MAX_INPUT_BYTES
 ) -> str:

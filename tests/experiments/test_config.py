@@ -76,3 +76,20 @@ def test_two_attention_ranges_are_refused_naming_both(tmp_path):
 def test_an_attention_range_outside_1_to_10_is_refused():
     with pytest.raises(InputError, match=r"--set agent.attention_range=11: agent.attention_range"):
         load_config(None, ["agent.attention_range=11"])
+
+
+def test_without_goals_leaves_a_top_level_goal_out_of_the_session_tree() -> None:
+    from attentional.agent.tree import load_tree
+    from attentional.experiments.config import load_config
+    from attentional.experiments.simulation import check_inputs, session_tree
+
+    config = load_config(None, ['experiment.without_goals=["collision_avoidance"]'])
+    full, less = load_tree(), session_tree(config)
+    assert "collision_avoidance" in {g.id for g in full.goal}
+    gone = {"collision_avoidance"} | {g.id for g in full.goal if g.parent == "collision_avoidance"}
+    assert gone >= {"collision_avoidance", "avoid_mobj", "avoid_sobj"}
+    assert {g.id for g in less.goal} == {g.id for g in full.goal} - gone
+    assert session_tree(load_config(None, [])) == full
+    bad = load_config(None, ['experiment.without_goals=["transport"]'])  # commitment names it
+    with pytest.raises(InputError, match="experiment.without_goals: cannot leave out"):
+        check_inputs(bad)

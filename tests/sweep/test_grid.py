@@ -131,3 +131,32 @@ def test_a_bad_backend_is_one_line(
     assert main(["sweep", str(path), "--out", str(tmp_path / "out"), *flags]) == 2
     assert capsys.readouterr().err == message
     assert not (tmp_path / "out").exists()
+
+
+def test_listed_cases_are_points_in_their_order_not_a_product() -> None:
+    from attentional.experiments.sweep.grid import CASE, sweep_of_cases
+
+    cases = [
+        ("default", {}),
+        ("random ties", {"agent.avoid_ties": "random", "level": "exact"}),
+        ("less", {"experiment.without_goals": ["collision_avoidance"]}),
+    ]
+    sweep = sweep_of_cases({"experiment": {"simulations": 2}}, cases)
+    assert [p.index for p in sweep.points] == [0, 1, 2]
+    assert sweep.axes == ((CASE, ("default", "random ties", "less")),)
+    assert [p.config.agent.avoid_ties for p in sweep.points] == ["guided", "random", "guided"]
+    assert [p.level for p in sweep.points] == [1_000_000, "exact", 1_000_000]
+    assert sweep.points[2].config.experiment.without_goals == ("collision_avoidance",)
+    assert sweep.size == 6
+    assert sweep.settings()["cases"]["random ties"] == cases[1][1]
+
+
+def test_a_bad_case_names_the_case() -> None:
+    from attentional.experiments.sweep.grid import sweep_of_cases
+
+    with pytest.raises(InputError, match='case = "odd".*avoid_ties'):
+        sweep_of_cases({}, [("odd", {"agent.avoid_ties": "sometimes"})])
+    with pytest.raises(InputError, match="case = .odd.: cannot leave out: 'nobody' is not a top-level goal"):
+        sweep_of_cases({}, [("odd", {"experiment.without_goals": ["nobody"]})])
+    with pytest.raises(InputError, match="a name of its own"):
+        sweep_of_cases({}, [("same", {}), ("same", {})])

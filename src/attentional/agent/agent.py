@@ -169,4 +169,3 @@ class AttentionalAgent:
                         f"value map {name!r} has shape {table.shape}, but goal {goal.name!r} needs "
                         f"{shape} (states x actions) with this layout and world",
                     )
-

@@ -58,8 +58,7 @@ class GoalSpec(BaseModel):
         ge=-MAX_GOAL_VALUE,
         le=MAX_GOAL_VALUE,
         description=(
-            "The goal's value, -10^6 to 10^6 (finite); W = |value| / sum |value| (paper"
-            " section 4)."
+            "The goal's value, -10^6 to 10^6 (finite); W = |value| / sum |value| (paper section 4)."
         ),
     )
     behaviour: Name | None = Field(None, description="A leaf's behaviour (see BEHAVIOURS).")
@@ -69,9 +68,7 @@ class GoalSpec(BaseModel):
     complete_when: Conditions = Field(
         (), description="Conditions under which it is done (at most 16)."
     )
-    boundary_map: Name | None = Field(
-        None, description="Map whose value gives its B-AI (eq. 2)."
-    )
+    boundary_map: Name | None = Field(None, description="Map whose value gives its B-AI (eq. 2).")
     motor_attention: Literal["children"] | None = Field(
         None, description='"children": own M-AI is the max of its children\'s raw M-AI.'
     )
@@ -193,7 +190,6 @@ class TreeSpec(BaseModel):
             else:
                 weights[spec.id] = 0.0
         return weights
-
 
     def without(self, goal_id: str) -> TreeSpec:
         """The tree without a top-level goal and its sub-tree, the others' weights unchanged.

@@ -68,9 +68,7 @@ def replay(
             raise InputError("--mp4", "needs ffmpeg, which is not installed here (use --gif)")
     arrays = read_trace(trace)
     if at >= len(arrays["energy"]):
-        raise InputError(
-            "--at", f"step {at} is past the trace's last, {len(arrays['energy']) - 1}"
-        )
+        raise InputError("--at", f"step {at} is past the trace's last, {len(arrays['energy']) - 1}")
     console = Console(soft_wrap=True, highlight=False)
     if html is not None:
         write_replay_html(arrays, html)

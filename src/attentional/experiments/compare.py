@@ -76,9 +76,9 @@ from attentional.experiments.records import check_record
 from attentional.experiments.simulation import (
     ValueMaps,
     _layout,
-    _tree,
     check_inputs,
     run_level,
+    session_tree,
     trained_value_maps,
 )
 from attentional.io import write_text_atomic
@@ -167,7 +167,7 @@ def ppo_agent(config: ExperimentConfig, seed: int, value_maps: ValueMaps) -> Ppo
         layout,
         value_maps,
         policy,
-        tree=_tree(config.experiment.goals),
+        tree=session_tree(config),
         config=config.agent,
         world=config.world,
         seed=seed,

@@ -97,9 +97,7 @@ def _measure(
     resamples = config.experiment.bootstrap_resamples
     commands = config.world.transport_commands
     per_simulation: dict[str, list[float]] = {
-        "full_sessions": [
-            float(r["deliveries"] >= commands and not r["depleted"]) for r in rows
-        ],
+        "full_sessions": [float(r["deliveries"] >= commands and not r["depleted"]) for r in rows],
         "deliveries": [float(r["deliveries"]) for r in rows],
         "depleted": [float(r["depleted"]) for r in rows],
         "bumps_sobj": [float(r["bumps_sobj"]) for r in rows],

@@ -16,7 +16,7 @@ from attentional.baselines.policy import load_policy
 from attentional.experiments.compare_plan import PPO, compared_rules, with_rule
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.session import run_session
-from attentional.experiments.simulation import _layout, _tree, session_env
+from attentional.experiments.simulation import _layout, session_env, session_tree
 from attentional.learning.joint import JOINT
 from attentional.learning.joint_training import exact_joint_table
 from attentional.learning.training import ExactValueMapCache, exact_value_maps
@@ -64,7 +64,7 @@ def time_decisions(
     if count == 0:
         return {}
     layout = _layout(config.experiment.layout)
-    tree = _tree(config.experiment.goals)
+    tree = session_tree(config)
     exact_maps = exact_value_maps(layout, config.training, config.world, exact)
     with_joint = {**exact_maps}
     if JOINT in config.compare.rules:

@@ -166,6 +166,14 @@ class RunConfig(BaseModel):
     goals: FileName | None = Field(
         None, description="A goals tree TOML file (the shipped one if unset)."
     )
+    without_goals: tuple[Annotated[str, Field(min_length=1, max_length=64)], ...] = Field(
+        (),
+        max_length=64,
+        description=(
+            "Top-level goals left out of the goals tree, with their sub-trees; the other"
+            " goals' weights unchanged (an ablation) [ours, SPEC 4.5]."
+        ),
+    )
 
     @model_validator(mode="after")
     def _bootstrap_fits(self) -> RunConfig:

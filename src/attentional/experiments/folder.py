@@ -148,7 +148,9 @@ class ResultsFolder:
             why = (
                 "not a regular file"  # a pipe would wait for a writer
                 if not stat.S_ISREG(status.st_mode)
-                else "too large" if status.st_size > MAX_MANIFEST_BYTES else None
+                else "too large"
+                if status.st_size > MAX_MANIFEST_BYTES
+                else None
             )
             if why:
                 raise InputError(path, f"not a results-folder manifest ({why}); use another --out")
@@ -200,6 +202,7 @@ class ResultsFolder:
                 if is_leftover(entry):
                     with contextlib.suppress(FileNotFoundError):
                         (folder / entry).unlink()
+
 
 _ADVICE = "move it away or use another --out"
 

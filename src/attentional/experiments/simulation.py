@@ -19,6 +19,7 @@ import numpy as np
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.tree import TreeSpec, load_tree
+from attentional.errors import InputError
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.metrics import (
     cycles_of,
@@ -73,6 +74,30 @@ def _layout(layout_ref: str) -> Layout:
 
 def _tree(path: str | None) -> TreeSpec:
     return _cached_tree(path, _stamp(path))
+
+
+@cache
+def _cached_session_tree(
+    path: str | None, stamp: tuple[int, int] | None, without: tuple[str, ...]
+) -> TreeSpec:
+    tree = _cached_tree(path, stamp)
+    for goal_id in without:
+        try:
+            tree = tree.without(goal_id)
+        except ValueError as error:
+            raise InputError("experiment.without_goals", f"cannot leave out: {error}") from None
+    return tree
+
+
+def session_tree(config: ExperimentConfig) -> TreeSpec:
+    """The goals tree a session acts with: ``experiment.goals`` less ``experiment.without_goals``.
+
+    Raises:
+        InputError: If a goal left out is not a top-level goal of the tree, or commitment
+            names it.
+    """
+    goals = config.experiment.goals
+    return _cached_session_tree(goals, _stamp(goals), config.experiment.without_goals)
 
 
 def input_digest(config: ExperimentConfig) -> dict[str, str]:
@@ -177,7 +202,7 @@ def run_level(
     ``on_step`` is called after every step of the session, as by :func:`run_session`.
     """
     layout = _layout(config.experiment.layout)
-    tree = _tree(config.experiment.goals)
+    tree = session_tree(config)
     env = session_env(config)
     if agent is None:
         agent = AttentionalAgent(
@@ -225,7 +250,8 @@ def check_inputs(config: ExperimentConfig) -> None:
     In a worker process the same error would break the process pool instead.
 
     Raises:
-        InputError: If the layout or the goals tree file is missing or invalid.
+        InputError: If the layout or the goals tree file is missing or invalid, or
+            ``experiment.without_goals`` names a goal the tree cannot do without.
     """
     _layout(config.experiment.layout)
-    _tree(config.experiment.goals)
+    session_tree(config)

@@ -43,6 +43,9 @@ TABLE = "sweep"
 LEVEL = "level"
 """The grid key of the value maps' level (not a config field)."""
 
+CASE = "case"
+"""The one grid key of a sweep of listed cases (:func:`sweep_of_cases`)."""
+
 NOT_SWEPT = {
     "experiment.simulations": "the seeds of every point are experiment.simulations",
     "experiment.seed": "the seeds of every point start at experiment.seed",
@@ -104,12 +107,14 @@ class Sweep:
         axes: ``(key, values)`` of ``[sweep]``, in its order.
         points: Every grid point, in grid order.
         source: The file it was read from (for messages).
+        cases: For a sweep of listed cases, each case's name and fields (else empty).
     """
 
     base: ExperimentConfig
     axes: tuple[tuple[str, tuple[Any, ...]], ...]
     points: tuple[GridPoint, ...]
     source: str = "<sweep>"
+    cases: tuple[tuple[str, dict[str, Any]], ...] = ()
 
     @property
     def simulations(self) -> int:
@@ -135,10 +140,13 @@ class Sweep:
 
     def settings(self) -> dict[str, Any]:
         """What identifies the sweep's records: the base config and the grid (JSON data)."""
-        return {
+        settings = {
             "config": self.base.model_dump(mode="json", exclude_none=True),
             "sweep": {key: list(values) for key, values in self.axes},
         }
+        if self.cases:
+            settings["cases"] = {name: fields for name, fields in self.cases}
+        return settings
 
     def to_toml(self) -> str:
         """The sweep as a file that runs it again: the resolved base config and ``[sweep]``."""
@@ -217,17 +225,56 @@ def sweep_of(
     points = []
     for index, combination in enumerate(itertools.product(*(values for _, values in axes))):
         values = tuple(zip((key for key, _ in axes), combination, strict=True))
-        fields = {key: value for key, value in values if key != LEVEL}
         where = _Where(", ".join(f"{json.dumps(k)} = {quoted(v)}" for k, v in values), text, source)
-        config = _point(document, fields, text, source, overrides, where) if fields else base
-        level = dict(values).get(LEVEL, config.training.iterations)
-        if level != EXACT and (
-            type(level) is not int or level not in config.training.checkpoints()
-        ):
-            known = ", ".join([*(str(c) for c in config.training.checkpoints()), f'"{EXACT}"'])
-            _Where(LEVEL, text, source).at(level).fail(f"not a level of the training ({known})")
-        points.append(GridPoint(index, values, config, level))
+        points.append(_grid_point(index, values, values, document, base, where, overrides))
     return Sweep(base, tuple(axes), tuple(points), source)
+
+
+def sweep_of_cases(
+    document: dict[str, Any], cases: list[tuple[str, dict[str, Any]]], source: str = "<sweep>"
+) -> Sweep:
+    """A sweep whose points are listed rather than crossed: one per named case.
+
+    An experiment whose rows change one thing at a time (the ablations) is such a
+    sweep. Each case gives the fields it sets (``section.field``, and ``level``);
+    its point's values are ``(("case", NAME), *fields)``; the grid has one key,
+    ``case``, the names in order.
+
+    Raises:
+        InputError: Naming the case and what is wrong with it.
+    """
+    base = validate_document(document, "", source, [])
+    names = [name for name, _ in cases]
+    if not cases or len(set(names)) != len(names):
+        raise InputError(source, "cases must be given, each with a name of its own")
+    points = []
+    for index, (name, fields) in enumerate(cases):
+        where = _Where(f"{CASE} = {json.dumps(name)}", "", source)
+        for key in fields:
+            _check_key(key, _Where(key, "", source), set())
+        values = ((CASE, name), *fields.items())
+        points.append(_grid_point(index, values, tuple(fields.items()), document, base, where, []))
+    return Sweep(base, ((CASE, tuple(names)),), tuple(points), source, tuple(cases))
+
+
+def _grid_point(
+    index: int,
+    values: tuple[tuple[str, Any], ...],
+    fields: tuple[tuple[str, Any], ...],
+    document: dict[str, Any],
+    base: ExperimentConfig,
+    where: _Where,
+    overrides: list[str],
+) -> GridPoint:
+    """Point ``index``: its config (``fields`` laid over the file's) and its level, checked."""
+    settings = {key: value for key, value in fields if key != LEVEL}
+    text, source = where.text, where.source
+    config = _point(document, settings, text, source, overrides, where) if settings else base
+    level = dict(fields).get(LEVEL, config.training.iterations)
+    if level != EXACT and (type(level) is not int or level not in config.training.checkpoints()):
+        known = ", ".join([*(str(c) for c in config.training.checkpoints()), f'"{EXACT}"'])
+        _Where(LEVEL, text, source).at(level).fail(f"not a level of the training ({known})")
+    return GridPoint(index, values, config, level)
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -275,12 +322,13 @@ def _point(
         config = validate_document(laid, "", source, overrides)
         if "agent.rule" in fields:
             check_rule(config.agent.rule, "agent.rule")
-        if {"experiment.layout", "experiment.goals"} & set(fields):
+        if {"experiment.layout", "experiment.goals", "experiment.without_goals"} & set(fields):
             check_inputs(config)  # the file is read, and a bad one named, here
         return config
     except InputError as error:
         message = error.message
-        for key in fields:
+        for key in fields if len(fields) == 1 and "=" not in where.key else ():
+            # The grid key names it already; a case names several, so they stay.
             message = message.removeprefix(f"{key}: ").removeprefix(f"{key.split('.')[1]}: ")
         where.fail(message)
     raise AssertionError("unreachable")
