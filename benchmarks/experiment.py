@@ -80,7 +80,8 @@ def warm_up(config: ExperimentConfig) -> float:
     return time.perf_counter() - start
 
 
-PLOTS = ("fig3", "collisions", "trajectory", "attention", "value_maps")
+PLOTS = ("fig3", "collisions")
+SESSION_PLOTS = ("trajectory", "attention", "value_maps")
 
 
 @contextlib.contextmanager
@@ -93,7 +94,7 @@ def timing_pieces() -> Iterator[dict[str, float]]:
     """
     from attentional.experiments import fig3, simulation
     from attentional.experiments.sweep import tasks
-    from attentional.viz import plots
+    from attentional.viz import plots, session_plots
 
     seconds = {"training": 0.0, "exact maps": 0.0, "simulation": 0.0, "plotting": 0.0}
 
@@ -117,6 +118,7 @@ def timing_pieces() -> Iterator[dict[str, float]]:
         (simulation, "run_level", "simulation"),
         (fig3, "run_level", "simulation"),
         *((plots, name, "plotting") for name in PLOTS),
+        *((session_plots, name, "plotting") for name in SESSION_PLOTS),
     ]
     originals = [(module, name, getattr(module, name)) for module, name, _ in targets]
     for module, name, piece in targets:

@@ -91,5 +91,5 @@ def test_without_goals_leaves_a_top_level_goal_out_of_the_session_tree() -> None
     assert {g.id for g in less.goal} == {g.id for g in full.goal} - gone
     assert session_tree(load_config(None, [])) == full
     bad = load_config(None, ['experiment.without_goals=["transport"]'])  # commitment names it
-    with pytest.raises(InputError, match="experiment.without_goals: cannot leave out"):
+    with pytest.raises(InputError, match=r"experiment\.without_goals: cannot leave out"):
         check_inputs(bad)

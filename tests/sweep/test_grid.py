@@ -154,9 +154,9 @@ def test_listed_cases_are_points_in_their_order_not_a_product() -> None:
 def test_a_bad_case_names_the_case() -> None:
     from attentional.experiments.sweep.grid import sweep_of_cases
 
-    with pytest.raises(InputError, match='case = "odd".*avoid_ties'):
+    with pytest.raises(InputError, match=r'case = "odd".*avoid_ties'):
         sweep_of_cases({}, [("odd", {"agent.avoid_ties": "sometimes"})])
-    with pytest.raises(InputError, match="case = .odd.: cannot leave out: 'nobody' is not a top-level goal"):
+    with pytest.raises(InputError, match=r"case = .odd.: cannot leave out: 'nobody' is not a"):
         sweep_of_cases({}, [("odd", {"experiment.without_goals": ["nobody"]})])
     with pytest.raises(InputError, match="a name of its own"):
         sweep_of_cases({}, [("same", {}), ("same", {})])

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from attentional.viz import plots
+from attentional.viz import plots, session_plots
 from attentional.viz.valuemap import flat_map_note
 from attentional.world.layout import Layout
 from tests.viz.conftest import (
@@ -26,7 +26,8 @@ from tests.viz.conftest import (
 def figures(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
     """The figures the plots would save, kept open to be read."""
     kept: list[Any] = []
-    monkeypatch.setattr(plots, "_save", lambda figure, path: kept.append(figure))
+    for module in (plots, session_plots):
+        monkeypatch.setattr(module, "save", lambda figure, path: kept.append(figure))
     yield kept
     import matplotlib.pyplot as plt
 
@@ -41,13 +42,13 @@ def _legend_texts(owner: Any) -> list[str]:
 
 
 def test_runs_of_steps():
-    assert plots._runs(np.array([0, 1, 1, 0, 1], dtype=bool)) == [(1, 2), (4, 1)]
-    assert plots._runs(np.zeros(3, dtype=bool)) == []
+    assert session_plots._runs(np.array([0, 1, 1, 0, 1], dtype=bool)) == [(1, 2), (4, 1)]
+    assert session_plots._runs(np.zeros(3, dtype=bool)) == []
 
 
 def test_motor_holders_are_the_winner_down_to_its_leaf():
     trace = make_trace()
-    holds = plots._motor_holders(trace, len(GOALS))
+    holds = session_plots._motor_holders(trace, len(GOALS))
 
     def held(step: int) -> set[str]:
         return {GOALS[g][0] for g in np.flatnonzero(holds[step])}
@@ -58,7 +59,7 @@ def test_motor_holders_are_the_winner_down_to_its_leaf():
 
 
 def test_attention_is_one_panel_per_goal_in_tree_order(figures):
-    plots.attention(make_trace(), Path("unused.png"))
+    session_plots.attention(make_trace(), Path("unused.png"))
     (figure,) = figures
     assert len(figure.axes) == len(GOALS)
     labels = [axes.get_ylabel() for axes in figure.axes]
@@ -78,11 +79,11 @@ def test_attention_of_a_long_session_keeps_its_spikes(figures):
     trace.update(repeat)
     trace["motor_attention"][:] = 0.0
     trace["motor_attention"][4321, GOAL_INDEX["avoid_mobj"]] = 0.9  # one step in 5,000
-    plots.attention(trace, Path("unused.png"))
+    session_plots.attention(trace, Path("unused.png"))
     (figure,) = figures
     lines = figure.axes[GOAL_INDEX["avoid_mobj"]].get_lines()
     assert max(line.get_ydata().max() for line in lines) == pytest.approx(0.9)
-    assert max(len(line.get_xdata()) for line in lines) <= plots.MAX_POINTS
+    assert max(len(line.get_xdata()) for line in lines) <= session_plots.MAX_POINTS
     assert "the largest of every 5 steps" in figure._suptitle.get_text()
 
 
@@ -137,7 +138,7 @@ def _layout() -> Layout:
 
 
 def test_trajectory_has_row_and_column_numbers_and_a_legend_of_symbols(figures):
-    plots.trajectory(_layout(), make_trace(), Path("unused.png"))
+    session_plots.trajectory(_layout(), make_trace(), Path("unused.png"))
     (axes,) = figures[0].axes
     assert list(axes.get_xticks()) == list(range(8))
     assert list(axes.get_yticks()) == list(range(10))
@@ -152,7 +153,7 @@ def test_value_maps_say_when_a_map_has_no_value_at_all(figures):
     trained = np.zeros((states, 9))
     trained[:, 0] = np.linspace(0.1, 1.0, states)
     maps = {5000: {"goto_A": np.zeros((states, 9))}, "exact": {"goto_A": trained}}
-    plots.value_maps(layout, maps, Path("unused.png"), goals=("goto_A",))
+    session_plots.value_maps(layout, maps, Path("unused.png"), goals=("goto_A",))
     untrained, exact = figures[0].axes[:2]
     assert any("not trained yet" in t.get_text() for t in untrained.texts)
     assert not any("not trained yet" in t.get_text() for t in exact.texts)

@@ -201,7 +201,7 @@ def _write_fig3(
     _, trace = run_level(config, seed, value_maps[level], keep_trace=True)
     assert trace is not None
     save_trace(trace, out / "trace.npz")
-    from attentional.viz import plots
+    from attentional.viz import plots, session_plots
 
     layout = _layout(config.experiment.layout)
     plots.fig3(summary, out / "fig3.png")
@@ -209,15 +209,15 @@ def _write_fig3(
     env = gym.make(ENV_ID, layout=layout, moving=config.experiment.moving, config=config.world)
     env.reset(seed=seed)
     moving = [obj.path for obj in env.unwrapped.moving_objects]  # type: ignore[attr-defined]
-    plots.trajectory(
+    session_plots.trajectory(
         layout,
         trace,
         out / "trajectory.png",
         title=f"simulation {index} (seed {seed}), value maps after {level:,} iterations",
         moving_paths=moving,
     )
-    plots.attention(trace, out / "attention.png")
-    plots.value_maps(layout, value_maps, out / "value_maps.png")
+    session_plots.attention(trace, out / "attention.png")
+    session_plots.value_maps(layout, value_maps, out / "value_maps.png")
 
 
 def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> dict[str, Any]:

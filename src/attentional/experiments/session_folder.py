@@ -103,7 +103,7 @@ def write_session_folder(
                 _remove(out / name)
         save_trace(trace, out / "trace.npz")
         if plots:
-            from attentional.viz import plots as figures
+            from attentional.viz import session_plots as figures
 
             paths = [tuple(path) for path in moving_paths]
             figures.trajectory(

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from attentional.viz.plots import _level_label, _pyplot, _save
+from attentional.viz.figures import level_label, pyplot, save
 
 PANELS = (
     ("full_sessions", "full sessions\n(share)"),
@@ -25,7 +25,7 @@ def point_label(entry: dict[str, Any], keys: list[str]) -> str:
     """A grid point's values, one per line: ``decay 0.1`` (the last word of each key)."""
     lines = [f"{key.rsplit('.', 1)[-1]} {entry[key]}" for key in keys]
     level = entry["level"]
-    shown = level if level == "exact" or int(level) < 1000 else _level_label(level)
+    shown = level if level == "exact" or int(level) < 1000 else level_label(level)
     return "\n".join([*lines, f"level {shown}"])
 
 
@@ -38,7 +38,7 @@ def sweep(points: list[dict[str, Any]], keys: list[str], path: Path, simulations
         path: The PNG to write.
         simulations: Simulations per point (for the title).
     """
-    plt = _pyplot()
+    plt = pyplot()
     shown = points[:MAX_POINTS]
     x = np.arange(len(shown))
     width = max(6.5, 0.55 * len(shown) + 1.5)
@@ -60,7 +60,7 @@ def sweep(points: list[dict[str, Any]], keys: list[str], path: Path, simulations
     panels[0].set_title(f"Sweep: {simulations} simulations per point, 95% intervals{more}")
     figure.align_ylabels(list(panels))
     figure.tight_layout()
-    _save(figure, path)
+    save(figure, path)
 
 
 def _number(value: float | None, default: float = np.nan) -> float:

@@ -1,0 +1,33 @@
+"""What every figure shares: matplotlib without a display, atomic PNGs, level names."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from attentional.io import atomic_path
+
+
+def pyplot() -> Any:
+    """``matplotlib.pyplot`` on the Agg backend (no display needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(figure: Any, path: Path) -> None:
+    """Write ``figure`` to ``path`` atomically (no software tag: same bytes each run), close it."""
+    with atomic_path(path, suffix=".png") as tmp:
+        figure.savefig(tmp, dpi=110, metadata={"Software": None})
+    pyplot().close(figure)
+
+
+def level_label(level: Any) -> str:
+    """A level as a figure names it: ``250K``, ``1M``, ``exact``."""
+    if level == "exact":
+        return "exact"
+    count = int(level)
+    return f"{count // 1000}K" if count < 1_000_000 else f"{count / 1e6:g}M"
