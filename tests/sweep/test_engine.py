@@ -203,3 +203,31 @@ def test_a_record_edited_by_hand_is_refused(straight: Path, tmp_path: Path) -> N
     sweep = load_sweep(write_sweep(tmp_path))
     with pytest.raises(InputError, match=r"can use \(session.deliveries: Input should be greater"):
         run_sweep(sweep, out, lambda: LocalBackend(1), show_progress=False)
+
+
+def test_a_node_acts_on_the_files_the_driver_read_not_on_its_own(tmp_path: Path) -> None:
+    from attentional.experiments import simulation
+    from attentional.experiments.config import load_config
+    from attentional.experiments.sweep.grid import SimulationTask
+    from attentional.experiments.sweep.ray_backend import simulate_given
+    from attentional.experiments.sweep.tasks import value_map_set
+
+    bay = "#######\n#A...B#\n#.....#\n#..C..#\n#######\n"
+    driver = tmp_path / "driver" / "bay.txt"
+    driver.parent.mkdir()
+    driver.write_text(bay, encoding="utf-8")
+    settings = ["training.iterations=200", "training.snapshots=[]", "world.max_steps=60"]
+    config = load_config(None, [f"experiment.layout={driver}", "experiment.moving=0", *settings])
+    files = simulation.input_files(config)
+    assert files == {str(driver): bay}
+    spec = value_map_set(config, 200, 0, (200,))
+    maps = spec.make()
+    task = SimulationTask(0, 0, 0, 0)
+    here = simulate_given({}, config, 200, task, spec.key, maps)
+    driver.write_text(bay.replace("C", "."), encoding="utf-8")  # the node's copy differs ...
+    simulation._cached_layout.cache_clear()
+    try:
+        there = simulate_given(files, config, 200, task, spec.key, maps)  # ... it is not read
+    finally:
+        simulation._PROVIDED.clear()
+    assert there == here

@@ -18,7 +18,7 @@ import numpy as np
 
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
-from attentional.agent.tree import TreeSpec, load_tree
+from attentional.agent.tree import TreeSpec, load_tree, parse_tree
 from attentional.errors import InputError
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.metrics import (
@@ -28,6 +28,7 @@ from attentional.experiments.metrics import (
     switching_measures,
 )
 from attentional.experiments.session import ExperienceChain, run_session
+from attentional.inputs import read_text
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT
 from attentional.learning.mdp import SubProblem
@@ -39,7 +40,13 @@ from attentional.learning.training import (
     learned_value_maps,
 )
 from attentional.world.config import WorldConfig
-from attentional.world.layout import Layout, load_layout
+from attentional.world.layout import (
+    GENERATED_PREFIX,
+    Layout,
+    load_layout,
+    parse_layout,
+    shipped_layouts,
+)
 
 Level = int | str
 
@@ -47,10 +54,40 @@ FULL_SHARE = 0.9
 """A Power Monitor episode closed "full" at this share of the battery or more (SPEC 4.2)."""
 
 
-def _stamp(ref: str | None) -> tuple[int, int] | None:
-    """When and how big a file is (None for a shipped name): a cache key that sees edits."""
+Stamp = tuple[int, int] | str | None
+"""A cache key of a file named by a config: when and how big it is, or its given text."""
+
+_PROVIDED: dict[str, str] = {}
+"""Contents of the layout and goals files named by this process's jobs, given with them."""
+
+
+def input_files(config: ExperimentConfig) -> dict[str, str]:
+    """The layout and goals-tree files ``config`` names, read here: ``{path: text}``.
+
+    A shipped name or a generated layout is no file and is left out. A worker on
+    another machine is given them (:func:`provide_inputs`), so it acts on what this
+    process checked, whether or not the files are there.
+    """
+    files: dict[str, str] = {}
+    layout = config.experiment.layout
+    if layout not in shipped_layouts() and not layout.startswith(GENERATED_PREFIX):
+        files[layout] = read_text(layout, "layout")
+    if config.experiment.goals is not None:
+        files[config.experiment.goals] = read_text(config.experiment.goals, "goals tree")
+    return files
+
+
+def provide_inputs(files: dict[str, str]) -> None:
+    """Use these contents for these paths in this process, instead of reading the files."""
+    _PROVIDED.update(files)
+
+
+def _stamp(ref: str | None) -> Stamp:
+    """A cache key of a named file that sees edits: its given text, or its time and size."""
     if ref is None:
         return None
+    if ref in _PROVIDED:
+        return _PROVIDED[ref]
     try:
         status = Path(ref).stat()
     except OSError:
@@ -59,12 +96,16 @@ def _stamp(ref: str | None) -> tuple[int, int] | None:
 
 
 @cache
-def _cached_layout(layout_ref: str, stamp: tuple[int, int] | None) -> Layout:
+def _cached_layout(layout_ref: str, stamp: Stamp) -> Layout:
+    if isinstance(stamp, str):
+        return parse_layout(stamp, Path(layout_ref))
     return load_layout(layout_ref)
 
 
 @cache
-def _cached_tree(path: str | None, stamp: tuple[int, int] | None) -> TreeSpec:
+def _cached_tree(path: str | None, stamp: Stamp) -> TreeSpec:
+    if isinstance(stamp, str) and path is not None:
+        return parse_tree(stamp, path)
     return load_tree(path)
 
 
@@ -77,9 +118,7 @@ def _tree(path: str | None) -> TreeSpec:
 
 
 @cache
-def _cached_session_tree(
-    path: str | None, stamp: tuple[int, int] | None, without: tuple[str, ...]
-) -> TreeSpec:
+def _cached_session_tree(path: str | None, stamp: Stamp, without: tuple[str, ...]) -> TreeSpec:
     tree = _cached_tree(path, stamp)
     for goal_id in without:
         try:

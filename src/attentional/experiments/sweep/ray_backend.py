@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from attentional.errors import AttentionalError, InputError, RunFailed
+from attentional.experiments.simulation import input_files, provide_inputs
 from attentional.experiments.sweep.backends import IN_FLIGHT_PER_WORKER, Done, Job
 from attentional.experiments.sweep.tasks import ValueMapSet, simulate
 from attentional.experiments.workers import set_parent_death_signal
@@ -30,9 +31,9 @@ class RayBackend:
     """Tasks on a Ray cluster: a local one with ``workers`` CPUs, or ``address``'s.
 
     Value-map sets go through Ray's object store: each is made by one task, and the
-    simulations that use it take it from there. On an existing cluster the layout
-    and goals files named in the config must be readable at the same paths on every
-    node, with the same version of this package installed.
+    simulations that use it take it from there. The layout and goals files a config
+    names go with its tasks (read once by the driver), so the nodes of an existing
+    cluster need only the same version of this package installed.
 
     Without ``address``, the local Ray is a head of its own (``ray start --head
     --block`` on a free loopback port, in a session of its own) that Linux stops
@@ -66,7 +67,7 @@ class RayBackend:
             raise
         self._cpus = max(1, int(ray.cluster_resources().get("CPU", workers)))
         self._make = ray.remote(max_retries=RAY_RETRIES)(_make_set)
-        self._simulate = ray.remote(max_retries=RAY_RETRIES)(simulate)
+        self._simulate = ray.remote(max_retries=RAY_RETRIES)(simulate_given)
 
     def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
         """One task per job (and per set), ``IN_FLIGHT_PER_WORKER`` per CPU at a time."""
@@ -74,16 +75,21 @@ class RayBackend:
         left = dict(uses)
         sets: dict[str, Any] = {}
         pending: dict[Any, Job] = {}
+        files: dict[tuple[str, str | None], Any] = {}  # each layout and goals file, in the store
         while True:
             while len(pending) < window:
                 job = next(jobs, None)
                 if job is None:
                     break
+                named = (job.config.experiment.layout, job.config.experiment.goals)
+                if named not in files:
+                    files[named] = self._ray.put(input_files(job.config))
+                given = files[named]
                 spec = job.value_maps
                 if spec.key not in sets:
-                    sets[spec.key] = self._make.remote(spec)
+                    sets[spec.key] = self._make.remote(given, spec)
                 ref = self._simulate.remote(
-                    job.config, job.level, job.task, spec.key, sets[spec.key]
+                    given, job.config, job.level, job.task, spec.key, sets[spec.key]
                 )
                 pending[ref] = job
             if not pending:
@@ -225,8 +231,15 @@ def _stop_head(head: subprocess.Popen[str]) -> None:
         head.wait(timeout=5)
 
 
-def _make_set(spec: ValueMapSet) -> Any:
+def _make_set(files: dict[str, str], spec: ValueMapSet) -> Any:
+    provide_inputs(files)
     return spec.make()
+
+
+def simulate_given(files: dict[str, str], *args: Any) -> dict[str, Any]:
+    """A simulation on a node, with the driver's layout and goals files given to it."""
+    provide_inputs(files)
+    return simulate(*args)
 
 
 def _first_line(error: BaseException) -> str:
