@@ -211,3 +211,15 @@ def test_world_check_names_a_symbolic_link_loop(
     loop.symlink_to(loop)
     err = refused(["world", "check", str(loop)], capsys)
     assert err == f"{loop}: cannot read the layout: a symbolic link loop"
+
+
+def test_a_session_row_holds_the_summary_then_the_row_measures_and_nothing_else() -> None:
+    from attentional.experiments.config import load_config
+    from attentional.experiments.session import SUMMARY_KEYS
+    from attentional.experiments.simulation import ROW_MEASURES, level_value_maps, run_level
+
+    config = load_config(
+        None, ["training.iterations=200", "training.snapshots=[]", "world.max_steps=40"]
+    )
+    row, _ = run_level(config, 0, level_value_maps(config, 0)[200])
+    assert set(row) == {"outcome", "moving_objects", *SUMMARY_KEYS, *ROW_MEASURES}

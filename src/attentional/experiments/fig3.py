@@ -28,6 +28,7 @@ from attentional.experiments.provenance import (
 )
 from attentional.experiments.session import SUMMARY_KEYS
 from attentional.experiments.simulation import (
+    ROW_MEASURES,
     _layout,
     check_inputs,
     level_value_maps,
@@ -48,17 +49,7 @@ CSV_COLUMNS = (
     "moving_objects",
     "outcome",
     *SUMMARY_KEYS,
-    "switch_success",
-    "power_episodes",
-    "episodes_succeeded",
-    "episodes_uncounted",
-    "episodes_full",
-    "handovers",
-    "cycles",
-    "recharge_cycles",
-    "mean_recharge_cycle_length",
-    "shortest_length_sum",
-    "recharge_cycle_length_sum",
+    *ROW_MEASURES,
 )
 """The columns of ``simulations.csv``: a session's summary, then the cycle measures."""
 

@@ -53,6 +53,21 @@ Level = int | str
 FULL_SHARE = 0.9
 """A Power Monitor episode closed "full" at this share of the battery or more (SPEC 4.2)."""
 
+ROW_MEASURES = (
+    "switch_success",
+    "power_episodes",
+    "episodes_succeeded",
+    "episodes_uncounted",
+    "episodes_full",
+    "handovers",
+    "cycles",
+    "recharge_cycles",
+    "mean_recharge_cycle_length",
+    "shortest_length_sum",
+    "recharge_cycle_length_sum",
+)
+"""What :func:`run_level` adds to a session's summary: switching (SPEC 4.2), then the cycles."""
+
 
 Stamp = tuple[int, int] | str | None
 """A cache key of a file named by a config: when and how big it is, or its given text."""

@@ -24,6 +24,7 @@ import numpy as np
 
 from attentional.experiments.metrics import bootstrap_interval, bootstrap_pooled_ratio
 from attentional.experiments.session import SUMMARY_KEYS
+from attentional.experiments.simulation import ROW_MEASURES
 from attentional.experiments.sweep.grid import LEVEL, GridPoint, Sweep
 from attentional.io import atomic_path
 
@@ -31,17 +32,7 @@ MEASURES = (
     "outcome",
     "moving_objects",
     *SUMMARY_KEYS,
-    "switch_success",
-    "power_episodes",
-    "episodes_succeeded",
-    "episodes_uncounted",
-    "episodes_full",
-    "handovers",
-    "cycles",
-    "recharge_cycles",
-    "mean_recharge_cycle_length",
-    "shortest_length_sum",
-    "recharge_cycle_length_sum",
+    *ROW_MEASURES,
 )
 """A session's measures, the columns after the grid's in ``sweep.csv``."""
 
