@@ -34,7 +34,7 @@ from attentional.arbitration.base import (
     ArbitrationRule,
     Decision,
     PowerEpisodes,
-    gripper_action_of,
+    decision_of,
     gripper_winner,
     highest_priority,
     motor_action_of,
@@ -95,24 +95,13 @@ class AttentionRule(ArbitrationRule):
             leaf = winner.descend() if winner is not None else None
             motor = motor_action_of(leaf, ctx)
 
-        gripper_goal, gripper_leaf = gripper_winner(tree)
-
+        gripper = gripper_winner(tree)
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
         if switched and commitment is not None and ctx.config.commitment:
             self.suspended.add(commitment.suspends)
-        return Decision(
-            motor_action=motor,
-            gripper_action=gripper_action_of(gripper_leaf, ctx),
-            motor_goal=winner.id if winner is not None else None,
-            motor_leaf=leaf.id if leaf is not None else None,
-            gripper_goal=gripper_goal.id if gripper_goal is not None else None,
-            gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-            intended=ctx.intended,
-            switched=switched,
-            suspended=frozenset(self.suspended),
-            reason=_reason(winner, candidates),
-            percept=ctx.percept,
-        )
+        reason = _reason(winner, candidates)
+        held = frozenset(self.suspended)
+        return decision_of(ctx, motor, winner, leaf, gripper, switched, held, reason)
 
     def _candidates(self, goals: list[Goal]) -> list[Goal]:
         candidates = []

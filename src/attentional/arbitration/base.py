@@ -67,6 +67,45 @@ class Decision:
         return np.array([self.motor_action, self.gripper_action], dtype=np.int64)
 
 
+def decision_of(
+    ctx: StepContext,
+    motor_action: int,
+    winner: Goal | None,
+    leaf: LeafGoal | None,
+    gripper: tuple[Goal | None, LeafGoal | None],
+    switched: bool,
+    suspended: frozenset[str],
+    reason: str,
+) -> Decision:
+    """The decision of a step whose motor went to ``winner`` through ``leaf``.
+
+    Args:
+        ctx: The step (its ``c'`` and percept are recorded).
+        motor_action: The motor action.
+        winner: The top-level goal that won the motor (None: nobody asked).
+        leaf: Its leaf that acted.
+        gripper: The gripper's winner and its leaf (:func:`gripper_winner`).
+        switched: Whether a switch to Power Monitor happened.
+        suspended: The goals held after this step.
+        reason: Why the winner won.
+    """
+    gripper_goal, gripper_leaf = gripper
+    assert ctx.intended is not None, "a rule works out c' before it decides"
+    return Decision(
+        motor_action=motor_action,
+        gripper_action=gripper_action_of(gripper_leaf, ctx),
+        motor_goal=winner.id if winner is not None else None,
+        motor_leaf=leaf.id if leaf is not None else None,
+        gripper_goal=gripper_goal.id if gripper_goal is not None else None,
+        gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
+        intended=ctx.intended,
+        switched=switched,
+        suspended=suspended,
+        reason=reason,
+        percept=ctx.percept,
+    )
+
+
 class ArbitrationRule(ABC):
     """How goals compete for the action sub-spaces. One instance per agent.
 

@@ -23,7 +23,7 @@ from attentional.arbitration.base import (
     ArbitrationRule,
     Decision,
     PowerEpisodes,
-    gripper_action_of,
+    decision_of,
     gripper_winner,
     motor_action_of,
 )
@@ -90,21 +90,10 @@ class PriorityRule(ArbitrationRule):
             motor = motor_action_of(leaf, ctx)
             winner = _top_of(leaf)
 
-        gripper_goal, gripper_leaf = gripper_winner(tree)
+        gripper = gripper_winner(tree)
         held = frozenset(g.id for g in others) if self.recharging else frozenset()
-        return Decision(
-            motor_action=motor,
-            gripper_action=gripper_action_of(gripper_leaf, ctx),
-            motor_goal=winner.id if winner is not None else None,
-            motor_leaf=leaf.id if leaf is not None else None,
-            gripper_goal=gripper_goal.id if gripper_goal is not None else None,
-            gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-            intended=ctx.intended,
-            switched=self.episodes.update(tree, winner.id if winner is not None else None, ctx),
-            suspended=held,
-            reason=reason,
-            percept=ctx.percept,
-        )
+        switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
+        return decision_of(ctx, motor, winner, leaf, gripper, switched, held, reason)
 
     def _avoid_leaf(
         self, tree: GoalsTree, ctx: StepContext, intended: Cell
