@@ -106,6 +106,32 @@ def decision_of(
     )
 
 
+def whole_task_decision(
+    tree: GoalsTree, ctx: StepContext, motor_action: int, gripper_action: int, reason: str
+) -> Decision:
+    """The decision of a policy over the whole task (no goal wins; SPEC 5.1's baselines).
+
+    Its ``c'`` is the cell its motor action leads to; the avoid goals are evaluated
+    against it, so that the trace shows what they would have asked for.
+    """
+    here = ctx.percept.cell
+    d_row, d_col = ctx.moves[motor_action]
+    ctx.intended = (here[0] + d_row, here[1] + d_col)
+    for goal in tree.avoiding:
+        goal.evaluate(ctx)
+    return Decision(
+        motor_action=motor_action,
+        gripper_action=gripper_action,
+        motor_goal=None,
+        motor_leaf=None,
+        gripper_goal=None,
+        gripper_leaf=None,
+        intended=ctx.intended,
+        reason=reason,
+        percept=ctx.percept,
+    )
+
+
 class ArbitrationRule(ABC):
     """How goals compete for the action sub-spaces. One instance per agent.
 

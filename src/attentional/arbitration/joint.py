@@ -21,7 +21,7 @@ import numpy as np
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
 from attentional.agent.route_planning import STAY, allowed_moves, best_action
-from attentional.arbitration.base import ArbitrationRule, Decision
+from attentional.arbitration.base import ArbitrationRule, Decision, whole_task_decision
 from attentional.errors import InputError
 from attentional.learning.joint import (
     JOINT,
@@ -81,19 +81,5 @@ class JointRule(ArbitrationRule):
         motor, gripper = split_action(
             best_action(values, allowed, ctx.rng, ctx.config.tie_tolerance)
         )
-        d_row, d_col = ctx.moves[motor]
-        ctx.intended = (here[0] + d_row, here[1] + d_col)
-        for goal in tree.avoiding:
-            goal.evaluate(ctx)
         self.previous_cell = here
-        return Decision(
-            motor_action=motor,
-            gripper_action=gripper,
-            motor_goal=None,
-            motor_leaf=None,
-            gripper_goal=None,
-            gripper_leaf=None,
-            intended=ctx.intended,
-            reason="the joint table's greedy action",
-            percept=percept,
-        )
+        return whole_task_decision(tree, ctx, motor, gripper, "the joint table's greedy action")

@@ -21,7 +21,7 @@ import numpy as np
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
-from attentional.arbitration.base import ArbitrationRule, Decision
+from attentional.arbitration.base import ArbitrationRule, Decision, whole_task_decision
 from attentional.baselines.policy import PpoPolicy, policy_input
 
 PPO = "ppo"
@@ -50,22 +50,7 @@ class PpoRule(ArbitrationRule):
         for goal in tree.plain:
             goal.evaluate(ctx)
         motor, gripper = self.policy.act(self.features)
-        here = ctx.percept.cell
-        d_row, d_col = ctx.moves[motor]
-        ctx.intended = (here[0] + d_row, here[1] + d_col)
-        for goal in tree.avoiding:
-            goal.evaluate(ctx)
-        return Decision(
-            motor_action=motor,
-            gripper_action=gripper,
-            motor_goal=None,
-            motor_leaf=None,
-            gripper_goal=None,
-            gripper_leaf=None,
-            intended=ctx.intended,
-            reason="the PPO policy's greedy action",
-            percept=ctx.percept,
-        )
+        return whole_task_decision(tree, ctx, motor, gripper, "the PPO policy's greedy action")
 
 
 class PpoAgent(AttentionalAgent):
