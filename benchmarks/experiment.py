@@ -10,12 +10,12 @@ its exact value maps once, as a real run does.
 
 During the 1-worker run (all of it in this process) the pieces are timed
 directly: training (``trained_value_maps``: every learned value map of a
-seed, snapshots included, once per seed and once more for the traced one),
-the exact maps (solved once by the run and once for the pictures), simulation
-(``run_level``: the sessions at every level, and the traced one) and plotting
-(the PNGs). They are printed as shares of that run's CPU time
-(``time.process_time``, which other load on the machine does not inflate);
-the rest is "other" (records, CSV, summary, the trace file). The wall-time
+seed, snapshots included, once per seed; the traced simulation's pictures read
+its maps back), the exact maps (solved once), simulation (``run_level``: the
+sessions at every level, and the traced one) and plotting (the PNGs). They
+are printed as shares of that run's CPU time (``time.process_time``, which
+other load on the machine does not inflate); the rest is "other" (records,
+CSV, summary, the trace file). The wall-time
 ratio, by its nature, needs a quiet machine: the load average is printed.
 
 Run: ``.venv/bin/python benchmarks/experiment.py [--simulations N] [--iterations N]``
@@ -113,7 +113,6 @@ def timing_pieces() -> Iterator[dict[str, float]]:
         (fig3, "level_value_maps", "training"),
         (tasks, "trained_value_maps", "training"),
         (tasks, "exact_value_maps", "exact maps"),
-        (fig3, "exact_value_maps", "exact maps"),
         (tasks, "run_level", "simulation"),
         (simulation, "run_level", "simulation"),
         (fig3, "run_level", "simulation"),

@@ -196,6 +196,15 @@ def test_a_stopped_then_resumed_run_equals_one_straight_through(
     assert [name for name in straight if straight[name] != resumed[name]] == []
 
 
+def test_the_traced_value_maps_are_read_back_then_removed(
+    fig3_one_worker: Path, fig3_two_workers: Path
+) -> None:
+    # The run leaves the traced simulation's sets for its pictures, then removes them; a
+    # rerun of a finished folder makes them again and draws the same bytes (below).
+    assert not (fig3_one_worker / "value_maps").exists()
+    assert not (fig3_two_workers / "value_maps").exists()
+
+
 def test_rerunning_a_finished_run_changes_nothing(fig3_one_worker: Path, tmp_path: Path) -> None:
     folder = tmp_path / "again"
     shutil.copytree(fig3_one_worker, folder)

@@ -6,6 +6,7 @@ the ablations (SPEC 4.5) :mod:`attentional.experiments.ablations`.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
@@ -29,18 +30,21 @@ from attentional.experiments.provenance import (
 from attentional.experiments.session import SUMMARY_KEYS
 from attentional.experiments.simulation import (
     ROW_MEASURES,
+    Level,
     _layout,
     check_inputs,
     level_value_maps,
     run_level,
 )
 from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import read_records, run_records
+from attentional.experiments.sweep.engine import kept_set, read_records, run_records
 from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of
+from attentional.experiments.sweep.tasks import VALUE_MAPS, at_level, load_set
 from attentional.experiments.trace import save_trace
+from attentional.inputs import NPZ_ERRORS
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
-from attentional.learning.training import ExactValueMapCache, exact_value_maps
+from attentional.learning.training import ExactValueMapCache, ValueMaps
 
 CSV_COLUMNS = (
     "simulation",
@@ -118,6 +122,7 @@ def run_fig3(
         def started() -> None:
             record_provenance(folder, "fig3", config, invocation, extra=_grid(sweep))
 
+        traced = config.experiment.seed + _traced(config)
         result = run_records(
             sweep,
             folder,
@@ -125,6 +130,7 @@ def run_fig3(
             show_progress,
             limit,
             started,
+            keep=lambda task: task.seed == traced,  # its pictures need its value maps
         )
         if not result.finished:
             return None
@@ -165,13 +171,52 @@ def _fig3_folder(
         for level in levels
     ]
     summary = summarise_fig3(config, records)
-    exact = ExactValueMapCache()  # for the traced simulation's pictures
-    exact_value_maps(_layout(config.experiment.layout), config.training, config.world, exact)
+    kept = _kept_sets(out, sweep, config.experiment.seed + _traced(config))
     with final_writes(folder, FIG3_OUTPUTS, config.to_toml(), summary):
-        _write_fig3(config, out, rows, summary, exact)
+        _write_fig3(config, out, rows, summary, _traced_value_maps(config, kept))
         provenance = provenance_of("fig3", config, invocation, sums, extra=_grid(sweep))
         write_provenance(folder.path, provenance)
+    for path in kept:
+        path.unlink(missing_ok=True)
+    with contextlib.suppress(OSError):
+        (out / VALUE_MAPS).rmdir()
     return summary
+
+
+def _traced(config: ExperimentConfig) -> int:
+    """The simulation whose trace and pictures the folder holds."""
+    return min(config.experiment.trace_simulation, config.experiment.simulations - 1)
+
+
+def _kept_sets(out: Path, sweep: Sweep, seed: int) -> list[Path]:
+    """The files of the traced simulation's value maps that the run left, learned first."""
+    paths = []
+    for point in sweep.points:
+        for task in sweep.tasks():
+            if task.point == point.index and task.seed == seed:
+                path = kept_set(out, point, task, sweep)
+                if path not in paths:
+                    paths.append(path)
+    return sorted(paths, key=lambda path: path.name.startswith(EXACT))
+
+
+def _traced_value_maps(config: ExperimentConfig, kept: list[Path]) -> dict[Level, ValueMaps]:
+    """Every level's value maps of the traced simulation (what ``level_value_maps`` gives).
+
+    Read from the sets the run left when they are all there; else made again, as a
+    run that found every record already there does.
+    """
+    if kept and all(path.is_file() for path in kept):
+        with contextlib.suppress(*NPZ_ERRORS):  # a damaged file: made again
+            flat: dict[str, Any] = {}
+            for path in kept:
+                flat.update(load_set(path)[0])
+            levels: list[Level] = [*config.training.checkpoints(), EXACT]
+            by_level = {level: at_level(flat, level) for level in levels}
+            if all(by_level.values()):
+                return by_level
+    seed = config.experiment.seed + _traced(config)
+    return level_value_maps(config, seed, ExactValueMapCache())
 
 
 def _write_fig3(
@@ -179,15 +224,14 @@ def _write_fig3(
     out: Path,
     rows: list[dict[str, Any]],
     summary: dict[str, Any],
-    exact: ExactValueMapCache,
+    value_maps: dict[Level, ValueMaps],
 ) -> None:
     write_text_atomic(out / "simulations.csv", _csv(rows))
 
-    # One simulation's trace and pictures, recomputed here (deterministic) so that a
-    # resumed run draws the same as an uninterrupted one.
-    index = min(config.experiment.trace_simulation, config.experiment.simulations - 1)
+    # One simulation's trace and pictures, run here (deterministic) so that a resumed
+    # run draws the same as an uninterrupted one.
+    index = _traced(config)
     seed = config.experiment.seed + index
-    value_maps = level_value_maps(config, seed, exact)
     level = config.training.iterations  # the last learned level is traced and drawn
     _, trace = run_level(config, seed, value_maps[level], keep_trace=True)
     assert trace is not None

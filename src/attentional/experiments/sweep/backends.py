@@ -37,6 +37,7 @@ from attentional.experiments.sweep.tasks import (
     ValueMapSet,
     load_set,
     make_set_file,
+    save_set,
     set_path,
     simulate,
     simulate_from_file,
@@ -77,8 +78,18 @@ Done = Iterator[tuple[Job, dict[str, Any]]]
 class Backend(Protocol):
     """What the sweep engine runs its jobs on."""
 
-    def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
-        """Run the jobs; ``uses``: how many of them use each set (to let it go after)."""
+    def run(
+        self,
+        jobs: Iterator[Job],
+        uses: dict[str, int],
+        out: Path,
+        keep: frozenset[str] = frozenset(),
+    ) -> Done:
+        """Run the jobs; ``uses``: how many of them use each set (to let it go after).
+
+        ``keep``: sets to leave in ``OUT/value_maps/`` after their last use, for the
+        caller to read (a backend that keeps its sets elsewhere may ignore it).
+        """
         ...
 
     def close(self) -> None:
@@ -111,9 +122,15 @@ class LocalBackend:
     def __init__(self, workers: int) -> None:
         self.workers = workers
 
-    def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
+    def run(
+        self,
+        jobs: Iterator[Job],
+        uses: dict[str, int],
+        out: Path,
+        keep: frozenset[str] = frozenset(),
+    ) -> Done:
         """Each job in a worker; its value maps made first if no worker made them yet."""
-        state = _Sets(out, uses)
+        state = _Sets(out, uses, keep)
         workers = min(self.workers, sum(uses.values()))  # no process without a job to run
         if workers <= 1:  # in this process: the sets stay in memory, no file
             held: dict[str, tuple[FlatValueMaps, str]] = {}
@@ -125,6 +142,8 @@ class LocalBackend:
                     else:
                         made = spec.make()
                         held[spec.key] = made, checksum(made)
+                        if spec.key in keep:
+                            save_set(made, state.path(spec))
                 maps, sha256 = held[spec.key]
                 yield job, simulate(job.config, job.level, job.task, spec.key, maps, sha256)
                 if state.used(spec):
@@ -160,19 +179,21 @@ def _simulate(out: Path, job: Job) -> dict[str, Any]:
 class _Sets:
     """The value-map sets of a local run: made, or to be removed after their last use."""
 
-    def __init__(self, out: Path, uses: dict[str, int]) -> None:
+    def __init__(self, out: Path, uses: dict[str, int], keep: frozenset[str]) -> None:
         self.out = out
         self.left = dict(uses)
+        self.keep = keep
         self.made = {key for key in uses if set_path(out, key).is_file()}
 
     def path(self, spec: ValueMapSet) -> Path:
         return set_path(self.out, spec.key)
 
     def used(self, spec: ValueMapSet) -> bool:
-        """Note one use; after the last one, remove the set's file and say so."""
+        """Note one use; after the last one, remove the set's file (unless kept) and say so."""
         self.left[spec.key] -= 1
         if self.left[spec.key] == 0:
-            self.path(spec).unlink(missing_ok=True)
+            if spec.key not in self.keep:
+                self.path(spec).unlink(missing_ok=True)
             return True
         return False
 

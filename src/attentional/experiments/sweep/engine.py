@@ -50,7 +50,7 @@ from attentional.experiments.simulation import check_inputs, input_digest
 from attentional.experiments.sweep.backends import Backend, Job
 from attentional.experiments.sweep.grid import LEVEL, GridPoint, SimulationTask, Sweep
 from attentional.experiments.sweep.table import write_tables
-from attentional.experiments.sweep.tasks import VALUE_MAPS, ValueMapSet, value_map_set
+from attentional.experiments.sweep.tasks import VALUE_MAPS, ValueMapSet, set_path, value_map_set
 from attentional.io import is_temporary_of, write_json_atomic
 from attentional.learning.files import EXACT
 
@@ -151,6 +151,7 @@ def run_records(
     show_progress: bool = True,
     limit: int | None = None,
     started: Callable[[], None] | None = None,
+    keep: Callable[[SimulationTask], bool] | None = None,
 ) -> SweepResult:
     """Steps 1 to 4 on a folder this run holds: every record there, checked, or run now.
 
@@ -165,6 +166,9 @@ def run_records(
         limit: Stop after this many new simulations.
         started: Called once the records there are known to be this sweep's, before
             anything runs (to write ``provenance.json``).
+        keep: The tasks whose value-map sets the caller reads afterwards: the local
+            backend leaves them in ``OUT/value_maps/`` (:func:`kept_set`), for the
+            caller to remove.
 
     Returns:
         Its ``summary`` is ``{}`` when every record is there, None if some are not.
@@ -180,7 +184,8 @@ def run_records(
     todo = [task for task in sweep.tasks() if task.index not in done]
     if limit is not None:
         todo = todo[:limit]
-    made = _run(sweep, out, backend, todo, prints, show_progress, len(done)) if todo else 0
+    kept = [task for task in sweep.tasks() if keep(task)] if keep is not None else []
+    made = _run(sweep, out, backend, todo, prints, show_progress, len(done), kept) if todo else 0
     finished = len(done) + len(todo) == sweep.size
     return SweepResult({} if finished else None, len(todo), len(done), made)
 
@@ -207,6 +212,7 @@ def _run(
     prints: dict[int, str],
     show_progress: bool,
     already: int,
+    kept: list[SimulationTask],
 ) -> int:
     points = {point.index: point for point in sweep.points}
     levels = _learned_levels(sweep)
@@ -225,7 +231,8 @@ def _run(
 
     todo = sorted(todo, key=lambda t: (t.simulation, t.point))  # seed by seed
     uses = Counter(set_of(task).key for task in todo)
-    _remove_unused_sets(out, set(uses))
+    keep = frozenset(set_of(task).key for task in kept)
+    _remove_unused_sets(out, set(uses) | keep)
     jobs = (Job(points[t.point].config, points[t.point].level, t, set_of(t)) for t in todo)
     progress = Progress(
         TextColumn(KIND),
@@ -238,7 +245,7 @@ def _run(
     try:
         with progress:
             bar = progress.add_task(KIND, total=sweep.size, completed=already)
-            for job, record in opened.run(jobs, dict(uses), out):
+            for job, record in opened.run(jobs, dict(uses), out, keep):
                 record = {"fingerprint": prints[job.task.point], **record}
                 write_json_atomic(record_path(out, job.task.point, job.task.simulation), record)
                 progress.advance(bar)
@@ -249,6 +256,12 @@ def _run(
     with contextlib.suppress(OSError):
         (out / VALUE_MAPS).rmdir()  # empty once every set has been used
     return len(uses)
+
+
+def kept_set(out: Path, point: GridPoint, task: SimulationTask, sweep: Sweep) -> Path:
+    """Where the set of value maps a kept task used is, if the backend left it."""
+    levels = _learned_levels(sweep)[_training_of(point)]
+    return set_path(out, value_map_set(point.config, point.level, task.seed, levels).key)
 
 
 def _training_of(point: GridPoint) -> str:

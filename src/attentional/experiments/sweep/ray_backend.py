@@ -69,8 +69,18 @@ class RayBackend:
         self._make = ray.remote(max_retries=RAY_RETRIES)(_make_set)
         self._simulate = ray.remote(max_retries=RAY_RETRIES)(simulate_given)
 
-    def run(self, jobs: Iterator[Job], uses: dict[str, int], out: Path) -> Done:
-        """One task per job (and per set), ``IN_FLIGHT_PER_WORKER`` per CPU at a time."""
+    def run(
+        self,
+        jobs: Iterator[Job],
+        uses: dict[str, int],
+        out: Path,
+        keep: frozenset[str] = frozenset(),
+    ) -> Done:
+        """One task per job (and per set), ``IN_FLIGHT_PER_WORKER`` per CPU at a time.
+
+        The sets stay in the object store: ``keep`` is not needed (the caller makes
+        what it did not find in ``OUT/value_maps/``).
+        """
         window = self._cpus * IN_FLIGHT_PER_WORKER
         left = dict(uses)
         sets: dict[str, Any] = {}
