@@ -263,12 +263,13 @@ def ablations(
     workers: WorkersOption = None,
 ) -> None:
     """What each mechanism contributes: one change from the default per row (SPEC 4.5)."""
-    from attentional.experiments.ablations import COLUMNS, run_ablations
+    from attentional.experiments.ablations import COLUMNS, NOT_RUN, run_ablations
 
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
     table_rows = run_ablations(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
+    assert table_rows is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
     table = Table(title=f"Ablations: {resolved.experiment.simulations} simulations")
@@ -294,12 +295,17 @@ def ablations(
             value = row[key]
             if key in ("variant", "level", "n"):
                 cells.append(_level(value) if key == "level" else str(value))
+            elif NOT_RUN in row:
+                cells.append("not run" if key == "ratio" else "-")
             elif key == "steps":
                 cells.append(f"{value:.0f}")
             else:
                 cells.append(_number(value, 3 if key == "ratio" else 2))
         table.add_row(*cells)
     console.print(table)
+    skipped = {row["variant"]: row[NOT_RUN] for row in table_rows if NOT_RUN in row}
+    for variant, why in skipped.items():
+        console.print(f"variant {variant} not run: {why}")
     console.print(
         f"ratio: against the default's exact run; columns of {len(COLUMNS)} in ablations.csv."
     )

@@ -7,12 +7,21 @@ none), commitment, the goals tree without Collision-Avoidance (the other goals'
 weights unchanged), forward models that never learn or learn at random, a fixed
 forward-model rate, and no pause before a Collect Obj+ retries. The paper's
 ratio of each row is against the default's exact run.
+
+The experiment is a sweep of listed cases
+(:func:`~attentional.experiments.sweep.grid.sweep_of_cases`): one case per
+variant and level, in the table's order, each the config fields it sets. It
+runs on the sweep engine: every session is a job of its own, recorded as it
+lands (``simulations/sim-POINT-SIM.json``, the case by its place in the
+table), and the value maps are made once per
+seed (the exact ones once) and shared by every variant. A variant that the
+goals tree cannot carry out (a tree without Collision-Avoidance) is not run:
+its rows say why.
 """
 
 from __future__ import annotations
 
 import csv
-import functools
 import io
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,68 +29,56 @@ from typing import Any
 
 import numpy as np
 
-from attentional.agent.agent import AttentionalAgent
-from attentional.agent.tree import TreeSpec
 from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.executor import run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.experiments.provenance import (
     PROVENANCE,
     Invocation,
-    checksum,
-    learned_checksums,
     provenance_of,
     record_provenance,
     write_provenance,
 )
-from attentional.experiments.records import check_record
-from attentional.experiments.simulation import (
-    _layout,
-    _tree,
-    check_inputs,
-    level_value_maps,
-    run_level,
-)
+from attentional.experiments.simulation import check_inputs, session_tree
+from attentional.experiments.sweep.backends import BackendName, open_backend
+from attentional.experiments.sweep.engine import read_records, run_records
+from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of_cases
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
-from attentional.learning.training import ExactValueMapCache, exact_value_maps
 
 BOOTSTRAP_STREAM = 45
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
 
+WITHOUT_GOALS = "experiment.without_goals"
+"""The field of the goals a variant leaves out (added to those the config leaves out)."""
+
 
 @dataclass(frozen=True)
 class Variant:
-    """One row of the ablation table.
+    """One variant of the ablation table (a row per level).
 
     Attributes:
         name: How the table names it.
-        agent: Agent fields it changes.
-        without: A top-level goal it leaves out of the goals tree.
+        fields: The config fields it changes, as ``section.field``; its
+            ``experiment.without_goals`` are left out besides the config's own.
     """
 
     name: str
-    agent: dict[str, Any] = field(default_factory=dict)
-    without: str | None = None
-
-    def tree(self, tree: TreeSpec) -> TreeSpec:
-        """The goals tree this variant acts with."""
-        return tree.without(self.without) if self.without else tree
+    fields: dict[str, Any] = field(default_factory=dict)
 
 
 DEFAULT = "default"
 VARIANTS = (
     Variant(DEFAULT),
-    Variant("avoid_ties = random", {"avoid_ties": "random"}),
-    Variant("move_filter = goto", {"move_filter": "goto"}),
-    Variant("move_filter = none", {"move_filter": "none"}),
-    Variant("commitment = false", {"commitment": False}),
-    Variant("without Collision-Avoidance", without="collision_avoidance"),
-    Variant("fm_learning = none", {"fm_learning": "none"}),
-    Variant("fm_learning = random", {"fm_learning": "random"}),
-    Variant("fm_rate = fixed", {"fm_rate": "fixed"}),
-    Variant("collect_retry_steps = 0", {"collect_retry_steps": 0}),
+    Variant("avoid_ties = random", {"agent.avoid_ties": "random"}),
+    Variant("move_filter = goto", {"agent.move_filter": "goto"}),
+    Variant("move_filter = none", {"agent.move_filter": "none"}),
+    Variant("commitment = false", {"agent.commitment": False}),
+    Variant("without Collision-Avoidance", {WITHOUT_GOALS: ["collision_avoidance"]}),
+    Variant("fm_learning = none", {"agent.fm_learning": "none"}),
+    Variant("fm_learning = random", {"agent.fm_learning": "random"}),
+    Variant("fm_rate = fixed", {"agent.fm_rate": "fixed"}),
+    Variant("collect_retry_steps = 0", {"agent.collect_retry_steps": 0}),
 )
 """The rows of SPEC 4.5, the default first."""
 
@@ -91,31 +88,79 @@ def levels(config: ExperimentConfig) -> list[int | str]:
     return [config.training.iterations, EXACT]
 
 
-def run_simulation(
-    config: ExperimentConfig, index: int, exact: ExactValueMapCache | None = None
-) -> dict[str, Any]:
-    """Simulation ``index``: every variant at both levels (``exact``: where exact maps are kept)."""
-    seed = config.experiment.seed + index
-    layout = _layout(config.experiment.layout)
-    tree = _tree(config.experiment.goals)
-    by_level = level_value_maps(config, seed, exact)
-    rows: dict[str, dict[str, Any]] = {}
+def case_name(variant: Variant, level: int | str) -> str:
+    """The name of a variant's case at a level: ``NAME / learned`` or ``NAME / exact``.
+
+    The learned level is not in the name, so that a folder of another training is
+    refused naming ``training.iterations``, not the cases.
+    """
+    return f"{variant.name} / {EXACT if level == EXACT else 'learned'}"
+
+
+def not_run(config: ExperimentConfig) -> dict[str, str]:
+    """The variants that the config's goals tree cannot carry out, each with the reason.
+
+    Raises:
+        InputError: If the config's own goals tree (or ``experiment.without_goals``) is bad.
+    """
+    tree = session_tree(config)
+    goals = config.experiment.goals
+    name = f"the goals tree {goals}" if goals else "the shipped goals tree"
+    reasons: dict[str, str] = {}
     for variant in VARIANTS:
-        agent_config = config.agent.model_copy(update=variant.agent)
-        for level in levels(config):
-            value_maps = by_level[level]
-            agent = AttentionalAgent(
-                layout,
-                value_maps,
-                tree=variant.tree(tree),
-                config=agent_config,
-                world=config.world,
-                seed=seed,
-            )
-            row, _ = run_level(config, seed, value_maps, agent=agent)
-            rows[f"{variant.name}/{level}"] = row
-    learned = by_level[config.training.iterations]
-    return {"simulation": index, "seed": seed, "sessions": rows, "value_maps": checksum(learned)}
+        kept = tree
+        for goal in variant.fields.get(WITHOUT_GOALS, ()):
+            if goal in config.experiment.without_goals:
+                reasons[variant.name] = f"experiment.without_goals leaves {goal!r} out of every row"
+                break
+            try:
+                kept = kept.without(goal)
+            except ValueError as error:
+                reasons[variant.name] = f"not possible with {name}: {error}"
+                break
+    return reasons
+
+
+def case_fields(config: ExperimentConfig, variant: Variant, level: int | str) -> dict[str, Any]:
+    """The fields of a variant's case at a level (the goals it leaves out added to the config's)."""
+    fields = dict(variant.fields)
+    if WITHOUT_GOALS in fields:
+        fields[WITHOUT_GOALS] = [*config.experiment.without_goals, *fields[WITHOUT_GOALS]]
+    return {**fields, LEVEL: level}
+
+
+def ablations_sweep(config: ExperimentConfig) -> tuple[Sweep, dict[str, str]]:
+    """The ablations as a sweep of cases, and the variants left out of it with the reason.
+
+    Simulation ``i`` of every case has seed ``experiment.seed + i``: the same worlds
+    and value maps for every variant, so that rows compare pair by pair.
+
+    Raises:
+        InputError: If the config's layout or goals tree is bad.
+    """
+    skipped = not_run(config)
+    cases = [
+        (case_name(variant, level), case_fields(config, variant, level))
+        for variant in VARIANTS
+        if variant.name not in skipped
+        for level in levels(config)
+    ]
+    document = config.model_dump(mode="json", exclude_none=True)
+    return sweep_of_cases(document, cases, "ablations"), skipped
+
+
+def ablation_sessions(
+    out: Path, sweep: Sweep
+) -> tuple[dict[str, list[dict[str, Any]]], dict[str, str]]:
+    """Each case's session rows in simulation order, read from the records; the maps' checksums."""
+    sessions: dict[str, list[dict[str, Any]]] = {}
+    sums: dict[str, str] = {}
+    for (name, _), point in zip(sweep.cases, sweep.points, strict=True):
+        rows = sessions.setdefault(name, [])
+        for record in read_records(out, sweep, point):
+            rows.append(record["session"])
+            sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
+    return sessions, sums
 
 
 COLUMNS = (
@@ -136,18 +181,40 @@ COLUMNS = (
 )
 """The columns of the ablation table (means per simulation where not said otherwise)."""
 
+NOT_RUN = "not_run"
+"""The key of a row that was not run, in ``summary.json``: why (absent from rows that ran)."""
 
-def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """One row per variant and level (SPEC 4.5)."""
+
+def summarise(
+    config: ExperimentConfig,
+    sessions: dict[str, list[dict[str, Any]]],
+    skipped: dict[str, str] | None = None,
+) -> list[dict[str, Any]]:
+    """One row per variant and level (SPEC 4.5).
+
+    Args:
+        config: The experiment.
+        sessions: Each case's session rows, in simulation order (:func:`ablation_sessions`).
+        skipped: The variants not run, with the reason (:func:`not_run`): their rows
+            have no numbers, ``n`` 0 and the reason under ``not_run``.
+    """
+    skipped = skipped or {}
     resamples = config.experiment.bootstrap_resamples
-    reference = f"{DEFAULT}/{EXACT}"
+    references = [
+        row["mean_recharge_cycle_length"] for row in sessions[case_name(VARIANTS[0], EXACT)]
+    ]
     table = []
     for position, (variant, level) in enumerate((v, lv) for v in VARIANTS for lv in levels(config)):
+        # Each row has its own stream: a row not run changes no other row's interval.
         rng = np.random.default_rng(
             np.random.SeedSequence(config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position))
         )
-        rows = [r["sessions"][f"{variant.name}/{level}"] for r in records]
-        references = [r["sessions"][reference]["mean_recharge_cycle_length"] for r in records]
+        if variant.name in skipped:
+            row: dict[str, Any] = dict.fromkeys(COLUMNS)
+            row.update(variant=variant.name, level=str(level), n=0)
+            table.append({**row, NOT_RUN: skipped[variant.name]})
+            continue
+        rows = sessions[case_name(variant, level)]
         lengths = np.array(
             [
                 (best, row["mean_recharge_cycle_length"])
@@ -186,7 +253,7 @@ def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> list[d
 
 
 def csv_table(table: list[dict[str, Any]]) -> str:
-    """The ablation table as CSV."""
+    """The ablation table as CSV (a row not run: its variant and level, ``n`` 0, no numbers)."""
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
     writer.writeheader()
@@ -200,13 +267,17 @@ def _cell(value: Any) -> Any:
 
 
 def markdown_table(table: list[dict[str, Any]]) -> str:
-    """The ablation table as Markdown."""
+    """The ablation table as Markdown (a row not run says why)."""
     lines = [
         "| variant | level | ratio | 95% CI | n | deliveries | depleted | switching"
         " | handovers / recharge | coll / 1000 steps | SObj bumps | Obj- touches | steps |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
+        if NOT_RUN in r:
+            why = f"| {r['variant']} | {r['level']} | not run: {r[NOT_RUN]} |"
+            lines.append(why + " |" * 10)  # the ten columns after the ratio, empty
+            continue
         interval = (
             f"{r['ratio_ci_low']:.3f}-{r['ratio_ci_high']:.3f}"
             if r["ratio_ci_low"] is not None
@@ -235,37 +306,55 @@ def run_ablations(
     workers: int,
     show_progress: bool = True,
     invocation: Invocation | None = None,
-) -> list[dict[str, Any]]:
+    backend: BackendName = "local",
+    address: str | None = None,
+    limit: int | None = None,
+) -> list[dict[str, Any]] | None:
     """Run (or resume) the ablations of SPEC 4.5 and write their folder.
 
-    The folder is held for the whole run: a second run into it is refused.
-    ``invocation``: the command line, for ``provenance.json``.
+    The sessions run on the sweep engine (:mod:`~attentional.experiments.sweep`),
+    each recorded as it lands. The folder is held for the whole run: a second run
+    into it is refused.
+
+    Args:
+        config: The experiment (its own settings are the default row's).
+        out: The results folder.
+        workers: Worker processes (Ray: CPUs of the local Ray).
+        show_progress: Draw a progress bar.
+        invocation: The command line, for ``provenance.json``.
+        backend: ``"local"`` or ``"ray"``.
+        address: With Ray, an existing cluster's address.
+        limit: Stop after this many new sessions (for tests of resuming).
+
+    Returns:
+        The table written to ``ablations.csv`` (None if stopped by ``limit``).
+
+    Raises:
+        InputError: For a bad layout or goals tree, or a folder of another run.
     """
     check_inputs(config)
-    keys = [f"{v.name}/{level}" for v in VARIANTS for level in levels(config)]
+    sweep, skipped = ablations_sweep(config)
+    grid = {"sweep": {key: list(values) for key, values in sweep.axes}}
     with ResultsFolder(out, "ablations", OUTPUTS) as folder:
-        # The exact value maps are the same for every simulation: made once, here, handed over.
-        exact = ExactValueMapCache()
-        exact_maps = exact_value_maps(
-            _layout(config.experiment.layout), config.training, config.world, exact
-        )
-        sums = {EXACT: checksum(exact_maps)}
-        if folder.settings is None:  # a new folder: say what it is before any record lands
-            record_provenance(folder, "ablations", config, invocation, sums)
-        records = run_all(
-            config,
+
+        def started() -> None:
+            record_provenance(folder, "ablations", config, invocation, extra=grid)
+
+        result = run_records(
+            sweep,
             folder,
-            "ablations",
-            functools.partial(run_simulation, exact=exact),
-            workers,
+            lambda: open_backend(backend, workers, address),
             show_progress,
-            check=lambda record, index: check_record(record, config, index, "sessions", keys),
+            limit,
+            started,
         )
-        table = summarise(config, records)
-        summary = {"simulations": len(records), "ablations": table}
-        sums.update(learned_checksums(records))
+        if not result.finished:
+            return None
+        sessions, sums = ablation_sessions(out, sweep)
+        table = summarise(config, sessions, skipped)
+        summary = {"simulations": config.experiment.simulations, "ablations": table}
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
-            write_provenance(folder.path, provenance_of("ablations", config, invocation, sums))
-            write_text_atomic(folder.path / "ablations.csv", csv_table(table))
-            write_text_atomic(folder.path / "ablations.md", markdown_table(table))
+            write_provenance(out, provenance_of("ablations", config, invocation, sums, extra=grid))
+            write_text_atomic(out / "ablations.csv", csv_table(table))
+            write_text_atomic(out / "ablations.md", markdown_table(table))
     return table
