@@ -370,3 +370,18 @@ def test_a_tree_without_collision_avoidance_runs_the_other_variants(
     md = (out / "ablations.md").read_text("utf-8").splitlines()
     assert md[2 + 10] == f"| without Collision-Avoidance | 400 | not run: {why} |" + " |" * 10
     assert all(line.count("|") == 14 for line in md)
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--backend", "spark"], "--backend: unknown backend 'spark' (known: local, ray)"),
+        (["--address", "auto"], "--address: is for --backend ray"),
+    ],
+)
+def test_a_bad_backend_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    out = tmp_path / "out"
+    assert refused(["experiment", "ablations", "--out", str(out), *flags], capsys) == message
+    assert not out.exists()

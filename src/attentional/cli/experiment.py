@@ -261,14 +261,18 @@ def ablations(
     iterations: IterationsOption = None,
     seed: SeedOption = None,
     workers: WorkersOption = None,
+    backend: BackendOption = "local",
+    address: AddressOption = None,
 ) -> None:
     """What each mechanism contributes: one change from the default per row (SPEC 4.5)."""
     from attentional.experiments.ablations import COLUMNS, NOT_RUN, run_ablations
 
+    chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    table_rows = run_ablations(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
+    invocation = _invocation(ctx, set_)
+    table_rows = run_ablations(resolved, out, _workers(workers), True, invocation, chosen, address)
     assert table_rows is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
