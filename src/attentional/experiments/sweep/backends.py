@@ -21,6 +21,7 @@ so), and on an existing cluster Ray ends the tasks of a driver that is gone.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -143,7 +144,9 @@ class LocalBackend:
                         made = spec.make()
                         held[spec.key] = made, checksum(made)
                         if spec.key in keep:
-                            save_set(made, state.path(spec))
+                            # For the caller to read back; without room it makes them again.
+                            with contextlib.suppress(OSError, InputError):
+                                save_set(made, state.path(spec))
                 maps, sha256 = held[spec.key]
                 yield job, simulate(job.config, job.level, job.task, spec.key, maps, sha256)
                 if state.used(spec):
