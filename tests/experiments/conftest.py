@@ -19,6 +19,7 @@ import pytest
 from attentional.cli import main
 from attentional.experiments.config import ExperimentConfig, load_config
 from attentional.experiments.fig3 import run_fig3
+from attentional.experiments.forward_models import run_forward_models
 
 SIMULATIONS = 3
 ITERATIONS = 20_000
@@ -38,6 +39,40 @@ RESULT_FILES = (
     "attention.png",
     "value_maps.png",
 )
+
+
+FM_OVERRIDES = [
+    "world.max_steps=300",
+    "experiment.experience_levels=[350, 0, 40]",
+    'experiment.fm_modes=["attention", "none"]',
+]
+"""A small forward-models experiment: sessions of at most 300 steps, 350 of experience
+(more than a session: the chain starts its world again), listed out of order."""
+
+FM_SMALL = [
+    "--simulations",
+    "2",
+    "--iterations",
+    "400",
+    *(word for override in FM_OVERRIDES for word in ("--set", override)),
+]
+"""2 simulations, maps of 400 updates; 2 worlds x 2 modes x 3 levels: 24 sessions."""
+
+FM_POINTS = 12
+"""The grid points of ``FM_SMALL``."""
+
+
+def fm_config() -> ExperimentConfig:
+    """The configuration that ``forward-models FM_SMALL`` resolves to."""
+    return load_config(
+        None,
+        [
+            "experiment.simulations=2",
+            "training.iterations=400",
+            "training.snapshots=[100, 200, 300]",
+            *FM_OVERRIDES,
+        ],
+    )
 
 
 def small_config() -> ExperimentConfig:
@@ -121,3 +156,37 @@ def fig3_resumed(shared_runs: SharedRuns) -> Path:
         assert not half.exists()
 
     return shared_runs.get("fig3-resumed", build)
+
+
+def _fm_cli(workers: int) -> Callable[[Path], None]:
+    def build(folder: Path) -> None:
+        argv = ["experiment", "forward-models", "--out", str(folder), *FM_SMALL]
+        assert main([*argv, "--workers", str(workers)]) == 0
+
+    return build
+
+
+@pytest.fixture(scope="session")
+def fm_one_worker(shared_runs: SharedRuns) -> Path:
+    """``attentional experiment forward-models`` straight through with 1 worker."""
+    return shared_runs.get("fm-1", _fm_cli(1))
+
+
+@pytest.fixture(scope="session")
+def fm_two_workers(shared_runs: SharedRuns) -> Path:
+    """The same command with 2 workers."""
+    return shared_runs.get("fm-2", _fm_cli(2))
+
+
+@pytest.fixture(scope="session")
+def fm_resumed(shared_runs: SharedRuns) -> Path:
+    """Stopped after 5 sessions (run in 2 processes), then resumed by the same command."""
+
+    def build(folder: Path) -> None:
+        assert run_forward_models(fm_config(), folder, 2, show_progress=False, limit=5) is None
+        records = sorted(p.name for p in (folder / "simulations").glob("sim-*.json"))
+        assert len(records) == 5
+        assert not (folder / "summary.json").exists()
+        _fm_cli(1)(folder)
+
+    return shared_runs.get("fm-resumed", build)

@@ -1,8 +1,10 @@
-"""The forward-model experiment of SPEC 4.3 (v2): experience as snapshots of one chain."""
+"""The forward-model experiment of SPEC 4.3 (v2): world x learning mode x experience, a sweep."""
 
 from __future__ import annotations
 
+import copy
 import json
+import shutil
 from pathlib import Path
 
 import gymnasium as gym
@@ -12,18 +14,40 @@ import pytest
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
-from attentional.cli import main
-from attentional.experiments.config import load_config
-from attentional.experiments.forward_models import _chain_sessions
+from attentional.experiments.config import ExperimentConfig, load_config
+from attentional.experiments.folder import MANIFEST_FILE, RECORDS
+from attentional.experiments.forward_models import OUTPUTS, worlds
 from attentional.experiments.provenance import describe
 from attentional.experiments.session import ExperienceChain, run_session
-from attentional.experiments.simulation import run_level, session_env
+from attentional.experiments.simulation import run_level, session_env, trained_value_maps
 from attentional.learning.training import exact_value_maps
 from attentional.world.layout import load_layout
 from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, layout_of, value_maps_of
+from tests.experiments.conftest import FM_OVERRIDES, FM_POINTS, FM_SMALL, fm_config
+from tests.hostile import refused
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+LEVELS = [0, 40, 350]
+"""The experience levels of ``FM_SMALL``, in increasing order."""
+
+RECORD_NAMES = [f"sim-{p:05d}-{i:05d}.json" for p in range(FM_POINTS) for i in range(2)]
+"""A record per grid point and simulation."""
+
+
+def _bytes(folder: Path) -> dict[str, bytes]:
+    """Every file the run writes; ``provenance.json`` without its command (it names --out)."""
+    files = {name: (folder / name).read_bytes() for name in OUTPUTS if name != RECORDS}
+    provenance = json.loads(files["provenance.json"])
+    assert provenance.pop("command")[-2:] == ["--iterations", "400"]
+    files["provenance.json"] = json.dumps(provenance).encode("utf-8")
+    for name in RECORD_NAMES:
+        files[f"{RECORDS}/{name}"] = (folder / RECORDS / name).read_bytes()
+    return files
+
+
+def _argv(out: Path, *flags: str) -> list[str]:
+    return ["experiment", "forward-models", "--out", str(out), *FM_SMALL, *flags]
 
 
 def _patrol_world() -> tuple[gym.Env, AttentionalAgent]:
@@ -33,18 +57,22 @@ def _patrol_world() -> tuple[gym.Env, AttentionalAgent]:
     return env, AttentionalAgent(layout, value_maps_of(layout), seed=3)
 
 
-def test_a_chain_carries_its_models_from_one_level_to_the_next() -> None:
+# --- experience -------------------------------------------------------------------------
+
+
+def test_experience_adds_up_along_a_chain() -> None:
     env, robot = _patrol_world()
     chain = ExperienceChain(env, robot, seed=3)
     chain.advance(40)
-    at_40 = chain.snapshot()
-    learned_40 = at_40.forward_models.num_transitions
+    learned_40 = robot.forward_models.num_transitions
     chain.advance(120)
-    at_120 = chain.snapshot()
     assert chain.steps == 120
-    assert 0 < learned_40 < at_120.forward_models.num_transitions
-    # A snapshot is independent: the chain going on does not change it.
-    assert at_40.forward_models.num_transitions == learned_40
+    assert 0 < learned_40 < robot.forward_models.num_transitions
+    # 120 steps at once leave the robot that 40 and then 80 more do.
+    env, other = _patrol_world()
+    ExperienceChain(env, other, seed=3).advance(120)
+    assert other.forward_models == robot.forward_models
+    assert other.rng.bit_generator.state == robot.rng.bit_generator.state
 
 
 def test_a_chain_restarts_a_finished_session_in_the_same_world() -> None:
@@ -55,43 +83,13 @@ def test_a_chain_restarts_a_finished_session_in_the_same_world() -> None:
 
 
 def test_experience_lowers_the_one_step_error_of_a_counted_session() -> None:
-    env, robot = _patrol_world()
-    chain = ExperienceChain(env, robot, seed=3)
     errors = []
     for steps in (0, 300):
-        chain.advance(steps)
-        summary = run_session(gym.make(ENV_ID, **env.spec.kwargs), chain.snapshot(), seed=3).summary
+        env, robot = _patrol_world()
+        ExperienceChain(env, robot, seed=3).advance(steps)
+        summary = run_session(gym.make(ENV_ID, **env.spec.kwargs), robot, seed=3).summary
         errors.append(summary["prediction_error_sum"] / summary["predictions"])
     assert errors[1] < errors[0]
-
-
-def test_the_experiment_writes_its_folder(tmp_path: Path) -> None:
-    out = tmp_path / "fm"
-    args = ["experiment", "forward-models", "--out", str(out), "--simulations", "2"]
-    args += ["--iterations", "20000", "--set", "experiment.experience_levels=[0, 50]"]
-    args += ["--set", 'experiment.fm_modes=["attention", "none"]']
-    assert main([*args, "--workers", "2"]) == 0
-    summary = json.loads((out / "summary.json").read_text("utf-8"))
-    assert summary["simulations"] == 2
-    assert summary["value_maps_level"] == 20000
-    for modes in summary["forward_models"].values():
-        assert list(modes) == ["attention", "none"]
-        for entries in modes.values():
-            assert [e["experience"] for e in entries] == [0, 50]
-            for e in entries:
-                assert e["one_step_error"] >= 0.0 and e["collisions_per_1000_steps"] >= 0.0
-                low, high = e["error_ci"]
-                assert low is None or low <= e["one_step_error"] <= high
-    assert load_config(out / "config.toml").experiment.experience_levels == (0, 50)
-    assert (out / "forward_models.png").read_bytes()[:8] == PNG_MAGIC
-    assert (out / "forward_models.md").read_text("utf-8").startswith("| world | learning")
-    provenance = json.loads((out / "provenance.json").read_text("utf-8"))
-    assert provenance["kind"] == "forward-models"
-    assert provenance["overrides"] == args[-3::2]  # the two --set, as given
-    assert sorted(provenance["value_maps"]) == ["seed0", "seed1"]
-    lines = describe(out)
-    assert lines[1] == "status: finished; simulation records: 2 of 2"
-    assert lines[-1].startswith("rerun: attentional experiment forward-models --out")
 
 
 @pytest.mark.parametrize("mode", ["attention", "none"])
@@ -109,35 +107,202 @@ def test_only_a_mode_that_learns_nothing_keeps_mispredicting_the_turns(mode: str
     assert np.isfinite(error)
 
 
+def _at(config: ExperimentConfig, **experiment: int) -> ExperimentConfig:
+    return config.model_copy(update={"experiment": config.experiment.model_copy(update=experiment)})
+
+
 @pytest.mark.parametrize("pretrain", [0, 30])
-def test_the_session_after_no_experience_is_the_chains_first_steps(pretrain: int) -> None:
-    # The experiment runs that session with the chain's own agent and takes the later
-    # snapshots on the way; the rows must be those of a chain run on its own, levels past
-    # the session's end (400 steps at most here) included, and with a watch before each
-    # session (which sets the two apart: then the chain runs on its own).
+def test_each_level_is_the_robot_of_one_chain_carried_on(pretrain: int) -> None:
+    # Each level's session is run by a new robot given that much experience. Its rows
+    # must be those of one chain carried on from level to level, each session run by a
+    # copy of the chain's robot: levels past a session's end (400 steps at most here)
+    # included, and with a watch before each counted session (the chain never watches).
     config = load_config(None).model_copy(deep=True)
     config = config.model_copy(
         update={
             "world": config.world.model_copy(update={"max_steps": 400}),
             "agent": config.agent.model_copy(update={"forward_model_pretrain_steps": pretrain}),
-            "experiment": config.experiment.model_copy(
-                update={"experience_levels": (0, 50, 400, 700), "route_changes": 2}
-            ),
         }
     )
+    config = _at(config, route_changes=2)
     layout = load_layout("fig2")
     value_maps = exact_value_maps(layout, config.training, config.world)
-
-    def fresh() -> ExperienceChain:
-        robot = AttentionalAgent(layout, value_maps, config=config.agent, seed=5)
-        return ExperienceChain(session_env(config), robot, 5)
-
-    plain, rows = fresh(), {}
+    robot = AttentionalAgent(layout, value_maps, config=config.agent, world=config.world, seed=5)
+    chain = ExperienceChain(session_env(config), robot, 5)
+    rows = []
     for experience in (0, 50, 400, 700):
-        plain.advance(experience)
-        rows[experience] = run_level(config, 5, value_maps, agent=plain.snapshot())[0]
-    chain = fresh()
-    assert dict(_chain_sessions(config, 5, value_maps, chain)) == rows
-    assert chain.steps == plain.steps == 700
-    assert rows[700] != rows[400] != rows[0]
-    assert chain.agent.forward_models == plain.agent.forward_models
+        chain.advance(experience)
+        carried = run_level(config, 5, value_maps, agent=copy.deepcopy(robot))[0]
+        assert run_level(_at(config, experience_steps=experience), 5, value_maps)[0] == carried
+        rows.append(carried)
+    assert rows[3] != rows[2] != rows[0]
+
+
+# --- the results folder -----------------------------------------------------------------
+
+
+def test_the_experiment_writes_its_folder(fm_one_worker: Path) -> None:
+    out = fm_one_worker
+    summary = json.loads((out / "summary.json").read_text("utf-8"))
+    assert summary["simulations"] == 2
+    assert summary["value_maps_level"] == 400
+    assert summary["worlds"] == {"stationary": 0, "route changes": 2}
+    assert sorted(summary["forward_models"]) == ["route changes", "stationary"]  # keys sorted
+    for modes in summary["forward_models"].values():
+        assert sorted(modes) == ["attention", "none"]
+        for entries in modes.values():
+            assert [e["experience"] for e in entries] == LEVELS
+            for e in entries:
+                assert e["one_step_error"] >= 0.0 and e["collisions_per_1000_steps"] >= 0.0
+                low, high = e["error_ci"]
+                assert low is None or low <= e["one_step_error"] <= high
+    assert load_config(out / "config.toml") == fm_config()
+    assert (out / "forward_models.png").read_bytes()[:8] == PNG_MAGIC
+    table = (out / "forward_models.md").read_text("utf-8").splitlines()
+    assert table[0].startswith("| world | learning | experience |")
+    assert len(table) == 2 + FM_POINTS
+    assert table[2].startswith("| stationary | attention | 0 |")
+    assert table[-1].startswith("| route changes | none | 350 |")
+    records = sorted(p.name for p in (out / RECORDS).iterdir())
+    assert records == RECORD_NAMES
+    assert not (out / "value_maps").exists()  # each set removed after its last session
+    provenance = json.loads((out / "provenance.json").read_text("utf-8"))
+    assert provenance["kind"] == "forward-models"
+    assert provenance["overrides"] == FM_OVERRIDES
+    assert provenance["sweep"] == {
+        "experiment.route_changes": [0, 2],
+        "agent.fm_learning": ["attention", "none"],
+        "experiment.experience_steps": LEVELS,
+    }
+    assert sorted(name.split("-")[0] for name in provenance["value_maps"]) == ["seed0", "seed1"]
+    for name in records:
+        used = json.loads((out / RECORDS / name).read_text("utf-8"))["value_maps"]
+        assert provenance["value_maps"][used["set"]] == used["sha256"]
+    lines = describe(out)
+    assert lines[1] == f"status: finished; simulation records: {2 * FM_POINTS} of {2 * FM_POINTS}"
+    assert lines[2] == (
+        f'grid ({FM_POINTS} points): "agent.fm_learning" = ["attention", "none"];'
+        ' "experiment.experience_steps" = [0, 40, 350]; "experiment.route_changes" = [0, 2]'
+    )  # the keys as provenance.json holds them, sorted
+    assert lines[-1].startswith("rerun: attentional experiment forward-models --out")
+    assert "--workers" not in lines[-1]
+
+
+def test_the_summary_is_that_of_sessions_run_on_their_own(fm_one_worker: Path) -> None:
+    # Every number of the summary from sessions run one by one, each by a new robot
+    # given its experience (run_level with experiment.experience_steps).
+    config = fm_config()
+    summary = json.loads((fm_one_worker / "summary.json").read_text("utf-8"))
+    layout = load_layout(config.experiment.layout)
+    value_maps = {
+        seed: trained_value_maps(layout, config.training, config.world, seed)[400]
+        for seed in (0, 1)
+    }
+    for world, changes in worlds(config).items():
+        for mode in ("attention", "none"):
+            entries = summary["forward_models"][world][mode]
+            for experience, entry in zip(LEVELS, entries, strict=True):
+                point = _at(config, route_changes=changes, experience_steps=experience)
+                point = point.model_copy(
+                    update={"agent": point.agent.model_copy(update={"fm_learning": mode})}
+                )
+                rows = [run_level(point, seed, value_maps[seed])[0] for seed in (0, 1)]
+                errors = sum(r["prediction_error_sum"] for r in rows)
+                predictions = sum(r["predictions"] for r in rows)
+                collisions = [r["collisions_mobj"] for r in rows]
+                steps = sum(r["steps"] for r in rows)
+                assert predictions > 0
+                assert entry["experience"] == experience
+                assert entry["predictions"] == predictions
+                assert entry["one_step_error"] == pytest.approx(errors / predictions, rel=1e-12)
+                assert entry["collisions_per_1000_steps"] == pytest.approx(
+                    1000.0 * sum(collisions) / steps, rel=1e-12
+                )
+                assert entry["collision_probability"] == np.mean([c > 0 for c in collisions])
+                assert entry["mean_deliveries"] == np.mean([r["deliveries"] for r in rows])
+
+
+def test_one_and_two_workers_give_the_same_bytes(
+    fm_one_worker: Path, fm_two_workers: Path
+) -> None:
+    one, two = _bytes(fm_one_worker), _bytes(fm_two_workers)
+    assert one["summary.json"] == two["summary.json"]
+    assert one["forward_models.md"] == two["forward_models.md"]
+    assert [name for name in one if one[name] != two[name]] == []
+
+
+def test_a_stopped_then_resumed_run_equals_one_straight_through(
+    fm_one_worker: Path, fm_resumed: Path
+) -> None:
+    straight, resumed = _bytes(fm_one_worker), _bytes(fm_resumed)
+    assert straight["summary.json"] == resumed["summary.json"]
+    assert straight["forward_models.md"] == resumed["forward_models.md"]
+    assert [name for name in straight if straight[name] != resumed[name]] == []
+
+
+def test_rerunning_a_finished_run_changes_nothing(fm_one_worker: Path, tmp_path: Path) -> None:
+    from attentional.cli import main
+
+    folder = tmp_path / "again"
+    shutil.copytree(fm_one_worker, folder)
+    before = _bytes(folder)
+    assert main([*_argv(folder), "--workers", "2"]) == 0
+    assert _bytes(folder) == before
+
+
+def test_a_folder_of_the_loop_of_one_record_per_simulation_is_refused(
+    fm_one_worker: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "old"
+    shutil.copytree(fm_one_worker, folder)
+    # That loop noted the config alone as its records' settings, one record per simulation.
+    manifest = json.loads((folder / MANIFEST_FILE).read_text("utf-8"))
+    manifest["settings"] = manifest["settings"]["config"]
+    (folder / MANIFEST_FILE).write_text(json.dumps(manifest), "utf-8")
+    (folder / RECORDS / "sim-00000.json").write_text('{"sessions": {}}', "utf-8")
+    before = _bytes(folder)
+    err = refused(_argv(folder), capsys)
+    assert err == f"{folder}: holds records of an older version of this run; use another --out"
+    assert _bytes(folder) == before
+
+
+def test_resuming_with_other_levels_is_refused_naming_them(
+    fm_one_worker: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "other"
+    shutil.copytree(fm_one_worker, folder)
+    before = _bytes(folder)
+    argv = [a.replace("[350, 0, 40]", "[0, 40]") for a in _argv(folder)]
+    err = refused(argv, capsys)
+    assert err == (
+        f'{folder}: holds the records of another configuration ([sweep]'
+        ' "experiment.experience_steps": [0, 40, 350] there, [0, 40] here); use another --out'
+    )
+    assert _bytes(folder) == before
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--backend", "spark"], "--backend: unknown backend 'spark' (known: local, ray)"),
+        (["--address", "auto"], "--address: is for --backend ray"),
+    ],
+)
+def test_a_bad_backend_is_one_line(
+    flags: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert refused(_argv(tmp_path / "out", *flags), capsys) == message
+    assert not (tmp_path / "out").exists()
+
+
+def test_more_sessions_than_a_sweep_runs_are_refused_before_anything_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    argv = ["experiment", "forward-models", "--out", str(out), "--simulations", "2500"]
+    err = refused([*argv, "--set", "experiment.bootstrap_resamples=1000"], capsys)
+    assert err == (
+        "experiment.simulations: 2500 simulations x 48 sessions each (worlds x fm_modes x"
+        " experience_levels) is above 100000 sessions"
+    )
+    assert not out.exists()

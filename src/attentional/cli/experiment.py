@@ -213,16 +213,21 @@ def forward_models(
     iterations: IterationsOption = None,
     seed: SeedOption = None,
     workers: WorkersOption = None,
+    backend: BackendOption = "local",
+    address: AddressOption = None,
 ) -> None:
     """Forward-model error and collisions against the robot's own experience (SPEC 4.3)."""
     from attentional.experiments.forward_models import run_forward_models
 
+    chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
+    invocation = _invocation(ctx, set_)
     summary = run_forward_models(
-        resolved, out, _workers(workers), invocation=_invocation(ctx, set_)
+        resolved, out, _workers(workers), True, invocation, chosen, address
     )
+    assert summary is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(100, Console().width))
     for world, modes in summary["forward_models"].items():

@@ -128,9 +128,10 @@ class RunConfig(BaseModel):
         min_length=1,
         max_length=20,
         description=(
-            "Experience lengths of the forward-models experiment, snapshots of one chain per"
-            " simulation, learning mode and world, in increasing order; 1 to 20 lengths of"
-            " 0 to 100000 steps [ours, SPEC 4.3]."
+            "Experience lengths of the forward-models experiment: its values of"
+            " experiment.experience_steps, each a counted session of its own per simulation,"
+            " learning mode and world, shown in increasing order; 1 to 20 lengths of 0 to"
+            " 100000 steps [ours, SPEC 4.3]."
         ),
     )
     fm_modes: tuple[FmLearning, ...] = Field(

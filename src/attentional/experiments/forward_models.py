@@ -2,49 +2,50 @@
 
 The paper: "with further training of the predictive models for the motion of
 moving objects, the collisions are decreased". Here the models learn from the
-robot's own senses (SPEC 3.5): for every simulation, learning mode and world, one
-robot gains experience in its world step after step (one chain); at each
-experience level a snapshot of it runs the counted session. The primary measure
-is the one-step prediction error of the objects in range during the counted
-session (in cells, ``|p_o(t) - p̂_o(t)|_inf``); collisions per 1000 steps are
-shown beside it; both pooled over the simulations with 95% bootstrap intervals
-that resample simulations.
+robot's own senses (SPEC 3.5). The experiment is a sweep with a fixed grid, run on
+the sweep engine (:mod:`~attentional.experiments.sweep`): world
+(``experiment.route_changes``: 0, the stationary world, then
+``experiment.fm_route_changes`` if above 0) x learning mode (``agent.fm_learning``
+in ``experiment.fm_modes``) x experience (``experiment.experience_steps`` in
+``experiment.experience_levels``), every point with the value maps of the last
+learned level, trained once per seed and shared. Each counted session is a job of
+its own (:func:`~attentional.experiments.simulation.run_level`): a new robot acts
+that many steps in the world of its seed, a session after another, keeping what
+its forward models learn, then the counted session runs from the start state. The
+robot after ``k`` steps is the one a single chain of experience would have after
+``k`` steps, so the levels are those of one chain, carried on from 50 steps to 100
+and so on (SPEC 3.5).
+
+The primary measure is the one-step prediction error of the objects in range
+during the counted session (in cells, ``|p_o(t) - p̂_o(t)|_inf``); collisions per
+1000 steps are shown beside it; both pooled over the simulations with 95%
+bootstrap intervals that resample simulations.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from attentional.agent.agent import AttentionalAgent
+from attentional.errors import InputError
 from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.executor import run_all
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio
 from attentional.experiments.provenance import (
     PROVENANCE,
     Invocation,
-    checksum,
-    learned_checksums,
     provenance_of,
     record_provenance,
     write_provenance,
 )
-from attentional.experiments.records import check_record
-from attentional.experiments.session import ExperienceChain, snapshot_of
-from attentional.experiments.simulation import (
-    _layout,
-    _tree,
-    check_inputs,
-    run_level,
-    session_env,
-    trained_value_maps,
-)
+from attentional.experiments.simulation import check_inputs
+from attentional.experiments.sweep.backends import BackendName, open_backend
+from attentional.experiments.sweep.engine import read_records, run_records
+from attentional.experiments.sweep.grid import MAX_TASKS, Sweep, sweep_of
 from attentional.io import write_text_atomic
-from attentional.learning.training import ValueMaps
 
 BOOTSTRAP_STREAM = 44
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -53,6 +54,13 @@ STATIONARY = "stationary"
 """The world whose moving objects keep their routes (the paper's)."""
 ROUTE_CHANGES = "route changes"
 """The world whose moving objects change their routes (SPEC 1.4 v2)."""
+
+WORLD = "experiment.route_changes"
+"""The grid key of the world: its route changes per moving object."""
+MODE = "agent.fm_learning"
+"""The grid key of the learning mode."""
+EXPERIENCE = "experiment.experience_steps"
+"""The grid key of the experience before the counted session (steps)."""
 
 
 def worlds(config: ExperimentConfig) -> dict[str, int]:
@@ -64,80 +72,57 @@ def worlds(config: ExperimentConfig) -> dict[str, int]:
 
 
 def cell_key(world: str, mode: str, experience: int) -> str:
-    """The key of one counted session in a record: ``world/mode/experience``."""
+    """The key of one counted session in a simulation's table: ``world/mode/experience``."""
     return f"{world}/{mode}/{experience}"
 
 
-def run_simulation(config: ExperimentConfig, index: int) -> dict[str, Any]:
-    """Simulation ``index``: its learned value maps, then one chain per mode and world."""
-    seed = config.experiment.seed + index
-    layout = _layout(config.experiment.layout)
-    value_maps = trained_value_maps(layout, config.training, config.world, seed)[
-        config.training.iterations
-    ]
-    rows: dict[str, dict[str, Any]] = {}
-    for world, changes in worlds(config).items():
-        for mode in config.experiment.fm_modes:
-            variant = config.model_copy(
-                update={
-                    "agent": config.agent.model_copy(update={"fm_learning": mode}),
-                    "experiment": config.experiment.model_copy(
-                        update={"experience_steps": 0, "route_changes": changes}
-                    ),
-                }
-            )
-            robot = AttentionalAgent(
-                layout,
-                value_maps,
-                tree=_tree(config.experiment.goals),
-                config=variant.agent,
-                world=variant.world,
-                seed=seed,
-            )
-            chain = ExperienceChain(session_env(variant), robot, seed)
-            for experience, row in _chain_sessions(variant, seed, value_maps, chain):
-                rows[cell_key(world, mode, experience)] = row
-    return {"simulation": index, "seed": seed, "sessions": rows, "value_maps": checksum(value_maps)}
+def fm_sweep(config: ExperimentConfig) -> Sweep:
+    """The experiment as a sweep: world x learning mode x experience, in that order.
 
+    The level is the default, the last learned one (``training.iterations``).
+    Simulation ``i`` at every point has seed ``experiment.seed + i``: its value maps
+    are trained once and shared by every point.
 
-def _chain_sessions(
-    config: ExperimentConfig, seed: int, value_maps: ValueMaps, chain: ExperienceChain
-) -> Iterator[tuple[int, dict[str, Any]]]:
-    """The counted session of every experience level of one chain, in increasing order.
-
-    The session after no experience starts from the start state of the chain's own world
-    and seed with the chain's fresh agent: it is the chain's first steps. So it is run
-    with the chain's agent itself (unless a watch before the session sets the two apart),
-    the snapshots of the levels it reaches are taken on the way, and the chain goes on
-    from its end: the same sessions as a chain run on its own, without acting its first
-    steps twice.
+    Raises:
+        InputError: If the sessions are more than a sweep runs (:data:`~.grid.MAX_TASKS`).
     """
-    levels = sorted(set(config.experiment.experience_levels))
-    snapshots: dict[int, AttentionalAgent] = {}
-    if levels[0] == 0 and not config.agent.forward_model_pretrain_steps:
-        wanted, steps = set(levels[1:]), 0
-
-        def take(*_: Any) -> None:
-            nonlocal steps
-            steps += 1
-            if steps in wanted:
-                snapshots[steps] = snapshot_of(chain.agent)
-
-        row, _ = run_level(config, seed, value_maps, agent=chain.agent, on_step=take)
-        yield 0, row
-        chain.went_on_in(steps)
-        levels = levels[1:]
-    for experience in levels:
-        agent = snapshots.pop(experience, None)
-        if agent is None:
-            chain.advance(experience)
-            agent = chain.snapshot()
-        row, _ = run_level(config, seed, value_maps, agent=agent)
-        yield experience, row
+    grid: dict[str, list[Any]] = {
+        WORLD: list(worlds(config).values()),
+        MODE: list(dict.fromkeys(config.experiment.fm_modes)),
+        EXPERIENCE: sorted(set(config.experiment.experience_levels)),
+    }
+    points = math.prod(len(values) for values in grid.values())
+    simulations = config.experiment.simulations
+    if points * simulations > MAX_TASKS:
+        raise InputError(
+            "experiment.simulations",
+            f"{simulations} simulations x {points} sessions each (worlds x fm_modes x"
+            f" experience_levels) is above {MAX_TASKS} sessions",
+        )
+    return sweep_of(config.model_dump(mode="json", exclude_none=True), grid)
 
 
-def _task(config: ExperimentConfig, index: int) -> dict[str, Any]:
-    return run_simulation(config, index)
+def fm_records(
+    out: Path, config: ExperimentConfig, sweep: Sweep
+) -> tuple[list[dict[str, Any]], dict[str, str]]:
+    """Per simulation ``{"simulation", "seed", "sessions": {cell_key: row}}``; the maps' checksums.
+
+    Read from the one-session records of every grid point.
+    """
+    names = {changes: world for world, changes in worlds(config).items()}
+    records: list[dict[str, Any]] = [
+        {"simulation": task.simulation, "seed": task.seed, "sessions": {}}
+        for task in sweep.tasks()
+        if task.point == 0
+    ]
+    sums: dict[str, str] = {}
+    for point in sweep.points:
+        values = dict(point.values)
+        key = cell_key(names[values[WORLD]], values[MODE], values[EXPERIENCE])
+        for record in read_records(out, sweep, point):
+            records[record["simulation"]]["sessions"][key] = record["session"]
+            sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
+    return records, sums
 
 
 def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> dict[str, Any]:
@@ -225,46 +210,58 @@ OUTPUTS = (
 """What the forward-model experiment writes into its results folder."""
 
 
-def session_keys(config: ExperimentConfig) -> list[str]:
-    """The counted sessions of every record."""
-    return [
-        cell_key(world, mode, experience)
-        for world in worlds(config)
-        for mode in config.experiment.fm_modes
-        for experience in sorted(config.experiment.experience_levels)
-    ]
-
-
 def run_forward_models(
     config: ExperimentConfig,
     out: Path,
     workers: int,
     show_progress: bool = True,
     invocation: Invocation | None = None,
-) -> dict[str, Any]:
+    backend: BackendName = "local",
+    address: str | None = None,
+    limit: int | None = None,
+) -> dict[str, Any] | None:
     """Run (or resume) the forward-model experiment of SPEC 4.3 and write its folder.
 
-    The folder is held for the whole run: a second run into it is refused.
-    ``invocation``: the command line, for ``provenance.json``.
+    The sessions run on the sweep engine, each recorded as it lands
+    (``simulations/sim-POINT-SIM.json``). The folder is held for the whole run: a
+    second run into it is refused.
+
+    Args:
+        config: The experiment.
+        out: The results folder.
+        workers: Worker processes (Ray: CPUs of the local Ray).
+        show_progress: Draw a progress bar.
+        invocation: The command line, for ``provenance.json``.
+        backend: ``"local"`` or ``"ray"``.
+        address: With Ray, an existing cluster's address.
+        limit: Stop after this many new sessions (for tests of resuming).
+
+    Returns:
+        The summary written to ``summary.json`` (None if stopped by ``limit``).
     """
     check_inputs(config)
-    keys = session_keys(config)
+    sweep = fm_sweep(config)
+    grid = {"sweep": {key: list(values) for key, values in sweep.axes}}  # for show
     with ResultsFolder(out, "forward-models", OUTPUTS) as folder:
-        if folder.settings is None:  # a new folder: say what it is before any record lands
-            record_provenance(folder, "forward-models", config, invocation)
-        records = run_all(
-            config,
+
+        def started() -> None:
+            record_provenance(folder, "forward-models", config, invocation, extra=grid)
+
+        result = run_records(
+            sweep,
             folder,
-            "forward-models",
-            _task,
-            workers,
+            lambda: open_backend(backend, workers, address),
             show_progress,
-            check=lambda record, index: check_record(record, config, index, "sessions", keys),
+            limit,
+            started,
         )
+        if not result.finished:
+            return None
+        records, sums = fm_records(folder.path, config, sweep)
         summary = summarise(config, records)
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
-            sums = learned_checksums(records)
-            write_provenance(folder.path, provenance_of("forward-models", config, invocation, sums))
+            provenance = provenance_of("forward-models", config, invocation, sums, extra=grid)
+            write_provenance(folder.path, provenance)
             write_text_atomic(folder.path / "forward_models.md", markdown_table(summary))
             from attentional.viz import plots
 
