@@ -95,7 +95,7 @@ def check_record(
 
 
 MAX_RECORD_BYTES = 256 << 20
-"""The largest simulation record read (a forward-models record is about 50 KB)."""
+"""The largest simulation record read (one holding many sessions is tens of KB)."""
 
 REDO = "delete it to run that simulation again"
 """What a message about a record that cannot be used advises."""

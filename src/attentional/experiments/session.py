@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from typing import Any
 
@@ -70,10 +69,10 @@ def watch_moving_objects(env: GridWorldEnv, steps: int, seed: int) -> dict[int, 
 class ExperienceChain:
     """One robot gaining experience in the world of a seed, step after step (SPEC 3.5).
 
-    Levels of experience are snapshots of one chain: the models after 50 steps
-    are carried on to 100, and so on. :meth:`snapshot` gives an independent copy of
-    the agent (forward models, associabilities and generator as they are now) for a
-    counted session, and the chain goes on from where it was.
+    The robot acts in sessions of that world, one after another, each from its start
+    state (the last one cut where the steps run out); what its forward models and
+    associabilities learn is kept from one to the next. Experience adds up:
+    ``advance(50)`` then ``advance(100)`` leaves the robot ``advance(100)`` does.
 
     Args:
         env: The chain's own env (not the one of the counted sessions).
@@ -97,30 +96,6 @@ class ExperienceChain:
             self.steps += 1
             if terminated or truncated:
                 self._observation = None
-
-    def snapshot(self) -> AttentionalAgent:
-        """An independent copy of the agent as the chain has made it."""
-        return snapshot_of(self.agent)
-
-    def went_on_in(self, steps: int) -> None:
-        """The chain's first ``steps`` steps were acted outside it, in one session that ended.
-
-        That session acted with this chain's agent, from the start state of the same world
-        and seed, as :meth:`advance` would have: the chain goes on from where it ended.
-        """
-        if self.steps:
-            raise RuntimeError("a chain that has already acted cannot take over a session")
-        self.steps, self._observation = steps, None
-
-
-def snapshot_of(agent: AttentionalAgent) -> AttentionalAgent:
-    """An independent copy of ``agent``.
-
-    What it learns and changes is copied; what it only reads (the layout, the value maps,
-    the goals-tree description, its settings) is shared with the original.
-    """
-    shared = (agent.layout, agent.value_maps, agent.tree_spec, agent.config, agent.world)
-    return copy.deepcopy(agent, {id(part): part for part in shared})
 
 
 def run_session(

@@ -191,7 +191,6 @@ def run_level(
     pretrain_steps: int | None = None,
     keep_trace: bool = False,
     agent: AttentionalAgent | None = None,
-    on_step: Any = None,
 ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
     """One session at one level: its summary with the cycle measures, and its trace if asked.
 
@@ -199,7 +198,6 @@ def run_level(
     records the detailed one (every goal's indices, the moving objects) and returns it.
     Without an ``agent``, a new one is made, which first gains
     ``experiment.experience_steps`` steps of experience in the same world (SPEC 3.5).
-    ``on_step`` is called after every step of the session, as by :func:`run_session`.
     """
     layout = _layout(config.experiment.layout)
     tree = session_tree(config)
@@ -217,7 +215,6 @@ def run_level(
         seed=seed,
         pretrain_steps=pretrain_steps,
         detailed_trace=keep_trace,
-        on_step=on_step,
     )
     commitment = agent.tree_spec.commitment
     assert result.trace is not None
