@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 from collections.abc import Iterator
@@ -38,6 +39,33 @@ def test_ray_gives_the_bytes_of_the_local_pool(
     assert main(argv) == 0
     assert table_bytes(out) == table_bytes(straight)
     assert not (out / "value_maps").exists()  # the sets went through the object store
+
+
+FM_FLAGS = ["--simulations", "1", "--iterations", "400", "--set", "world.max_steps=200"]
+FM_FLAGS += ["--set", "experiment.experience_levels=[0, 30]"]
+FM_FLAGS += ["--set", 'experiment.fm_modes=["none", "attention"]']
+"""A forward-models run of 8 short sessions (2 worlds x 2 modes x 2 levels)."""
+
+
+def test_forward_models_on_ray_give_the_bytes_of_the_local_pool(
+    ray_head: tuple[str, int], tmp_path: Path
+) -> None:
+    local, ray = tmp_path / "local", tmp_path / "ray"
+    command = ["experiment", "forward-models", *FM_FLAGS]
+    assert main([*command, "--out", str(local), "--workers", "1"]) == 0
+    assert main([*command, "--out", str(ray), "--backend", "ray", "--address", ray_head[0]]) == 0
+
+    def files(out: Path) -> dict[str, bytes]:
+        names = ["summary.json", "forward_models.md", "forward_models.png", "config.toml"]
+        found = {name: (out / name).read_bytes() for name in names}
+        for record in sorted((out / "simulations").glob("sim-*.json")):
+            found[record.name] = record.read_bytes()
+        return found
+
+    assert len(files(local)) == 4 + 8
+    assert files(ray) == files(local)
+    sums = [json.loads((out / "provenance.json").read_text("utf-8")) for out in (local, ray)]
+    assert sums[0]["value_maps"] == sums[1]["value_maps"]  # the command names its --out
 
 
 def test_a_killed_ray_worker_costs_only_its_simulation(
