@@ -257,7 +257,8 @@ def bootstrap_pooled_ratio(
     if best.size == 0:
         return float("nan"), float("nan")
     picks = rng.integers(0, best.size, size=(resamples, best.size))
-    ratios = best[picks].mean(axis=1) / current[picks].mean(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):  # a resample of zeros: no ratio (NaN)
+        ratios = best[picks].mean(axis=1) / current[picks].mean(axis=1)
     return _percentiles(ratios, level)
 
 
