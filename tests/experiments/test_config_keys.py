@@ -53,6 +53,13 @@ def test_the_committed_list_is_the_generated_one() -> None:
         ("experiment.layout", "string", '"fig2"', "1-4096 characters", "A shipped layout"),
         ("experiment.seed", "integer", "0", "0 .. 4294967295", ""),
         ("compare.value_map_scale", "float", "10.0", "0 < x <= 1000000", ""),
+        (
+            "experiment.value_map_scale",
+            "table of float",
+            "{}",
+            "at most 64 entries; each 0 < x <= 1000000",
+            "Value maps multiplied by a factor before every session",
+        ),
         ("compare.rules", "array of string", "[]", "each matches ^[A-Za-z_][A-Za-z0-9_]*$", ""),
         (
             "experiment.fm_modes",

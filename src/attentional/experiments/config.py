@@ -87,7 +87,12 @@ class RunConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     layout: FileName = Field(
-        "fig2", description="A shipped layout name or a layout file (at most 4096 characters)."
+        "fig2",
+        description=(
+            "A shipped layout name, `generated:S[:RxC]` or a layout file (at most 4096"
+            " characters); `generated:seed[:RxC]`: simulation i on its own generated layout,"
+            " `generated:(seed + i)` (SPEC 1.6)."
+        ),
     )
     simulations: int = Field(
         50, ge=1, le=MAX_SIMULATIONS, description="Simulations, 1 to 10000 [paper: 50]."
@@ -175,6 +180,27 @@ class RunConfig(BaseModel):
         ),
     )
 
+    value_map_scale: dict[
+        Annotated[str, Field(min_length=1, max_length=64)],
+        Annotated[float, Field(gt=0.0, le=1e6)],
+    ] = Field(
+        default_factory=dict,
+        max_length=64,
+        description=(
+            "Value maps multiplied by a factor before every session, by name"
+            " (`{goto_B = 10.0}`: a reward-scale mismatch); each a value map of the layout,"
+            " each factor in (0, 10^6] (empty: none scaled) [ours, SPEC 5.1]."
+        ),
+    )
+    ppo_policy: FileName | None = Field(
+        None,
+        description=(
+            "A PPO policy's ppo.npz (`attentional baseline ppo`, trained on this layout):"
+            " sessions are acted by it instead of agent.rule, the value maps feeding only"
+            " the goals' indices in the trace (unset: the attentional agent) [ours, SPEC 5]."
+        ),
+    )
+
     @model_validator(mode="after")
     def _bootstrap_fits(self) -> RunConfig:
         if self.bootstrap_resamples * self.simulations > MAX_BOOTSTRAP_DRAWS:
@@ -198,7 +224,11 @@ class CompareConfig(BaseModel):
         ),
     )
     scaled_value_map: str = Field(
-        "goto_B", description="The value map scaled in the reward-scale study [SPEC 5.1]."
+        "goto_B",
+        description=(
+            "The value map scaled in the reward-scale study (its cases' experiment.value_map_scale)"
+            " [SPEC 5.1]."
+        ),
     )
     value_map_scale: float = Field(
         10.0,
@@ -239,8 +269,9 @@ class CompareConfig(BaseModel):
         max_length=4096,
         description=(
             "A PPO policy's ppo.npz (`attentional baseline ppo`, trained on experiment.layout):"
-            " adds a 'ppo' row to the default and route-changes studies; none: no such row"
-            " [ours, SPEC 5's optional reference]."
+            " adds a 'ppo' row to the default and route-changes studies (its sessions acted"
+            " by it, as experiment.ppo_policy); none: no such row [ours, SPEC 5's optional"
+            " reference]."
         ),
     )
     timing_simulations: int = Field(

@@ -155,6 +155,8 @@ def _type_name(annotation: Any) -> str:
     if origin in (tuple, list):
         item = _type_name(get_args(annotation)[0])
         return f"array, each {item}" if item.startswith("one of") else f"array of {item}"
+    if origin is dict:
+        return f"table of {_type_name(get_args(annotation)[1])}"
     if annotation in _TOML_TYPES:
         return _TOML_TYPES[annotation]
     raise TypeError(f"no TOML name for the type {annotation!r}")
@@ -189,6 +191,15 @@ def _range(field: FieldInfo) -> str:
         pattern = _constraints(item_constraints).get("pattern")
         if pattern:
             parts.append(f"each matches {pattern}")
+        return "; ".join(parts)
+    if get_origin(annotation) is dict:
+        value, value_constraints = _strip(get_args(annotation)[1])
+        length = _length(own, "entries")
+        if length:
+            parts.append(length)
+        value_range = _bounds(_constraints(value_constraints), value)
+        if value_range:
+            parts.append(f"each {value_range}")
         return "; ".join(parts)
     bounds = _bounds(own, annotation)
     if bounds:
@@ -258,6 +269,8 @@ def _toml_value(value: Any) -> str:
         return json.dumps(value)
     if isinstance(value, (tuple, list)):
         return "[" + ", ".join(_toml_value(item) for item in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{key} = {_toml_value(item)}" for key, item in value.items()) + "}"
     raise TypeError(f"no TOML form for the default {value!r}")
 
 

@@ -30,6 +30,7 @@ from attentional.experiments.session import SUMMARY_KEYS
 from attentional.experiments.simulation import (
     _layout,
     check_inputs,
+    check_one_layout,
     level_value_maps,
     run_level,
 )
@@ -121,6 +122,7 @@ def run_fig3(
         The summary written to ``summary.json`` (None if stopped by ``limit``).
     """
     check_inputs(config)
+    check_one_layout(config, "Fig. 3's pictures are of one layout")
     sweep = fig3_sweep(config)
     with ResultsFolder(out, "fig3", FIG3_OUTPUTS) as folder:
 

@@ -271,6 +271,9 @@ def _expected_records(kind: str, provenance: dict[str, Any] | None) -> int | Non
     simulations = config.get("experiment", {}).get("simulations")
     if kind == "simulate" or not isinstance(simulations, int):
         return None
+    records = provenance.get("records")
+    if type(records) is int:  # a grid whose points run different numbers of simulations
+        return records
     grid = provenance.get("sweep")
     if isinstance(grid, dict):
         for values in grid.values():

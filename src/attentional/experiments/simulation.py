@@ -9,6 +9,7 @@ the exact value maps included (the paper's "best" policy of its ratio).
 from __future__ import annotations
 
 import hashlib
+import re
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -100,13 +101,48 @@ def session_tree(config: ExperimentConfig) -> TreeSpec:
     return _cached_session_tree(goals, _stamp(goals), config.experiment.without_goals)
 
 
+SEEDED_LAYOUT = "generated:seed"
+"""``experiment.layout`` for a generated layout per simulation: ``generated:(seed + i)``."""
+
+_SEEDED = re.compile(r"^generated:seed(?P<size>:\d+x\d+)?$")
+
+
+def layout_at_seed(layout_ref: str, seed: int) -> str:
+    """The layout a simulation with ``seed`` runs on.
+
+    ``generated:seed`` (or ``generated:seed:RxC``) is ``generated:SEED`` (``:RxC``);
+    any other reference is itself.
+    """
+    match = _SEEDED.match(layout_ref)
+    return layout_ref if match is None else f"generated:{seed}{match['size'] or ''}"
+
+
+def at_seed(config: ExperimentConfig, seed: int) -> ExperimentConfig:
+    """The config of the simulation with ``seed``: its layout named (:func:`layout_at_seed`)."""
+    layout_ref = layout_at_seed(config.experiment.layout, seed)
+    if layout_ref == config.experiment.layout:
+        return config
+    experiment = config.experiment.model_copy(update={"layout": layout_ref})
+    return config.model_copy(update={"experiment": experiment})
+
+
 def input_digest(config: ExperimentConfig) -> dict[str, str]:
-    """What the records depend on beyond the config's text: the layout's and the tree's contents."""
+    """What the records depend on beyond the config's text: the layout's and the tree's contents.
+
+    A layout per seed (``generated:seed``) is named: its layouts follow from the seeds
+    and the package's version. A PPO policy's files are in it too.
+    """
     tree = _tree(config.experiment.goals)
-    return {
-        "layout": _layout(config.experiment.layout).content_hash(),
+    ref = config.experiment.layout
+    digest = {
+        "layout": ref if _SEEDED.match(ref) else _layout(ref).content_hash(),
         "goals": hashlib.sha256(tree.model_dump_json().encode("utf-8")).hexdigest(),
     }
+    if config.experiment.ppo_policy is not None:
+        from attentional.baselines.policy import policy_digest
+
+        digest["ppo_policy"] = policy_digest(config.experiment.ppo_policy)
+    return digest
 
 
 _SUBPROBLEMS: dict[tuple[str, int, TrainingConfig, WorldConfig], tuple[Layout, SubProblem]] = {}
@@ -200,14 +236,16 @@ def run_level(
     Without an ``agent``, a new one is made, which first gains
     ``experiment.experience_steps`` steps of experience in the same world (SPEC 3.5).
     ``on_step`` is called after every step of the session, as by :func:`run_session`.
+    The layout is the seed's (:func:`at_seed`); the maps of ``experiment.value_map_scale``
+    are scaled first; with ``experiment.ppo_policy``, the agent is that policy's.
     """
+    config = at_seed(config, seed)
     layout = _layout(config.experiment.layout)
     tree = session_tree(config)
     env = session_env(config)
     if agent is None:
-        agent = AttentionalAgent(
-            layout, value_maps, tree=tree, config=config.agent, world=config.world, seed=seed
-        )
+        value_maps = scaled_value_maps(config, value_maps)
+        agent = _agent(config, layout, value_maps, tree, seed)
         if config.experiment.experience_steps:
             chain = ExperienceChain(session_env(config), agent, seed)
             chain.advance(config.experiment.experience_steps)
@@ -244,14 +282,62 @@ def run_level(
     return row, (trace if keep_trace else None)
 
 
-def check_inputs(config: ExperimentConfig) -> None:
-    """Load the layout and the goals tree here, so that a bad one is one clear error.
+def scaled_value_maps(config: ExperimentConfig, value_maps: ValueMaps) -> ValueMaps:
+    """The value maps with each of ``experiment.value_map_scale`` times its factor."""
+    scale = config.experiment.value_map_scale
+    if not scale:
+        return value_maps
+    for name in scale:
+        if name not in value_maps:
+            layout = config.experiment.layout
+            raise InputError("experiment.value_map_scale", f"no value map {name!r} on {layout}")
+    return {**value_maps, **{name: value_maps[name] * factor for name, factor in scale.items()}}
 
-    In a worker process the same error would break the process pool instead.
+
+def _agent(
+    config: ExperimentConfig, layout: Layout, value_maps: ValueMaps, tree: TreeSpec, seed: int
+) -> AttentionalAgent:
+    """A session's agent: the rule's, or ``experiment.ppo_policy``'s."""
+    kwargs: dict[str, Any] = {"tree": tree, "config": config.agent, "world": config.world}
+    if config.experiment.ppo_policy is None:
+        return AttentionalAgent(layout, value_maps, seed=seed, **kwargs)
+    from attentional.baselines.agent import PpoAgent
+    from attentional.baselines.policy import load_policy
+
+    policy = load_policy(config.experiment.ppo_policy, layout, config.world)
+    return PpoAgent(layout, value_maps, policy, seed=seed, **kwargs)
+
+
+def check_one_layout(config: ExperimentConfig, why: str) -> None:
+    """Refuse a layout per seed (``generated:seed``) where a run needs one layout.
 
     Raises:
-        InputError: If the layout or the goals tree file is missing or invalid, or
-            ``experiment.without_goals`` names a goal the tree cannot do without.
+        InputError: Naming ``experiment.layout`` and ``why``.
     """
-    _layout(config.experiment.layout)
+    if _SEEDED.match(config.experiment.layout):
+        raise InputError("experiment.layout", f"{config.experiment.layout} is refused here: {why}")
+
+
+def check_inputs(config: ExperimentConfig) -> None:
+    """Load the layout, goals tree and PPO policy here, so that a bad one is one clear error.
+
+    In a worker process the same error would break the process pool instead. A layout
+    per seed is checked on simulation 0's.
+
+    Raises:
+        InputError: If the layout, the goals tree file or the policy is missing or invalid,
+            ``experiment.without_goals`` names a goal the tree cannot do without, or
+            ``experiment.value_map_scale`` a value map the layout has not.
+    """
+    layout = _layout(layout_at_seed(config.experiment.layout, config.experiment.seed))
     session_tree(config)
+    names = goal_names(layout)
+    for name in config.experiment.value_map_scale:
+        if name not in names:
+            raise InputError(
+                "experiment.value_map_scale", f"no value map {name!r} (known: {', '.join(names)})"
+            )
+    if config.experiment.ppo_policy is not None:
+        from attentional.baselines.policy import load_policy
+
+        load_policy(config.experiment.ppo_policy, layout, config.world)

@@ -6,8 +6,9 @@ jobs per worker in flight (the driver never holds the whole sweep), make each
 set of value maps once, when the first simulation that needs it comes up, hand
 it to every simulation that uses it, and let it go after the last one: the
 local pool through ``OUT/value_maps/KEY.npz`` (removed then; one worker keeps
-them in memory instead), Ray through its object store. Jobs come seed by seed,
-so only a few sets live at a time.
+them in memory instead), Ray through its object store. A set whose file is
+there already (made by the caller, or left by an interrupted run) is taken
+from it. Jobs come seed by seed, so only a few sets live at a time.
 
 **Faults.** A worker killed (``kill -9``, out of memory) costs only the
 simulations it was running: the local pool is started again and those

@@ -7,7 +7,8 @@
    that differs (more simulations per point is the same sweep, resumed);
 2. reads the records already there (``simulations/sim-POINT-SIM.json``), each
    checked against its grid point's fingerprint; the rest are to run;
-3. makes the value-map sets those need, each once (:mod:`.tasks`);
+3. makes the value-map sets those need, each once (:mod:`.tasks`), or takes
+   those the caller made already;
 4. runs them on the backend and writes each record atomically as it lands (the
    driver keeps none of them);
 5. when all are there, writes the tables from the records, one by one
@@ -31,6 +32,7 @@ from typing import Any
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from attentional.errors import InputError, RunFailed
+from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.executor import NOT_IN_RECORDS, fingerprint
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.provenance import (
@@ -46,13 +48,21 @@ from attentional.experiments.records import (
     check_session_record,
     read_record_file,
 )
-from attentional.experiments.simulation import check_inputs, input_digest
+from attentional.experiments.simulation import at_seed, check_inputs, input_digest, layout_at_seed
 from attentional.experiments.sweep.backends import Backend, Job
 from attentional.experiments.sweep.grid import LEVEL, GridPoint, SimulationTask, Sweep
 from attentional.experiments.sweep.table import write_tables
-from attentional.experiments.sweep.tasks import VALUE_MAPS, ValueMapSet, value_map_set
+from attentional.experiments.sweep.tasks import (
+    VALUE_MAPS,
+    FlatValueMaps,
+    ValueMapSet,
+    save_set,
+    set_path,
+    value_map_set,
+)
 from attentional.io import is_temporary_of, write_json_atomic
 from attentional.learning.files import EXACT
+from attentional.learning.joint import JOINT
 
 KIND = "sweep"
 
@@ -151,6 +161,7 @@ def run_records(
     show_progress: bool = True,
     limit: int | None = None,
     started: Callable[[], None] | None = None,
+    made: dict[str, FlatValueMaps] | None = None,
 ) -> SweepResult:
     """Steps 1 to 4 on a folder this run holds: every record there, checked, or run now.
 
@@ -165,6 +176,9 @@ def run_records(
         limit: Stop after this many new simulations.
         started: Called once the records there are known to be this sweep's, before
             anything runs (to write ``provenance.json``).
+        made: Sets of value maps the caller has made already, by key
+            (:meth:`ValueMapSets.of`): handed to the simulations that use them, not
+            made again (read after ``started``, which may add to it).
 
     Returns:
         Its ``summary`` is ``{}`` when every record is there, None if some are not.
@@ -180,9 +194,11 @@ def run_records(
     todo = [task for task in sweep.tasks() if task.index not in done]
     if limit is not None:
         todo = todo[:limit]
-    made = _run(sweep, out, backend, todo, prints, show_progress, len(done)) if todo else 0
+    count = 0
+    if todo:
+        count = _run(sweep, out, backend, todo, prints, show_progress, len(done), made or {})
     finished = len(done) + len(todo) == sweep.size
-    return SweepResult({} if finished else None, len(todo), len(done), made)
+    return SweepResult({} if finished else None, len(todo), len(done), count)
 
 
 def fingerprints(sweep: Sweep) -> dict[int, str]:
@@ -195,8 +211,55 @@ def fingerprints(sweep: Sweep) -> dict[int, str]:
 
 def read_records(out: Path, sweep: Sweep, point: GridPoint) -> Iterator[dict[str, Any]]:
     """A grid point's records, in simulation order, read one by one."""
-    for simulation in range(sweep.simulations):
+    for simulation in range(point.simulations):
         yield read_record_file(record_path(out, point.index, simulation))
+
+
+class ValueMapSets:
+    """Which set of value maps each simulation of a sweep takes: one per training and seed.
+
+    A set holds the learned levels that the points of its training use, and the
+    ``joint`` rule's tables when one of them runs that rule at its kind of level
+    (learned or exact). A layout per seed (``generated:seed``) is named first, so
+    that each of its layouts has exact maps of its own.
+    """
+
+    def __init__(self, sweep: Sweep) -> None:
+        self.points = {point.index: point for point in sweep.points}
+        self.levels = _learned_levels(sweep)
+        self.joint = {
+            (_training_of(point.config), point.level == EXACT)
+            for point in sweep.points
+            if point.config.agent.rule == JOINT
+        }
+        self.specs: dict[tuple[str, int | None, bool], ValueMapSet] = {}
+
+    def of(self, task: SimulationTask) -> ValueMapSet:
+        """The task's set (made once per training, seed and joint: its key is costly)."""
+        point = self.points[task.point]
+        training = _training_of(point.config)
+        exact = point.level == EXACT
+        joint = (training, exact) in self.joint
+        config = at_seed(point.config, task.seed)
+        key = (_training_of(config), None if exact else task.seed, joint)
+        if key not in self.specs:
+            self.specs[key] = value_map_set(
+                config, point.level, task.seed, self.levels[training], joint
+            )
+        return self.specs[key]
+
+
+def layouts_of(sweep: Sweep) -> list[str]:
+    """Every layout the sweep's simulations run on, by name, sorted (a layout per seed named)."""
+    names: set[str] = set()
+    for point in sweep.points:
+        layout = point.config.experiment.layout
+        if layout_at_seed(layout, 0) == layout:
+            names.add(layout)
+        else:
+            start = point.config.experiment.seed
+            names.update(layout_at_seed(layout, start + i) for i in range(point.simulations))
+    return sorted(names)
 
 
 def _run(
@@ -207,26 +270,20 @@ def _run(
     prints: dict[int, str],
     show_progress: bool,
     already: int,
+    made: dict[str, FlatValueMaps],
 ) -> int:
     points = {point.index: point for point in sweep.points}
-    levels = _learned_levels(sweep)
-    specs: dict[tuple[str, int | None], ValueMapSet] = {}
-
-    def set_of(task: SimulationTask) -> ValueMapSet:
-        """The task's set, made once per training and seed (its key is costly)."""
-        point = points[task.point]
-        training = _training_of(point)
-        seed = None if point.level == EXACT else task.seed
-        if (training, seed) not in specs:
-            specs[training, seed] = value_map_set(
-                point.config, point.level, task.seed, levels[training]
-            )
-        return specs[training, seed]
-
+    sets = ValueMapSets(sweep)
     todo = sorted(todo, key=lambda t: (t.simulation, t.point))  # seed by seed
-    uses = Counter(set_of(task).key for task in todo)
+    uses = Counter(sets.of(task).key for task in todo)
     _remove_unused_sets(out, set(uses))
-    jobs = (Job(points[t.point].config, points[t.point].level, t, set_of(t)) for t in todo)
+    for key, value_maps in made.items():  # made by the caller: handed over as a file
+        if key in uses and not set_path(out, key).is_file():
+            save_set(value_maps, set_path(out, key))
+    jobs = (
+        Job(at_seed(points[t.point].config, t.seed), points[t.point].level, t, sets.of(t))
+        for t in todo
+    )
     progress = Progress(
         TextColumn(KIND),
         BarColumn(),
@@ -251,8 +308,7 @@ def _run(
     return len(uses)
 
 
-def _training_of(point: GridPoint) -> str:
-    config = point.config
+def _training_of(config: ExperimentConfig) -> str:
     return (
         config.experiment.layout
         + config.training.model_dump_json()
@@ -264,7 +320,7 @@ def _learned_levels(sweep: Sweep) -> dict[str, tuple[int, ...]]:
     """The learned levels that the points of each training use (a set keeps only those)."""
     levels: dict[str, set[int]] = {}
     for point in sweep.points:
-        found = levels.setdefault(_training_of(point), set())
+        found = levels.setdefault(_training_of(point.config), set())
         if isinstance(point.level, int):
             found.add(point.level)
     return {key: tuple(sorted(found)) for key, found in levels.items()}
@@ -312,7 +368,7 @@ def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> dict
 
 def _provenance(sweep: Sweep, invocation: Invocation | None) -> Provenance:
     layouts, goals = inputs_of(
-        sorted({p.config.experiment.layout for p in sweep.points}),
+        layouts_of(sweep),
         list(dict.fromkeys(p.config.experiment.goals for p in sweep.points)),
     )
     return Provenance(
@@ -353,15 +409,7 @@ def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
             folder.path, "holds records of an older version of this run; use another --out"
         )
     now = sweep.settings()
-    old_grid, new_grid = before.get("sweep", {}), now["sweep"]
-    for key in [*old_grid, *(k for k in new_grid if k not in old_grid)]:
-        if old_grid.get(key) != new_grid.get(key):
-            raise InputError(
-                folder.path,
-                f"holds the records of another configuration ([sweep] {json.dumps(key)}:"
-                f" {_shown(old_grid.get(key))} there, {_shown(new_grid.get(key))} here);"
-                " use another --out",
-            )
+    # The config first: a fixed grid (an experiment's) follows from it.
     old, new = before.get("config", {}), now["config"]
     for section in sorted(set(old) | set(new)):
         a, b = old.get(section, {}), new.get(section, {})
@@ -374,6 +422,15 @@ def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
                     f"holds the records of another configuration ({section}.{key}:"
                     f" {_shown(a.get(key))} there, {_shown(b.get(key))} here); use another --out",
                 )
+    old_grid, new_grid = before.get("sweep", {}), now["sweep"]
+    for key in [*old_grid, *(k for k in new_grid if k not in old_grid)]:
+        if old_grid.get(key) != new_grid.get(key):
+            raise InputError(
+                folder.path,
+                f"holds the records of another configuration ([sweep] {json.dumps(key)}:"
+                f" {_shown(old_grid.get(key))} there, {_shown(new_grid.get(key))} here);"
+                " use another --out",
+            )
 
 
 def _shown(value: Any) -> str:

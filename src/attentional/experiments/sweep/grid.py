@@ -18,6 +18,9 @@ varying slowest; every point runs ``experiment.simulations`` simulations,
 simulation ``i`` with seed ``experiment.seed + i`` (the same worlds at every
 point, so that points compare pair by pair). Every point is validated before
 anything runs; a bad key or value is one line naming the ``[sweep]`` key.
+
+With ``"experiment.layout" = "generated:seed"``, each simulation runs on a
+generated layout of its own, ``generated:(seed + i)``, with its own exact maps.
 """
 
 from __future__ import annotations
@@ -46,6 +49,9 @@ LEVEL = "level"
 CASE = "case"
 """The one grid key of a sweep of listed cases (:func:`sweep_of_cases`)."""
 
+SIMULATIONS = "experiment.simulations"
+"""The field a listed case may lower (its point runs the first seeds only)."""
+
 NOT_SWEPT = {
     "experiment.simulations": "the seeds of every point are experiment.simulations",
     "experiment.seed": "the seeds of every point start at experiment.seed",
@@ -53,6 +59,15 @@ NOT_SWEPT = {
     "experiment.trace_simulation": "a sweep keeps no trace",
 }
 """Fields a sweep does not vary, and why."""
+
+CHECKED_INPUTS = {
+    "experiment.layout",
+    "experiment.goals",
+    "experiment.without_goals",
+    "experiment.value_map_scale",
+    "experiment.ppo_policy",
+}
+"""Fields whose value names something read at a point (a file, a layout's value maps)."""
 
 MAX_VALUES = 1000
 """The most values of one key."""
@@ -73,12 +88,14 @@ class GridPoint:
         values: ``(key, value)`` of every grid key, in the order of ``[sweep]``.
         config: The experiment config at this point.
         level: The value maps' level its sessions use (``"exact"`` or an iteration count).
+        simulations: Its simulations: the sweep's, or fewer for a case that says so.
     """
 
     index: int
     values: tuple[tuple[str, Any], ...]
     config: ExperimentConfig
     level: int | str
+    simulations: int
 
 
 @dataclass(frozen=True)
@@ -118,13 +135,13 @@ class Sweep:
 
     @property
     def simulations(self) -> int:
-        """Simulations per grid point."""
+        """Simulations per grid point (the most: a listed case may run fewer)."""
         return self.base.experiment.simulations
 
     @property
     def size(self) -> int:
         """Simulations of the whole sweep."""
-        return len(self.points) * self.simulations
+        return sum(point.simulations for point in self.points)
 
     def grid_keys(self) -> tuple[str, ...]:
         """The grid's keys, in the order of ``[sweep]``."""
@@ -134,7 +151,7 @@ class Sweep:
         """Every simulation, in table order."""
         seed = self.base.experiment.seed
         for point in self.points:
-            for simulation in range(self.simulations):
+            for simulation in range(point.simulations):
                 index = point.index * self.simulations + simulation
                 yield SimulationTask(index, point.index, simulation, seed + simulation)
 
@@ -238,7 +255,8 @@ def sweep_of_cases(
     An experiment whose rows change one thing at a time (the ablations) is such a
     sweep. Each case gives the fields it sets (``section.field``, and ``level``);
     its point's values are ``(("case", NAME), *fields)``; the grid has one key,
-    ``case``, the names in order.
+    ``case``, the names in order. A case may set ``experiment.simulations`` to at
+    most the document's: it runs the first of the seeds only.
 
     Raises:
         InputError: Naming the case and what is wrong with it.
@@ -251,7 +269,14 @@ def sweep_of_cases(
     for index, (name, fields) in enumerate(cases):
         where = _Where(f"{CASE} = {json.dumps(name)}", "", source)
         for key in fields:
-            _check_key(key, _Where(key, "", source), set())
+            if key != SIMULATIONS:
+                _check_key(key, _Where(key, "", source), set())
+        simulations = fields.get(SIMULATIONS, base.experiment.simulations)
+        if type(simulations) is not int or not 1 <= simulations <= base.experiment.simulations:
+            where.fail(
+                f"{SIMULATIONS}: expected 1 to {base.experiment.simulations} (the sweep's),"
+                f" found {quoted(simulations)}"
+            )
         values = ((CASE, name), *fields.items())
         points.append(_grid_point(index, values, tuple(fields.items()), document, base, where, []))
     return Sweep(base, ((CASE, tuple(names)),), tuple(points), source, tuple(cases))
@@ -274,7 +299,7 @@ def _grid_point(
     if level != EXACT and (type(level) is not int or level not in config.training.checkpoints()):
         known = ", ".join([*(str(c) for c in config.training.checkpoints()), f'"{EXACT}"'])
         _Where(LEVEL, text, source).at(level).fail(f"not a level of the training ({known})")
-    return GridPoint(index, values, config, level)
+    return GridPoint(index, values, config, level, config.experiment.simulations)
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -322,7 +347,7 @@ def _point(
         config = validate_document(laid, "", source, overrides)
         if "agent.rule" in fields:
             check_rule(config.agent.rule, "agent.rule")
-        if {"experiment.layout", "experiment.goals", "experiment.without_goals"} & set(fields):
+        if CHECKED_INPUTS & set(fields):
             check_inputs(config)  # the file is read, and a bad one named, here
         return config
     except InputError as error:

@@ -19,7 +19,7 @@ from typing import Any
 
 from attentional.errors import AttentionalError, InputError, RunFailed
 from attentional.experiments.sweep.backends import IN_FLIGHT_PER_WORKER, Done, Job
-from attentional.experiments.sweep.tasks import ValueMapSet, simulate
+from attentional.experiments.sweep.tasks import ValueMapSet, load_set, set_path, simulate
 from attentional.experiments.workers import set_parent_death_signal
 
 RAY_RETRIES = 3
@@ -81,7 +81,11 @@ class RayBackend:
                     break
                 spec = job.value_maps
                 if spec.key not in sets:
-                    sets[spec.key] = self._make.remote(spec)
+                    path = set_path(out, spec.key)
+                    if path.is_file():  # made before (by the caller, or a local run)
+                        sets[spec.key] = self._ray.put(load_set(path)[0])
+                    else:
+                        sets[spec.key] = self._make.remote(spec)
                 ref = self._simulate.remote(
                     job.config, job.level, job.task, spec.key, sets[spec.key]
                 )
@@ -96,6 +100,7 @@ class RayBackend:
                 left[key] -= 1
                 if left[key] == 0:
                     del sets[key]  # the object store may let it go
+                    set_path(out, key).unlink(missing_ok=True)
 
     def _get(self, ref: Any) -> Any:
         ray = self._ray

@@ -5,7 +5,11 @@ learned ones, the seed; not on the agent's settings, the moving objects or the
 level a session picks. A sweep makes each :class:`ValueMapSet` it needs once
 and hands it to every simulation that uses it: through the results folder
 (``OUT/value_maps/KEY.npz``) on the local backend, through the object store on
-Ray. A set holds every level of its training (``{level}/{goal}`` arrays).
+Ray. A set holds every level of its training (``{level}/{goal}`` arrays) and,
+when a simulation using it runs the ``joint`` rule, the joint table of each
+level (``{level}/joint``: at a learned level, the table trained with the set's
+seed for the separate maps' total, the level times their number; at ``exact``,
+the exact joint table), so that it too is made once per seed or layout.
 """
 
 from __future__ import annotations
@@ -26,6 +30,8 @@ from attentional.experiments.sweep.grid import SimulationTask
 from attentional.io import atomic_path
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT
+from attentional.learning.joint import JOINT, JointConfig, separate_budget
+from attentional.learning.joint_training import exact_joint_table, learned_joint_maps
 from attentional.learning.training import ValueMaps, exact_value_maps
 from attentional.world.config import WorldConfig
 
@@ -46,6 +52,7 @@ class ValueMapSet:
         world: The world settings.
         seed: The training seed (None: the exact maps, which have none).
         levels: The learned levels kept (the others are not needed by the sweep).
+        joint: Whether the set holds the ``joint`` rule's table of each level too.
     """
 
     layout: str
@@ -53,6 +60,7 @@ class ValueMapSet:
     world: WorldConfig
     seed: int | None
     levels: tuple[int, ...] = ()
+    joint: bool = False
 
     @functools.cached_property
     def key(self) -> str:
@@ -67,6 +75,8 @@ class ValueMapSet:
             "levels": list(self.levels),
             "version": __version__,
         }
+        if self.joint:
+            identity["joint"] = JointConfig().model_dump(mode="json")
         digest = hashlib.sha256(json.dumps(identity, sort_keys=True).encode("utf-8"))
         kind = EXACT if self.seed is None else f"seed{self.seed}"
         return f"{kind}-{digest.hexdigest()[:16]}"
@@ -76,26 +86,45 @@ class ValueMapSet:
         layout = _layout(self.layout)
         if self.seed is None:
             exact = exact_value_maps(layout, self.training, self.world)
-            return {f"{EXACT}/{goal}": q for goal, q in exact.items()}
+            made = {f"{EXACT}/{goal}": q for goal, q in exact.items()}
+            if self.joint:
+                made[f"{EXACT}/{JOINT}"] = exact_joint_table(layout, self.training, self.world)
+            return made
         learned = trained_value_maps(layout, self.training, self.world, self.seed)
-        return {
+        made = {
             f"{level}/{goal}": q
             for level, by_goal in learned.items()
             if level in self.levels
             for goal, q in by_goal.items()
         }
+        if self.joint and self.levels:
+            budgets = {separate_budget(layout, level): level for level in self.levels}
+            tables = learned_joint_maps(
+                layout, self.training, self.world, self.seed, checkpoints=tuple(sorted(budgets))
+            )
+            for table in tables:
+                assert table.iterations is not None
+                made[f"{budgets[table.iterations]}/{JOINT}"] = table.q
+        return made
 
 
 def value_map_set(
-    config: ExperimentConfig, level: int | str, seed: int, levels: tuple[int, ...]
+    config: ExperimentConfig,
+    level: int | str,
+    seed: int,
+    levels: tuple[int, ...],
+    joint: bool = False,
 ) -> ValueMapSet:
     """The set that a simulation with ``seed`` at ``level`` takes its value maps from.
 
-    ``levels``: the learned levels that the sweep's points of this training use.
+    ``levels``: the learned levels that the sweep's points of this training use;
+    ``joint``: whether one of them runs the ``joint`` rule (the set holds its tables).
+    ``config``'s layout is the simulation's (:func:`~..simulation.at_seed`).
     """
+    layout, training, world = config.experiment.layout, config.training, config.world
     if level == EXACT:
-        return ValueMapSet(config.experiment.layout, config.training, config.world, None)
-    return ValueMapSet(config.experiment.layout, config.training, config.world, seed, levels)
+        return ValueMapSet(layout, training, world, None, (), joint)
+    return ValueMapSet(layout, training, world, seed, levels, joint)
 
 
 def at_level(value_maps: FlatValueMaps, level: int | str) -> ValueMaps:

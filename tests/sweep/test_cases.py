@@ -1,0 +1,100 @@
+"""What a sweep point can say beyond a grid: fewer simulations, a layout per seed, scaled maps,
+the joint rule's tables and a PPO policy in its value-map sets and sessions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attentional.errors import InputError
+from attentional.experiments.config import load_config
+from attentional.experiments.simulation import (
+    at_seed,
+    check_inputs,
+    input_digest,
+    run_level,
+    scaled_value_maps,
+)
+from attentional.experiments.sweep.engine import ValueMapSets, layouts_of
+from attentional.experiments.sweep.grid import sweep_of_cases
+from attentional.learning.joint import JOINT
+from attentional.learning.training import exact_value_maps
+from attentional.world.layout import load_layout
+from tests.agent.conftest import LANE
+
+
+def _lane(tmp_path: Path) -> str:
+    path = tmp_path / "lane.txt"
+    path.write_text(LANE, encoding="utf-8")
+    return str(path)
+
+
+def test_a_case_may_run_fewer_simulations_but_not_more() -> None:
+    document = {"experiment": {"simulations": 3}}
+    sweep = sweep_of_cases(document, [("all", {}), ("two", {"experiment.simulations": 2})])
+    assert [p.simulations for p in sweep.points] == [3, 2]
+    assert sweep.size == 5
+    assert [(t.index, t.point, t.simulation) for t in sweep.tasks()][3:] == [(3, 1, 0), (4, 1, 1)]
+    with pytest.raises(
+        InputError, match=r'case = "more": experiment\.simulations: expected 1 to 3'
+    ):
+        sweep_of_cases(document, [("more", {"experiment.simulations": 4})])
+
+
+def test_a_layout_per_seed_has_exact_maps_per_layout(tmp_path: Path) -> None:
+    lane = _lane(tmp_path)
+    document = {"experiment": {"simulations": 2, "seed": 7, "layout": lane}}
+    cases = [
+        ("lane", {"level": "exact"}),
+        ("lane joint", {"level": "exact", "agent.rule": "joint"}),
+        ("generated", {"level": "exact", "experiment.layout": "generated:seed:15x20"}),
+    ]
+    sweep = sweep_of_cases(document, cases)
+    assert layouts_of(sweep) == sorted([lane, "generated:7:15x20", "generated:8:15x20"])
+    sets = ValueMapSets(sweep)
+    by_task = {(t.point, t.simulation): sets.of(t) for t in sweep.tasks()}
+    # The lane's exact maps: one set for both seeds, with the joint's table (a case runs it).
+    assert by_task[0, 0] is by_task[0, 1] is by_task[1, 1]
+    assert by_task[0, 0].joint and by_task[0, 0].seed is None
+    # A layout per seed: a set per layout, named by the seed, without the joint's table.
+    assert [by_task[2, i].layout for i in (0, 1)] == ["generated:7:15x20", "generated:8:15x20"]
+    assert by_task[2, 0].key != by_task[2, 1].key and not by_task[2, 0].joint
+    config = sweep.points[2].config
+    assert at_seed(config, 8).experiment.layout == "generated:8:15x20"
+    assert input_digest(config)["layout"] == "generated:seed:15x20"
+    made = by_task[0, 0].make()
+    assert sorted(made) == sorted(
+        [f"exact/{name}" for name in exact_value_maps(load_layout(lane))] + [f"exact/{JOINT}"]
+    )
+
+
+def test_scaled_value_maps_are_checked_against_the_layout_and_scaled_in_the_session(
+    tmp_path: Path,
+) -> None:
+    lane = _lane(tmp_path)
+    config = load_config(
+        None,
+        [
+            f'experiment.layout="{lane}"',
+            "experiment.value_map_scale={goto_B = 10.0}",
+            'agent.rule="top_q"',
+            "world.max_steps=200",
+        ],
+    )
+    check_inputs(config)
+    exact = exact_value_maps(load_layout(lane))
+    scaled = scaled_value_maps(config, exact)
+    assert np.array_equal(scaled["goto_B"], exact["goto_B"] * 10.0)
+    assert scaled["goto_A"] is exact["goto_A"]
+    plain = config.model_copy(
+        update={"experiment": config.experiment.model_copy(update={"value_map_scale": {}})}
+    )
+    assert run_level(config, 3, exact)[0] == run_level(plain, 3, scaled)[0]
+    overrides = [f'experiment.layout="{lane}"', "experiment.value_map_scale={goto_Z = 2.0}"]
+    bad = load_config(None, overrides)
+    with pytest.raises(InputError, match=r"experiment\.value_map_scale: no value map 'goto_Z'"):
+        check_inputs(bad)
+    with pytest.raises(InputError, match=r"experiment\.value_map_scale\.goto_B: "):
+        load_config(None, ["experiment.value_map_scale={goto_B = 0.0}"])
