@@ -2,7 +2,9 @@
 
 Two simulations of the 5x15 lane, maps trained for 4K iterations (poor: those
 sessions wander until cut at 400 steps) and exact ones, three rules (joint
-with its own tables: 7 maps x 4K = 28K updates, and exact).
+with its own tables: 7 maps x 4K = 28K updates, and exact). The comparison
+runs on the sweep engine, one record per case (study, rule, level) and
+simulation.
 """
 
 from __future__ import annotations
@@ -20,14 +22,14 @@ from attentional.arbitration import RULES
 from attentional.baselines.policy import save_policy
 from attentional.cli import main
 from attentional.errors import InputError
-from attentional.experiments import compare as compare_module
 from attentional.experiments import simulation
 from attentional.experiments.compare import (
-    _main_task,
-    generated_config,
-    generated_layout,
+    compare_cases,
+    compare_sweep,
     resolved_rules,
-    route_changes_config,
+    run_compare,
+    skipped_studies,
+    study_fields,
     with_rule,
 )
 from attentional.experiments.compare_plan import (
@@ -36,8 +38,9 @@ from attentional.experiments.compare_plan import (
     PPO_NOT_SCALED,
 )
 from attentional.experiments.compare_report import markdown
-from attentional.experiments.config import load_config
-from attentional.experiments.executor import run_all
+from attentional.experiments.config import ExperimentConfig, load_config
+from attentional.experiments.folder import ResultsFolder
+from attentional.experiments.simulation import layout_at_seed
 from attentional.learning import joint_training
 from attentional.learning.joint import JOINT
 from attentional.learning.joint_training import exact_joint_map, learned_joint_maps
@@ -55,12 +58,11 @@ RESULT_FILES = (
     "compare.md",
     "summary.json",
     "compare.png",
-    "simulations/sim-00000.json",
-    "simulations/sim-00001.json",
-    "route_changes/simulations/sim-00000.json",
-    "route_changes/simulations/sim-00001.json",
 )
-"""Every file whose bytes the seed decides (``timing.*`` are wall-clock)."""
+"""Every file whose bytes the seed decides (``timing.*`` are wall-clock), records apart."""
+
+CASES = 3 * 2 + 2 + 3
+"""default: 3 rules x 2 levels; scaled: 2 rules (not joint); route changes: 3 rules."""
 
 
 def _settings(layout: Path) -> list[str]:
@@ -97,6 +99,22 @@ def _run(folder: Path, workers: int) -> None:
     assert main(argv) == 0
 
 
+def _config(layout: Path) -> ExperimentConfig:
+    """What :func:`_settings` resolves to, rules written out as the run writes them."""
+    config = load_config(None, _flags(layout))
+    rules = resolved_rules(config)
+    return config.model_copy(update={"compare": config.compare.model_copy(update={"rules": rules})})
+
+
+def _session(folder: Path, case: str, simulation: int) -> dict[str, Any]:
+    """A case's record of one simulation (its place among the cases names its file)."""
+    config = load_config(folder / "config.toml")
+    point = [name for name, _ in compare_cases(config)].index(case)
+    path = folder / "simulations" / f"sim-{point:05d}-{simulation:05d}.json"
+    record: dict[str, Any] = json.loads(path.read_text("utf-8"))
+    return record
+
+
 @pytest.fixture(scope="session")
 def compare_one(shared_runs: SharedRuns) -> Path:
     return shared_runs.get("compare-1", lambda folder: _run(folder, 1))
@@ -110,14 +128,12 @@ def compare_two(shared_runs: SharedRuns) -> Path:
 @pytest.fixture(scope="session")
 def compare_resumed(shared_runs: SharedRuns) -> Path:
     def build(folder: Path) -> None:
-        layout = _layout_file(folder.parent)
-        config = load_config(None, [arg for arg in _flags(layout)])
-        config = config.model_copy(
-            update={"compare": config.compare.model_copy(update={"rules": resolved_rules(config)})}
-        )
-        records = run_all(config, folder, "compare", _main_task, 1, False, limit=1)
-        assert [r["simulation"] for r in records] == [0]
-        _run(folder, 2)
+        # Stopped by the engine after 5 sessions (in 2 processes), then the same command.
+        config = _config(_layout_file(folder.parent))
+        assert run_compare(config, folder, 2, show_progress=False, limit=5) is None
+        assert len(list((folder / "simulations").glob("sim-*.json"))) == 5
+        assert not (folder / "summary.json").exists()
+        _run(folder, 1)
 
     return shared_runs.get("compare-resumed", build)
 
@@ -138,7 +154,9 @@ def _flags(layout: Path) -> list[str]:
 
 
 def _bytes(folder: Path) -> dict[str, bytes]:
-    return {name: (folder / name).read_bytes() for name in RESULT_FILES}
+    records = sorted(f"simulations/{path.name}" for path in (folder / "simulations").iterdir())
+    names = [*RESULT_FILES, *records]
+    return {name: (folder / name).read_bytes() for name in names}
 
 
 def _summary(folder: Path) -> dict[str, Any]:
@@ -162,8 +180,17 @@ def test_every_file_is_written_with_every_rule_and_study(compare_one: Path) -> N
     config = load_config(compare_one / "config.toml")
     assert config.compare.rules == ("attention", "top_q", "joint")  # written explicitly
     assert config.experiment.route_changes == 0
-    routes = load_config(compare_one / "route_changes" / "config.toml")
-    assert routes.experiment.route_changes == 2 and routes.compare == config.compare
+    records = sorted(p.name for p in (compare_one / "simulations").iterdir())
+    assert records == [f"sim-{c:05d}-{s:05d}.json" for c in range(CASES) for s in range(2)]
+    cases = dict(compare_cases(config))
+    assert cases["route_changes/joint/exact"] == {
+        "experiment.route_changes": 2, "agent.rule": "joint", "level": "exact",
+    }  # fmt: skip
+    assert cases["scaled/top_q/exact"] == {
+        "experiment.value_map_scale": {"goto_B": 10.0}, "agent.rule": "top_q", "level": "exact",
+    }  # fmt: skip
+    assert cases["default/attention/4000"] == {"agent.rule": "attention", "level": 4000}
+    assert not (compare_one / "value_maps").exists()  # every set let go after its last use
     timing = list(csv.DictReader((compare_one / "timing.csv").open(encoding="utf-8")))
     assert [row["rule"] for row in timing] == ["attention", "top_q", "joint"]
     assert all(float(row["us_per_decision"]) > 0 for row in timing)
@@ -204,12 +231,13 @@ def test_the_summary_agrees_with_the_rows(compare_one: Path) -> None:
 
 
 def test_the_scaled_study_multiplies_goto_b_only(compare_one: Path) -> None:
-    record = json.loads((compare_one / "simulations/sim-00000.json").read_text("utf-8"))
     # Attention's choices do not depend on the scale of a map (its priorities are bounded,
     # its argmax is scale-free): the scaled session is the same session.
-    sessions = record["sessions"]
-    assert sessions["scaled/attention/exact"] == sessions["default/attention/exact"]
-    assert sessions["scaled/top_q/exact"]["steps"] > 0
+    scaled = _session(compare_one, "scaled/attention/exact", 0)
+    default = _session(compare_one, "default/attention/exact", 0)
+    assert scaled["session"] == default["session"]
+    assert scaled["value_maps"] == default["value_maps"]  # one set: scaled in the session
+    assert _session(compare_one, "scaled/top_q/exact", 0)["session"]["steps"] > 0
 
 
 def test_one_and_two_workers_give_the_same_bytes(compare_one: Path, compare_two: Path) -> None:
@@ -244,19 +272,28 @@ def test_no_rules_listed_means_every_registered_rule() -> None:
 
 
 def test_the_route_changes_study_sets_experiment_route_changes() -> None:
-    study, _ = route_changes_config(load_config(None, []))
-    assert study is not None and study.experiment.route_changes == 2
-    assert route_changes_config(load_config(None, ["compare.route_changes=0"]))[0] is None
+    assert study_fields(load_config(None, []), "route_changes") == {"experiment.route_changes": 2}
+    config = load_config(None, ["compare.route_changes=0"])
+    assert skipped_studies(config) == {"route_changes": "compare.route_changes is 0"}
+    assert not any(name.startswith("route_changes/") for name, _ in compare_cases(config))
 
 
 def test_the_generated_study_names_one_layout_per_simulation() -> None:
-    study, digest, _ = generated_config(load_config(None, ["experiment.simulations=3"]))
-    assert study is not None and study.experiment.simulations == 3 and len(digest) == 16
-    assert [generated_layout(study, i) for i in range(3)] == [
-        "generated:0",
-        "generated:1",
-        "generated:2",
+    config = load_config(None, ["experiment.simulations=3", "compare.generated_layouts=2"])
+    assert study_fields(config, "generated") == {
+        "experiment.layout": "generated:seed",
+        "experiment.simulations": 2,
+    }
+    assert study_fields(load_config(None, ["experiment.simulations=3"]), "generated")[
+        "experiment.simulations"
+    ] == 3  # fmt: skip
+    assert [layout_at_seed("generated:seed", 5 + i) for i in range(3)] == [
+        "generated:5",
+        "generated:6",
+        "generated:7",
     ]
+    assert layout_at_seed("generated:seed:20x30", 4) == "generated:4:20x30"
+    assert layout_at_seed("fig2", 4) == "fig2"
     assert load_layout("generated:1").name == "generated:1"
 
 
@@ -270,7 +307,6 @@ def test_the_generated_study_runs_on_its_layouts(
             return parse_layout(LANE, f"<{name}>", name=str(name))
         return load_layout(name)
 
-    monkeypatch.setattr(compare_module, "load_layout", fake_load)
     monkeypatch.setattr(simulation, "load_layout", fake_load)
     simulation._cached_layout.cache_clear()
     try:
@@ -288,14 +324,16 @@ def test_the_generated_study_runs_on_its_layouts(
     generated = summary["studies"]["generated"]
     assert generated["simulations"] == 1
     assert generated["rules"]["priority"]["exact"]["deliveries"]["value"] == 10.0
-    record = json.loads((out / "generated/simulations/sim-00000.json").read_text("utf-8"))
-    assert record["layout"] == "generated:0"
+    provenance = json.loads((out / "provenance.json").read_text("utf-8"))
+    assert "generated:0" in provenance["layouts"] and "generated:1" not in provenance["layouts"]
+    assert _session(out, "generated/priority/exact", 0)["session"]["deliveries"] == 10
+    names = [name for name, _ in compare_cases(load_config(out / "config.toml"))]
     if joint_on_generated:
         assert generated["skipped_rules"] == {}
-        assert record["sessions"]["generated/joint/exact"]["deliveries"] == 10
+        assert _session(out, "generated/joint/exact", 0)["session"]["deliveries"] == 10
     else:
         assert generated["skipped_rules"] == {"joint": JOINT_NOT_GENERATED}
-        assert "generated/joint/exact" not in record["sessions"]
+        assert "generated/joint/exact" not in names
 
 
 def test_joint_acts_from_its_tables_at_the_separate_maps_total(compare_one: Path) -> None:
@@ -303,8 +341,7 @@ def test_joint_acts_from_its_tables_at_the_separate_maps_total(compare_one: Path
     # joint table trained for their total (7 maps x 4K), and the exact joint table.
     config = load_config(compare_one / "config.toml")
     layout = load_layout(config.experiment.layout)
-    record = json.loads((compare_one / "simulations/sim-00000.json").read_text("utf-8"))
-    seed = record["seed"]
+    seed = _session(compare_one, "default/joint/exact", 0)["seed"]
     learned = simulation.trained_value_maps(layout, config.training, config.world, seed)[4000]
     exact = exact_value_maps(layout, config.training, config.world)
     budget = len(goal_names(layout)) * 4000
@@ -319,8 +356,9 @@ def test_joint_acts_from_its_tables_at_the_separate_maps_total(compare_one: Path
         ("exact", {**exact, JOINT: exact_table.q}),
     ):
         row = simulation.run_level(ruled, seed, maps)[0]
-        assert json.loads(json.dumps(row)) == record["sessions"][f"default/joint/{level}"], level
-    assert record["sessions"]["default/joint/exact"]["deliveries"] == 10
+        recorded = _session(compare_one, f"default/joint/{level}", 0)["session"]
+        assert json.loads(json.dumps(row)) == recorded, level
+    assert _session(compare_one, "default/joint/exact", 0)["session"]["deliveries"] == 10
 
 
 def test_the_exact_joint_table_is_solved_once_per_run(
@@ -351,6 +389,11 @@ def test_the_exact_joint_table_is_solved_once_per_run(
         (["--set", 'compare.rules=["top_q", "top_q"]'], "top_q listed more than once"),
         (["--set", "compare.value_map_scale=0"], "compare.value_map_scale: "),
         (["--set", 'compare.scaled_value_map="goto_Z"'], "compare.scaled_value_map: no value"),
+        (["--set", "experiment.value_map_scale={goto_Z = 2.0}"], "value_map_scale: no value map"),
+        (["--set", "experiment.value_map_scale={goto_B = -1.0}"], "value_map_scale.goto_B: "),
+        (["--set", 'experiment.layout="generated:seed"'], "experiment.layout: generated:seed is"),
+        (["--backend", "nope"], "--backend: unknown backend 'nope'"),
+        (["--address", "auto"], "--address: is for --backend ray"),
     ],
 )
 def test_bad_compare_input_is_one_line(
@@ -411,6 +454,50 @@ def test_the_folder_says_what_made_it(compare_one: Path) -> None:
 
     provenance = json.loads((compare_one / "provenance.json").read_text("utf-8"))
     assert provenance["kind"] == "compare"
-    assert "exact" in provenance["value_maps"]
-    assert describe(compare_one)[0].startswith(f"{compare_one}: compare (attentional ")
-    assert describe(compare_one)[-1].startswith("rerun: attentional experiment compare --out")
+    # The lane's exact maps (with the joint's exact table) and each seed's learned ones.
+    assert sorted(name.split("-")[0] for name in provenance["value_maps"]) == [
+        "exact", "seed0", "seed1",
+    ]  # fmt: skip
+    record = _session(compare_one, "route_changes/top_q/exact", 1)
+    assert provenance["value_maps"][record["value_maps"]["set"]] == record["value_maps"]["sha256"]
+    names = [name for name, _ in compare_cases(_config_of(compare_one))]
+    assert provenance["sweep"]["case"] == names
+    lines = describe(compare_one)
+    assert lines[0].startswith(f"{compare_one}: compare (attentional ")
+    assert lines[1] == f"status: finished; simulation records: {2 * CASES} of {2 * CASES}"
+    assert lines[-1].startswith("rerun: attentional experiment compare --out")
+
+
+def _config_of(folder: Path) -> ExperimentConfig:
+    return load_config(folder / "config.toml")
+
+
+def test_a_folder_of_the_older_records_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "old"
+    with ResultsFolder(folder, "compare", ()) as old:  # records of one simulation each
+        old.claim_records(load_config(None, []).model_dump(mode="json", exclude_none=True))
+    args = _settings(_layout_file(tmp_path))
+    capsys.readouterr()
+    assert main(["experiment", "compare", "--out", str(folder), *args, "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err == f"{folder}: holds records of an older version of this run; use another --out\n"
+
+
+def test_a_case_sweep_runs_fewer_simulations_where_a_case_says_so() -> None:
+    config = load_config(None, ["experiment.simulations=3", "compare.generated_layouts=2"])
+    config = config.model_copy(
+        update={"compare": config.compare.model_copy(update={"rules": ("attention",)})}
+    )
+    sweep = compare_sweep(config)
+    counts = {dict(p.values)["case"]: p.simulations for p in sweep.points}
+    assert counts == {
+        "default/attention/1000000": 3,
+        "default/attention/exact": 3,
+        "scaled/attention/exact": 3,
+        "route_changes/attention/exact": 3,
+        "generated/attention/exact": 2,
+    }
+    assert sweep.size == 14
+    assert [(t.point, t.simulation) for t in sweep.tasks()][-2:] == [(4, 0), (4, 1)]

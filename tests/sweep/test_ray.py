@@ -83,3 +83,26 @@ def test_a_killed_driver_leaves_no_ray_process_behind(tmp_path: Path) -> None:
         wait_for(lambda: not any(is_alive(p) for p in mine), 30, "every Ray process to end")
     finally:
         kill_all(mine | {run.pid})
+
+
+def test_the_comparison_on_ray_gives_the_bytes_of_the_local_pool(
+    ray_head: tuple[str, int], tmp_path: Path
+) -> None:
+    from tests.agent.conftest import LANE
+
+    layout = tmp_path / "lane.txt"
+    layout.write_text(LANE, encoding="utf-8")
+    args = ["--simulations", "2", "--iterations", "400", "--rules", "attention,joint"]
+    args += ["--set", f'experiment.layout="{layout}"', "--set", "world.max_steps=200"]
+    args += ["--set", "compare.generated_layouts=0", "--set", "compare.timing_simulations=1"]
+    args += ["--set", "experiment.bootstrap_resamples=200"]
+    local, ray = tmp_path / "local", tmp_path / "ray"
+    assert main(["experiment", "compare", "--out", str(local), *args, "--workers", "2"]) == 0
+    argv = ["experiment", "compare", "--out", str(ray), *args, "--backend", "ray"]
+    assert main([*argv, "--address", ray_head[0]]) == 0
+    names = ["compare.csv", "summary.json", "simulations.csv", "compare.md", "compare.png"]
+    names += sorted(f"simulations/{p.name}" for p in (local / "simulations").iterdir())
+    assert [
+        name for name in names if (local / name).read_bytes() != (ray / name).read_bytes()
+    ] == []
+    assert not (ray / "value_maps").exists()  # the exact set made here went to the object store

@@ -335,15 +335,20 @@ def compare(
     iterations: IterationsOption = None,
     seed: SeedOption = None,
     workers: WorkersOption = None,
+    backend: BackendOption = "local",
+    address: AddressOption = None,
 ) -> None:
     """The arbitration rules side by side, with robustness studies (SPEC 5.1)."""
     from attentional.experiments.compare import run_compare
     from attentional.experiments.compare_report import COLUMNS, digits_of, level_label
 
+    chosen = check_backend(backend, address)
     resolved = _config(config, [*(set_ or []), *_rules_flag(rules)], simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
-    summary = run_compare(resolved, out, _workers(workers), invocation=_invocation(ctx, set_))
+    invocation = _invocation(ctx, set_)
+    summary = run_compare(resolved, out, _workers(workers), True, invocation, chosen, address)
+    assert summary is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
     timing = {row["rule"]: row for row in summary["timing"]}

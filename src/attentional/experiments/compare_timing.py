@@ -18,8 +18,7 @@ from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.session import run_session
 from attentional.experiments.simulation import _layout, session_env, session_tree
 from attentional.learning.joint import JOINT
-from attentional.learning.joint_training import exact_joint_table
-from attentional.learning.training import ExactValueMapCache, exact_value_maps
+from attentional.learning.training import ValueMaps
 
 
 class TimedAgent(AttentionalAgent):
@@ -52,12 +51,11 @@ class TimedPpoAgent(PpoAgent):
         return result
 
 
-def time_decisions(
-    config: ExperimentConfig, exact: ExactValueMapCache | None = None
-) -> dict[str, list[float]]:
+def time_decisions(config: ExperimentConfig, exact: ValueMaps) -> dict[str, list[float]]:
     """Seconds per decision of every rule on the first ``compare.timing_simulations`` simulations.
 
-    Exact value maps (``ppo``: its policy), in this process, the rules taking turns
+    ``exact``: the layout's exact value maps, with the ``joint`` table when that rule
+    is compared (``ppo``: its policy). In this process, the rules taking turns
     simulation by simulation so that a change in the machine's load falls on all of them.
     """
     count = min(config.compare.timing_simulations, config.experiment.simulations)
@@ -65,10 +63,8 @@ def time_decisions(
         return {}
     layout = _layout(config.experiment.layout)
     tree = session_tree(config)
-    exact_maps = exact_value_maps(layout, config.training, config.world, exact)
-    with_joint = {**exact_maps}
-    if JOINT in config.compare.rules:
-        with_joint[JOINT] = exact_joint_table(layout, config.training, config.world, exact)
+    with_joint = dict(exact)
+    exact_maps = {name: q for name, q in exact.items() if name != JOINT}
     policy = None
     if config.compare.ppo_model is not None:
         policy = load_policy(config.compare.ppo_model, layout, config.world)
