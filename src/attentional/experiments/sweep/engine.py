@@ -92,7 +92,7 @@ class SweepResult:
         summary: ``summary.json`` (None if the run stopped early, by ``limit``).
         ran: Simulations run by this call.
         reused: Simulations whose records were there already.
-        value_map_sets: Sets of value maps made by this call.
+        value_map_sets: Sets of value maps made by this call (not those the caller made).
     """
 
     summary: dict[str, Any] | None
@@ -277,9 +277,10 @@ def _run(
     todo = sorted(todo, key=lambda t: (t.simulation, t.point))  # seed by seed
     uses = Counter(sets.of(task).key for task in todo)
     _remove_unused_sets(out, set(uses))
-    for key, value_maps in made.items():  # made by the caller: handed over as a file
-        if key in uses and not set_path(out, key).is_file():
-            save_set(value_maps, set_path(out, key))
+    handed = {key for key in made if key in uses}
+    for key in handed:  # made by the caller: handed over as a file
+        if not set_path(out, key).is_file():
+            save_set(made[key], set_path(out, key))
     jobs = (
         Job(at_seed(points[t.point].config, t.seed), points[t.point].level, t, sets.of(t))
         for t in todo
@@ -305,7 +306,7 @@ def _run(
         opened.close()
     with contextlib.suppress(OSError):
         (out / VALUE_MAPS).rmdir()  # empty once every set has been used
-    return len(uses)
+    return len(set(uses) - handed)
 
 
 def _training_of(config: ExperimentConfig) -> str:
