@@ -98,3 +98,29 @@ def test_scaled_value_maps_are_checked_against_the_layout_and_scaled_in_the_sess
         check_inputs(bad)
     with pytest.raises(InputError, match=r"experiment\.value_map_scale\.goto_B: "):
         load_config(None, ["experiment.value_map_scale={goto_B = 0.0}"])
+
+
+def test_a_sweep_over_a_layout_per_seed_runs_each_simulation_on_its_own(tmp_path: Path) -> None:
+    import json
+
+    from attentional.cli import main
+
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        '[experiment]\nsimulations = 2\nseed = 4\nmoving = 2\nlayout = "generated:seed:15x20"\n'
+        "[world]\nmax_steps = 150\n"
+        '[sweep]\n"agent.rule" = ["attention", "top_q"]\nlevel = ["exact"]\n',
+        encoding="utf-8",
+    )
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "1"]) == 0
+    provenance = json.loads((out / "provenance.json").read_text("utf-8"))
+    assert sorted(provenance["layouts"]) == ["generated:4:15x20", "generated:5:15x20"]
+    assert len(provenance["value_maps"]) == 2  # the exact maps of each layout, shared by the rules
+    records = [
+        json.loads((out / "simulations" / f"sim-{p:05d}-{s:05d}.json").read_text("utf-8"))
+        for p in (0, 1)
+        for s in (0, 1)
+    ]
+    assert records[0]["value_maps"] == records[2]["value_maps"]  # seed 4, both rules
+    assert records[0]["value_maps"] != records[1]["value_maps"]  # seeds 4 and 5
