@@ -265,7 +265,7 @@ def run_compare(
             show_progress,
             limit,
             started,
-            made,
+            made=made,
         )
         if not result.finished:
             return None

@@ -161,6 +161,7 @@ def run_records(
     show_progress: bool = True,
     limit: int | None = None,
     started: Callable[[], None] | None = None,
+    keep: Callable[[SimulationTask], bool] | None = None,
     made: dict[str, FlatValueMaps] | None = None,
 ) -> SweepResult:
     """Steps 1 to 4 on a folder this run holds: every record there, checked, or run now.
@@ -176,6 +177,9 @@ def run_records(
         limit: Stop after this many new simulations.
         started: Called once the records there are known to be this sweep's, before
             anything runs (to write ``provenance.json``).
+        keep: The tasks whose value-map sets the caller reads afterwards: the local
+            backend leaves them in ``OUT/value_maps/`` (:func:`kept_set`), for the
+            caller to remove.
         made: Sets of value maps the caller has made already, by key
             (:meth:`ValueMapSets.of`): handed to the simulations that use them, not
             made again (read after ``started``, which may add to it).
@@ -194,9 +198,11 @@ def run_records(
     todo = [task for task in sweep.tasks() if task.index not in done]
     if limit is not None:
         todo = todo[:limit]
+    kept = [task for task in sweep.tasks() if keep(task)] if keep is not None else []
     count = 0
     if todo:
-        count = _run(sweep, out, backend, todo, prints, show_progress, len(done), made or {})
+        given = made or {}
+        count = _run(sweep, out, backend, todo, prints, show_progress, len(done), kept, given)
     finished = len(done) + len(todo) == sweep.size
     return SweepResult({} if finished else None, len(todo), len(done), count)
 
@@ -270,13 +276,15 @@ def _run(
     prints: dict[int, str],
     show_progress: bool,
     already: int,
+    kept: list[SimulationTask],
     made: dict[str, FlatValueMaps],
 ) -> int:
     points = {point.index: point for point in sweep.points}
     sets = ValueMapSets(sweep)
     todo = sorted(todo, key=lambda t: (t.simulation, t.point))  # seed by seed
     uses = Counter(sets.of(task).key for task in todo)
-    _remove_unused_sets(out, set(uses))
+    keep = frozenset(sets.of(task).key for task in kept)
+    _remove_unused_sets(out, set(uses) | keep)
     handed = {key for key in made if key in uses}
     for key in handed:  # made by the caller: handed over as a file
         if not set_path(out, key).is_file():
@@ -296,7 +304,7 @@ def _run(
     try:
         with progress:
             bar = progress.add_task(KIND, total=sweep.size, completed=already)
-            for job, record in opened.run(jobs, dict(uses), out):
+            for job, record in opened.run(jobs, dict(uses), out, keep):
                 record = {"fingerprint": prints[job.task.point], **record}
                 write_json_atomic(record_path(out, job.task.point, job.task.simulation), record)
                 progress.advance(bar)
@@ -307,6 +315,12 @@ def _run(
     with contextlib.suppress(OSError):
         (out / VALUE_MAPS).rmdir()  # empty once every set has been used
     return len(set(uses) - handed)
+
+
+def kept_set(out: Path, point: GridPoint, task: SimulationTask, sweep: Sweep) -> Path:
+    """Where the set of value maps a kept task (of ``point``) used is, if the backend left it."""
+    assert task.point == point.index
+    return set_path(out, ValueMapSets(sweep).of(task).key)
 
 
 def _training_of(config: ExperimentConfig) -> str:
@@ -410,7 +424,22 @@ def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
             folder.path, "holds records of an older version of this run; use another --out"
         )
     now = sweep.settings()
-    # The config first: a fixed grid (an experiment's) follows from it.
+    if sweep.cases:  # listed cases follow from the config: a change there is named first
+        _check_same_config(folder, before, now)
+    old_grid, new_grid = before.get("sweep", {}), now["sweep"]
+    for key in [*old_grid, *(k for k in new_grid if k not in old_grid)]:
+        if old_grid.get(key) != new_grid.get(key):
+            raise InputError(
+                folder.path,
+                f"holds the records of another configuration ([sweep] {json.dumps(key)}:"
+                f" {_shown(old_grid.get(key))} there, {_shown(new_grid.get(key))} here);"
+                " use another --out",
+            )
+    _check_same_config(folder, before, now)
+
+
+def _check_same_config(folder: ResultsFolder, before: dict[str, Any], now: dict[str, Any]) -> None:
+    """Refuse a folder whose records have another base config, naming the first field."""
     old, new = before.get("config", {}), now["config"]
     for section in sorted(set(old) | set(new)):
         a, b = old.get(section, {}), new.get(section, {})
@@ -423,15 +452,6 @@ def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
                     f"holds the records of another configuration ({section}.{key}:"
                     f" {_shown(a.get(key))} there, {_shown(b.get(key))} here); use another --out",
                 )
-    old_grid, new_grid = before.get("sweep", {}), now["sweep"]
-    for key in [*old_grid, *(k for k in new_grid if k not in old_grid)]:
-        if old_grid.get(key) != new_grid.get(key):
-            raise InputError(
-                folder.path,
-                f"holds the records of another configuration ([sweep] {json.dumps(key)}:"
-                f" {_shown(old_grid.get(key))} there, {_shown(new_grid.get(key))} here);"
-                " use another --out",
-            )
 
 
 def _shown(value: Any) -> str:
