@@ -110,7 +110,7 @@ def _check_out(out: Path) -> None:
 
 
 def _workers(workers: int | None) -> int:
-    from attentional.experiments.executor import default_workers
+    from attentional.experiments.workers import default_workers
 
     return workers if workers is not None else min(default_workers(), MAX_WORKERS)
 

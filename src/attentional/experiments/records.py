@@ -1,4 +1,4 @@
-"""What a simulation record must hold to be used again (SPEC 4.4).
+"""What a simulation record must hold to be used again, and what identifies it (SPEC 4.4).
 
 A run that resumes reads the records of the simulations already done instead
 of running them. A record is used only if it is a JSON object with this run's
@@ -10,6 +10,7 @@ instead of failing half-way through the summary.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import stat
 from pathlib import Path
@@ -60,38 +61,27 @@ class RecordError(ValueError):
     """A record that this run cannot use: the message says what is wrong."""
 
 
-def check_record(
-    record: dict[str, Any], config: ExperimentConfig, index: int, sessions: str, keys: list[str]
-) -> None:
-    """Check a record of simulation ``index`` against what this run reads from it.
+NOT_IN_RECORDS = ("simulations", "trace_simulation", "bootstrap_resamples")
+"""Experiment fields that change the final files but no simulation's record: a run with
+more simulations, another traced simulation or more resamples reuses the records."""
 
-    Args:
-        record: The record, its fingerprint already checked.
-        config: The run's configuration.
-        index: The simulation.
-        sessions: The key of its table of sessions (``"levels"`` for Fig. 3).
-        keys: The sessions the table must hold.
 
-    Raises:
-        RecordError: Naming the first field that is missing or wrong.
+def fingerprint(config: ExperimentConfig, kind: str, inputs: dict[str, Any] | None = None) -> str:
+    """A hash of everything a simulation's record depends on (the worker count excluded).
+
+    ``inputs`` adds what the config only names: the contents of the layout and the
+    goals tree, so that editing either file is not mistaken for the same run.
     """
-    seed = config.experiment.seed + index
-    for key, expected in (("simulation", index), ("seed", seed)):
-        value = record.get(key)
-        if type(value) is not int or value != expected:
-            raise RecordError(f"{key}: expected {expected}, found {quoted(value)}")
-    rows = record.get(sessions)
-    if not isinstance(rows, dict):
-        raise RecordError(f"{sessions}: expected a table of sessions, found {quoted(rows)}")
-    if sorted(rows) != sorted(keys):
-        raise RecordError(f"{sessions}: expected the sessions {', '.join(keys)}")
-    for key in keys:
-        try:
-            SessionRow.model_validate(rows[key])
-        except ValidationError as error:
-            first = error.errors()[0]
-            where = ".".join(str(part) for part in (sessions, key, *first["loc"]))
-            raise RecordError(f"{where}: {first['msg']}") from None
+    from attentional import __version__
+
+    settings = config.model_dump(mode="json")
+    for name in NOT_IN_RECORDS:
+        settings["experiment"].pop(name, None)
+    text = json.dumps(
+        {"kind": kind, "config": settings, "inputs": inputs or {}, "version": __version__},
+        sort_keys=True,
+    )
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 MAX_RECORD_BYTES = 256 << 20

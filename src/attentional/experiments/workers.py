@@ -47,6 +47,11 @@ _PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
 _STOPS = frozenset({signal.SIGINT, signal.SIGTERM})
 
 
+def default_workers() -> int:
+    """All cores."""
+    return max(1, os.cpu_count() or 1)
+
+
 @contextlib.contextmanager
 def signals_held() -> Iterator[None]:
     """Hold SIGINT and SIGTERM back while the block runs (around the forks of the workers)."""

@@ -33,7 +33,6 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from attentional.errors import InputError, RunFailed
 from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.executor import NOT_IN_RECORDS, fingerprint
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.provenance import (
     PROVENANCE,
@@ -43,9 +42,11 @@ from attentional.experiments.provenance import (
     write_provenance,
 )
 from attentional.experiments.records import (
+    NOT_IN_RECORDS,
     REDO,
     RecordError,
     check_session_record,
+    fingerprint,
     read_record_file,
 )
 from attentional.experiments.simulation import at_seed, check_inputs, input_digest, layout_at_seed
