@@ -187,7 +187,7 @@ def test_every_file_is_written_with_every_rule_and_study(compare_one: Path) -> N
         "experiment.route_changes": 2, "agent.rule": "joint", "level": "exact",
     }  # fmt: skip
     assert cases["scaled/top_q/exact"] == {
-        "experiment.value_map_scale": {"goto_B": 10.0}, "agent.rule": "top_q", "level": "exact",
+        "experiment.value_map_factors": {"goto_B": 10.0}, "agent.rule": "top_q", "level": "exact",
     }  # fmt: skip
     assert cases["default/attention/4000"] == {"agent.rule": "attention", "level": 4000}
     assert not (compare_one / "value_maps").exists()  # every set let go after its last use
@@ -389,8 +389,8 @@ def test_the_exact_joint_table_is_solved_once_per_run(
         (["--set", 'compare.rules=["top_q", "top_q"]'], "top_q listed more than once"),
         (["--set", "compare.value_map_scale=0"], "compare.value_map_scale: "),
         (["--set", 'compare.scaled_value_map="goto_Z"'], "compare.scaled_value_map: no value"),
-        (["--set", "experiment.value_map_scale={goto_Z = 2.0}"], "value_map_scale: no value map"),
-        (["--set", "experiment.value_map_scale={goto_B = -1.0}"], "value_map_scale.goto_B: "),
+        (["--set", "experiment.value_map_factors={goto_Z = 2.0}"], "value_map_factors: no value"),
+        (["--set", "experiment.value_map_factors={goto_B = -1.0}"], "value_map_factors.goto_B: "),
         (["--set", 'experiment.layout="generated:seed"'], "experiment.layout: generated:seed is"),
         (["--backend", "nope"], "--backend: unknown backend 'nope'"),
         (["--address", "auto"], "--address: is for --backend ray"),

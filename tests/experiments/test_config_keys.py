@@ -54,7 +54,7 @@ def test_the_committed_list_is_the_generated_one() -> None:
         ("experiment.seed", "integer", "0", "0 .. 4294967295", ""),
         ("compare.value_map_scale", "float", "10.0", "0 < x <= 1000000", ""),
         (
-            "experiment.value_map_scale",
+            "experiment.value_map_factors",
             "table of float",
             "{}",
             "at most 64 entries; each 0 < x <= 1000000",

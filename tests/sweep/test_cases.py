@@ -78,7 +78,7 @@ def test_scaled_value_maps_are_checked_against_the_layout_and_scaled_in_the_sess
         None,
         [
             f'experiment.layout="{lane}"',
-            "experiment.value_map_scale={goto_B = 10.0}",
+            "experiment.value_map_factors={goto_B = 10.0}",
             'agent.rule="top_q"',
             "world.max_steps=200",
         ],
@@ -89,15 +89,15 @@ def test_scaled_value_maps_are_checked_against_the_layout_and_scaled_in_the_sess
     assert np.array_equal(scaled["goto_B"], exact["goto_B"] * 10.0)
     assert scaled["goto_A"] is exact["goto_A"]
     plain = config.model_copy(
-        update={"experiment": config.experiment.model_copy(update={"value_map_scale": {}})}
+        update={"experiment": config.experiment.model_copy(update={"value_map_factors": {}})}
     )
     assert run_level(config, 3, exact)[0] == run_level(plain, 3, scaled)[0]
-    overrides = [f'experiment.layout="{lane}"', "experiment.value_map_scale={goto_Z = 2.0}"]
+    overrides = [f'experiment.layout="{lane}"', "experiment.value_map_factors={goto_Z = 2.0}"]
     bad = load_config(None, overrides)
-    with pytest.raises(InputError, match=r"experiment\.value_map_scale: no value map 'goto_Z'"):
+    with pytest.raises(InputError, match=r"experiment\.value_map_factors: no value map 'goto_Z'"):
         check_inputs(bad)
-    with pytest.raises(InputError, match=r"experiment\.value_map_scale\.goto_B: "):
-        load_config(None, ["experiment.value_map_scale={goto_B = 0.0}"])
+    with pytest.raises(InputError, match=r"experiment\.value_map_factors\.goto_B: "):
+        load_config(None, ["experiment.value_map_factors={goto_B = 0.0}"])
 
 
 def test_a_sweep_over_a_layout_per_seed_runs_each_simulation_on_its_own(tmp_path: Path) -> None:

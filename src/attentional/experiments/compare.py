@@ -7,7 +7,7 @@ and forward models; only the rule (``agent.rule``) changes. The studies:
   maps of the last learned level (1M by default) and the exact ones;
 - ``scaled``: the same simulations with the exact maps, ``compare.scaled_value_map``
   (goto_B) multiplied by ``compare.value_map_scale`` (10): a reward-scale mismatch
-  (``experiment.value_map_scale``);
+  (``experiment.value_map_factors``);
 - ``route_changes``: the same simulations with the exact maps in worlds whose
   moving objects change their routes (``experiment.route_changes``, SPEC 1.4);
 - ``generated``: exact maps on ``compare.generated_layouts`` generated layouts,
@@ -150,9 +150,9 @@ def study_fields(config: ExperimentConfig, study: str) -> dict[str, Any]:
     """
     compare = config.compare
     if study == "scaled":
-        scale = {**config.experiment.value_map_scale}
+        scale = {**config.experiment.value_map_factors}
         scale[compare.scaled_value_map] = compare.value_map_scale
-        return {"experiment.value_map_scale": scale}
+        return {"experiment.value_map_factors": scale}
     if study == "route_changes":
         return {"experiment.route_changes": compare.route_changes}
     if study == "generated":

@@ -181,7 +181,7 @@ class RunConfig(BaseModel):
         ),
     )
 
-    value_map_scale: dict[
+    value_map_factors: dict[
         Annotated[str, Field(min_length=1, max_length=64)],
         Annotated[float, Field(gt=0.0, le=1e6)],
     ] = Field(
@@ -227,8 +227,8 @@ class CompareConfig(BaseModel):
     scaled_value_map: str = Field(
         "goto_B",
         description=(
-            "The value map scaled in the reward-scale study (its cases' experiment.value_map_scale)"
-            " [SPEC 5.1]."
+            "The value map scaled in the reward-scale study (its cases'"
+            " experiment.value_map_factors) [SPEC 5.1]."
         ),
     )
     value_map_scale: float = Field(
@@ -343,8 +343,12 @@ class ExperimentConfig(BaseModel):
         return [*self.training.checkpoints(), "exact"]
 
     def to_toml(self) -> str:
-        """The resolved configuration as TOML (None fields left out)."""
-        return tomli_w.dumps(self.model_dump(mode="json", exclude_none=True))
+        """The resolved configuration as TOML (None fields and empty tables left out)."""
+        document = self.model_dump(mode="json", exclude_none=True)
+        for section in document.values():
+            for name in [name for name, value in section.items() if value == {}]:
+                del section[name]  # read back as its default, the same empty table
+        return tomli_w.dumps(document)
 
 
 def _is_attention_range(value: Any) -> bool:

@@ -288,7 +288,7 @@ def run_level(
     records the detailed one (every goal's indices, the moving objects) and returns it.
     Without an ``agent``, a new one is made, which first gains
     ``experiment.experience_steps`` steps of experience in the same world (SPEC 3.5).
-    The layout is the seed's (:func:`at_seed`); the maps of ``experiment.value_map_scale``
+    The layout is the seed's (:func:`at_seed`); the maps of ``experiment.value_map_factors``
     are scaled first; with ``experiment.ppo_policy``, the agent is that policy's.
     """
     config = at_seed(config, seed)
@@ -334,14 +334,14 @@ def run_level(
 
 
 def scaled_value_maps(config: ExperimentConfig, value_maps: ValueMaps) -> ValueMaps:
-    """The value maps with each of ``experiment.value_map_scale`` times its factor."""
-    scale = config.experiment.value_map_scale
+    """The value maps with each of ``experiment.value_map_factors`` times its factor."""
+    scale = config.experiment.value_map_factors
     if not scale:
         return value_maps
     for name in scale:
         if name not in value_maps:
             layout = config.experiment.layout
-            raise InputError("experiment.value_map_scale", f"no value map {name!r} on {layout}")
+            raise InputError("experiment.value_map_factors", f"no value map {name!r} on {layout}")
     return {**value_maps, **{name: value_maps[name] * factor for name, factor in scale.items()}}
 
 
@@ -378,15 +378,15 @@ def check_inputs(config: ExperimentConfig) -> None:
     Raises:
         InputError: If the layout, the goals tree file or the policy is missing or invalid,
             ``experiment.without_goals`` names a goal the tree cannot do without, or
-            ``experiment.value_map_scale`` a value map the layout has not.
+            ``experiment.value_map_factors`` a value map the layout has not.
     """
     layout = _layout(layout_at_seed(config.experiment.layout, config.experiment.seed))
     session_tree(config)
     names = goal_names(layout)
-    for name in config.experiment.value_map_scale:
+    for name in config.experiment.value_map_factors:
         if name not in names:
             raise InputError(
-                "experiment.value_map_scale", f"no value map {name!r} (known: {', '.join(names)})"
+                "experiment.value_map_factors", f"no value map {name!r} (known: {', '.join(names)})"
             )
     if config.experiment.ppo_policy is not None:
         from attentional.baselines.policy import load_policy

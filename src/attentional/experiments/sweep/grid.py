@@ -64,7 +64,7 @@ CHECKED_INPUTS = {
     "experiment.layout",
     "experiment.goals",
     "experiment.without_goals",
-    "experiment.value_map_scale",
+    "experiment.value_map_factors",
     "experiment.ppo_policy",
 }
 """Fields whose value names something read at a point (a file, a layout's value maps)."""
