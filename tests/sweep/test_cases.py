@@ -124,3 +124,24 @@ def test_a_sweep_over_a_layout_per_seed_runs_each_simulation_on_its_own(tmp_path
     ]
     assert records[0]["value_maps"] == records[2]["value_maps"]  # seed 4, both rules
     assert records[0]["value_maps"] != records[1]["value_maps"]  # seeds 4 and 5
+
+
+@pytest.mark.parametrize("command", ["ablations", "forward-models"])
+def test_an_experiment_on_a_layout_per_seed_names_each_layout_in_its_provenance(
+    command: str, tmp_path: Path
+) -> None:
+    import json
+
+    from attentional.cli import main
+
+    out = tmp_path / "out"
+    small = ["--simulations", "2", "--set", "training.iterations=400"]
+    small += ["--set", "training.snapshots=[]", "--set", "world.max_steps=60"]
+    small += ["--set", 'experiment.layout="generated:seed"', "--workers", "1"]
+    if command == "forward-models":
+        small += ["--set", "experiment.experience_levels=[0]"]
+        small += ["--set", 'experiment.fm_modes=["none"]']
+    assert main(["experiment", command, "--out", str(out), *small]) == 0
+    provenance = json.loads((out / "provenance.json").read_text(encoding="utf-8"))
+    assert sorted(provenance["layouts"]) == ["generated:0", "generated:1"]
+    assert len(set(provenance["layouts"].values())) == 2  # two layouts, not one named twice

@@ -150,7 +150,11 @@ def provenance_of(
         layouts = {layout.name: layout.content_hash()}
         _, tree = inputs_of((), (goals,))
     else:
-        layouts, tree = inputs_of((config.experiment.layout,), (config.experiment.goals,))
+        from attentional.experiments.simulation import layout_at_seed
+
+        run = config.experiment  # a layout per seed (generated:seed): each simulation's
+        refs = {layout_at_seed(run.layout, run.seed + i) for i in range(run.simulations)}
+        layouts, tree = inputs_of(sorted(refs), (run.goals,))
     return Provenance(
         kind,
         config.model_dump(mode="json", exclude_none=True),
