@@ -41,8 +41,9 @@ from attentional.experiments.provenance import (
 )
 from attentional.experiments.simulation import check_inputs, session_tree
 from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import read_records, run_records
+from attentional.experiments.sweep.engine import run_records
 from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of_cases
+from attentional.experiments.sweep.records import read_records
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
 

@@ -79,13 +79,9 @@ from attentional.experiments.simulation import (
     check_one_layout,
 )
 from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import (
-    ValueMapSets,
-    layouts_of,
-    read_records,
-    run_records,
-)
+from attentional.experiments.sweep.engine import ValueMapSets, layouts_of, run_records
 from attentional.experiments.sweep.grid import CASE, LEVEL, SimulationTask, Sweep, sweep_of_cases
+from attentional.experiments.sweep.records import read_records
 from attentional.experiments.sweep.tasks import FlatValueMaps, ValueMapSet, at_level
 from attentional.learning.files import EXACT
 from attentional.learning.subproblems import goal_names

@@ -38,8 +38,9 @@ from attentional.experiments.simulation import (
     run_level,
 )
 from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import kept_set, read_records, run_records
+from attentional.experiments.sweep.engine import kept_set, run_records
 from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of
+from attentional.experiments.sweep.records import read_records
 from attentional.experiments.sweep.tasks import VALUE_MAPS, at_level, load_set
 from attentional.experiments.trace import save_trace
 from attentional.inputs import NPZ_ERRORS

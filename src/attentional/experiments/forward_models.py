@@ -43,8 +43,9 @@ from attentional.experiments.provenance import (
 )
 from attentional.experiments.simulation import check_inputs
 from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import read_records, run_records
+from attentional.experiments.sweep.engine import run_records
 from attentional.experiments.sweep.grid import MAX_TASKS, Sweep, sweep_of
+from attentional.experiments.sweep.records import read_records
 from attentional.io import write_text_atomic
 
 BOOTSTRAP_STREAM = 44

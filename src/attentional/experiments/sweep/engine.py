@@ -5,8 +5,8 @@
 1. holds the results folder (:class:`~attentional.experiments.folder.ResultsFolder`,
    kind ``sweep``); refuses one that holds another sweep, naming the first setting
    that differs (more simulations per point is the same sweep, resumed);
-2. reads the records already there (``simulations/sim-POINT-SIM.json``), each
-   checked against its grid point's fingerprint; the rest are to run;
+2. reads the records already there (:mod:`.records`: ``simulations/sim-POINT-SIM.json``),
+   each checked against its grid point's fingerprint; the rest are to run;
 3. makes the value-map sets those need, each once (:mod:`.tasks`), or takes
    those the caller made already;
 4. runs them on the backend and writes each record atomically as it lands (the
@@ -22,7 +22,6 @@ or how often the run was interrupted.
 from __future__ import annotations
 
 import contextlib
-import json
 from collections import Counter
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -31,7 +30,7 @@ from typing import Any
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from attentional.errors import InputError, RunFailed
+from attentional.errors import RunFailed
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.provenance import (
@@ -41,17 +40,17 @@ from attentional.experiments.provenance import (
     inputs_of,
     write_provenance,
 )
-from attentional.experiments.records import (
-    NOT_IN_RECORDS,
-    REDO,
-    RecordError,
-    check_session_record,
-    fingerprint,
-    read_record_file,
-)
-from attentional.experiments.simulation import at_seed, check_inputs, input_digest, layout_at_seed
+from attentional.experiments.simulation import at_seed, check_inputs, layout_at_seed
 from attentional.experiments.sweep.backends import Backend, Job
 from attentional.experiments.sweep.grid import LEVEL, GridPoint, SimulationTask, Sweep
+from attentional.experiments.sweep.records import (
+    KIND,
+    check_same_sweep,
+    fingerprints,
+    has_record,
+    read_records,
+    record_path,
+)
 from attentional.experiments.sweep.table import write_tables
 from attentional.experiments.sweep.tasks import (
     VALUE_MAPS,
@@ -65,8 +64,6 @@ from attentional.io import is_temporary_of, write_json_atomic
 from attentional.learning.files import EXACT
 from attentional.learning.joint import JOINT
 
-KIND = "sweep"
-
 OUTPUTS = (
     "config.toml",
     PROVENANCE,
@@ -78,11 +75,6 @@ OUTPUTS = (
     RECORDS,
 )
 """What a sweep writes into its results folder (and ``value_maps/``, the local backend's)."""
-
-
-def record_path(out: Path, point: int, simulation: int) -> Path:
-    """Where a simulation's record lives."""
-    return out / RECORDS / f"sim-{point:05d}-{simulation:05d}.json"
 
 
 @dataclass(frozen=True)
@@ -189,10 +181,10 @@ def run_records(
         Its ``summary`` is ``{}`` when every record is there, None if some are not.
     """
     out = folder.path
-    _check_same_sweep(folder, sweep)
+    check_same_sweep(folder, sweep)
     prints = fingerprints(sweep)
     points = {p.index: p for p in sweep.points}
-    done = {t.index for t in sweep.tasks() if _has_record(out, points[t.point], t, prints)}
+    done = {t.index for t in sweep.tasks() if has_record(out, points[t.point], t, prints)}
     folder.claim_records(sweep.settings())
     if started is not None:
         started()
@@ -206,20 +198,6 @@ def run_records(
         count = _run(sweep, out, backend, todo, prints, show_progress, len(done), kept, given)
     finished = len(done) + len(todo) == sweep.size
     return SweepResult({} if finished else None, len(todo), len(done), count)
-
-
-def fingerprints(sweep: Sweep) -> dict[int, str]:
-    """Each grid point's fingerprint: what its records depend on (its config, level, inputs)."""
-    return {
-        p.index: fingerprint(p.config, f"{KIND}/{p.level}", input_digest(p.config))
-        for p in sweep.points
-    }
-
-
-def read_records(out: Path, sweep: Sweep, point: GridPoint) -> Iterator[dict[str, Any]]:
-    """A grid point's records, in simulation order, read one by one."""
-    for simulation in range(point.simulations):
-        yield read_record_file(record_path(out, point.index, simulation))
 
 
 class ValueMapSets:
@@ -397,67 +375,3 @@ def _provenance(sweep: Sweep, invocation: Invocation | None) -> Provenance:
     )
 
 
-def _has_record(out: Path, point: GridPoint, task: SimulationTask, prints: dict[int, str]) -> bool:
-    """Whether the task's record is there (checked: this sweep's, and whole)."""
-    path = record_path(out, task.point, task.simulation)
-    if not (path.exists() or path.is_symlink()):
-        return False
-    record = read_record_file(path)
-    if record.get("fingerprint") != prints[point.index]:
-        raise InputError(
-            path, "was written by a run with another configuration; use another --out or delete it"
-        )
-    expected = {"point": point.index, "simulation": task.simulation, "seed": task.seed}
-    try:
-        check_session_record(record, expected)
-    except RecordError as error:
-        raise InputError(path, f"not a record this run can use ({error}); {REDO}") from None
-    return True
-
-
-def _check_same_sweep(folder: ResultsFolder, sweep: Sweep) -> None:
-    """Refuse a folder whose records belong to another sweep, naming what differs."""
-    before = folder.settings
-    if before is None:
-        return
-    if "sweep" not in before:
-        raise InputError(
-            folder.path, "holds records of an older version of this run; use another --out"
-        )
-    now = sweep.settings()
-    if sweep.cases:  # listed cases follow from the config: a change there is named first
-        _check_same_config(folder, before, now)
-    old_grid, new_grid = before.get("sweep", {}), now["sweep"]
-    for key in [*old_grid, *(k for k in new_grid if k not in old_grid)]:
-        if old_grid.get(key) != new_grid.get(key):
-            raise InputError(
-                folder.path,
-                f"holds the records of another configuration ([sweep] {json.dumps(key)}:"
-                f" {_shown(old_grid.get(key))} there, {_shown(new_grid.get(key))} here);"
-                " use another --out",
-            )
-    _check_same_config(folder, before, now)
-
-
-def _check_same_config(folder: ResultsFolder, before: dict[str, Any], now: dict[str, Any]) -> None:
-    """Refuse a folder whose records have another base config, naming the first field."""
-    old, new = before.get("config", {}), now["config"]
-    for section in sorted(set(old) | set(new)):
-        a, b = old.get(section, {}), new.get(section, {})
-        for key in sorted(set(a) | set(b)):
-            if section == "experiment" and key in NOT_IN_RECORDS:
-                continue
-            if _normal(a.get(key)) != _normal(b.get(key)):
-                raise InputError(
-                    folder.path,
-                    f"holds the records of another configuration ({section}.{key}:"
-                    f" {_shown(a.get(key))} there, {_shown(b.get(key))} here); use another --out",
-                )
-
-
-def _shown(value: Any) -> str:
-    return "unset" if value is None else json.dumps(value)
-
-
-def _normal(value: Any) -> Any:
-    return list(value) if isinstance(value, tuple | list) else value
