@@ -335,7 +335,7 @@ def run_ablations(
     """
     check_inputs(config)
     sweep, skipped = ablations_sweep(config)
-    grid = {"sweep": {key: list(values) for key, values in sweep.axes}}
+    grid = {"sweep": sweep.grid()}
     with ResultsFolder(out, "ablations", OUTPUTS) as folder:
 
         def started() -> None:

@@ -271,7 +271,7 @@ def run_compare(
 
 def _grid(sweep: Sweep) -> dict[str, Any]:
     """What ``provenance.json`` says of the cases: their names, and the records expected."""
-    return {"sweep": {key: list(values) for key, values in sweep.axes}, "records": sweep.size}
+    return {"sweep": sweep.grid(), "records": sweep.size}
 
 
 def _exact_set(sweep: Sweep) -> ValueMapSet:

@@ -141,7 +141,7 @@ def run_fig3(
 
 
 def _grid(sweep: Sweep) -> dict[str, Any]:
-    return {"sweep": {key: list(values) for key, values in sweep.axes}}
+    return {"sweep": sweep.grid()}
 
 
 def fig3_records(out: Path, sweep: Sweep) -> tuple[list[dict[str, Any]], dict[str, str]]:

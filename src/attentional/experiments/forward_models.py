@@ -242,7 +242,7 @@ def run_forward_models(
     """
     check_inputs(config)
     sweep = fm_sweep(config)
-    grid = {"sweep": {key: list(values) for key, values in sweep.axes}}  # for show
+    grid = {"sweep": sweep.grid()}  # for show
     with ResultsFolder(out, "forward-models", OUTPUTS) as folder:
 
         def started() -> None:

@@ -353,7 +353,7 @@ def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> dict
 
         keys = [key for key in sweep.grid_keys() if key != LEVEL]
         draw(table, keys, out / "sweep.png", sweep.simulations)
-        summary["grid"] = {key: list(values) for key, values in sweep.axes}
+        summary["grid"] = sweep.grid()
         summary["point_summaries"] = table
         provenance.value_maps = sets
         write_provenance(out, provenance)
@@ -371,7 +371,7 @@ def _provenance(sweep: Sweep, invocation: Invocation | None) -> Provenance:
         invocation or Invocation(),
         layouts,
         goals,
-        extra={"sweep": {key: list(values) for key, values in sweep.axes}},
+        extra={"sweep": sweep.grid()},
     )
 
 

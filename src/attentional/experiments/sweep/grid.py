@@ -143,6 +143,10 @@ class Sweep:
         """Simulations of the whole sweep."""
         return sum(point.simulations for point in self.points)
 
+    def grid(self) -> dict[str, list[Any]]:
+        """The grid as JSON data: ``{key: [values]}`` in the order of ``[sweep]``."""
+        return {key: list(values) for key, values in self.axes}
+
     def grid_keys(self) -> tuple[str, ...]:
         """The grid's keys, in the order of ``[sweep]``."""
         return tuple(key for key, _ in self.axes)
@@ -159,7 +163,7 @@ class Sweep:
         """What identifies the sweep's records: the base config and the grid (JSON data)."""
         settings = {
             "config": self.base.model_dump(mode="json", exclude_none=True),
-            "sweep": {key: list(values) for key, values in self.axes},
+            "sweep": self.grid(),
         }
         if self.cases:
             settings["cases"] = {name: fields for name, fields in self.cases}
