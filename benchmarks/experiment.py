@@ -37,6 +37,7 @@ from typing import Any
 from attentional.experiments.config import ExperimentConfig, load_config
 from attentional.experiments.fig3 import run_fig3
 from attentional.experiments.simulation import level_value_maps, run_level
+from attentional.experiments.sweep.experiment import EngineRun
 
 
 def config_for(simulations: int, iterations: int) -> ExperimentConfig:
@@ -60,7 +61,7 @@ def timed_run(config: ExperimentConfig, workers: int) -> tuple[float, float, byt
     with tempfile.TemporaryDirectory(prefix=f"fig3-{workers}w-") as folder:
         out = Path(folder)
         start, cpu_start = time.perf_counter(), _cpu_seconds()
-        run_fig3(config, out, workers, show_progress=False)
+        run_fig3(config, out, EngineRun(workers, show_progress=False))
         elapsed, cpu = time.perf_counter() - start, _cpu_seconds() - cpu_start
         csv, summary = (out / "simulations.csv").read_bytes(), (out / "summary.json").read_bytes()
         return elapsed, cpu, csv, summary

@@ -20,6 +20,7 @@ from attentional.cli import main
 from attentional.experiments.config import ExperimentConfig, load_config
 from attentional.experiments.fig3 import run_fig3
 from attentional.experiments.forward_models import run_forward_models
+from attentional.experiments.sweep.experiment import EngineRun
 
 SIMULATIONS = 3
 ITERATIONS = 20_000
@@ -146,7 +147,7 @@ def fig3_resumed(shared_runs: SharedRuns) -> Path:
 
     def build(folder: Path) -> None:
         # Level by level: 2 of the 3 simulations of 5000 iterations, in 2 processes.
-        assert run_fig3(small_config(), folder, 2, show_progress=False, limit=2) is None
+        assert run_fig3(small_config(), folder, EngineRun(2, show_progress=False, limit=2)) is None
         records = sorted(p.name for p in (folder / "simulations").glob("sim-*.json"))
         assert records == ["sim-00000-00000.json", "sim-00000-00001.json"]
         assert not (folder / "summary.json").exists()
@@ -183,7 +184,8 @@ def fm_resumed(shared_runs: SharedRuns) -> Path:
     """Stopped after 5 sessions (run in 2 processes), then resumed by the same command."""
 
     def build(folder: Path) -> None:
-        assert run_forward_models(fm_config(), folder, 2, show_progress=False, limit=5) is None
+        run = EngineRun(2, show_progress=False, limit=5)
+        assert run_forward_models(fm_config(), folder, run) is None
         records = sorted(p.name for p in (folder / "simulations").glob("sim-*.json"))
         assert len(records) == 5
         assert not (folder / "summary.json").exists()

@@ -37,6 +37,7 @@ from attentional.experiments.simulation import (
     session_tree,
     trained_value_maps,
 )
+from attentional.experiments.sweep.experiment import EngineRun
 from attentional.learning.training import exact_value_maps
 from tests.experiments.conftest import SharedRuns
 from tests.hostile import refused
@@ -90,7 +91,8 @@ def resumed(shared_runs: SharedRuns) -> Path:
     """Stopped after 5 sessions (in 2 processes), then resumed by the command with 1 worker."""
 
     def build(folder: Path) -> None:
-        assert run_ablations(_config(), folder, 2, show_progress=False, limit=5) is None
+        run = EngineRun(2, show_progress=False, limit=5)
+        assert run_ablations(_config(), folder, run) is None
         records = sorted(p.name for p in (folder / "simulations").glob("sim-*.json"))
         assert records == [
             "sim-00000-00000.json",

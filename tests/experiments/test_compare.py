@@ -41,6 +41,7 @@ from attentional.experiments.compare_report import markdown
 from attentional.experiments.config import ExperimentConfig, load_config
 from attentional.experiments.folder import ResultsFolder
 from attentional.experiments.simulation import layout_at_seed
+from attentional.experiments.sweep.experiment import EngineRun
 from attentional.learning import joint_training
 from attentional.learning.joint import JOINT
 from attentional.learning.joint_training import exact_joint_map, learned_joint_maps
@@ -130,7 +131,8 @@ def compare_resumed(shared_runs: SharedRuns) -> Path:
     def build(folder: Path) -> None:
         # Stopped by the engine after 5 sessions (in 2 processes), then the same command.
         config = _config(_layout_file(folder.parent))
-        assert run_compare(config, folder, 2, show_progress=False, limit=5) is None
+        run = EngineRun(2, show_progress=False, limit=5)
+        assert run_compare(config, folder, run) is None
         assert len(list((folder / "simulations").glob("sim-*.json"))) == 5
         assert not (folder / "summary.json").exists()
         _run(folder, 1)

@@ -146,13 +146,16 @@ def fig3(
 ) -> None:
     """Fig. 3 (ratio against training), switching and collisions (SPEC 4.1, 4.2)."""
     from attentional.experiments.fig3 import run_fig3
+    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
     invocation = _invocation(ctx, set_)
-    summary = run_fig3(resolved, out, _workers(workers), True, invocation, chosen, address)
+    summary = run_fig3(
+        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
+    )
     assert summary is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(100, Console().width))
@@ -218,6 +221,7 @@ def forward_models(
 ) -> None:
     """Forward-model error and collisions against the robot's own experience (SPEC 4.3)."""
     from attentional.experiments.forward_models import run_forward_models
+    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
@@ -225,7 +229,7 @@ def forward_models(
     started = time.perf_counter()
     invocation = _invocation(ctx, set_)
     summary = run_forward_models(
-        resolved, out, _workers(workers), True, invocation, chosen, address
+        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
     )
     assert summary is not None
     elapsed = time.perf_counter() - started
@@ -271,13 +275,16 @@ def ablations(
 ) -> None:
     """What each mechanism contributes: one change from the default per row (SPEC 4.5)."""
     from attentional.experiments.ablations import COLUMNS, NOT_RUN, run_ablations
+    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
     invocation = _invocation(ctx, set_)
-    table_rows = run_ablations(resolved, out, _workers(workers), True, invocation, chosen, address)
+    table_rows = run_ablations(
+        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
+    )
     assert table_rows is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))
@@ -356,13 +363,16 @@ def compare(
     """The arbitration rules side by side, with robustness studies (SPEC 5.1)."""
     from attentional.experiments.compare import run_compare
     from attentional.experiments.compare_report import COLUMNS, digits_of, level_label
+    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, [*(set_ or []), *_rules_flag(rules)], simulations, iterations, seed)
     _check_out(out)
     started = time.perf_counter()
     invocation = _invocation(ctx, set_)
-    summary = run_compare(resolved, out, _workers(workers), True, invocation, chosen, address)
+    summary = run_compare(
+        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
+    )
     assert summary is not None
     elapsed = time.perf_counter() - started
     console = Console(width=max(140, Console().width))

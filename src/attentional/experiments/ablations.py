@@ -34,14 +34,11 @@ from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.experiments.provenance import (
     PROVENANCE,
-    Invocation,
     provenance_of,
-    record_provenance,
     write_provenance,
 )
 from attentional.experiments.simulation import check_inputs, session_tree
-from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import run_records
+from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
 from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of_cases
 from attentional.experiments.sweep.records import read_records
 from attentional.io import write_text_atomic
@@ -304,12 +301,7 @@ OUTPUTS = ("config.toml", "summary.json", "ablations.csv", "ablations.md", PROVE
 def run_ablations(
     config: ExperimentConfig,
     out: Path,
-    workers: int,
-    show_progress: bool = True,
-    invocation: Invocation | None = None,
-    backend: BackendName = "local",
-    address: str | None = None,
-    limit: int | None = None,
+    run: EngineRun = DEFAULT_RUN,
 ) -> list[dict[str, Any]] | None:
     """Run (or resume) the ablations of SPEC 4.5 and write their folder.
 
@@ -320,12 +312,7 @@ def run_ablations(
     Args:
         config: The experiment (its own settings are the default row's).
         out: The results folder.
-        workers: Worker processes (Ray: CPUs of the local Ray).
-        show_progress: Draw a progress bar.
-        invocation: The command line, for ``provenance.json``.
-        backend: ``"local"`` or ``"ray"``.
-        address: With Ray, an existing cluster's address.
-        limit: Stop after this many new sessions (for tests of resuming).
+        run: Where and how the sessions run (workers, backend, progress, ``limit``).
 
     Returns:
         The table written to ``ablations.csv`` (None if stopped by ``limit``).
@@ -337,25 +324,16 @@ def run_ablations(
     sweep, skipped = ablations_sweep(config)
     grid = {"sweep": sweep.grid()}
     with ResultsFolder(out, "ablations", OUTPUTS) as folder:
-
-        def started() -> None:
-            record_provenance(folder, "ablations", config, invocation, extra=grid)
-
-        result = run_records(
-            sweep,
-            folder,
-            lambda: open_backend(backend, workers, address),
-            show_progress,
-            limit,
-            started,
-        )
+        result = run.records("ablations", config, sweep, folder, grid)
         if not result.finished:
             return None
         sessions, sums = ablation_sessions(out, sweep)
         table = summarise(config, sessions, skipped)
         summary = {"simulations": config.experiment.simulations, "ablations": table}
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
-            write_provenance(out, provenance_of("ablations", config, invocation, sums, extra=grid))
+            write_provenance(
+                out, provenance_of("ablations", config, run.invocation, sums, extra=grid)
+            )
             write_text_atomic(out / "ablations.csv", csv_table(table))
             write_text_atomic(out / "ablations.md", markdown_table(table))
     return table

@@ -69,7 +69,6 @@ from attentional.experiments.provenance import (
     Invocation,
     inputs_of,
     provenance_of,
-    record_provenance,
     write_provenance,
 )
 from attentional.experiments.simulation import (
@@ -78,8 +77,8 @@ from attentional.experiments.simulation import (
     check_inputs,
     check_one_layout,
 )
-from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import ValueMapSets, layouts_of, run_records
+from attentional.experiments.sweep.engine import ValueMapSets, layouts_of
+from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
 from attentional.experiments.sweep.grid import CASE, LEVEL, SimulationTask, Sweep, sweep_of_cases
 from attentional.experiments.sweep.records import read_records
 from attentional.experiments.sweep.tasks import FlatValueMaps, ValueMapSet, at_level
@@ -211,12 +210,7 @@ def check_compare_inputs(config: ExperimentConfig) -> None:
 def run_compare(
     config: ExperimentConfig,
     out: Path,
-    workers: int,
-    show_progress: bool = True,
-    invocation: Invocation | None = None,
-    backend: BackendName = "local",
-    address: str | None = None,
-    limit: int | None = None,
+    run: EngineRun = DEFAULT_RUN,
 ) -> dict[str, Any] | None:
     """Run (or resume) the comparison and write its results folder.
 
@@ -225,12 +219,7 @@ def run_compare(
             registered rule (written back explicitly, so that a resumed run compares the
             same rules).
         out: The results folder.
-        workers: Worker processes (Ray: CPUs of the local Ray).
-        show_progress: Draw a progress bar.
-        invocation: The command line, for ``provenance.json``.
-        backend: ``"local"`` or ``"ray"``.
-        address: With Ray, an existing cluster's address.
-        limit: Stop after this many new sessions (for tests of resuming).
+        run: Where and how the sessions run (workers, backend, progress, ``limit``).
 
     Returns:
         The summary written to ``summary.json``, with the decision times under
@@ -243,10 +232,8 @@ def run_compare(
     sweep = compare_sweep(config)
     with ResultsFolder(out, "compare", OUTPUTS) as folder:
         made: dict[str, FlatValueMaps] = {}
-        extra = _grid(sweep)
 
-        def started() -> None:
-            record_provenance(folder, "compare", config, invocation, extra=extra)
+        def prepare() -> None:
             # The folder is this run's: when the decisions are timed after the runs, the
             # exact maps of the layout (and the joint's exact table) are made here, once,
             # and the runs take them from here.
@@ -254,19 +241,13 @@ def run_compare(
                 exact_set = _exact_set(sweep)
                 made[exact_set.key] = exact_set.make()
 
-        result = run_records(
-            sweep,
-            folder,
-            lambda: open_backend(backend, workers, address),
-            show_progress,
-            limit,
-            started,
-            made=made,
+        result = run.records(
+            "compare", config, sweep, folder, _grid(sweep), made=made, prepare=prepare
         )
         if not result.finished:
             return None
         exact = next(iter(made.values()), None)
-        return _compare_folder(config, sweep, folder, invocation, exact)
+        return _compare_folder(config, sweep, folder, run.invocation, exact)
 
 
 def _grid(sweep: Sweep) -> dict[str, Any]:

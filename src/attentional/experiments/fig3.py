@@ -24,7 +24,6 @@ from attentional.experiments.provenance import (
     PROVENANCE,
     Invocation,
     provenance_of,
-    record_provenance,
     write_provenance,
 )
 from attentional.experiments.session import SUMMARY_KEYS
@@ -37,8 +36,8 @@ from attentional.experiments.simulation import (
     level_value_maps,
     run_level,
 )
-from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import kept_set, run_records
+from attentional.experiments.sweep.engine import kept_set
+from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
 from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of
 from attentional.experiments.sweep.records import read_records
 from attentional.experiments.sweep.tasks import VALUE_MAPS, at_level, load_set
@@ -91,12 +90,7 @@ def fig3_sweep(config: ExperimentConfig) -> Sweep:
 def run_fig3(
     config: ExperimentConfig,
     out: Path,
-    workers: int,
-    show_progress: bool = True,
-    invocation: Invocation | None = None,
-    backend: BackendName = "local",
-    address: str | None = None,
-    limit: int | None = None,
+    run: EngineRun = DEFAULT_RUN,
 ) -> dict[str, Any] | None:
     """Run (or resume) the Fig. 3 experiment and write its results folder.
 
@@ -107,12 +101,7 @@ def run_fig3(
     Args:
         config: The experiment.
         out: The results folder.
-        workers: Worker processes (Ray: CPUs of the local Ray).
-        show_progress: Draw a progress bar.
-        invocation: The command line, for ``provenance.json``.
-        backend: ``"local"`` or ``"ray"``.
-        address: With Ray, an existing cluster's address.
-        limit: Stop after this many new sessions (for tests of resuming).
+        run: Where and how the sessions run (workers, backend, progress, ``limit``).
 
     Returns:
         The summary written to ``summary.json`` (None if stopped by ``limit``).
@@ -121,23 +110,13 @@ def run_fig3(
     check_one_layout(config, "Fig. 3's pictures are of one layout")
     sweep = fig3_sweep(config)
     with ResultsFolder(out, "fig3", FIG3_OUTPUTS) as folder:
-
-        def started() -> None:
-            record_provenance(folder, "fig3", config, invocation, extra=_grid(sweep))
-
         traced = config.experiment.seed + _traced(config)
-        result = run_records(
-            sweep,
-            folder,
-            lambda: open_backend(backend, workers, address),
-            show_progress,
-            limit,
-            started,
-            keep=lambda task: task.seed == traced,  # its pictures need its value maps
-        )
+        # The traced simulation's pictures need its value maps: kept for them.
+        keep = lambda task: task.seed == traced  # noqa: E731
+        result = run.records("fig3", config, sweep, folder, _grid(sweep), keep=keep)
         if not result.finished:
             return None
-        return _fig3_folder(config, sweep, folder, invocation)
+        return _fig3_folder(config, sweep, folder, run.invocation)
 
 
 def _grid(sweep: Sweep) -> dict[str, Any]:

@@ -36,14 +36,11 @@ from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
 from attentional.experiments.metrics import bootstrap_pooled_ratio
 from attentional.experiments.provenance import (
     PROVENANCE,
-    Invocation,
     provenance_of,
-    record_provenance,
     write_provenance,
 )
 from attentional.experiments.simulation import check_inputs
-from attentional.experiments.sweep.backends import BackendName, open_backend
-from attentional.experiments.sweep.engine import run_records
+from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
 from attentional.experiments.sweep.grid import MAX_TASKS, Sweep, sweep_of
 from attentional.experiments.sweep.records import read_records
 from attentional.io import write_text_atomic
@@ -214,12 +211,7 @@ OUTPUTS = (
 def run_forward_models(
     config: ExperimentConfig,
     out: Path,
-    workers: int,
-    show_progress: bool = True,
-    invocation: Invocation | None = None,
-    backend: BackendName = "local",
-    address: str | None = None,
-    limit: int | None = None,
+    run: EngineRun = DEFAULT_RUN,
 ) -> dict[str, Any] | None:
     """Run (or resume) the forward-model experiment of SPEC 4.3 and write its folder.
 
@@ -230,12 +222,7 @@ def run_forward_models(
     Args:
         config: The experiment.
         out: The results folder.
-        workers: Worker processes (Ray: CPUs of the local Ray).
-        show_progress: Draw a progress bar.
-        invocation: The command line, for ``provenance.json``.
-        backend: ``"local"`` or ``"ray"``.
-        address: With Ray, an existing cluster's address.
-        limit: Stop after this many new sessions (for tests of resuming).
+        run: Where and how the sessions run (workers, backend, progress, ``limit``).
 
     Returns:
         The summary written to ``summary.json`` (None if stopped by ``limit``).
@@ -244,24 +231,13 @@ def run_forward_models(
     sweep = fm_sweep(config)
     grid = {"sweep": sweep.grid()}  # for show
     with ResultsFolder(out, "forward-models", OUTPUTS) as folder:
-
-        def started() -> None:
-            record_provenance(folder, "forward-models", config, invocation, extra=grid)
-
-        result = run_records(
-            sweep,
-            folder,
-            lambda: open_backend(backend, workers, address),
-            show_progress,
-            limit,
-            started,
-        )
+        result = run.records("forward-models", config, sweep, folder, grid)
         if not result.finished:
             return None
         records, sums = fm_records(folder.path, config, sweep)
         summary = summarise(config, records)
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
-            provenance = provenance_of("forward-models", config, invocation, sums, extra=grid)
+            provenance = provenance_of("forward-models", config, run.invocation, sums, extra=grid)
             write_provenance(folder.path, provenance)
             write_text_atomic(folder.path / "forward_models.md", markdown_table(summary))
             from attentional.viz import plots
