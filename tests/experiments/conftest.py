@@ -115,14 +115,18 @@ def shared_runs(tmp_path_factory: pytest.TempPathFactory) -> SharedRuns:
     return SharedRuns(root)
 
 
-def _fig3_cli(workers: int) -> Callable[[Path], None]:
+def experiment_cli(command: str, args: list[str], workers: int) -> Callable[[Path], None]:
+    """A shared run's builder: ``attentional experiment COMMAND --out FOLDER ARGS --workers N``."""
+
     def build(folder: Path) -> None:
-        status = main(
-            ["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", str(workers)]
-        )
-        assert status == 0
+        argv = ["experiment", command, "--out", str(folder), *args, "--workers", str(workers)]
+        assert main(argv) == 0
 
     return build
+
+
+def _fig3_cli(workers: int) -> Callable[[Path], None]:
+    return experiment_cli("fig3", SMALL, workers)
 
 
 @pytest.fixture(scope="session")
@@ -160,11 +164,7 @@ def fig3_resumed(shared_runs: SharedRuns) -> Path:
 
 
 def _fm_cli(workers: int) -> Callable[[Path], None]:
-    def build(folder: Path) -> None:
-        argv = ["experiment", "forward-models", "--out", str(folder), *FM_SMALL]
-        assert main([*argv, "--workers", str(workers)]) == 0
-
-    return build
+    return experiment_cli("forward-models", FM_SMALL, workers)
 
 
 @pytest.fixture(scope="session")

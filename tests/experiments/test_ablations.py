@@ -39,7 +39,7 @@ from attentional.experiments.simulation import (
 )
 from attentional.experiments.sweep.experiment import EngineRun
 from attentional.learning.training import exact_value_maps
-from tests.experiments.conftest import SharedRuns
+from tests.experiments.conftest import SharedRuns, experiment_cli
 from tests.hostile import refused
 
 SIMULATIONS = 2
@@ -69,11 +69,7 @@ def _config(*overrides: str) -> ExperimentConfig:
 
 
 def _cli(workers: int) -> Any:
-    def build(folder: Path) -> None:
-        argv = ["experiment", "ablations", "--out", str(folder), *ARGS]
-        assert main([*argv, "--workers", str(workers)]) == 0
-
-    return build
+    return experiment_cli("ablations", ARGS, workers)
 
 
 @pytest.fixture(scope="module")
