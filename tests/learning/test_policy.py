@@ -5,9 +5,16 @@ from __future__ import annotations
 import inspect
 
 import numpy as np
+import pytest
 
 from attentional.learning import policy
-from attentional.learning.policy import TIE_TOLERANCE, best_actions, greedy_action, tie_mask
+from attentional.learning.policy import (
+    TIE_TOLERANCE,
+    best_actions,
+    draw_below,
+    greedy_action,
+    tie_mask,
+)
 
 
 def test_best_actions_within_tolerance():
@@ -29,6 +36,26 @@ def test_a_single_best_action_draws_nothing():
     rng = np.random.default_rng(0)
     before = rng.bit_generator.state
     assert greedy_action(np.array([0.0, 2.0, 1.0]), rng) == 1
+    assert rng.bit_generator.state == before
+
+
+@pytest.mark.parametrize("bit_generator", [np.random.PCG64, np.random.PCG64DXSM, np.random.Philox])
+@pytest.mark.parametrize("seed", [0, 7])
+def test_draw_below_is_generator_integers_bit_for_bit(bit_generator, seed):
+    ours, numpy_s = (np.random.Generator(bit_generator(seed)) for _ in range(2))
+    bounds = np.random.default_rng(99).integers(1, 40, size=5000).tolist()
+    bounds += [2**31 + 1, 2**32 - 1, 3 * 10**9, 2**32, 2**40]  # rejections likely; the fallback
+    for n in bounds:
+        assert draw_below(ours, n) == int(numpy_s.integers(n)), n
+    # The streams are in the same place afterwards, for 32-bit draws and for doubles.
+    assert ours.integers(2**32 - 5) == numpy_s.integers(2**32 - 5)
+    assert ours.random() == numpy_s.random()
+
+
+def test_draw_below_one_draws_nothing():
+    rng = np.random.default_rng(0)
+    before = rng.bit_generator.state
+    assert draw_below(rng, 1) == 0
     assert rng.bit_generator.state == before
 
 

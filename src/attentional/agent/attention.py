@@ -41,7 +41,11 @@ def novelty_of_moving(observed: Cell, predicted: Cell | None, seen_before: bool)
         return 1.0
     if predicted is None:
         return 0.0
-    error = max(abs(observed[0] - predicted[0]), abs(observed[1] - predicted[1]))
+    return novelty_of_error(max(abs(observed[0] - predicted[0]), abs(observed[1] - predicted[1])))
+
+
+def novelty_of_error(error: int) -> float:
+    """Novelty ``n_o`` of an object seen before, from its one-step error in cells (SPEC 3.3)."""
     return min(1.0, error / 2.0)
 
 

@@ -10,6 +10,7 @@ import numpy as np
 from attentional.agent.conditions import Situation
 from attentional.agent.config import AgentConfig
 from attentional.agent.observer import Percept
+from attentional.agent.route_planning import HazardCache
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout
 
@@ -43,5 +44,5 @@ class StepContext:
     rng: np.random.Generator
     intended: Cell | None = None
     guide: np.ndarray | None = None
-    hazards: dict[tuple[Cell, tuple[Cell, ...]], list[bool]] = field(default_factory=dict)
+    hazards: HazardCache = field(default_factory=dict)
     sensor_range: int = 5

@@ -148,7 +148,8 @@ class Goal:
     # The evaluation of one step: children first, then the goal's own attention and eq. (1).
     def evaluate(self, ctx: StepContext) -> None:
         """Monitor, Attention Controller and eq. (1) for this goal and its active path."""
-        if self.children:
+        children = self.children
+        if children:
             self._evaluate_children(ctx)
         self._at_rest = False
         raw_sensory, raw_motor, done = self._own_attention(ctx)
@@ -156,7 +157,7 @@ class Goal:
             done = holds(self._complete_when, ctx.situation)
         if self._aggregates_motor:
             raw_motor = 0.0
-            for child in self.children:
+            for child in children:
                 if child.raw_motor_attention > raw_motor:
                     raw_motor = child.raw_motor_attention
         self.raw_motor_attention = raw_motor
@@ -178,9 +179,10 @@ class Goal:
             )
         self.boundary_attention = boundary
         contributing: list[float] = []
-        for child in self.children:
-            if child.contributing:
-                contributing.append(child.priority)
+        if children:
+            for child in children:
+                if child.contributing:
+                    contributing.append(child.priority)
         self.contributing = bool(
             self.sensory_attention or self.motor_attention or boundary or contributing
         )
@@ -192,7 +194,7 @@ class Goal:
             self.priority = self._quiet_priority
         if done:
             self.state = _COMPLETED
-        elif self._gave_up(ctx):
+        elif not self.contributing and self._gave_up(ctx):
             self.state = GoalState.FAILED
         elif self.state in _OVER:
             self.state = _INACTIVE
@@ -206,6 +208,7 @@ class Goal:
         return 0.0, 0.0, False
 
     def _gave_up(self, ctx: StepContext) -> bool:
+        """Whether a goal that stopped contributing (and did not complete) failed."""
         return False
 
 
@@ -238,7 +241,7 @@ class LeafGoal(Goal):
     def _gave_up(self, ctx: StepContext) -> bool:
         behaviour = self.leaf_behaviour
         assert behaviour is not None
-        return not self.contributing and behaviour.on_idle(ctx)
+        return behaviour.on_idle(ctx)
 
 
 @dataclass(eq=False)

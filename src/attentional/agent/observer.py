@@ -16,7 +16,7 @@ from typing import Any, NamedTuple, get_args
 
 import numpy as np
 
-from attentional.agent.attention import novelty_of_moving
+from attentional.agent.attention import novelty_of_error, novelty_of_moving
 from attentional.agent.config import FmLearning
 from attentional.agent.forward_models import Displacement, ForwardModelBank
 from attentional.world.grid import Cell
@@ -154,7 +154,7 @@ class Observer:
 
     def observe(self, observation: dict[str, Any]) -> Percept:
         """Update the estimate with one observation of the env and return the percept."""
-        row, col = map(int, np.asarray(observation["position"]).tolist())
+        row, col = np.asarray(observation["position"]).tolist()
         here = (row, col)
         window = np.asarray(observation["window"])
         radius = window.shape[0] // 2
@@ -167,23 +167,25 @@ class Observer:
         now: list[tuple[int, Cell, Displacement | None, float, bool, int | None]] = []
         near: list[_Transition] = []  # of objects in range
         far: list[_Transition] = []  # of the others in sensor range
+        tracked, seen_ids = self._tracked, self._seen_ids
         for object_id, (r, c) in zip(ids, cells, strict=True):
-            cell = (int(r), int(c))
-            in_range = max(abs(cell[0] - row), abs(cell[1] - col)) <= reach
-            previous = self._tracked.get(object_id)
+            cell = (r, c)
+            in_range = -reach <= r - row <= reach and -reach <= c - col <= reach
+            previous = tracked.get(object_id)
             last: Displacement | None = None
             error: int | None = None
             if previous is not None:
-                predicted = previous.predicted_next
-                error = max(abs(cell[0] - predicted[0]), abs(cell[1] - predicted[1]))
-                novelty = novelty_of_moving(cell, predicted, seen_before=True)
-                last = (cell[0] - previous.cell[0], cell[1] - previous.cell[1])
+                p_row, p_col = previous.predicted_next
+                error = max(abs(r - p_row), abs(c - p_col))
+                novelty = novelty_of_error(error)
+                before = previous.cell
+                last = (r - before[0], c - before[1])
                 if previous.last_displacement is not None:
-                    transition = (object_id, previous.cell, previous.last_displacement, last)
+                    transition = (object_id, before, previous.last_displacement, last)
                     (near if in_range else far).append(transition)
             else:
-                novelty = novelty_of_moving(cell, None, seen_before=object_id in self._seen_ids)
-            self._seen_ids.add(object_id)
+                novelty = novelty_of_moving(cell, None, seen_before=object_id in seen_ids)
+                seen_ids.add(object_id)
             now.append((object_id, cell, last, novelty, in_range, error))
         # Each object makes at most one transition per step: the order of learning is free.
         for transition in self._selected(near, far):

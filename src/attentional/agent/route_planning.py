@@ -23,16 +23,15 @@ from attentional.world.objects import CellKind
 STAY = 0
 
 
-HazardCache = dict[tuple[Cell, tuple[Cell, ...]], list[bool]]
-"""Per ``(cell, moves)``: whether each move's target is an SObj, the border or an Obj-."""
+HazardCache = dict[Cell, list[bool]]
+"""Per cell: whether each move's target is an SObj, the border or an Obj- (one layout and moves)."""
 
 
 def _hazards(
     layout: Layout, here: Cell, moves: Sequence[Cell], cache: HazardCache | None
 ) -> list[bool]:
     """Per motor action from ``here``: whether its target is an SObj, the border or an Obj-."""
-    key = (here, tuple(moves))
-    flags = cache.get(key) if cache is not None else None
+    flags = cache.get(here) if cache is not None else None
     if flags is None:
         flags = [
             (d_row, d_col) != (0, 0)
@@ -43,7 +42,7 @@ def _hazards(
             for d_row, d_col in moves
         ]
         if cache is not None:
-            cache[key] = flags
+            cache[here] = flags
     return flags
 
 
@@ -63,7 +62,7 @@ def allowed_moves(
         layout: The static layout.
         refuse_hazards: Refuse SObj, border and Obj- cells (avoid leaves).
         cache: Where to keep the static hazard flags of each cell (the agent's own, for one
-            layout); none: worked out each call.
+            layout and one set of moves); none: worked out each call.
         refuse_predicted: Refuse a cell predicted occupied by a moving object at t+1, and a
             predicted swap (the prediction filter; ``agent.move_filter`` says which leaves).
 
@@ -131,7 +130,10 @@ def best_action(
     if not allowed:
         return STAY
     row = values.tolist()
-    tied = [allowed[i] for i in tied_actions([row[action] for action in allowed], tolerance)]
+    if len(allowed) == len(row):  # every move allowed (they are in action order): the row's ties
+        tied = tied_actions(row, tolerance)
+    else:
+        tied = [allowed[i] for i in tied_actions([row[action] for action in allowed], tolerance)]
     if guide is not None and len(tied) > 1:
         steer = guide.tolist()
         tied = [tied[i] for i in tied_actions([steer[action] for action in tied], tolerance)]

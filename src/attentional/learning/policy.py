@@ -92,10 +92,45 @@ def tie_mask(q: np.ndarray, tolerance: float = TIE_TOLERANCE) -> np.ndarray:
 
 
 def random_tie(ties: Sequence[int], rng: np.random.Generator) -> int:
-    """One of ``ties`` uniformly at random; the generator is drawn only when there are several."""
+    """One of ``ties`` uniformly at random; the generator is drawn only when there are several.
+
+    The ``rng.integers(len(ties))``-th, drawn by :func:`draw_below`.
+    """
     if len(ties) == 1:
         return int(ties[0])
-    return int(ties[int(rng.integers(len(ties)))])
+    return int(ties[draw_below(rng, len(ties))])
+
+
+_UINT32_RANGE = 1 << 32
+_LOW_32_BITS = _UINT32_RANGE - 1
+
+
+def draw_below(rng: np.random.Generator, n: int) -> int:
+    """``int(rng.integers(n))``, bit for bit, for ``n >= 1``, at about half its cost.
+
+    numpy's ``Generator.integers`` draws an integer below ``n <= 2**32 - 1`` by
+    Lemire's method on 32-bit outputs of the bit generator (its
+    ``buffered_bounded_lemire_uint32``): ``m = u * n`` for a 32-bit ``u``, redrawn
+    while the low 32 bits of ``m`` fall under ``(2**32 - n) % n``; the result is
+    ``m >> 32``. This is that method over the bit generator's public ctypes interface,
+    without the argument handling that costs most of a call for one small integer (the
+    agent breaks a tie in about every step). ``n = 1`` draws nothing, as numpy does;
+    larger ``n`` is handed to ``rng.integers``. Like any use of the ctypes interface it
+    does not take the bit generator's lock: a generator is used by one thread at a time.
+    A test pins it to ``rng.integers`` over many ``n`` and seeds.
+    """
+    if n == 1:
+        return 0
+    if not 1 < n < _UINT32_RANGE:
+        return int(rng.integers(n))
+    bits = rng.bit_generator.ctypes
+    next_uint32, state = bits.next_uint32, bits.state
+    m = next_uint32(state) * n
+    if m & _LOW_32_BITS < n:  # the rejection test is needed only then
+        threshold = (_UINT32_RANGE - n) % n
+        while m & _LOW_32_BITS < threshold:
+            m = next_uint32(state) * n
+    return m >> 32
 
 
 def greedy_action(

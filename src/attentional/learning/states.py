@@ -76,6 +76,8 @@ class Window:
     num_minus_states: int = field(init=False)
     no_mobj: int = field(init=False)
     num_mobj_states: int = field(init=False)
+    _index: dict[Cell, int] = field(init=False, repr=False, compare=False)
+    _rank: dict[Cell, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not 1 <= self.attention_range <= MAX_ATTENTION_RANGE:
@@ -95,9 +97,12 @@ class Window:
         }
         for name, value in values.items():
             object.__setattr__(self, name, value)
-        offsets = (self.index_offset(i) for i in range(side * side))
+        offsets = [self.index_offset(i) for i in range(side * side)]
+        object.__setattr__(self, "_index", {offset: i for i, offset in enumerate(offsets)})
         order = sorted(offsets, key=lambda o: (distance(ORIGIN, o), self.offset_index(o)))
         object.__setattr__(self, "order", tuple(order))
+        # Place of each offset in the order: "nearer" is one comparison of ints.
+        object.__setattr__(self, "_rank", {offset: i for i, offset in enumerate(order)})
 
     def contains(self, offset: Cell) -> bool:
         """Whether an offset is in the window (closer than R)."""
@@ -109,9 +114,10 @@ class Window:
         Raises:
             ValueError: If the offset lies outside the window.
         """
-        if not self.contains(offset):
+        index = self._index.get((offset[0], offset[1]))
+        if index is None:
             raise ValueError(f"offset {offset} is outside the {self.side}x{self.side} window")
-        return (offset[0] + self.radius) * self.side + (offset[1] + self.radius)
+        return index
 
     def index_offset(self, index: int) -> Cell:
         """The offset ``(d_row, d_col)`` of a window index (inverse of :meth:`offset_index`)."""
@@ -119,16 +125,14 @@ class Window:
 
     def nearest_offset(self, agent: Cell, cells: Iterable[Cell]) -> Cell | None:
         """The offset from ``agent`` of the nearest of ``cells`` closer than R, or None."""
-        best: tuple[int, int] | None = None
+        rank = self._rank
+        best = len(rank)
         found: Cell | None = None
         for cell in cells:
             offset = (cell[0] - agent[0], cell[1] - agent[1])
-            length = distance(ORIGIN, offset)
-            if length > self.radius:
-                continue
-            key = (length, self.offset_index(offset))
-            if best is None or key < best:
-                best, found = key, offset
+            place = rank.get(offset, best)  # outside the window: never nearer
+            if place < best:
+                best, found = place, offset
         return found
 
     def minus_state(self, agent: Cell, minus_cells: Iterable[Cell]) -> int:
@@ -146,13 +150,17 @@ class Window:
             ``offset_index * 9 + displacement_index`` of the nearest object closer
             than R, or :attr:`no_mobj`.
         """
-        pairs = list(mobjs)
-        offset = self.nearest_offset(agent, (cell for cell, _ in pairs))
-        if offset is None:
+        rank = self._rank
+        best = len(rank)
+        nearest: tuple[Cell, Cell] | None = None
+        for cell, move in mobjs:
+            offset = (cell[0] - agent[0], cell[1] - agent[1])
+            place = rank.get(offset, best)  # as nearest_offset: the first of the nearest
+            if place < best:
+                best, nearest = place, (offset, move)
+        if nearest is None:
             return self.no_mobj
-        target = (agent[0] + offset[0], agent[1] + offset[1])
-        displacement = next(move for cell, move in pairs if tuple(cell) == target)
-        return self.mobj_state_of(offset, displacement)
+        return self.mobj_state_of(*nearest)
 
     def mobj_state_of(self, offset: Cell, displacement: Cell) -> int:
         """``avoid_mobj`` state of an object at ``offset`` (in range) moving by ``displacement``."""
@@ -245,10 +253,13 @@ def displacement_index(displacement: Cell) -> int:
     Raises:
         ValueError: If it is not a king move.
     """
-    try:
-        return DISPLACEMENTS.index((int(displacement[0]), int(displacement[1])))
-    except ValueError:
-        raise ValueError(f"displacement {displacement} is not a king move") from None
+    index = _DISPLACEMENT_INDEX.get((displacement[0], displacement[1]))
+    if index is None:
+        raise ValueError(f"displacement {displacement} is not a king move")
+    return index
+
+
+_DISPLACEMENT_INDEX = {move: i for i, move in enumerate(DISPLACEMENTS)}
 
 
 def energy_state(energy: int, max_energy: int) -> int:
