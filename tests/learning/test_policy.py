@@ -67,7 +67,8 @@ def test_the_compiled_and_the_plain_tie_rule_agree():
         fast, slow = np.zeros(9, dtype=np.int64), [0] * 9
         count = compiled(row, TIE_TOLERANCE, fast)
         assert count == policy.collect_ties(row.tolist(), TIE_TOLERANCE, slow)
-        assert fast[:count].tolist() == slow[:count] == best_actions(row).tolist()
+        assert fast[:count].tolist() == slow[:count] == policy.tied_actions(row.tolist())
+        assert best_actions(row).tolist() == slow[:count]
 
 
 def test_a_tie_mask_marks_the_ties_of_every_row():

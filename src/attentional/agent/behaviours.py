@@ -138,17 +138,8 @@ class Behaviour:
         return ctx.percept.cell[0] + d_row, ctx.percept.cell[1] + d_col
 
 
-def _static_novelty(ctx: StepContext, kind: CellKind) -> float:
-    """S-AI of a static class: 1 when an object of it in range is seen for the first time."""
-    return novelty_of_static(seen_before=not ctx.percept.new_static[kind])
-
-
 # Read as module names every step (an enum member read from its class costs several times as much).
 _PLUS, _SOBJ, _MINUS = CellKind.PLUS, CellKind.SOBJ, CellKind.MINUS
-
-
-def _moving_novelty(ctx: StepContext) -> float:
-    return ctx.percept.moving_novelty
 
 
 class Goto(Behaviour):
@@ -167,7 +158,7 @@ class Goto(Behaviour):
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: the route planner's surprise at the moving objects in range."""
-        return _moving_novelty(ctx), 0.0
+        return ctx.percept.moving_novelty, 0.0
 
 
 class Dock(Behaviour):
@@ -262,7 +253,7 @@ class CollectPlus(Behaviour):
                     nearest = (d, c)
             if nearest is not None:
                 self.plus = nearest[1]
-        sensory = _static_novelty(ctx, _PLUS)
+        sensory = novelty_of_static(seen_before=not ctx.percept.new_static[_PLUS])
         if self.plus is None:
             return sensory, 0.0
         return sensory, opportunity_of_plus(distance(percept.cell, self.plus), reach)
@@ -304,7 +295,7 @@ class AvoidMobj(Behaviour):
                 ),
                 default=0.0,
             )
-        return _moving_novelty(ctx), motor
+        return ctx.percept.moving_novelty, motor
 
 
 class AvoidSobj(Behaviour):
@@ -322,7 +313,7 @@ class AvoidSobj(Behaviour):
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: a never-seen SObj in range; M-AI: 1 if ``c'`` is an SObj or off the grid."""
-        sensory = _static_novelty(ctx, _SOBJ)
+        sensory = novelty_of_static(seen_before=not ctx.percept.new_static[_SOBJ])
         intended = ctx.intended
         motor = 1.0 if intended is not None and ctx.layout.is_blocked(intended) else 0.0
         return sensory, motor
@@ -343,7 +334,7 @@ class AvoidMinus(Behaviour):
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: a never-seen Obj- in range; M-AI: 1 if ``c'`` is an Obj-."""
-        sensory = _static_novelty(ctx, _MINUS)
+        sensory = novelty_of_static(seen_before=not ctx.percept.new_static[_MINUS])
         intended = ctx.intended
         motor = (
             1.0

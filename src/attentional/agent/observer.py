@@ -87,7 +87,7 @@ class Percept:
             if obj.in_range and obj.novelty > novelty:
                 novelty = obj.novelty
         self.moving_novelty = novelty
-        self.predicted = frozenset(obj.predicted_next for obj in self.moving)
+        self.predicted = frozenset([obj.predicted_next for obj in self.moving])
 
     @property
     def prediction_errors(self) -> tuple[float, ...]:
@@ -142,14 +142,14 @@ class Observer:
             raise ValueError(f"fm_learning is {self.learning!r}, not one of {get_args(FmLearning)}")
         self._charged = {cell: True for cell in self.layout.plus_cells}
         self._charged_plus = frozenset(self._charged)
-        # Per grid row, the sorted columns of its static objects (a window is a few row slices).
-        self._static_columns: list[list[int]] = [[] for _ in range(self.layout.num_rows)]
+        # Per grid row, the sorted columns of its static objects not seen yet this session (a
+        # window is a few row slices; an object leaves its row's list when first seen).
+        self._unseen_columns: list[list[int]] = [[] for _ in range(self.layout.num_rows)]
         for kind in _STATIC_KINDS:
             for r, c in self.layout.cells_of(kind):
-                self._static_columns[r].append(c)
-        for columns in self._static_columns:
+                self._unseen_columns[r].append(c)
+        for columns in self._unseen_columns:
             columns.sort()
-        self._seen: set[Cell] = set()
         self._all_seen_from: set[Cell] = set()
 
     def observe(self, observation: dict[str, Any]) -> Percept:
@@ -204,19 +204,22 @@ class Observer:
         new_static: dict[CellKind, tuple[Cell, ...]] = dict.fromkeys(_STATIC_KINDS, ())
         if here not in self._all_seen_from:
             for r in range(max(0, row - radius), min(self.layout.num_rows, row + radius + 1)):
-                columns = self._static_columns[r]
+                columns = self._unseen_columns[r]
+                if not columns:
+                    continue
                 first = bisect_left(columns, col - radius)
-                for c in columns[first : bisect_right(columns, col + radius, first)]:
-                    if (r, c) in self._seen:
-                        continue
-                    self._seen.add((r, c))
-                    if max(abs(r - row), abs(c - col)) <= reach:
+                last = bisect_right(columns, col + radius, first)
+                if first == last:
+                    continue
+                for c in columns[first:last]:
+                    if -reach <= r - row <= reach and -reach <= c - col <= reach:
                         kind = self.layout.kind_at((r, c))
                         new_static[kind] = (*new_static[kind], (r, c))
+                del columns[first:last]
             self._all_seen_from.add(here)
         for cell, was_charged in self._charged.items():
             d_row, d_col = cell[0] - row, cell[1] - col
-            if abs(d_row) <= radius and abs(d_col) <= radius:
+            if -radius <= d_row <= radius and -radius <= d_col <= radius:
                 seen_class = int(window[d_row + radius, d_col + radius])
                 if seen_class != ObservedClass.MOBJ and was_charged != (
                     seen_class == ObservedClass.PLUS

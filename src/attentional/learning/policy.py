@@ -7,12 +7,13 @@ drawn only when there is more than one. A fixed tie order would bias every
 route of an exact map (king moves have many equal-length paths) and, for a
 learning map whose unexplored cells are all 0, pick STAY everywhere.
 
-:func:`collect_ties` is the rule's one definition; every greedy choice of
-the project goes through it: the Q-learning kernel and its plain-Python
-twin, the quality walks, the value-map pictures and the agent's route
-planning. It is written in the subset of Python that numba compiles, so
-numba kernels call its compiled version (:func:`compiled`) and plain Python
-calls it as it is, over lists as well as arrays. Among ``count`` ties, a
+:func:`collect_ties` is the rule's definition; every greedy choice of the
+project goes through it: the Q-learning kernel and its plain-Python twin,
+the quality walks, the value-map pictures and the agent's route planning.
+It is written in the subset of Python that numba compiles, so numba
+kernels call its compiled version (:func:`compiled`); plain Python calls
+:func:`tied_actions`, the same rule in Python's own terms, which a test
+pins to it. Among ``count`` ties, a
 kernel that draws uniforms ``u`` in [0, 1) takes the ``int(u * count)``-th;
 Python code with a ``Generator`` takes the ``rng.integers(count)``-th
 (:func:`random_tie`). This module imports numba only when a compiled
@@ -70,12 +71,16 @@ def compiled(function: Callable[..., Any]) -> Any:
 def tied_actions(values: Sequence[float], tolerance: float = TIE_TOLERANCE) -> list[int]:
     """Indices of the actions within ``tolerance`` of the best, in increasing order.
 
+    :func:`collect_ties` in plain Python's own terms (``max`` and a comprehension: the
+    agent asks at every step, and an index loop costs it several times as much); a
+    test pins the two to each other.
+
     Args:
         values: One state's row of a Q table, ``(A,)``, as a list (or an array, more slowly).
         tolerance: How close to the best counts as a tie.
     """
-    ties = [0] * len(values)
-    return ties[: collect_ties(values, tolerance, ties)]
+    threshold = max(values) - tolerance
+    return [action for action, value in enumerate(values) if value >= threshold]
 
 
 def best_actions(values: np.ndarray, tolerance: float = TIE_TOLERANCE) -> np.ndarray:
