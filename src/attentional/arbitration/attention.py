@@ -116,6 +116,7 @@ def _reason(winner: Goal | None, candidates: list[Goal]) -> str:
         return "no goal asked for the motor"
     if len(candidates) == 1:
         return "the only goal asking"
-    if any(goal is not winner and goal.priority == winner.priority for goal in candidates):
-        return "tie order"
+    for goal in candidates:
+        if goal is not winner and goal.priority == winner.priority:
+            return "tie order"
     return "highest priority"
