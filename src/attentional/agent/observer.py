@@ -208,14 +208,14 @@ class Observer:
                 if not columns:
                     continue
                 first = bisect_left(columns, col - radius)
-                last = bisect_right(columns, col + radius, first)
-                if first == last:
+                end = bisect_right(columns, col + radius, first)
+                if first == end:
                     continue
-                for c in columns[first:last]:
+                for c in columns[first:end]:
                     if -reach <= r - row <= reach and -reach <= c - col <= reach:
                         kind = self.layout.kind_at((r, c))
                         new_static[kind] = (*new_static[kind], (r, c))
-                del columns[first:last]
+                del columns[first:end]
             self._all_seen_from.add(here)
         for cell, was_charged in self._charged.items():
             d_row, d_col = cell[0] - row, cell[1] - col
