@@ -288,13 +288,11 @@ class AvoidMobj(Behaviour):
         intended = ctx.intended
         # Off the grid too: a bump leaves the robot where an MObj may still run into it.
         if intended is not None and not _is_terminal(ctx, intended):
-            motor = max(
-                (
-                    danger_of_moving(intended, obj.predicted_next, ctx.config.attention_range)
-                    for obj in ctx.percept.moving
-                ),
-                default=0.0,
-            )
+            reach = ctx.config.attention_range
+            for obj in ctx.percept.moving:
+                danger = danger_of_moving(intended, obj.predicted_next, reach)
+                if danger > motor:
+                    motor = danger
         return ctx.percept.moving_novelty, motor
 
 

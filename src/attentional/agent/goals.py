@@ -291,7 +291,10 @@ class SelectorGoal(Goal):
         """
         kept = self.chosen
         if kept is None or kept.is_finished or not kept.contributing:
-            if not any([child.contributing for child in self.children]):
+            for child in self.children:
+                if child.contributing:
+                    break
+            else:  # none contributes
                 return self.children[0], None
             kept = max(self.children, key=_priority_of)
         return kept, kept

@@ -83,11 +83,13 @@ class Percept:
     def __post_init__(self) -> None:
         # Every goal reads these each step: worked out once, here.
         novelty = 0.0
+        predicted = []
         for obj in self.moving:
+            predicted.append(obj.predicted_next)
             if obj.in_range and obj.novelty > novelty:
                 novelty = obj.novelty
         self.moving_novelty = novelty
-        self.predicted = frozenset([obj.predicted_next for obj in self.moving])
+        self.predicted = frozenset(predicted)
 
     @property
     def prediction_errors(self) -> tuple[float, ...]:
@@ -192,12 +194,12 @@ class Observer:
             self.models.learn(*transition)
 
         moving: list[TrackedObject] = []
+        self._tracked = tracked = {}
         for object_id, cell, last, novelty, in_range, error in now:
             predicted_next = self.models.model(object_id).predict(cell, last)
-            moving.append(
-                TrackedObject(object_id, cell, last, predicted_next, novelty, in_range, error)
-            )
-        self._tracked = {obj.id: obj for obj in moving}
+            obj = TrackedObject(object_id, cell, last, predicted_next, novelty, in_range, error)
+            moving.append(obj)
+            tracked[object_id] = obj
 
         # Static objects seen for the first time. Once every static object around a
         # cell has been seen, the cell is skipped for the rest of the session.

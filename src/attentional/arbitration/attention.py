@@ -47,14 +47,14 @@ class AttentionRule(ArbitrationRule):
     name = "attention"
 
     def __init__(self) -> None:
-        self.suspended: set[str] = set()
-        """Top-level goals held by commitment."""
+        self.suspended: frozenset[str] = frozenset()
+        """Top-level goals held by commitment (a new set when it changes: decisions keep theirs)."""
         self.episodes = PowerEpisodes()
         """Switches and Power Monitor episodes (SPEC 3.4)."""
 
     def reset(self) -> None:
         """No goal suspended, no episode open."""
-        self.suspended = set()
+        self.suspended = frozenset()
         self.episodes.reset()
 
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
@@ -65,7 +65,7 @@ class AttentionRule(ArbitrationRule):
             and commitment.suspends in self.suspended
             and holds(tree.commitment_until, ctx.situation)
         ):
-            self.suspended.discard(commitment.suspends)
+            self.suspended = self.suspended - {commitment.suspends}
 
         # Without the avoid goals: c' and the guide for ties in avoid maps (SPEC 3.3, 3.4).
         for goal in tree.plain:
@@ -98,10 +98,9 @@ class AttentionRule(ArbitrationRule):
         gripper = gripper_winner(tree)
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
         if switched and commitment is not None and ctx.config.commitment:
-            self.suspended.add(commitment.suspends)
+            self.suspended = self.suspended | {commitment.suspends}
         reason = _reason(winner, candidates)
-        held = frozenset(self.suspended)
-        return decision_of(ctx, motor, winner, leaf, gripper, switched, held, reason)
+        return decision_of(ctx, motor, winner, leaf, gripper, switched, self.suspended, reason)
 
     def _candidates(self, goals: list[Goal]) -> list[Goal]:
         candidates = []

@@ -210,11 +210,15 @@ def gripper_winner(tree: GoalsTree) -> tuple[Goal | None, LeafGoal | None]:
     Among the top-level goals whose current leaf acts on the gripper, the highest
     priority wins (ties in the tree's tie order). Returns the goal and its leaf.
     """
-    leaves = {goal.id: gripper_leaf_of(goal) for goal in tree.with_gripper}
-    goal = highest_priority(
-        [goal for goal in tree.with_gripper if leaves[goal.id] is not None], tree.tie_rank
-    )
-    return goal, leaves[goal.id] if goal is not None else None
+    asking: list[Goal] = []
+    leaves: list[LeafGoal] = []
+    for goal in tree.with_gripper:
+        leaf = gripper_leaf_of(goal)
+        if leaf is not None:
+            asking.append(goal)
+            leaves.append(leaf)
+    winner = highest_priority(asking, tree.tie_rank)
+    return winner, leaves[asking.index(winner)] if winner is not None else None
 
 
 def highest_priority(candidates: list[Goal], tie_rank: dict[str, int]) -> Goal | None:
