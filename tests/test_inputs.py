@@ -1,11 +1,15 @@
-"""The one reader of pydantic faults: FILE:LINE:COL: where: what."""
+"""The one reader of pydantic faults (FILE:LINE:COL: where: what), and of a user's bytes."""
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import pytest
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from attentional.inputs import validation_error
+from attentional.errors import InputError
+from attentional.inputs import read_bytes, validation_error
 
 
 class Inner(BaseModel):
@@ -73,3 +77,17 @@ def test_a_prefix_places_a_table_validated_alone():
 def test_a_fault_in_an_overridden_field_names_the_override():
     fault = _fault({"inner": {"rate": 2.0}}, text="", overrides=["inner.rate=2.0"])
     assert fault == "--set inner.rate=2.0: inner.rate: Input should be less than or equal to 1"
+
+
+def test_read_bytes_reads_a_regular_file_whole_and_refuses_the_rest(tmp_path: Path) -> None:
+    blob = tmp_path / "blob.npz"
+    blob.write_bytes(b"\x00\x01binary\xff")
+    assert read_bytes(blob, "PPO policy") == b"\x00\x01binary\xff"
+    with pytest.raises(InputError, match=r"blob.npz: the PPO policy file is larger than 5 bytes"):
+        read_bytes(blob, "PPO policy", max_bytes=5)
+    with pytest.raises(InputError, match=r"gone.npz: no such PPO policy file$"):
+        read_bytes(tmp_path / "gone.npz", "PPO policy")
+    pipe = tmp_path / "pipe.npz"
+    os.mkfifo(pipe)  # opening it would wait for a writer: it is refused before
+    with pytest.raises(InputError, match=r"pipe.npz: cannot read the PPO policy: not a regular"):
+        read_bytes(pipe, "PPO policy")

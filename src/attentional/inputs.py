@@ -60,6 +60,15 @@ def read_json(path: str | Path, what: str, max_bytes: int = MAX_JSON_BYTES) -> A
         raise
     except OSError as error:
         raise InputError(path, f"cannot read the {what}: {error.strerror or error}") from None
+    return parse_json(raw, path, what, max_bytes)
+
+
+def parse_json(raw: bytes, path: str | Path, what: str, max_bytes: int = MAX_JSON_BYTES) -> Any:
+    """:func:`read_json` of a file's bytes already read (``path`` names it in errors).
+
+    Raises:
+        InputError: For more than ``max_bytes``, not UTF-8, not JSON, too deep, or a constant.
+    """
     if len(raw) > max_bytes:
         raise InputError(path, f"the {what} is larger than {max_bytes} bytes")
     try:
@@ -214,24 +223,8 @@ def read_text_prefix(
     Raises:
         InputError: As :func:`read_text` does, except for the size.
     """
-    name = str(path)
     source = printable_path(path)
-    if "\0" in name:
-        raise InputError(source, f"the {what} file's path holds a NUL byte")
-    try:
-        status = os.stat(name)
-        if not stat.S_ISREG(status.st_mode):
-            kind = "a folder, " if stat.S_ISDIR(status.st_mode) else ""
-            raise InputError(source, f"cannot read the {what}: {kind}not a regular file")
-        with open(name, "rb") as handle:
-            data = handle.read(max_bytes + 1)
-    except FileNotFoundError:
-        broken = " (a symbolic link to a missing file)" if os.path.islink(name) else ""
-        raise InputError(source, (missing or f"no such {what} file") + broken) from None
-    except OSError as error:
-        if error.errno == errno.ELOOP:
-            raise InputError(source, f"cannot read the {what}: a symbolic link loop") from None
-        raise InputError(source, f"cannot read the {what}: {error.strerror or error}") from None
+    data = _read_at_most(path, what, missing, max_bytes + 1)
     is_complete = len(data) <= max_bytes
     if not is_complete:
         data = data[: data.rfind(b"\n", 0, max_bytes) + 1]
@@ -244,6 +237,44 @@ def read_text_prefix(
             f"cannot read the {what}: not UTF-8 text (byte 0x{data[error.start]:02x}"
             f" at offset {error.start})",
         ) from None
+
+
+def read_bytes(
+    path: str | Path, what: str, missing: str | None = None, max_bytes: int = MAX_INPUT_BYTES
+) -> bytes:
+    """The bytes of a user's file, with the checks of :func:`read_text` but for UTF-8.
+
+    Raises:
+        InputError: If it is missing, not a regular file, a loop of symbolic links,
+            unreadable or larger than ``max_bytes``.
+    """
+    data = _read_at_most(path, what, missing, max_bytes + 1)
+    if len(data) > max_bytes:
+        raise InputError(printable_path(path), f"the {what} file is larger than {max_bytes} bytes")
+    return data
+
+
+def _read_at_most(path: str | Path, what: str, missing: str | None, limit: int) -> bytes:
+    """At most ``limit`` bytes of a regular file, every failure one :class:`InputError`."""
+    name = str(path)
+    source = printable_path(path)
+    if "\0" in name:
+        raise InputError(source, f"the {what} file's path holds a NUL byte")
+    try:
+        # Looked at before it is opened: opening a pipe would wait for a writer.
+        status = os.stat(name)
+        if not stat.S_ISREG(status.st_mode):
+            kind = "a folder, " if stat.S_ISDIR(status.st_mode) else ""
+            raise InputError(source, f"cannot read the {what}: {kind}not a regular file")
+        with open(name, "rb") as handle:
+            return handle.read(limit)
+    except FileNotFoundError:
+        broken = " (a symbolic link to a missing file)" if os.path.islink(name) else ""
+        raise InputError(source, (missing or f"no such {what} file") + broken) from None
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            raise InputError(source, f"cannot read the {what}: a symbolic link loop") from None
+        raise InputError(source, f"cannot read the {what}: {error.strerror or error}") from None
 
 
 def printable_path(path: str | Path) -> str:

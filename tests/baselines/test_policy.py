@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import shutil
 from pathlib import Path
 
 import gymnasium as gym
@@ -11,7 +13,12 @@ import pytest
 
 from attentional import ENV_ID
 from attentional.baselines.agent import PpoAgent
-from attentional.baselines.policy import input_space, load_policy, policy_input
+from attentional.baselines.policy import (
+    input_space,
+    load_policy,
+    policy_input,
+    read_policy_files,
+)
 from attentional.errors import InputError
 from attentional.experiments.session import run_session
 from attentional.world.config import WorldConfig
@@ -94,3 +101,19 @@ def test_no_sidecar_is_one_clear_error(lane, tmp_path):
     (tmp_path / "ppo.json").unlink()
     with pytest.raises(InputError, match=r"ppo\.json: no such file"):
         load_policy(Path(path))
+
+
+def test_a_policy_given_as_bytes_is_checked_as_its_files_are(lane, tmp_path):
+    path = east_then_west(tmp_path / "driver", lane)
+    given = read_policy_files(path.parent)  # the folder names the same two files
+    assert given.path == path
+    shutil.rmtree(tmp_path / "driver")  # a node has no copy
+    from_bytes = load_policy("elsewhere", lane, WorldConfig(), given)
+    assert from_bytes.counts == (9, 3) and from_bytes.info["layout"] == "lane"
+    with pytest.raises(InputError, match=rf"{path}: was trained on layout 'lane', not on 'other'"):
+        load_policy(path, layout_of(SOBJ_LANE, "other"), given=given)
+    broken = dataclasses.replace(given, sidecar=b'{"format": 1, "steps": NaN}')
+    with pytest.raises(InputError, match=r"driver/ppo\.json: NaN is not a number JSON allows"):
+        load_policy(path, lane, given=broken)
+    with pytest.raises(InputError, match=r"driver/ppo\.npz: not a readable \.npz of arrays"):
+        load_policy(path, lane, given=dataclasses.replace(given, npz=b"PK\x03\x04 cut short"))

@@ -231,3 +231,43 @@ def test_a_node_acts_on_the_files_the_driver_read_not_on_its_own(tmp_path: Path)
     finally:
         simulation._PROVIDED.clear()
     assert there == here
+
+
+def test_a_node_acts_on_the_policy_the_driver_read_with_no_copy_of_its_own(
+    tmp_path: Path,
+) -> None:
+    from attentional.baselines.policy import PolicyFiles
+    from attentional.experiments import simulation
+    from attentional.experiments.config import load_config
+    from attentional.experiments.sweep.grid import SimulationTask
+    from attentional.experiments.sweep.ray_backend import simulate_given
+    from attentional.experiments.sweep.tasks import value_map_set
+    from attentional.world.layout import load_layout
+    from tests.agent.conftest import LANE
+    from tests.baselines.conftest import east_then_west
+
+    lane = tmp_path / "lane.txt"
+    lane.write_text(LANE, encoding="utf-8")
+    policy = east_then_west(tmp_path / "policy", load_layout(str(lane)))
+    settings = ["training.iterations=200", "training.snapshots=[]", "world.max_steps=60"]
+    named = [f"experiment.layout={lane}", f"experiment.ppo_policy={json.dumps(str(policy))}"]
+    config = load_config(None, [*named, "experiment.moving=0", *settings])
+    files = simulation.input_files(config)
+    given = files[str(policy)]
+    assert isinstance(given, PolicyFiles)
+    assert (given.path, given.npz) == (policy, policy.read_bytes())
+    assert given.sidecar == (policy.parent / "ppo.json").read_bytes()
+    spec = value_map_set(config, 200, 0, (200,))
+    maps = spec.make()
+    task = SimulationTask(0, 0, 0, 0)
+    here = simulate_given({}, config, 200, task, spec.key, maps)
+    assert here["session"]["steps"] == 60  # the hand-made policy walks E then W, never done
+    policy.unlink()  # the node has neither file ...
+    (policy.parent / "ppo.json").unlink()
+    with pytest.raises(InputError, match="no such file"):
+        simulate_given({}, config, 200, task, spec.key, maps)
+    try:
+        there = simulate_given(files, config, 200, task, spec.key, maps)  # ... nor needs them
+    finally:
+        simulation._PROVIDED.clear()
+    assert there == here

@@ -27,6 +27,7 @@ inside and is never written or read here.
 from __future__ import annotations
 
 import hashlib
+import io
 import re
 import zipfile
 from dataclasses import dataclass, field
@@ -37,7 +38,7 @@ import numpy as np
 from gymnasium import spaces
 
 from attentional.errors import InputError
-from attentional.inputs import read_json
+from attentional.inputs import parse_json, read_bytes, read_json
 from attentional.io import atomic_path, write_json_atomic
 from attentional.world.config import WorldConfig
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
@@ -147,8 +148,50 @@ def save_policy(out: str | Path, arrays: dict[str, np.ndarray], info: dict[str, 
     return path
 
 
+@dataclass(frozen=True)
+class PolicyFiles:
+    """The bytes of a policy's ``ppo.npz`` and ``ppo.json``, read once.
+
+    A driver reads them and gives them to the nodes of a cluster with each task, so
+    that every node acts the policy it checked, whether or not the files are there.
+
+    Attributes:
+        path: The ``ppo.npz`` as the driver found it (it names both files in errors).
+        npz: Its bytes.
+        sidecar: The bytes of the ``ppo.json`` beside it.
+    """
+
+    path: Path
+    npz: bytes
+    sidecar: bytes
+
+
+def policy_paths(path: str | Path) -> tuple[Path, Path]:
+    """A policy's ``ppo.npz`` and ``ppo.json``, from the ``.npz`` or the folder holding it."""
+    path = Path(path)
+    npz = path / POLICY_FILE if path.is_dir() else path
+    return npz, npz.with_name(SIDECAR_FILE)
+
+
+def read_policy_files(path: str | Path) -> PolicyFiles:
+    """Both files of a policy, read as they are (:func:`load_policy` checks what they hold).
+
+    Raises:
+        InputError: If either is missing, not a regular file, unreadable or too large.
+    """
+    npz, sidecar = policy_paths(path)
+    return PolicyFiles(
+        npz,
+        read_bytes(npz, "PPO policy", "no such PPO policy file", MAX_POLICY_BYTES),
+        read_bytes(sidecar, "PPO policy sidecar", "no such file (written beside ppo.npz)"),
+    )
+
+
 def load_policy(
-    path: str | Path, layout: Layout | None = None, world: WorldConfig | None = None
+    path: str | Path,
+    layout: Layout | None = None,
+    world: WorldConfig | None = None,
+    given: PolicyFiles | None = None,
 ) -> PpoPolicy:
     """Read a policy written by :func:`save_policy` (its ``ppo.npz``, or the folder).
 
@@ -156,24 +199,28 @@ def load_policy(
         path: The ``.npz`` or the folder holding it and its ``ppo.json``.
         layout: If given, the policy must have been trained on this layout.
         world: If given, its sensor range and actions must be this world's.
+        given: The two files' bytes, read elsewhere (:func:`read_policy_files`): they are
+            checked and used instead of the files at ``path``.
 
     Raises:
         InputError: One line naming the file and what is wrong.
     """
-    path = Path(path)
-    npz = path / POLICY_FILE if path.is_dir() else path
-    sidecar = npz.with_name(SIDECAR_FILE)
-    try:
-        info = read_json(sidecar, "PPO policy sidecar")
-    except FileNotFoundError:
-        raise InputError(sidecar, "no such file (written beside ppo.npz)") from None
+    if given is not None:  # nothing is read here: the files may not be on this machine
+        npz, sidecar = given.path, given.path.with_name(SIDECAR_FILE)
+        info = parse_json(given.sidecar, sidecar, "PPO policy sidecar")
+    else:
+        npz, sidecar = policy_paths(path)
+        try:
+            info = read_json(sidecar, "PPO policy sidecar")
+        except FileNotFoundError:
+            raise InputError(sidecar, "no such file (written beside ppo.npz)") from None
     if not isinstance(info, dict) or info.get("format") != FORMAT:
         raise InputError(sidecar, f"not a PPO policy sidecar of format {FORMAT}")
     if layout is not None and info.get("layout_hash") != layout.content_hash():
         raise InputError(
             npz, f"was trained on layout {info.get('layout')!r}, not on {layout.name!r}"
         )
-    arrays = _read_arrays(npz)
+    arrays = _read_arrays(npz) if given is None else _arrays_of(given.npz, npz)
     hidden = []
     for index in sorted({int(m.group(1)) for m in map(_HIDDEN.match, arrays) if m}):
         prefix = f"mlp_extractor.policy_net.{index}"
@@ -196,10 +243,8 @@ def policy_digest(path: str | Path) -> str:
     Raises:
         InputError: If either cannot be read.
     """
-    path = Path(path)
-    npz = path / POLICY_FILE if path.is_dir() else path
     digest = hashlib.sha256()
-    for part in (npz, npz.with_name(SIDECAR_FILE)):
+    for part in policy_paths(path):
         try:
             digest.update(part.read_bytes())
         except OSError as error:
@@ -214,8 +259,19 @@ def _read_arrays(npz: Path) -> dict[str, np.ndarray]:
         raise InputError(npz, "no such PPO policy file") from None
     if size > MAX_POLICY_BYTES:
         raise InputError(npz, f"is {size} bytes, more than a PPO policy's {MAX_POLICY_BYTES}")
+    return _arrays_from(npz, npz)
+
+
+def _arrays_of(data: bytes, npz: Path) -> dict[str, np.ndarray]:
+    if len(data) > MAX_POLICY_BYTES:
+        raise InputError(npz, f"is {len(data)} bytes, more than a PPO policy's {MAX_POLICY_BYTES}")
+    return _arrays_from(io.BytesIO(data), npz)
+
+
+def _arrays_from(source: Path | io.BytesIO, npz: Path) -> dict[str, np.ndarray]:
+    """The finite float32 arrays of an ``.npz`` (a file or its bytes), ``npz`` named in errors."""
     try:
-        with np.load(npz, allow_pickle=False) as data:
+        with np.load(source, allow_pickle=False) as data:
             arrays = {name: np.asarray(data[name]) for name in data.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as error:
         raise InputError(npz, f"not a readable .npz of arrays ({error})") from None

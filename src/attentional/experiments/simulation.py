@@ -20,6 +20,7 @@ import numpy as np
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.tree import TreeSpec, load_tree, parse_tree
+from attentional.baselines.policy import PolicyFiles, load_policy, policy_digest, read_policy_files
 from attentional.errors import InputError
 from attentional.experiments.config import ExperimentConfig
 from attentional.experiments.metrics import (
@@ -73,27 +74,32 @@ ROW_MEASURES = (
 Stamp = tuple[int, int] | str | None
 """A cache key of a file named by a config: when and how big it is, or its given text."""
 
-_PROVIDED: dict[str, str] = {}
-"""Contents of the layout and goals files named by this process's jobs, given with them."""
+InputFiles = dict[str, str | PolicyFiles]
+"""The files a config names, by the path it names them with: a text, or a policy's two files."""
+
+_PROVIDED: InputFiles = {}
+"""The layout, goals and PPO policy files named by this process's jobs, given with them."""
 
 
-def input_files(config: ExperimentConfig) -> dict[str, str]:
-    """The layout and goals-tree files ``config`` names, read here: ``{path: text}``.
+def input_files(config: ExperimentConfig) -> InputFiles:
+    """The layout, goals-tree and PPO policy files ``config`` names, read here, by path.
 
     A shipped name or a generated layout is no file and is left out. A worker on
     another machine is given them (:func:`provide_inputs`), so it acts on what this
     process checked, whether or not the files are there.
     """
-    files: dict[str, str] = {}
+    files: InputFiles = {}
     layout = config.experiment.layout
     if layout not in shipped_layouts() and not layout.startswith(GENERATED_PREFIX):
         files[layout] = read_text(layout, "layout")
     if config.experiment.goals is not None:
         files[config.experiment.goals] = read_text(config.experiment.goals, "goals tree")
+    if config.experiment.ppo_policy is not None:
+        files[config.experiment.ppo_policy] = read_policy_files(config.experiment.ppo_policy)
     return files
 
 
-def provide_inputs(files: dict[str, str]) -> None:
+def provide_inputs(files: InputFiles) -> None:
     """Use these contents for these paths in this process, instead of reading the files."""
     _PROVIDED.update(files)
 
@@ -102,8 +108,9 @@ def _stamp(ref: str | None) -> Stamp:
     """A cache key of a named file that sees edits: its given text, or its time and size."""
     if ref is None:
         return None
-    if ref in _PROVIDED:
-        return _PROVIDED[ref]
+    given = _PROVIDED.get(ref)
+    if isinstance(given, str):
+        return given
     try:
         status = Path(ref).stat()
     except OSError:
@@ -193,8 +200,6 @@ def input_digest(config: ExperimentConfig) -> dict[str, str]:
         "goals": hashlib.sha256(tree.model_dump_json().encode("utf-8")).hexdigest(),
     }
     if config.experiment.ppo_policy is not None:
-        from attentional.baselines.policy import policy_digest
-
         digest["ppo_policy"] = policy_digest(config.experiment.ppo_policy)
     return digest
 
@@ -353,9 +358,11 @@ def _agent(
     if config.experiment.ppo_policy is None:
         return AttentionalAgent(layout, value_maps, seed=seed, **kwargs)
     from attentional.baselines.agent import PpoAgent
-    from attentional.baselines.policy import load_policy
 
-    policy = load_policy(config.experiment.ppo_policy, layout, config.world)
+    path = config.experiment.ppo_policy
+    given = _PROVIDED.get(path)
+    files = given if isinstance(given, PolicyFiles) else None
+    policy = load_policy(path, layout, config.world, files)
     return PpoAgent(layout, value_maps, policy, seed=seed, **kwargs)
 
 
@@ -389,6 +396,4 @@ def check_inputs(config: ExperimentConfig) -> None:
                 "experiment.value_map_factors", f"no value map {name!r} (known: {', '.join(names)})"
             )
     if config.experiment.ppo_policy is not None:
-        from attentional.baselines.policy import load_policy
-
         load_policy(config.experiment.ppo_policy, layout, config.world)

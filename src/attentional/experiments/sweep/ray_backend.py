@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from attentional.errors import AttentionalError, InputError, RunFailed
-from attentional.experiments.simulation import input_files, provide_inputs
+from attentional.experiments.simulation import InputFiles, input_files, provide_inputs
 from attentional.experiments.sweep.backends import IN_FLIGHT_PER_WORKER, Done, Job
 from attentional.experiments.sweep.tasks import ValueMapSet, load_set, set_path, simulate
 from attentional.experiments.workers import set_parent_death_signal
@@ -31,9 +31,9 @@ class RayBackend:
     """Tasks on a Ray cluster: a local one with ``workers`` CPUs, or ``address``'s.
 
     Value-map sets go through Ray's object store: each is made by one task, and the
-    simulations that use it take it from there. The layout and goals files a config
-    names go with its tasks (read once by the driver), so the nodes of an existing
-    cluster need only the same version of this package installed.
+    simulations that use it take it from there. The layout, goals and PPO policy files
+    a config names go with its tasks (read once by the driver), so the nodes of an
+    existing cluster need only the same version of this package installed.
 
     Without ``address``, the local Ray is a head of its own (``ray start --head
     --block`` on a free loopback port, in a session of its own) that Linux stops
@@ -85,13 +85,14 @@ class RayBackend:
         left = dict(uses)
         sets: dict[str, Any] = {}
         pending: dict[Any, Job] = {}
-        files: dict[tuple[str, str | None], Any] = {}  # each layout and goals file, in the store
+        files: dict[tuple[str, str | None, str | None], Any] = {}  # the files named, in the store
         while True:
             while len(pending) < window:
                 job = next(jobs, None)
                 if job is None:
                     break
-                named = (job.config.experiment.layout, job.config.experiment.goals)
+                experiment = job.config.experiment
+                named = (experiment.layout, experiment.goals, experiment.ppo_policy)
                 if named not in files:
                     files[named] = self._ray.put(input_files(job.config))
                 given = files[named]
@@ -247,13 +248,13 @@ def _stop_head(head: subprocess.Popen[str]) -> None:
         head.wait(timeout=5)
 
 
-def _make_set(files: dict[str, str], spec: ValueMapSet) -> Any:
+def _make_set(files: InputFiles, spec: ValueMapSet) -> Any:
     provide_inputs(files)
     return spec.make()
 
 
-def simulate_given(files: dict[str, str], *args: Any) -> dict[str, Any]:
-    """A simulation on a node, with the driver's layout and goals files given to it."""
+def simulate_given(files: InputFiles, *args: Any) -> dict[str, Any]:
+    """A simulation on a node, with the driver's layout, goals and policy files given to it."""
     provide_inputs(files)
     return simulate(*args)
 
