@@ -50,7 +50,7 @@ def test_a_field_fault_names_its_file_line_column_and_path():
 def test_an_unknown_key_is_placed_too():
     text = "count = 1\nsurprise = 3\n"
     assert _fault({"count": 1, "surprise": 3}, text=text) == (
-        "x.toml:2:12: surprise: Extra inputs are not permitted"
+        "x.toml:2:12: surprise: unknown field"
     )
 
 

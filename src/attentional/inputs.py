@@ -317,6 +317,17 @@ def _toml_error_position(error: str, text: str) -> tuple[str, int | None, int | 
 _FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\.\w+)*")
 
 
+def fault_message(fault: Any) -> str:
+    """What a pydantic fault (an item of ``errors()``) says, in this project's words.
+
+    A validator's message without pydantic's "Value error, "; a key the model does not
+    have is an "unknown field" (pydantic: "Extra inputs are not permitted").
+    """
+    if fault["type"] == "extra_forbidden":
+        return "unknown field"
+    return str(fault["msg"]).removeprefix("Value error, ")
+
+
 def validation_error(
     error: ValidationError,
     source: str | Path,
@@ -342,7 +353,7 @@ def validation_error(
     """
     first = error.errors()[0]
     loc: tuple[str | int, ...] = (*prefix, *first["loc"])
-    message = str(first["msg"]).removeprefix("Value error, ")
+    message = fault_message(first)
     named, found, rest = message.partition(": ")
     if not first["loc"] and found and _FIELD_PATH.fullmatch(named):
         loc = (*prefix, *(int(part) if part.isdigit() else part for part in named.split(".")))

@@ -159,7 +159,7 @@ BAD_INPUTS = [
     (["--layout", "{tmp}/nope.txt"], "{tmp}/nope.txt: no such layout file"),
     (["--layout", "{tmp}/ragged.txt"], "{tmp}/ragged.txt:2:4: ragged rows"),
     (["--config", "{tmp}/bad.toml"], "{tmp}/bad.toml:1:11: epsilon:"),
-    (["--config", "{tmp}/unknown.toml"], "{tmp}/unknown.toml:1:11: epsilom: Extra inputs"),
+    (["--config", "{tmp}/unknown.toml"], "{tmp}/unknown.toml:1:11: epsilom: unknown field"),
     (["--config", "{tmp}/broken.toml"], "{tmp}/broken.toml:1:11: invalid TOML"),
     (["--config", "{tmp}/events.toml"], "energy_p_minus + energy_p_plus must not exceed 1"),
     (["--out", "{tmp}/a-file"], "{tmp}/a-file: --out is not a folder"),

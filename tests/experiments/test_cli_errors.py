@@ -27,8 +27,8 @@ def out(tmp_path: Path) -> Path:
 @pytest.mark.parametrize(
     ("text", "where", "what"),
     [
-        ("[world]\nmax_step = 10\n", "2:12", "world.max_step: Extra inputs are not permitted"),
-        ("[wrld]\nmax_steps = 10\n", "1:1", "wrld: Extra inputs are not permitted"),
+        ("[world]\nmax_step = 10\n", "2:12", "world.max_step: unknown field"),
+        ("[wrld]\nmax_steps = 10\n", "1:1", "wrld: unknown field"),
         (
             '[world]\nmax_steps = "many"\n',
             "2:13",
@@ -72,7 +72,7 @@ def test_a_missing_config_file(
     ("override", "what"),
     [
         ("wrld.max_steps=3", "unknown section 'wrld'"),
-        ("world.max_step=3", "world.max_step: Extra inputs are not permitted"),
+        ("world.max_step=3", "world.max_step: unknown field"),
         ("world.max_steps=abc", "world.max_steps: Input should be a valid integer"),
         ("world.max_steps=-1", "world.max_steps: Input should be greater than 0"),
         ("agent.commitment=maybe", "agent.commitment: Input should be a valid boolean"),

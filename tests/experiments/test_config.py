@@ -36,8 +36,8 @@ def test_an_experiment_config_gives_its_training_and_world(tmp_path):
     ("text", "message"),
     [
         ("epsilon = 2.0\n", "config.toml:1:11: epsilon: Input should be less than or equal to 1"),
-        ("[training]\nepsilom = 1\n", "config.toml:2:11: training.epsilom: Extra inputs"),
-        ("[agent]\ncommitmant = false\n", "config.toml:2:14: agent.commitmant: Extra inputs"),
+        ("[training]\nepsilom = 1\n", "config.toml:2:11: training.epsilom: unknown field"),
+        ("[agent]\ncommitmant = false\n", "config.toml:2:14: agent.commitmant: unknown field"),
         ("[world]\nconnectivity = 6\n", "config.toml:2:16: world.connectivity: Input should be"),
     ],
     ids=["bare field", "training section", "agent section is checked too", "world section"],

@@ -166,7 +166,7 @@ def test_bad_sidecars(saved):
     json_path.write_text(json.dumps({**good, "iterations": "many"}))
     assert f"{json_path}: iterations: " in _error(saved[1])
     json_path.write_text(json.dumps({**good, "surprise": 1}))
-    assert f"{json_path}: surprise: Extra inputs" in _error(saved[1])
+    assert f"{json_path}: surprise: unknown field" in _error(saved[1])
     json_path.write_text(json.dumps([1, 2]))
     assert _error(saved[1]) == f"{json_path}: not a value-map sidecar (a JSON object of fields)"
 

@@ -133,7 +133,7 @@ def test_invalid_toml_value() -> None:
 
 def test_unknown_top_level_key() -> None:
     error = error_of('layout = "fig2"\nspeed = 3\n')
-    assert str(error) == "s.toml:2:9: speed: Extra inputs are not permitted"
+    assert str(error) == "s.toml:2:9: speed: unknown field"
 
 
 def test_unknown_key_in_a_moving_object() -> None:
@@ -142,7 +142,7 @@ def test_unknown_key_in_a_moving_object() -> None:
         "speed = 2\n"
     )
     error = error_of(text)
-    assert str(error) == "s.toml:7:9: moving.0.speed: Extra inputs are not permitted"
+    assert str(error) == "s.toml:7:9: moving.0.speed: unknown field"
 
 
 def test_unknown_key_in_the_second_moving_object() -> None:
@@ -151,7 +151,7 @@ def test_unknown_key_in_the_second_moving_object() -> None:
         '\n[[moving]]\nkind = "loop"\ntop_left = [1, 1]\nbottom_right = [3, 3]\nclock = 1\n'
     )
     error = error_of(text)
-    assert str(error) == "s.toml:12:9: moving.1.clock: Extra inputs are not permitted"
+    assert str(error) == "s.toml:12:9: moving.1.clock: unknown field"
 
 
 def test_bad_kind() -> None:

@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from attentional.cli.tables import print_table
 from attentional.experiments.config import MAX_SIMULATIONS, SEED_MAX
 
 experiment_app = typer.Typer(help="Reproduce the paper's experiments.", no_args_is_help=True)
@@ -192,7 +193,7 @@ def fig3(
             _number(summary["collision_probability"][key], 2),
             _number(summary["collisions_per_1000_steps"][key], 2),
         )
-    console.print(table)
+    print_table(console, table)
     console.print(
         "ratio: mean over the n simulations of the exact maps' mean recharge-cycle length, over"
         " the same at this level (the paper's Fig. 3, pooled); mean of ratios: of the"
@@ -250,7 +251,7 @@ def forward_models(
                     for e in entries
                 ),
             )
-        console.print(table)
+        print_table(console, table)
     console.print(
         "columns: steps of experience before the counted session; cells: mean one-step"
         " prediction error of the objects in range (cells) / MObj collisions per 1000 steps."
@@ -318,7 +319,7 @@ def ablations(
             else:
                 cells.append(_number(value, 3 if key == "ratio" else 2))
         table.add_row(*cells)
-    console.print(table)
+    print_table(console, table)
     skipped = {row["variant"]: row[NOT_RUN] for row in table_rows if NOT_RUN in row}
     for variant, why in skipped.items():
         console.print(f"variant {variant} not run: {why}")
@@ -390,7 +391,7 @@ def compare(
                     row = timing.get(rule)
                     cells.append(_number(row["us_per_decision"], 0) if row else "-")
                 table.add_row(rule, level_label(level), *cells)
-        console.print(table)
+        print_table(console, table)
     for study, why in summary["skipped"].items():
         console.print(f"study {study} skipped: {why}")
     for study, entry in summary["studies"].items():

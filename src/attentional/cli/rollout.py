@@ -11,6 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from attentional.cli.options import MAX_DELAY, finite_seconds
+from attentional.cli.tables import print_table
 from attentional.experiments.config import SEED_MAX
 from attentional.world.config import MAX_MOVING_OBJECTS
 
@@ -110,4 +111,4 @@ def rollout(
     ]
     for name, value in rows:
         table.add_row(name, value)
-    Console().print(table)
+    print_table(Console(), table)

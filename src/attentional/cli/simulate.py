@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from attentional.cli.options import MAX_DELAY, finite_seconds
+from attentional.cli.tables import print_table
 from attentional.errors import InputError, quoted
 from attentional.experiments.config import MAX_PRETRAIN_STEPS, SEED_MAX
 from attentional.experiments.session_folder import SESSION_OUTPUTS
@@ -189,7 +190,7 @@ def simulate(
     table.add_column("value", justify="right")
     for key, value in summary.items():
         table.add_row(key, str(value))
-    Console().print(table)
+    print_table(Console(), table)
     Console(soft_wrap=True).print(
         f"wrote {', '.join(written)} in {out}/", markup=False, highlight=False
     )

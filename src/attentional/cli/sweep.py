@@ -17,6 +17,7 @@ from attentional.cli.experiment import (
     SetOption,
     WorkersOption,
 )
+from attentional.cli.tables import print_table
 
 MAX_SHOWN = 40
 """The most grid points printed (all of them are in points.csv)."""
@@ -78,7 +79,7 @@ def _print(checked: Any, summary: dict[str, Any], out: Path, elapsed: float, res
             _with_interval(entry, "collisions_per_1000_steps"),
             _number(entry["steps"], 0),
         )
-    console.print(table)
+    print_table(console, table)
     if summary["points"] > MAX_SHOWN:
         console.print(f"(the first {MAX_SHOWN} points; all of them in points.csv)")
     console.print(

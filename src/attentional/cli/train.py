@@ -28,6 +28,7 @@ from rich.progress import (
 from rich.table import Table
 
 from attentional.cli.experiment import MAX_ITERATIONS
+from attentional.cli.tables import print_table
 from attentional.errors import InputError, quoted, shortened
 from attentional.experiments.config import SEED_MAX, load_training_config
 from attentional.inputs import validation_error
@@ -261,4 +262,4 @@ def _print_summary(
             f"{figures['greedy_success']:.4f}",
             "-" if ratio is None else f"{ratio:.4f}",
         )
-    console.print(table)
+    print_table(console, table)

@@ -40,6 +40,7 @@ from attentional.agent.config import AgentConfig, FmLearning
 from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import (
     NotFinite,
+    fault_message,
     for_strict_validation,
     load_toml,
     locate_toml_key,
@@ -508,7 +509,7 @@ def _validation_fault(
     """Pydantic's first fault as one line, named where its value came from."""
     first = error.errors()[0]
     loc = tuple(first["loc"])
-    message = str(first["msg"]).removeprefix("Value error, ")
+    message = fault_message(first)
     for word, toml_word in _TYPE_WORDS.items():
         message = message.replace(word, toml_word)
     # A check of the whole config names the field it is about first: "agent.x: ...".

@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.errors import InputError, quoted
 from attentional.experiments.config import ExperimentConfig
+from attentional.inputs import fault_message
 
 Count = Annotated[int, Field(ge=0)]
 
@@ -145,4 +146,4 @@ def check_session_record(record: dict[str, Any], expected: dict[str, int]) -> No
     except ValidationError as error:
         first = error.errors()[0]
         where = ".".join(str(part) for part in ("session", *first["loc"]))
-        raise RecordError(f"{where}: {first['msg']}") from None
+        raise RecordError(f"{where}: {fault_message(first)}") from None

@@ -52,7 +52,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.errors import InputError, quoted
-from attentional.inputs import load_toml, locate_toml_key, read_text
+from attentional.inputs import fault_message, load_toml, locate_toml_key, read_text
 from attentional.world.config import MAX_MOVING_OBJECTS
 from attentional.world.grid import Cell
 from attentional.world.layout import (
@@ -207,7 +207,7 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
         first = error.errors()[0]
         loc = _without_union_tag(first["loc"])
         where = ".".join(str(part) for part in loc) or "document"
-        message = first["msg"]
+        message = fault_message(first)
         if first["type"] == "extra_forbidden" and len(loc) == 3 and loc[2] == "changes":
             message = "route changes are for patrols and loops"
         if first["type"] == "union_tag_invalid":
