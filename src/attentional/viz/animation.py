@@ -17,6 +17,7 @@ import numpy as np
 
 from attentional.errors import InputError
 from attentional.io import atomic_path
+from attentional.viz.figures import cell_ticks
 from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB
 from attentional.viz.replay import GOAL_VALUE_KEYS, check_trace
 from attentional.world.objects import CellKind, ObservedClass
@@ -225,13 +226,7 @@ def write_animation(
                 fontweight="bold",
                 fontsize=min(10.0, max(4.0, 0.7 * cell_in * 72)),  # points: within the cell
             )
-    tick = 1 if max(rows, cols) <= 12 else 5 if max(rows, cols) <= 60 else 20
-    world_axes.set_xticks(range(0, cols, tick))
-    world_axes.set_yticks(range(0, rows, tick))
-    world_axes.tick_params(labelsize=7, top=True, labeltop=True, bottom=False, labelbottom=False)
-    world_axes.xaxis.set_label_position("top")
-    world_axes.set_xlabel("column", fontsize=8)
-    world_axes.set_ylabel("row", fontsize=8)
+    cell_ticks(world_axes, (rows, cols))
 
     bars = goals_axes.barh(range(goals), np.zeros(goals), color=_IDLE_COLOUR, height=0.7)
     goals_axes.set_yticks([])

@@ -1,4 +1,4 @@
-"""What every figure shares: matplotlib without a display, atomic PNGs, level names."""
+"""What every figure shares: matplotlib without a display, atomic PNGs, level names, grid ticks."""
 
 from __future__ import annotations
 
@@ -31,3 +31,15 @@ def level_label(level: Any) -> str:
         return "exact"
     count = int(level)
     return f"{count // 1000}K" if count < 1_000_000 else f"{count / 1e6:g}M"
+
+
+def cell_ticks(axes: Any, shape: tuple[int, int]) -> None:
+    """Row and column numbers on a picture of the grid: scenarios are written in (row, col)."""
+    rows, cols = shape
+    every = 1 if max(rows, cols) <= 12 else 5 if max(rows, cols) <= 80 else 20
+    axes.set_xticks(range(0, cols, every))
+    axes.set_yticks(range(0, rows, every))
+    axes.tick_params(labelsize=7, top=True, labeltop=True, bottom=False, labelbottom=False)
+    axes.xaxis.set_label_position("top")
+    axes.set_xlabel("column", fontsize=8)
+    axes.set_ylabel("row", fontsize=8)

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from attentional.viz.figures import level_label, pyplot, save
+from attentional.viz.figures import cell_ticks, level_label, pyplot, save
 from attentional.viz.palette import RGB
 from attentional.world.layout import Layout
 from attentional.world.objects import ObservedClass
@@ -86,21 +86,9 @@ def trajectory(
     axes.legend(
         handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=4, fontsize=8
     )
-    _cell_ticks(axes, layout.shape)
+    cell_ticks(axes, layout.shape)
     figure.tight_layout()
     save(figure, path)
-
-
-def _cell_ticks(axes: Any, shape: tuple[int, int]) -> None:
-    """Row and column numbers on a picture of the grid: scenarios are written in (row, col)."""
-    rows, cols = shape
-    every = 1 if max(rows, cols) <= 12 else 5 if max(rows, cols) <= 80 else 20
-    axes.set_xticks(range(0, cols, every))
-    axes.set_yticks(range(0, rows, every))
-    axes.tick_params(labelsize=7, top=True, labeltop=True, bottom=False, labelbottom=False)
-    axes.xaxis.set_label_position("top")
-    axes.set_xlabel("column", fontsize=8)
-    axes.set_ylabel("row", fontsize=8)
 
 
 def _rgb_float(kind: int) -> tuple[float, float, float]:
