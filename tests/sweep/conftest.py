@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import shutil
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -43,6 +46,16 @@ def table_bytes(out: Path) -> dict[str, bytes]:
     for record in sorted((out / "simulations").glob("sim-*.json")):
         files[f"simulations/{record.name}"] = record.read_bytes()
     return files
+
+
+@pytest.fixture
+def short_tmp() -> Iterator[Path]:
+    """A new folder right under /tmp, for a run's TMPDIR (Ray's socket paths must stay short)."""
+    folder = Path(tempfile.mkdtemp(prefix="at-", dir="/tmp"))
+    try:
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -30,13 +31,32 @@ transport_commands = 40
 """Four sessions of a few thousand steps each: seconds each, long enough to be killed."""
 
 
-def start_sweep(path: Path, out: Path, *flags: str) -> subprocess.Popen[str]:
+def start_sweep(
+    path: Path, out: Path, *flags: str, env: dict[str, str] | None = None
+) -> subprocess.Popen[str]:
     """``attentional sweep PATH --out OUT FLAGS`` in a new process (and session)."""
     argv = [sys.executable, "-c", "from attentional.cli import run; run()"]
     argv += ["sweep", str(path), "--out", str(out), *flags]
     return subprocess.Popen(
-        argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True
+        argv,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env=env,
     )
+
+
+def with_tmpdir(folder: Path) -> dict[str, str]:
+    """This process's environment with ``TMPDIR=folder``: where a local Ray head keeps its token."""
+    return dict(os.environ, TMPDIR=str(folder))
+
+
+def token_folders(folder: Path) -> list[Path]:
+    """The private folders of local Ray heads' tokens in ``folder``."""
+    from attentional.experiments.sweep.ray_head import FOLDER_PREFIX
+
+    return sorted(folder.glob(f"{FOLDER_PREFIX}*"))
 
 
 def descendants(pid: int) -> set[int]:

@@ -9,15 +9,25 @@ import pytest
 
 from tests.experiments.runs import is_alive, kill_all, wait_for
 from tests.sweep.conftest import write_sweep
-from tests.sweep.processes import LONG_BASE, LONG_GRID, descendants, start_sweep, title
+from tests.sweep.processes import (
+    LONG_BASE,
+    LONG_GRID,
+    descendants,
+    start_sweep,
+    title,
+    token_folders,
+    with_tmpdir,
+)
 
 INTERRUPTED = "attentional: interrupted: run the same command again to resume\n"
 
 
-def _stopped(tmp_path: Path, signum: int, *flags: str, busy: str) -> tuple[int, str]:
+def _stopped(
+    tmp_path: Path, signum: int, *flags: str, busy: str, env: dict[str, str] | None = None
+) -> tuple[int, str]:
     """Start a sweep, wait for a process whose title holds ``busy``, send ``signum``."""
     path = write_sweep(tmp_path, LONG_GRID, LONG_BASE)
-    run = start_sweep(path, tmp_path / "out", *flags)
+    run = start_sweep(path, tmp_path / "out", *flags, env=env)
     mine: set[int] = set()
 
     def working() -> bool:
@@ -44,10 +54,21 @@ def test_no_local_worker_outlives_the_driver(signum: int, tmp_path: Path) -> Non
         assert err == INTERRUPTED
 
 
-def test_sigterm_of_a_ray_driver_stops_its_ray(tmp_path: Path) -> None:
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_a_stopped_ray_driver_stops_its_ray_and_removes_its_token(
+    signum: int, tmp_path: Path, short_tmp: Path
+) -> None:
     pytest.importorskip("ray")
     status, err = _stopped(
-        tmp_path, signal.SIGTERM, "--backend", "ray", "--workers", "2", busy="ray::simulate"
+        tmp_path,
+        signum,
+        "--backend",
+        "ray",
+        "--workers",
+        "2",
+        busy="ray::simulate",
+        env=with_tmpdir(short_tmp),
     )
-    assert status == 143, err
+    assert status == 128 + signum, err
     assert err == INTERRUPTED
+    assert token_folders(short_tmp) == []

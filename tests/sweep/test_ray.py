@@ -1,4 +1,8 @@
-"""The Ray backend on a real local Ray head (2 CPUs, loopback only): the bytes of the local one."""
+"""The Ray backend on a real local Ray head (2 CPUs, loopback only, token-protected).
+
+The bytes of the local pool with the right token; one line and status 2 with a wrong or
+missing one; no token left behind after the run, however it ends.
+"""
 
 from __future__ import annotations
 
@@ -11,23 +15,39 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
+from attentional.experiments.sweep.ray_head import LocalHead, start_head
 from tests.experiments.runs import is_alive, kill_all, wait_for
 from tests.sweep.conftest import table_bytes, write_sweep
-from tests.sweep.processes import LONG_BASE, LONG_GRID, descendants, start_sweep, title
+from tests.sweep.processes import (
+    LONG_BASE,
+    LONG_GRID,
+    descendants,
+    start_sweep,
+    title,
+    token_folders,
+    with_tmpdir,
+)
 
 pytest.importorskip("ray")
 
 
 @pytest.fixture(scope="module")
-def ray_head() -> Iterator[tuple[str, int]]:
-    """``ray start --head`` on 127.0.0.1 with 2 CPUs: its address and process id."""
-    from attentional.experiments.sweep.ray_backend import _start_head, _stop_head
-
-    head, address = _start_head(2)
+def local_head() -> Iterator[LocalHead]:
+    """``ray start --head`` on 127.0.0.1 with 2 CPUs and a token of its own."""
+    head = start_head(2)
     try:
-        yield address, head.pid
+        yield head
     finally:
-        _stop_head(head)
+        head.stop()
+
+
+@pytest.fixture
+def ray_head(local_head: LocalHead, monkeypatch: pytest.MonkeyPatch) -> tuple[str, int]:
+    """The local head's address and keeper's process id, its token where Ray users keep one."""
+    monkeypatch.setenv("RAY_AUTH_TOKEN_PATH", str(local_head.token_path))
+    monkeypatch.delenv("RAY_AUTH_TOKEN", raising=False)
+    monkeypatch.delenv("RAY_AUTH_MODE", raising=False)
+    return local_head.address, local_head.keeper.pid
 
 
 def test_ray_gives_the_bytes_of_the_local_pool(
@@ -92,9 +112,13 @@ def test_a_killed_ray_worker_costs_only_its_simulation(
     assert table_bytes(out) == table_bytes(local)
 
 
-def test_a_killed_driver_leaves_no_ray_process_behind(tmp_path: Path) -> None:
+def test_a_killed_driver_leaves_no_ray_process_and_no_token_behind(
+    tmp_path: Path, short_tmp: Path
+) -> None:
     path = write_sweep(tmp_path, LONG_GRID, LONG_BASE)
-    run = start_sweep(path, tmp_path / "out", "--backend", "ray", "--workers", "2")
+    run = start_sweep(
+        path, tmp_path / "out", "--backend", "ray", "--workers", "2", env=with_tmpdir(short_tmp)
+    )
     mine: set[int] = set()
 
     def simulating() -> bool:
@@ -106,11 +130,15 @@ def test_a_killed_driver_leaves_no_ray_process_behind(tmp_path: Path) -> None:
         assert run.poll() is None, run.communicate()[1]
         mine.update(descendants(run.pid))
         assert any("raylet" in title(p) for p in mine)
+        [folder] = token_folders(short_tmp)  # the run's token, while it runs
+        assert folder.stat().st_mode & 0o777 == 0o700
+        assert (folder / "token").stat().st_mode & 0o777 == 0o600
         run.kill()
         run.wait(timeout=10)
         wait_for(lambda: not any(is_alive(p) for p in mine), 30, "every Ray process to end")
     finally:
         kill_all(mine | {run.pid})
+    assert token_folders(short_tmp) == []
 
 
 def test_the_comparison_on_ray_gives_the_bytes_of_the_local_pool(
@@ -134,3 +162,98 @@ def test_the_comparison_on_ray_gives_the_bytes_of_the_local_pool(
         name for name in names if (local / name).read_bytes() != (ray / name).read_bytes()
     ] == []
     assert not (ray / "value_maps").exists()  # the exact set made here went to the object store
+
+
+def test_a_local_head_has_a_private_random_token_removed_when_it_stops() -> None:
+    heads = [start_head(1), start_head(1)]
+    try:
+        tokens = [head.token_path.read_text("ascii") for head in heads]
+        for head, token in zip(heads, tokens, strict=True):
+            assert len(token) == 64 and int(token, 16) >= 0  # 256 bits in hexadecimal
+            assert head.folder.stat().st_mode & 0o777 == 0o700
+            assert head.token_path.stat().st_mode & 0o777 == 0o600
+            environ = Path(f"/proc/{head.keeper.pid}/environ").read_bytes().split(b"\0")
+            assert b"RAY_AUTH_MODE=token" in environ
+            assert f"RAY_AUTH_TOKEN_PATH={head.token_path}".encode() in environ
+        assert tokens[0] != tokens[1]
+    finally:
+        for head in heads:
+            head.stop()
+    assert not any(head.folder.exists() for head in heads)
+
+
+def _sweep_line(tmp_path: Path, address: str, **environ: str | None) -> tuple[int, str]:
+    """A sweep on ``address`` in a new process with ``environ`` changed: status and stderr."""
+    env = dict(os.environ)
+    for name, value in environ.items():
+        env.pop(name, None)
+        if value is not None:
+            env[name] = value
+    run = start_sweep(
+        write_sweep(tmp_path), tmp_path / "out", "--backend", "ray", "--address", address, env=env
+    )
+    err = run.communicate(timeout=120)[1]
+    return run.returncode, err
+
+
+NO_TOKEN = {"RAY_AUTH_TOKEN": None, "RAY_AUTH_TOKEN_PATH": None, "RAY_AUTH_MODE": None}
+
+
+def test_a_wrong_token_is_one_line_naming_how_to_get_the_right_one(
+    local_head: LocalHead, tmp_path: Path
+) -> None:
+    wrong = {**NO_TOKEN, "RAY_AUTH_TOKEN": "0" * 64}
+    status, err = _sweep_line(tmp_path, local_head.address, **wrong)
+    assert status == 2, err
+    assert err.count("\n") == 1, err
+    assert err.startswith(f"--address {local_head.address}: the cluster refused the token")
+    assert "RAY_AUTH_TOKEN" in err and "'ray get-auth-token --generate'" in err
+    assert not (tmp_path / "out" / "sweep.csv").exists()  # nothing ran
+
+
+def test_no_token_at_all_is_one_line(local_head: LocalHead, tmp_path: Path) -> None:
+    home = tmp_path / "home"  # no ~/.ray/auth_token there
+    home.mkdir()
+    status, err = _sweep_line(tmp_path, local_head.address, **NO_TOKEN, HOME=str(home))
+    assert status == 2, err
+    assert err.count("\n") == 1, err
+    assert "no Ray token found (RAY_AUTH_TOKEN, RAY_AUTH_TOKEN_PATH, ~/.ray/auth_token)" in err
+    assert "'ray get-auth-token --generate'" in err
+
+
+def test_a_token_file_that_cannot_be_read_is_one_line(
+    local_head: LocalHead, tmp_path: Path
+) -> None:
+    missing = tmp_path / "no_such_token"
+    environ = {**NO_TOKEN, "RAY_AUTH_TOKEN_PATH": str(missing)}
+    status, err = _sweep_line(tmp_path, local_head.address, **environ)
+    assert status == 2, err
+    assert err.count("\n") == 1, err
+    assert f"RAY_AUTH_TOKEN_PATH={missing}: cannot read a token there" in err
+
+
+def test_the_token_in_the_home_folder_is_found(local_head: LocalHead, tmp_path: Path) -> None:
+    home = tmp_path / "home"
+    (home / ".ray").mkdir(parents=True)
+    (home / ".ray" / "auth_token").write_bytes(local_head.token_path.read_bytes())
+    status, err = _sweep_line(tmp_path, local_head.address, **NO_TOKEN, HOME=str(home))
+    assert status == 0, err
+    assert (tmp_path / "out" / "sweep.csv").is_file()
+
+
+def test_a_local_head_gives_the_bytes_of_the_local_pool_and_leaves_no_token(
+    straight: Path, tmp_path: Path, short_tmp: Path
+) -> None:
+    run = start_sweep(
+        write_sweep(tmp_path),
+        tmp_path / "out",
+        "--backend",
+        "ray",
+        "--workers",
+        "2",
+        env={**with_tmpdir(short_tmp), "RAY_AUTH_TOKEN": "a token of another cluster"},
+    )
+    err = run.communicate(timeout=300)[1]
+    assert run.returncode == 0, err
+    assert table_bytes(tmp_path / "out") == table_bytes(straight)
+    assert token_folders(short_tmp) == []

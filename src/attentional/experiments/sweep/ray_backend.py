@@ -8,11 +8,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
-import socket
-import subprocess
-import sys
 import threading
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -20,8 +16,15 @@ from typing import Any
 from attentional.errors import AttentionalError, InputError, RunFailed
 from attentional.experiments.simulation import InputFiles, input_files, provide_inputs
 from attentional.experiments.sweep.backends import IN_FLIGHT_PER_WORKER, Done, Job
+from attentional.experiments.sweep.ray_auth import (
+    check_version,
+    cluster_token,
+    driver_environment,
+    local_driver_changes,
+    refused,
+)
+from attentional.experiments.sweep.ray_head import LOOPBACK, LocalHead, start_head
 from attentional.experiments.sweep.tasks import ValueMapSet, load_set, set_path, simulate
-from attentional.experiments.workers import set_parent_death_signal
 
 RAY_RETRIES = 3
 """How often Ray runs a task again whose worker died."""
@@ -35,11 +38,13 @@ class RayBackend:
     a config names go with its tasks (read once by the driver), so the nodes of an
     existing cluster need only the same version of this package installed.
 
-    Without ``address``, the local Ray is a head of its own (``ray start --head
-    --block`` on a free loopback port, in a session of its own) that Linux stops
-    when this process dies, however it dies: its ``ray start`` then shuts down
-    every process of that Ray (a Ray started inside this process by ``ray.init``
-    would leave its agents running after a ``kill -9``).
+    Without ``address``, the local Ray is a head of its own, with a token of its own
+    (:mod:`.ray_head`: ``ray start --head --block`` on a free loopback port, in a
+    session of its own) that Linux stops when this process dies, however it dies:
+    its ``ray start`` then shuts down every process of that Ray, and its token is
+    removed (a Ray started inside this process by ``ray.init`` would leave its
+    agents running after a ``kill -9``). With ``address``, the token is the user's
+    (:func:`.ray_auth.cluster_token`). Authentication is never switched off here.
     """
 
     def __init__(self, workers: int, address: str | None) -> None:
@@ -49,16 +54,28 @@ class RayBackend:
             raise InputError(
                 "--backend ray", "Ray is not installed (pip install -e '.[ray]')"
             ) from None
-        self._ray = ray
-        self._head: subprocess.Popen[str] | None = None
         where = f"--address {address}" if address else "--backend ray"
+        too_old = check_version(getattr(ray, "__version__", "0"))
+        if too_old:
+            raise InputError(where, too_old)
+        self._ray = ray
+        self._head: LocalHead | None = None
+        self._environment = contextlib.ExitStack()
         options: dict[str, Any] = {"log_to_driver": False, "logging_level": "ERROR"}
+        source: str | None = None
         try:
             if address is None:
-                self._head, address = _start_head(workers)
+                self._head = start_head(workers)
+                address, changes = self._head.address, local_driver_changes(self._head.token_path)
                 options["_node_ip_address"] = LOOPBACK
+            else:
+                source, changes = cluster_token(address)
+            self._environment.enter_context(driver_environment(changes))
             with _handlers_kept(), _stderr_quiet():
                 ray.init(address=address, **options)
+        except ray.exceptions.AuthenticationError as error:
+            self.close()
+            raise InputError(where, refused(source, error)) from None
         except (ConnectionError, RuntimeError, ValueError, OSError) as error:
             self.close()
             raise InputError(where, f"cannot start or reach Ray: {_first_line(error)}") from None
@@ -136,52 +153,13 @@ class RayBackend:
             ) from None
 
     def close(self) -> None:
-        """Disconnect, and stop the local Ray head if this process started one."""
+        """Disconnect; stop the local Ray head and remove its token if this process started one."""
         with contextlib.suppress(Exception), _stderr_quiet():
             self._ray.shutdown()
+        self._environment.close()
         head, self._head = self._head, None
         if head is not None:
-            _stop_head(head)
-
-
-LOOPBACK = "127.0.0.1"
-"""The address of a local Ray head: nothing of it listens beyond this machine."""
-
-HEAD_START_SECONDS = 120.0
-"""How long a local Ray head may take to start."""
-
-
-def _start_head(cpus: int) -> tuple[subprocess.Popen[str], str]:
-    """A local Ray head with ``cpus`` CPUs on a free loopback port, that dies with this process."""
-    with socket.socket() as probe:
-        probe.bind((LOOPBACK, 0))
-        port = probe.getsockname()[1]
-    command = [sys.executable, "-m", "ray.scripts.scripts", "start", "--head", "--block"]
-    command += ["--node-ip-address", LOOPBACK, "--port", str(port), "--num-cpus", str(cpus)]
-    command += ["--include-dashboard", "false", "--disable-usage-stats"]
-    head = subprocess.Popen(
-        command,
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # Ctrl-C at the terminal is this process's to handle
-        preexec_fn=_head_dies_with_parent,
-    )
-    assert head.stdout is not None
-    deadline = time.monotonic() + HEAD_START_SECONDS
-    lines = []
-    for line in head.stdout:
-        lines.append(line.strip())
-        if "Ray runtime started" in line:
-            break
-        if time.monotonic() > deadline:
-            break
-    else:
-        _stop_head(head)
-        raise RuntimeError(next((t for t in reversed(lines) if t), "ray start ended"))
-    threading.Thread(target=_drain, args=(head.stdout,), daemon=True).start()
-    return head, f"{LOOPBACK}:{port}"
+            head.stop()
 
 
 @contextlib.contextmanager
@@ -223,29 +201,6 @@ def _handlers_kept() -> Iterator[None]:
         for signum, handler in kept.items():
             if handler is not None:
                 signal.signal(signum, handler)
-
-
-def _head_dies_with_parent() -> None:
-    """In the head's process, before ``ray start`` runs: SIGTERM when its parent dies."""
-    set_parent_death_signal(signal.SIGTERM)
-
-
-def _drain(stream: Any) -> None:
-    """Read the head's output to its end (a full pipe would stop it)."""
-    for _ in stream:
-        pass
-
-
-def _stop_head(head: subprocess.Popen[str]) -> None:
-    """End ``ray start --block`` (it stops its Ray), then anything left in its session."""
-    with contextlib.suppress(OSError):
-        head.terminate()
-    with contextlib.suppress(subprocess.TimeoutExpired):
-        head.wait(timeout=30)
-    with contextlib.suppress(OSError):
-        os.killpg(head.pid, signal.SIGKILL)
-    with contextlib.suppress(subprocess.TimeoutExpired):
-        head.wait(timeout=5)
 
 
 def _make_set(files: InputFiles, spec: ValueMapSet) -> Any:
