@@ -23,10 +23,12 @@ for line in open(sys.argv[1], encoding="utf-8"):
     if re.match(r"[A-Za-z0-9]", line):
         package, version = line.split()[0].split("==")
         pins.setdefault(name(package), []).append(version)
+newer = []
 for dist in sorted(metadata.distributions(), key=lambda d: name(d.metadata["Name"])):
     package, version = name(dist.metadata["Name"]), dist.version
     if package != "attentional" and version not in pins.get(package, []):
-        print(f"  {package} {version} (the lock has {', '.join(pins.get(package, ['none']))})")
+        newer.append(f"  {package} {version} (the lock has {', '.join(pins.get(package, ['none']))})")
+print("releases that differ from the lock:", *(newer or ["  none"]), sep="\n")
 endef
 export NEWER
 
@@ -74,7 +76,7 @@ baselines: $(STAMP)
 test-latest:
 	rm -rf $(LATEST)
 	$(PYTHON) -m venv $(LATEST)
-	$(LATEST)/bin/python -m pip install --quiet --upgrade pip
+	$(LATEST)/bin/python -m pip install --quiet --upgrade pip setuptools wheel
 	$(LATEST)/bin/python -m pip install --quiet --upgrade -e ".[$(EXTRAS)]"
 	@$(LATEST)/bin/python -c "$$NEWER" $(LOCK)
 	$(call checks,$(LATEST)/bin)
