@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import socket
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -257,3 +258,16 @@ def test_a_local_head_gives_the_bytes_of_the_local_pool_and_leaves_no_token(
     assert run.returncode == 0, err
     assert table_bytes(tmp_path / "out") == table_bytes(straight)
     assert token_folders(short_tmp) == []
+
+
+def test_an_address_where_nothing_listens_is_one_line(tmp_path: Path) -> None:
+    with socket.socket() as probe:  # a port that was free a moment ago
+        probe.bind(("127.0.0.1", 0))
+        address = f"127.0.0.1:{probe.getsockname()[1]}"
+    status, err = _sweep_line(tmp_path, address, **{**NO_TOKEN, "RAY_AUTH_TOKEN": "0" * 64})
+    assert status == 2, err
+    assert err == (
+        f"--address {address}: nothing answers there (Connection refused): start the cluster's"
+        f" head there first ('ray start --head --port {address.split(':')[1]}'), or leave"
+        " --address out for a head of its own\n"
+    )

@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import socket
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -70,6 +71,7 @@ class RayBackend:
                 options["_node_ip_address"] = LOOPBACK
             else:
                 source, changes = cluster_token(address)
+                _check_listening(address)
             self._environment.enter_context(driver_environment(changes))
             with _handlers_kept(), _stderr_quiet():
                 ray.init(address=address, **options)
@@ -201,6 +203,29 @@ def _handlers_kept() -> Iterator[None]:
         for signum, handler in kept.items():
             if handler is not None:
                 signal.signal(signum, handler)
+
+
+PROBE_SECONDS = 5.0
+"""How long the driver waits for an answer at ``--address HOST:PORT`` before saying none came."""
+
+
+def _check_listening(address: str) -> None:
+    """Refuse, in one line, a ``HOST:PORT`` where nothing listens (``ray.init`` would wait on).
+
+    ``auto`` and the ``ray://`` client addresses are Ray's to find.
+    """
+    host, _, port = address.rpartition(":")
+    if address == "auto" or "://" in address or not host or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=PROBE_SECONDS).close()
+    except OSError as error:
+        reason = error.strerror or str(error) or type(error).__name__
+        raise InputError(
+            f"--address {address}",
+            f"nothing answers there ({reason}): start the cluster's head there first"
+            f" ('ray start --head --port {port}'), or leave --address out for a head of its own",
+        ) from None
 
 
 def _make_set(files: InputFiles, spec: ValueMapSet) -> Any:
