@@ -34,10 +34,10 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from attentional.experiments.config import ExperimentConfig, load_config
+from attentional.engine.run import EngineRun
 from attentional.experiments.fig3 import run_fig3
-from attentional.experiments.simulation import level_value_maps, run_level
-from attentional.experiments.sweep.experiment import EngineRun
+from attentional.sessions.config import ExperimentConfig, load_config
+from attentional.sessions.simulation import level_value_maps, run_level
 
 
 def config_for(simulations: int, iterations: int) -> ExperimentConfig:
@@ -93,8 +93,9 @@ def timing_pieces() -> Iterator[dict[str, float]]:
     ``level_value_maps`` (training), ``run_level`` (simulation) and the plot functions.
     Only calls in this process are counted (use it with 1 worker).
     """
-    from attentional.experiments import fig3, simulation
-    from attentional.experiments.sweep import tasks
+    from attentional.engine import tasks
+    from attentional.experiments import fig3
+    from attentional.sessions import simulation
     from attentional.viz import plots, session_plots
 
     seconds = {"training": 0.0, "exact maps": 0.0, "simulation": 0.0, "plotting": 0.0}

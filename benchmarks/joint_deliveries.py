@@ -23,11 +23,11 @@ import gymnasium as gym
 
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
-from attentional.experiments.session import run_session
-from attentional.experiments.simulation import exact_value_maps
 from attentional.learning.config import TrainingConfig
 from attentional.learning.joint import JOINT
 from attentional.learning.joint_training import joint_value_maps
+from attentional.sessions.session import run_session
+from attentional.sessions.simulation import exact_value_maps
 from attentional.world.config import WorldConfig
 from attentional.world.layout import load_layout
 

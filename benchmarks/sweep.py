@@ -3,7 +3,7 @@
 1. **Engine against a loop.** The same simulations (fig2, value maps of 400
    updates, sessions of at most 300 steps, 2 decays x ``--simulations / 2``
    seeds) run by a plain loop that calls the one-simulation function
-   (:func:`~attentional.experiments.sweep.tasks.simulate`) in this process,
+   (:func:`~attentional.engine.tasks.simulate`) in this process,
    its value maps made beforehand, and by the engine with one worker (in this
    process too: records, value-map files, tables). Ratio: engine time over loop
    time (1.0 = no overhead).
@@ -81,10 +81,10 @@ REPEATS = 2
 
 
 def engine_against_loop(folder: Path, simulations: int) -> float:
-    from attentional.experiments.sweep.backends import LocalBackend
-    from attentional.experiments.sweep.engine import run_sweep
-    from attentional.experiments.sweep.grid import load_sweep
-    from attentional.experiments.sweep.tasks import simulate, value_map_set
+    from attentional.engine.backends import LocalBackend
+    from attentional.engine.grid import load_sweep
+    from attentional.engine.sweep import run_sweep
+    from attentional.engine.tasks import simulate, value_map_set
 
     sweep = load_sweep(_sweep(folder, SMALL.format(seeds=simulations // 2)))
     points = {point.index: point for point in sweep.points}
@@ -124,10 +124,10 @@ def _timed(work: Any) -> float:
 
 
 def ray_against_local(folder: Path, simulations: int) -> float:
-    from attentional.experiments.sweep.backends import LocalBackend
-    from attentional.experiments.sweep.engine import run_sweep
-    from attentional.experiments.sweep.grid import load_sweep
-    from attentional.experiments.sweep.ray_backend import RayBackend
+    from attentional.engine.backends import LocalBackend
+    from attentional.engine.grid import load_sweep
+    from attentional.engine.ray_backend import RayBackend
+    from attentional.engine.sweep import run_sweep
 
     sweep = load_sweep(_sweep(folder, SMALL.format(seeds=simulations // 2)))
     started = time.perf_counter()
@@ -176,9 +176,9 @@ class _KeptOpen:
 
 def peak_memory(simulations: int) -> None:
     """In a process of its own: one tiny sweep; print the driver's peak RSS as JSON."""
-    from attentional.experiments.sweep.backends import LocalBackend
-    from attentional.experiments.sweep.engine import run_sweep
-    from attentional.experiments.sweep.grid import load_sweep
+    from attentional.engine.backends import LocalBackend
+    from attentional.engine.grid import load_sweep
+    from attentional.engine.sweep import run_sweep
 
     with tempfile.TemporaryDirectory() as name:
         folder = Path(name)

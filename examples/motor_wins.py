@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attentional.experiments.trace import load_trace
+from attentional.sessions.trace import load_trace
 
 
 def motor_wins(trace_file: str | Path) -> dict[str, int]:

@@ -27,9 +27,9 @@ from attentional.arbitration.base import (
     gripper_winner,
     motor_action_of,
 )
-from attentional.experiments.session import SessionResult, run_session
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps
+from attentional.sessions.session import SessionResult, run_session
 from attentional.world import WorldConfig, load_layout
 
 YARD = Path(__file__).resolve().parent / "yard.txt"

@@ -22,9 +22,9 @@ from attentional.agent.behaviours import BEHAVIOURS, AvoidMobj
 from attentional.agent.context import StepContext
 from attentional.agent.route_planning import STAY
 from attentional.agent.tree import TreeSpec, load_tree
-from attentional.experiments.session import SessionResult, run_session
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps
+from attentional.sessions.session import SessionResult, run_session
 from attentional.world import WorldConfig, load_layout
 from attentional.world.grid import distance
 

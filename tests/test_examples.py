@@ -4,9 +4,9 @@ from pathlib import Path
 
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.tree import load_tree
-from attentional.experiments.config import load_config
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps
+from attentional.sessions.config import load_config
 from attentional.world.config import WorldConfig
 from attentional.world.scenario import load_scenario
 

@@ -20,7 +20,7 @@ from attentional.agent.behaviours import BEHAVIOURS
 from attentional.agent.route_planning import STAY
 from attentional.arbitration import RULES
 from attentional.cli import main
-from attentional.experiments.trace import load_trace
+from attentional.sessions.trace import load_trace
 
 ROOT = Path(__file__).resolve().parent.parent
 GUIDE = ROOT / "docs" / "extending.md"

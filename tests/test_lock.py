@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from attentional.experiments.sweep.ray_auth import FIRST_RAY_WITH_TOKENS
+from attentional.engine.ray_auth import FIRST_RAY_WITH_TOKENS
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPORTS = ["requirements/dev.txt", "requirements/baselines.txt"]

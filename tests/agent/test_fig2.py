@@ -11,7 +11,7 @@ import numpy as np
 
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
-from attentional.experiments.session import SUMMARY_KEYS, run_session
+from attentional.sessions.session import SUMMARY_KEYS, run_session
 from attentional.world.layout import load_layout
 from tests.agent.conftest import value_maps_of
 

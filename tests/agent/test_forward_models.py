@@ -28,7 +28,7 @@ from attentional.agent.forward_models import (
     associative_rate,
 )
 from attentional.agent.observer import Observer, Percept
-from attentional.experiments.session import run_session
+from attentional.sessions.session import run_session
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell
 from attentional.world.moving import MovingObject, patrol_path

@@ -19,7 +19,7 @@ from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import danger_of_moving
 from attentional.agent.config import AgentConfig
 from attentional.agent.goals import GoalState
-from attentional.experiments.session import run_session, watch_moving_objects
+from attentional.sessions.session import run_session, watch_moving_objects
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell
 from attentional.world.layout import load_layout

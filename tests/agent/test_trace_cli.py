@@ -16,8 +16,8 @@ from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
 from attentional.cli import main
 from attentional.errors import InputError
-from attentional.experiments.session import SUMMARY_KEYS, run_session
-from attentional.experiments.trace import EVENT_KEYS, GOAL_FIELDS, load_trace, save_trace
+from attentional.sessions.session import SUMMARY_KEYS, run_session
+from attentional.sessions.trace import EVENT_KEYS, GOAL_FIELDS, load_trace, save_trace
 from attentional.world.config import WorldConfig
 from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, LANE, layout_of, value_maps_of

@@ -16,7 +16,7 @@ from attentional.agent.attention import danger_of_moving
 from attentional.agent.config import AgentConfig
 from attentional.agent.tree import load_tree, parse_tree
 from attentional.errors import InputError
-from attentional.experiments.session import run_session
+from attentional.sessions.session import run_session
 from attentional.world.config import WorldConfig
 from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, Driver, layout_of, value_maps_of

@@ -17,7 +17,7 @@ from attentional.agent.goals import GoalsTree
 from attentional.arbitration import RULES, ArbitrationRule, Decision, make_rule, register_rule
 from attentional.arbitration.base import gripper_action_of, gripper_leaf_of, motor_action_of
 from attentional.errors import InputError
-from attentional.experiments.session import run_session
+from attentional.sessions.session import run_session
 from attentional.world.layout import load_layout
 from tests.agent.conftest import LANE, layout_of, value_maps_of
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
-from attentional.experiments.trace import load_trace
 from attentional.learning.levels import available_levels
+from attentional.sessions.trace import load_trace
 from tests.agent.conftest import LANE
 
 

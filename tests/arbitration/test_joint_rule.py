@@ -11,7 +11,6 @@ from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.arbitration import JointRule, check_value_maps, make_rule
 from attentional.errors import InputError
-from attentional.experiments.session import run_session
 from attentional.learning.config import TrainingConfig
 from attentional.learning.joint import (
     JOINT,
@@ -21,6 +20,7 @@ from attentional.learning.joint import (
     num_joint_states,
 )
 from attentional.learning.joint_training import exact_joint_map, learned_joint_maps
+from attentional.sessions.session import run_session
 from attentional.world.config import WorldConfig
 from attentional.world.layout import Layout
 from attentional.world.moving import MovingObject

@@ -20,7 +20,7 @@ from attentional.baselines.policy import (
     read_policy_files,
 )
 from attentional.errors import InputError
-from attentional.experiments.session import run_session
+from attentional.sessions.session import run_session
 from attentional.world.config import WorldConfig
 from attentional.world.objects import ObservedClass
 from tests.agent.conftest import LANE, SOBJ_LANE, layout_of, value_maps_of

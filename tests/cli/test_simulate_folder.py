@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
-from attentional.experiments.folder import LOCK_FILE, MANIFEST_FILE
-from attentional.experiments.provenance import PROVENANCE
-from attentional.experiments.session_folder import SESSION_OUTPUTS
-from attentional.experiments.trace import load_trace
+from attentional.engine.folder import LOCK_FILE, MANIFEST_FILE
+from attentional.engine.provenance import PROVENANCE
+from attentional.engine.session_folder import SESSION_OUTPUTS
+from attentional.sessions.trace import load_trace
 from tests.agent.conftest import LANE
 from tests.hostile import refused
 

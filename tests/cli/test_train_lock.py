@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from attentional.lock import LOCK_FILE, FolderLock
+from attentional.engine.lock import LOCK_FILE, FolderLock
 from tests.cli.conftest import contents, train
 from tests.experiments.runs import is_alive, kill_all, wait_for
 from tests.hostile import refused

@@ -17,10 +17,10 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
-from attentional.experiments.config import ExperimentConfig, load_config
+from attentional.engine.run import EngineRun
 from attentional.experiments.fig3 import run_fig3
 from attentional.experiments.forward_models import run_forward_models
-from attentional.experiments.sweep.experiment import EngineRun
+from attentional.sessions.config import ExperimentConfig, load_config
 
 SIMULATIONS = 3
 ITERATIONS = 20_000

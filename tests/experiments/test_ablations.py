@@ -18,6 +18,9 @@ import pytest
 
 from attentional.agent.tree import load_tree
 from attentional.cli import main
+from attentional.engine.folder import ResultsFolder
+from attentional.engine.provenance import describe
+from attentional.engine.run import EngineRun
 from attentional.experiments.ablations import (
     COLUMNS,
     NOT_RUN,
@@ -27,18 +30,15 @@ from attentional.experiments.ablations import (
     not_run,
     run_ablations,
 )
-from attentional.experiments.config import ExperimentConfig, load_config
-from attentional.experiments.folder import ResultsFolder
-from attentional.experiments.metrics import pooled_ratio
-from attentional.experiments.provenance import describe
-from attentional.experiments.simulation import (
+from attentional.learning.training import exact_value_maps
+from attentional.sessions.config import ExperimentConfig, load_config
+from attentional.sessions.metrics import pooled_ratio
+from attentional.sessions.simulation import (
     _layout,
     run_level,
     session_tree,
     trained_value_maps,
 )
-from attentional.experiments.sweep.experiment import EngineRun
-from attentional.learning.training import exact_value_maps
 from tests.experiments.conftest import SharedRuns, experiment_cli
 from tests.hostile import refused
 

@@ -9,10 +9,10 @@ from pydantic import ValidationError
 
 from attentional.agent.config import AgentConfig
 from attentional.cli import main
+from attentional.engine import backends
 from attentional.errors import QUOTE_LIMIT
 from attentional.experiments import ablations, fig3, forward_models
-from attentional.experiments.config import RunConfig
-from attentional.experiments.sweep import backends
+from attentional.sessions.config import RunConfig
 from tests.agent.conftest import LANE
 from tests.experiments.runs import QUICK
 from tests.hostile import refused
@@ -135,7 +135,7 @@ def test_a_field_is_given_once_on_the_command_line(
 
 
 def test_a_flag_and_a_file_the_flag_wins(tmp_path: Path) -> None:
-    from attentional.experiments.config import load_config
+    from attentional.sessions.config import load_config
 
     config = tmp_path / "c.toml"
     config.write_text("[experiment]\nseed = 5\n", encoding="utf-8")

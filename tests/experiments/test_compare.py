@@ -21,8 +21,9 @@ import pytest
 from attentional.arbitration import RULES
 from attentional.baselines.policy import save_policy
 from attentional.cli import main
+from attentional.engine.folder import ResultsFolder
+from attentional.engine.run import EngineRun
 from attentional.errors import InputError
-from attentional.experiments import simulation
 from attentional.experiments.compare import (
     compare_cases,
     compare_sweep,
@@ -38,15 +39,14 @@ from attentional.experiments.compare_plan import (
     PPO_NOT_SCALED,
 )
 from attentional.experiments.compare_report import markdown
-from attentional.experiments.config import ExperimentConfig, load_config
-from attentional.experiments.folder import ResultsFolder
-from attentional.experiments.simulation import layout_at_seed
-from attentional.experiments.sweep.experiment import EngineRun
 from attentional.learning import joint_training
 from attentional.learning.joint import JOINT
 from attentional.learning.joint_training import exact_joint_map, learned_joint_maps
 from attentional.learning.subproblems import goal_names
 from attentional.learning.training import exact_value_maps
+from attentional.sessions import simulation
+from attentional.sessions.config import ExperimentConfig, load_config
+from attentional.sessions.simulation import layout_at_seed
 from attentional.world.layout import Layout, load_layout, parse_layout
 from tests.agent.conftest import LANE
 from tests.baselines.conftest import east_then_west
@@ -452,7 +452,7 @@ def test_ppo_in_the_rules_says_where_its_policy_goes() -> None:
 
 
 def test_the_folder_says_what_made_it(compare_one: Path) -> None:
-    from attentional.experiments.provenance import describe
+    from attentional.engine.provenance import describe
 
     provenance = json.loads((compare_one / "provenance.json").read_text("utf-8"))
     assert provenance["kind"] == "compare"

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from attentional.cli import main
-from attentional.experiments.config import load_config
 from attentional.experiments.fig3 import CSV_COLUMNS
-from attentional.experiments.trace import load_trace
+from attentional.sessions.config import load_config
+from attentional.sessions.trace import load_trace
 from tests.experiments.conftest import LEVELS, RESULT_FILES, SIMULATIONS, SMALL, small_config
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
-from attentional.experiments.config import load_config
-from attentional.experiments.folder import LOCK_FILE, MANIFEST_FILE, ResultsFolder
+from attentional.engine.folder import LOCK_FILE, MANIFEST_FILE, ResultsFolder
+from attentional.sessions.config import load_config
 from tests.agent.conftest import LANE
 from tests.experiments.conftest import SMALL
 from tests.experiments.runs import QUICK, start

@@ -14,13 +14,13 @@ import pytest
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
-from attentional.experiments.config import ExperimentConfig, load_config
-from attentional.experiments.folder import MANIFEST_FILE, RECORDS
+from attentional.engine.folder import MANIFEST_FILE, RECORDS
+from attentional.engine.provenance import describe
 from attentional.experiments.forward_models import OUTPUTS, worlds
-from attentional.experiments.provenance import describe
-from attentional.experiments.session import ExperienceChain, run_session
-from attentional.experiments.simulation import run_level, session_env, trained_value_maps
 from attentional.learning.training import exact_value_maps
+from attentional.sessions.config import ExperimentConfig, load_config
+from attentional.sessions.session import ExperienceChain, run_session
+from attentional.sessions.simulation import run_level, session_env, trained_value_maps
 from attentional.world.layout import load_layout
 from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, layout_of, value_maps_of

@@ -22,11 +22,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from attentional.agent.config import AgentConfig
+from attentional.engine.folder import MANIFEST_FILE
 from attentional.errors import InputError
 from attentional.experiments import ablations, fig3, forward_models
-from attentional.experiments.config import RunConfig
-from attentional.experiments.folder import MANIFEST_FILE
 from attentional.learning.config import TrainingConfig
+from attentional.sessions.config import RunConfig
 from attentional.world.config import WorldConfig
 from tests.agent.conftest import LANE
 from tests.experiments.conftest import SMALL

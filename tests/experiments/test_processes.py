@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
-from attentional.experiments import workers as worker_module
-from attentional.experiments.folder import ResultsFolder
-from attentional.experiments.sweep import backends
+from attentional.engine import backends
+from attentional.engine import workers as worker_module
+from attentional.engine.folder import ResultsFolder
 from tests.experiments.runs import QUICK, children, is_alive, kill_all, start, wait_for
 
 INTERRUPTED = "attentional: interrupted: run the same command again to resume\n"

@@ -197,7 +197,7 @@ def test_a_config_that_is_no_file_is_one_line_at_once(
 
 
 def test_a_byte_order_mark_is_skipped(tmp_path: Path) -> None:
-    from attentional.experiments.config import load_config
+    from attentional.sessions.config import load_config
 
     config = tmp_path / "bom.toml"
     config.write_bytes(b"\xef\xbb\xbf[experiment]\nsimulations = 3\n")
@@ -214,9 +214,9 @@ def test_world_check_names_a_symbolic_link_loop(
 
 
 def test_a_session_row_holds_the_summary_then_the_row_measures_and_nothing_else() -> None:
-    from attentional.experiments.config import load_config
-    from attentional.experiments.session import SUMMARY_KEYS
-    from attentional.experiments.simulation import ROW_MEASURES, level_value_maps, run_level
+    from attentional.sessions.config import load_config
+    from attentional.sessions.session import SUMMARY_KEYS
+    from attentional.sessions.simulation import ROW_MEASURES, level_value_maps, run_level
 
     config = load_config(
         None, ["training.iterations=200", "training.snapshots=[]", "world.max_steps=40"]

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from attentional.cli import main
-from attentional.experiments.config import load_config
+from attentional.sessions.config import load_config
 from tests.experiments.runs import QUICK
 
 ONE = ["experiment", "fig3", "--simulations", "1", "--workers", "1", *QUICK]

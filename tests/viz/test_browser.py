@@ -277,8 +277,8 @@ def real_session(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, np
     from attentional import ENV_ID
     from attentional.agent.agent import AttentionalAgent
     from attentional.cli import main
-    from attentional.experiments.session import run_session
-    from attentional.experiments.trace import load_trace, save_trace
+    from attentional.sessions.session import run_session
+    from attentional.sessions.trace import load_trace, save_trace
     from attentional.world.config import WorldConfig
     from attentional.world.moving import MovingObject, patrol_path
     from tests.agent.conftest import CROSSING, layout_of, value_maps_of

@@ -9,7 +9,7 @@ import typer
 from rich.console import Console
 
 from attentional.errors import InputError
-from attentional.experiments.config import SEED_MAX
+from attentional.sessions.config import SEED_MAX
 
 baseline_app = typer.Typer(
     help="Train the deep-RL point of reference (pip install -e '.[baselines]').",
@@ -38,7 +38,7 @@ def ppo(
 ) -> None:
     """Train Stable-Baselines3 PPO on the env; write its policy's arrays (no pickle)."""
     from attentional.baselines.ppo import PpoSettings, train_ppo
-    from attentional.experiments.config import load_config
+    from attentional.sessions.config import load_config
     from attentional.world.layout import load_layout
 
     if out.exists() and not out.is_dir():

@@ -22,7 +22,7 @@ def keys(
     ] = "text",
 ) -> None:
     """Every key of [experiment], [world], [training], [agent] and [compare], with its default."""
-    from attentional.experiments.config_keys import FORMATS, render
+    from attentional.sessions.config_keys import FORMATS, render
 
     if format_ not in FORMATS:
         known = ", ".join(FORMATS)

@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.table import Table
 
 from attentional.cli.tables import print_table
-from attentional.experiments.config import MAX_SIMULATIONS, SEED_MAX
+from attentional.sessions.config import MAX_SIMULATIONS, SEED_MAX
 
 experiment_app = typer.Typer(help="Reproduce the paper's experiments.", no_args_is_help=True)
 
@@ -89,7 +89,7 @@ def _config(
     iterations: int | None,
     seed: int | None,
 ) -> Any:
-    from attentional.experiments.config import load_config
+    from attentional.sessions.config import load_config
 
     flags: dict[str, tuple[str, Any]] = {}
     if simulations is not None:
@@ -111,7 +111,7 @@ def _check_out(out: Path) -> None:
 
 
 def _workers(workers: int | None) -> int:
-    from attentional.experiments.workers import default_workers
+    from attentional.engine.workers import default_workers
 
     return workers if workers is not None else min(default_workers(), MAX_WORKERS)
 
@@ -119,7 +119,7 @@ def _workers(workers: int | None) -> int:
 def _invocation(ctx: typer.Context, overrides: list[str] | None) -> Any:
     """The command line of an experiment, for its ``provenance.json``."""
     from attentional.cli.options import rerun_command
-    from attentional.experiments.provenance import Invocation
+    from attentional.engine.provenance import Invocation
 
     return Invocation(rerun_command(ctx), tuple(overrides or ()))
 
@@ -146,8 +146,8 @@ def fig3(
     address: AddressOption = None,
 ) -> None:
     """Fig. 3 (ratio against training), switching and collisions (SPEC 4.1, 4.2)."""
+    from attentional.engine.run import EngineRun
     from attentional.experiments.fig3 import run_fig3
-    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
@@ -221,8 +221,8 @@ def forward_models(
     address: AddressOption = None,
 ) -> None:
     """Forward-model error and collisions against the robot's own experience (SPEC 4.3)."""
+    from attentional.engine.run import EngineRun
     from attentional.experiments.forward_models import run_forward_models
-    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
@@ -275,8 +275,8 @@ def ablations(
     address: AddressOption = None,
 ) -> None:
     """What each mechanism contributes: one change from the default per row (SPEC 4.5)."""
+    from attentional.engine.run import EngineRun
     from attentional.experiments.ablations import COLUMNS, NOT_RUN, run_ablations
-    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, set_, simulations, iterations, seed)
@@ -362,9 +362,9 @@ def compare(
     address: AddressOption = None,
 ) -> None:
     """The arbitration rules side by side, with robustness studies (SPEC 5.1)."""
+    from attentional.engine.run import EngineRun
     from attentional.experiments.compare import run_compare
     from attentional.experiments.compare_report import COLUMNS, digits_of, level_label
-    from attentional.experiments.sweep.experiment import EngineRun
 
     chosen = check_backend(backend, address)
     resolved = _config(config, [*(set_ or []), *_rules_flag(rules)], simulations, iterations, seed)

@@ -12,7 +12,7 @@ def show(
     folder: Annotated[Path, typer.Argument(help="A results folder (simulate, experiment, sweep).")],
 ) -> None:
     """Print a results folder's kind, settings, records, status and rerun command."""
-    from attentional.experiments.provenance import describe
+    from attentional.engine.provenance import describe
 
     for line in describe(folder):
         print(line)

@@ -13,10 +13,10 @@ from rich.table import Table
 
 from attentional.cli.options import MAX_DELAY, finite_seconds
 from attentional.cli.tables import print_table
+from attentional.engine.session_folder import SESSION_OUTPUTS
 from attentional.errors import InputError, quoted
-from attentional.experiments.config import MAX_PRETRAIN_STEPS, SEED_MAX
-from attentional.experiments.session_folder import SESSION_OUTPUTS
 from attentional.learning.levels import choose_level, parse_level
+from attentional.sessions.config import MAX_PRETRAIN_STEPS, SEED_MAX
 from attentional.world.config import MAX_MOVING_OBJECTS
 
 SIMULATE_OUTPUTS = (*SESSION_OUTPUTS, "provenance.json")
@@ -123,11 +123,11 @@ def simulate(
     from attentional import ENV_ID
     from attentional.agent.agent import AttentionalAgent
     from attentional.arbitration import check_rule
-    from attentional.experiments.session import run_session
-    from attentional.experiments.session_folder import session_config_toml, write_session_folder
+    from attentional.engine.session_folder import session_config_toml, write_session_folder
     from attentional.learning.joint import JOINT
     from attentional.learning.joint_files import load_joint_table
     from attentional.learning.levels import load_level
+    from attentional.sessions.session import run_session
     from attentional.world.layout import load_layout
 
     if rule is not None:
@@ -136,8 +136,8 @@ def simulate(
         raise InputError("--render", f"unknown mode {quoted(render)} (known: ansi)")
     if out.exists() and not out.is_dir():
         raise InputError(out, "--out is not a folder")
-    from attentional.experiments.config import load_config
-    from attentional.experiments.folder import ResultsFolder
+    from attentional.engine.folder import ResultsFolder
+    from attentional.sessions.config import load_config
     from attentional.world.scenario import load_scenario
 
     flags: dict[str, tuple[str, Any]] = {}
@@ -207,7 +207,7 @@ def _provenance(
 ) -> None:
     """``provenance.json``: the settings, the command, the layout's, tree's and maps' hashes."""
     from attentional.cli.options import rerun_command
-    from attentional.experiments.provenance import Invocation, checksum, record_provenance
+    from attentional.engine.provenance import Invocation, checksum, record_provenance
 
     invocation = Invocation(rerun_command(ctx), tuple(overrides or ()))
     sums = {"value_maps": checksum(value_maps)}

@@ -37,10 +37,10 @@ def sweep(
     """Run every point of the grid with experiment.simulations seeds; one tidy table."""
     from attentional.cli.experiment import _check_out, _workers, check_backend
     from attentional.cli.options import rerun_command
-    from attentional.experiments.provenance import Invocation
-    from attentional.experiments.sweep.backends import open_backend
-    from attentional.experiments.sweep.engine import run_sweep
-    from attentional.experiments.sweep.grid import load_sweep
+    from attentional.engine.grid import load_sweep
+    from attentional.engine.jobs import open_backend
+    from attentional.engine.provenance import Invocation
+    from attentional.engine.sweep import run_sweep
 
     chosen = check_backend(backend, address)
     checked = load_sweep(config, set_)
@@ -60,7 +60,7 @@ def sweep(
 
 
 def _print(checked: Any, summary: dict[str, Any], out: Path, elapsed: float, result: Any) -> None:
-    from attentional.experiments.sweep.grid import LEVEL
+    from attentional.engine.grid import LEVEL
 
     console = Console(width=max(120, Console().width))
     keys = [key for key in checked.grid_keys() if key != LEVEL]

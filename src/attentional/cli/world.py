@@ -11,8 +11,8 @@ import typer
 from rich.console import Console
 
 from attentional.errors import AttentionalError, InputError
-from attentional.experiments.config import SEED_MAX
 from attentional.inputs import printable_path
+from attentional.sessions.config import SEED_MAX
 from attentional.world.generated import DEFAULT_COLS, DEFAULT_ROWS, MAX_SEED, MIN_SIDE
 
 world_app = typer.Typer(

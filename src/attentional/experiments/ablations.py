@@ -9,7 +9,7 @@ forward-model rate, and no pause before a Collect Obj+ retries. The paper's
 ratio of each row is against the default's exact run.
 
 The experiment is a sweep of listed cases
-(:func:`~attentional.experiments.sweep.grid.sweep_of_cases`): one case per
+(:func:`~attentional.engine.grid.sweep_of_cases`): one case per
 variant and level, in the table's order, each the config fields it sets. It
 runs on the sweep engine: every session is a job of its own, recorded as it
 lands (``simulations/sim-POINT-SIM.json``, the case by its place in the
@@ -29,20 +29,20 @@ from typing import Any
 
 import numpy as np
 
-from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
-from attentional.experiments.metrics import bootstrap_pooled_ratio, pooled_ratio
-from attentional.experiments.provenance import (
+from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
+from attentional.engine.grid import LEVEL, Sweep, sweep_of_cases
+from attentional.engine.provenance import (
     PROVENANCE,
     provenance_of,
     write_provenance,
 )
-from attentional.experiments.simulation import check_inputs, session_tree
-from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
-from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of_cases
-from attentional.experiments.sweep.records import read_records
+from attentional.engine.records import read_records
+from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
+from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
+from attentional.sessions.simulation import check_inputs, session_tree
 
 BOOTSTRAP_STREAM = 45
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -305,7 +305,7 @@ def run_ablations(
 ) -> list[dict[str, Any]] | None:
     """Run (or resume) the ablations of SPEC 4.5 and write their folder.
 
-    The sessions run on the sweep engine (:mod:`~attentional.experiments.sweep`),
+    The sessions run on the sweep engine (:mod:`~attentional.engine`),
     each recorded as it lands. The folder is held for the whole run: a second run
     into it is refused.
 

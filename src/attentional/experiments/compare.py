@@ -15,7 +15,7 @@ and forward models; only the rule (``agent.rule``) changes. The studies:
   SPEC 1.6).
 
 The comparison is a sweep of listed cases on the sweep engine
-(:mod:`~attentional.experiments.sweep`): one case per study, rule and level
+(:mod:`~attentional.engine`): one case per study, rule and level
 (``STUDY/RULE/LEVEL``), each session recorded as it lands
 (``OUT/simulations/sim-CASE-SIM.json``), on the local pool or on Ray. Each set
 of value maps is made once: the learned maps once per seed, the exact ones
@@ -52,6 +52,19 @@ from typing import Any
 
 from attentional.arbitration import RULES, check_rule
 from attentional.baselines.policy import load_policy
+from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
+from attentional.engine.grid import CASE, LEVEL, SimulationTask, Sweep, sweep_of_cases
+from attentional.engine.provenance import (
+    PROVENANCE,
+    Invocation,
+    inputs_of,
+    provenance_of,
+    write_provenance,
+)
+from attentional.engine.records import read_records
+from attentional.engine.run import DEFAULT_RUN, EngineRun
+from attentional.engine.sweep import ValueMapSets, layouts_of
+from attentional.engine.tasks import FlatValueMaps, ValueMapSet, at_level
 from attentional.errors import InputError
 from attentional.experiments.compare_plan import (
     PPO,
@@ -62,28 +75,15 @@ from attentional.experiments.compare_plan import (
 )
 from attentional.experiments.compare_report import summarise, write_report, write_timing
 from attentional.experiments.compare_timing import time_decisions
-from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
-from attentional.experiments.provenance import (
-    PROVENANCE,
-    Invocation,
-    inputs_of,
-    provenance_of,
-    write_provenance,
-)
-from attentional.experiments.simulation import (
+from attentional.learning.files import EXACT
+from attentional.learning.subproblems import goal_names
+from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.simulation import (
     SEEDED_LAYOUT,
     _layout,
     check_inputs,
     check_one_layout,
 )
-from attentional.experiments.sweep.engine import ValueMapSets, layouts_of
-from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
-from attentional.experiments.sweep.grid import CASE, LEVEL, SimulationTask, Sweep, sweep_of_cases
-from attentional.experiments.sweep.records import read_records
-from attentional.experiments.sweep.tasks import FlatValueMaps, ValueMapSet, at_level
-from attentional.learning.files import EXACT
-from attentional.learning.subproblems import goal_names
 
 __all__ = [
     "OUTPUTS",

@@ -16,9 +16,9 @@ A rule that sits a study out is listed with its reason in that study's table.
 
 from __future__ import annotations
 
-from attentional.experiments.config import ExperimentConfig
 from attentional.learning.files import EXACT
 from attentional.learning.joint import JOINT
+from attentional.sessions.config import ExperimentConfig
 
 STUDIES = ("default", "scaled", "route_changes", "generated")
 """The studies, in table order (their place is part of each interval's stream)."""

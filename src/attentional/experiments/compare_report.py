@@ -28,16 +28,16 @@ from attentional.experiments.compare_plan import (
     study_levels,
     study_sessions,
 )
-from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.metrics import (
+from attentional.io import write_text_atomic
+from attentional.learning.files import EXACT
+from attentional.learning.joint import JOINT
+from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.metrics import (
     bootstrap_interval,
     bootstrap_pooled_ratio,
     pooled_ratio,
 )
-from attentional.experiments.session import SUMMARY_KEYS
-from attentional.io import write_text_atomic
-from attentional.learning.files import EXACT
-from attentional.learning.joint import JOINT
+from attentional.sessions.session import SUMMARY_KEYS
 
 STUDY_TITLES = {
     "default": "default simulations",

@@ -14,11 +14,11 @@ from attentional.agent.agent import AttentionalAgent
 from attentional.baselines.agent import PpoAgent
 from attentional.baselines.policy import load_policy
 from attentional.experiments.compare_plan import PPO, compared_rules, with_rule
-from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.session import run_session
-from attentional.experiments.simulation import _layout, session_env, session_tree
 from attentional.learning.joint import JOINT
 from attentional.learning.training import ValueMaps
+from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.session import run_session
+from attentional.sessions.simulation import _layout, session_env, session_tree
 
 
 class TimedAgent(AttentionalAgent):

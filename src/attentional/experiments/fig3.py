@@ -17,17 +17,26 @@ import gymnasium as gym
 import numpy as np
 
 from attentional import ENV_ID
-from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
-from attentional.experiments.metrics import bootstrap_pooled_ratio, pooled_ratio
-from attentional.experiments.provenance import (
+from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
+from attentional.engine.grid import LEVEL, Sweep, sweep_of
+from attentional.engine.provenance import (
     PROVENANCE,
     Invocation,
     provenance_of,
     write_provenance,
 )
-from attentional.experiments.session import SUMMARY_KEYS
-from attentional.experiments.simulation import (
+from attentional.engine.records import read_records
+from attentional.engine.run import DEFAULT_RUN, EngineRun
+from attentional.engine.sweep import kept_set
+from attentional.engine.tasks import VALUE_MAPS, at_level, load_set
+from attentional.inputs import NPZ_ERRORS
+from attentional.io import write_text_atomic
+from attentional.learning.files import EXACT
+from attentional.learning.training import ExactValueMapCache, ValueMaps
+from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
+from attentional.sessions.session import SUMMARY_KEYS
+from attentional.sessions.simulation import (
     ROW_MEASURES,
     Level,
     _layout,
@@ -36,16 +45,7 @@ from attentional.experiments.simulation import (
     level_value_maps,
     run_level,
 )
-from attentional.experiments.sweep.engine import kept_set
-from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
-from attentional.experiments.sweep.grid import LEVEL, Sweep, sweep_of
-from attentional.experiments.sweep.records import read_records
-from attentional.experiments.sweep.tasks import VALUE_MAPS, at_level, load_set
-from attentional.experiments.trace import save_trace
-from attentional.inputs import NPZ_ERRORS
-from attentional.io import write_text_atomic
-from attentional.learning.files import EXACT
-from attentional.learning.training import ExactValueMapCache, ValueMaps
+from attentional.sessions.trace import save_trace
 
 CSV_COLUMNS = (
     "simulation",
@@ -94,7 +94,7 @@ def run_fig3(
 ) -> dict[str, Any] | None:
     """Run (or resume) the Fig. 3 experiment and write its results folder.
 
-    The sessions run on the sweep engine (:mod:`~attentional.experiments.sweep`),
+    The sessions run on the sweep engine (:mod:`~attentional.engine`),
     each recorded as it lands. The folder is held for the whole run: a second run
     into it is refused.
 

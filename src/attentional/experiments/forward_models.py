@@ -3,13 +3,13 @@
 The paper: "with further training of the predictive models for the motion of
 moving objects, the collisions are decreased". Here the models learn from the
 robot's own senses (SPEC 3.5). The experiment is a sweep with a fixed grid, run on
-the sweep engine (:mod:`~attentional.experiments.sweep`): world
+the sweep engine (:mod:`~attentional.engine`): world
 (``experiment.route_changes``: 0, the stationary world, then
 ``experiment.fm_route_changes`` if above 0) x learning mode (``agent.fm_learning``
 in ``experiment.fm_modes``) x experience (``experiment.experience_steps`` in
 ``experiment.experience_levels``), every point with the value maps of the last
 learned level, trained once per seed and shared. Each counted session is a job of
-its own (:func:`~attentional.experiments.simulation.run_level`): a new robot acts
+its own (:func:`~attentional.sessions.simulation.run_level`): a new robot acts
 that many steps in the world of its seed, a session after another, keeping what
 its forward models learn, then the counted session runs from the start state. The
 robot after ``k`` steps is the one a single chain of experience would have after
@@ -30,20 +30,20 @@ from typing import Any
 
 import numpy as np
 
-from attentional.errors import InputError
-from attentional.experiments.config import ExperimentConfig
-from attentional.experiments.folder import RECORDS, ResultsFolder, final_writes
-from attentional.experiments.metrics import bootstrap_pooled_ratio
-from attentional.experiments.provenance import (
+from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
+from attentional.engine.grid import MAX_TASKS, Sweep, sweep_of
+from attentional.engine.provenance import (
     PROVENANCE,
     provenance_of,
     write_provenance,
 )
-from attentional.experiments.simulation import check_inputs
-from attentional.experiments.sweep.experiment import DEFAULT_RUN, EngineRun
-from attentional.experiments.sweep.grid import MAX_TASKS, Sweep, sweep_of
-from attentional.experiments.sweep.records import read_records
+from attentional.engine.records import read_records
+from attentional.engine.run import DEFAULT_RUN, EngineRun
+from attentional.errors import InputError
 from attentional.io import write_text_atomic
+from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.metrics import bootstrap_pooled_ratio
+from attentional.sessions.simulation import check_inputs
 
 BOOTSTRAP_STREAM = 44
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""

@@ -1,0 +1,162 @@
+"""The [sweep] table: its expansion, worked out by hand, and every bad key refused in one line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from attentional.cli import main
+from attentional.engine.grid import load_sweep
+from attentional.errors import InputError
+from tests.engine.conftest import BASE, write_sweep
+
+
+def test_the_grid_is_the_product_of_the_lists_first_key_slowest(tmp_path: Path) -> None:
+    grid = """
+[sweep]
+"agent.decay" = [0.1, 0.5, 0.9]
+"experiment.moving" = [5, 15]
+"experiment.layout" = ["fig2", "generated:3"]
+"""
+    sweep = load_sweep(write_sweep(tmp_path, grid))
+    assert len(sweep.points) == 12
+    assert sweep.size == 24  # 2 simulations per point
+    first, second, third, last = sweep.points[0], sweep.points[1], sweep.points[2], sweep.points[-1]
+    assert first.values == (
+        ("agent.decay", 0.1),
+        ("experiment.moving", 5),
+        ("experiment.layout", "fig2"),
+    )
+    assert dict(second.values)["experiment.layout"] == "generated:3"
+    assert dict(third.values)["experiment.moving"] == 15
+    assert dict(last.values) == {
+        "agent.decay": 0.9,
+        "experiment.moving": 15,
+        "experiment.layout": "generated:3",
+    }
+    assert last.config.agent.decay == 0.9
+    assert last.config.experiment.moving == 15
+    assert last.config.experiment.layout == "generated:3"
+    # The fields not swept are the file's; the level is the last learned one.
+    assert all(p.config.training.iterations == 400 and p.level == 400 for p in sweep.points)
+    # Simulation i of every point has seed experiment.seed + i; rows are point-major.
+    tasks = list(sweep.tasks())
+    assert [(t.index, t.point, t.simulation, t.seed) for t in tasks[:3]] == [
+        (0, 0, 0, 0),
+        (1, 0, 1, 1),
+        (2, 1, 0, 0),
+    ]
+
+
+def test_level_is_a_grid_key_checked_against_the_checkpoints(tmp_path: Path) -> None:
+    sweep = load_sweep(write_sweep(tmp_path, '\n[sweep]\nlevel = [200, 400, "exact"]\n'))
+    assert [p.level for p in sweep.points] == [200, 400, "exact"]
+    with pytest.raises(InputError, match=r'\[sweep\] "level" = 300: not a level of the training'):
+        load_sweep(write_sweep(tmp_path, "\n[sweep]\nlevel = [300]\n"))
+
+
+def test_attention_range_swept_moves_both_sections(tmp_path: Path) -> None:
+    sweep = load_sweep(write_sweep(tmp_path, '\n[sweep]\n"agent.attention_range" = [2, 4]\n'))
+    assert [p.config.training.attention_range for p in sweep.points] == [2, 4]
+
+
+@pytest.mark.parametrize(
+    ("grid", "message"),
+    [
+        ('"agent.decy" = [0.1]', "[sweep] \"agent.decy\": unknown field 'decy' of [agent]"),
+        ('"agnt.decay" = [0.1]', "[sweep] \"agnt.decay\": unknown section 'agnt'"),
+        ('"decay" = [0.1]', '[sweep] "decay": expected section.field (one dot) or level'),
+        ('"agent.decay" = 0.1', '[sweep] "agent.decay": expected a non-empty array of values'),
+        ('"agent.decay" = []', '[sweep] "agent.decay": expected a non-empty array of values'),
+        ('"agent.decay" = [0.1, 0.1]', '[sweep] "agent.decay": 0.1 is listed more than once'),
+        ('"agent.decay" = [0.1, 1.5]', '[sweep] "agent.decay" = 1.5: Input should be less than 1'),
+        ('"experiment.moving" = ["5"]', "[sweep] \"experiment.moving\" = '5': Input should be"),
+        ('"agent.rule" = ["atention"]', "[sweep] \"agent.rule\" = 'atention': "),
+        ('"experiment.layout" = ["nowhere.txt"]', "[sweep] \"experiment.layout\" = 'nowhere.txt'"),
+        ('"experiment.seed" = [1, 2]', '[sweep] "experiment.seed": cannot be swept'),
+        ('"experiment.simulations" = [1]', '[sweep] "experiment.simulations": cannot be swept'),
+    ],
+)
+def test_a_bad_key_or_value_is_one_line_naming_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], grid: str, message: str
+) -> None:
+    path = write_sweep(tmp_path, f"\n[sweep]\n{grid}\n")
+    capsys.readouterr()
+    status = main(["sweep", str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert err.count("\n") == 1, err
+    line = BASE.count("\n") + 3  # the blank line, [sweep], then the key
+    assert err.startswith(f"{path}:{line}:1: {message}"), err
+    assert not (tmp_path / "out").exists()  # refused before anything ran
+
+
+def test_a_set_of_a_swept_field_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = write_sweep(tmp_path, '\n[sweep]\n"agent.decay" = [0.1]\n')
+    status = main(["sweep", str(path), "--out", str(tmp_path / "o"), "--set", "agent.decay=0.2"])
+    assert status == 2
+    assert "is also given by --set agent.decay" in capsys.readouterr().err
+
+
+def test_a_sweep_file_without_a_grid_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match=r"no \[sweep\] table"):
+        load_sweep(write_sweep(tmp_path, ""))
+    with pytest.raises(InputError, match=r"\[sweep\] is empty"):
+        load_sweep(write_sweep(tmp_path, "\n[sweep]\n"))
+
+
+def test_a_bad_combination_names_the_point(tmp_path: Path) -> None:
+    grid = '\n[sweep]\n"agent.attention_range" = [2]\n"training.attention_range" = [3]\n'
+    with pytest.raises(
+        InputError, match=r'"agent.attention_range" = 2, "training.attention_range" = 3'
+    ):
+        load_sweep(write_sweep(tmp_path, grid))
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--backend", "spark"], "--backend: unknown backend 'spark' (known: local, ray)\n"),
+        (["--address", "auto"], "--address: is for --backend ray\n"),
+    ],
+)
+def test_a_bad_backend_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    path = write_sweep(tmp_path)
+    capsys.readouterr()
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), *flags]) == 2
+    assert capsys.readouterr().err == message
+    assert not (tmp_path / "out").exists()
+
+
+def test_listed_cases_are_points_in_their_order_not_a_product() -> None:
+    from attentional.engine.grid import CASE, sweep_of_cases
+
+    cases = [
+        ("default", {}),
+        ("random ties", {"agent.avoid_ties": "random", "level": "exact"}),
+        ("less", {"experiment.without_goals": ["collision_avoidance"]}),
+    ]
+    sweep = sweep_of_cases({"experiment": {"simulations": 2}}, cases)
+    assert [p.index for p in sweep.points] == [0, 1, 2]
+    assert sweep.axes == ((CASE, ("default", "random ties", "less")),)
+    assert [p.config.agent.avoid_ties for p in sweep.points] == ["guided", "random", "guided"]
+    assert [p.level for p in sweep.points] == [1_000_000, "exact", 1_000_000]
+    assert sweep.points[2].config.experiment.without_goals == ("collision_avoidance",)
+    assert sweep.size == 6
+    assert sweep.settings()["cases"]["random ties"] == cases[1][1]
+
+
+def test_a_bad_case_names_the_case() -> None:
+    from attentional.engine.grid import sweep_of_cases
+
+    with pytest.raises(InputError, match=r'case = "odd".*avoid_ties'):
+        sweep_of_cases({}, [("odd", {"agent.avoid_ties": "sometimes"})])
+    with pytest.raises(InputError, match=r"case = .odd.: cannot leave out: 'nobody' is not a"):
+        sweep_of_cases({}, [("odd", {"experiment.without_goals": ["nobody"]})])
+    with pytest.raises(InputError, match="a name of its own"):
+        sweep_of_cases({}, [("same", {}), ("same", {})])

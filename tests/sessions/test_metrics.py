@@ -1,0 +1,267 @@
+"""The measures of SPEC 4.1 and 4.2 on hand-built traces, against numbers counted by hand."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+import pytest
+
+from attentional.sessions.metrics import (
+    Cycle,
+    PowerEpisode,
+    bootstrap_interval,
+    bootstrap_pooled_ratio,
+    cycles_of,
+    handovers,
+    mean_recharge_cycle_length,
+    pooled_ratio,
+    power_episodes,
+    shortest_totals,
+    switching_measures,
+    terminal_legs,
+)
+from attentional.world.layout import Layout
+from attentional.world.objects import CellKind
+from tests.conftest import layout_of
+
+
+def trace_of(
+    steps: int,
+    picked: Iterable[int] = (),
+    delivered: Iterable[int] = (),
+    charged: Iterable[int] = (),
+    still: Iterable[int] = (),
+    switched: Iterable[int] = (),
+) -> dict[str, np.ndarray]:
+    """A trace of ``steps`` steps with the given events; every step moves except ``still``."""
+
+    def flags(at: Iterable[int], value: int = 1) -> np.ndarray:
+        out = np.zeros(steps, dtype=np.int64)
+        out[list(at)] = value
+        return out
+
+    moved = np.ones(steps, dtype=np.int64)
+    moved[list(still)] = 0
+    return {
+        "picked": flags(picked),
+        "delivered": flags(delivered),
+        "charged": flags(charged, 100),
+        "moved": moved,
+        "switched": flags(switched).astype(bool),
+    }
+
+
+# A (0, 0), B (2, 4), C (4, 0); a wall down column 2 from row 0 to row 2.
+WALL_MAP = """\
+A.#..
+..#..
+..#.B
+.....
+C....
+"""
+
+
+def test_a_cycle_runs_from_pick_to_pick_and_the_last_is_dropped() -> None:
+    # Two steps before the first PICK, three PICKs, a tail after the last one.
+    trace = trace_of(30, picked=[2, 10, 21], delivered=[6, 15])
+    cycles = cycles_of(trace)
+    assert [(c.start, c.end) for c in cycles] == [(2, 10), (10, 21)]
+    assert [c.length for c in cycles] == [8, 11]
+    assert not any(c.has_recharge for c in cycles)
+    assert [c.waypoints for c in cycles] == [("A", "B", "A"), ("A", "B", "A")]
+
+
+def test_no_cycle_before_a_second_pick() -> None:
+    assert cycles_of(trace_of(12)) == []
+    assert cycles_of(trace_of(12, picked=[3], delivered=[8])) == []
+
+
+def test_length_counts_only_the_steps_that_moved() -> None:
+    # Steps 0..9 of the cycle: 2 bumps or waits and 4 docked steps on C do not move.
+    trace = trace_of(12, picked=[0, 10], delivered=[3], charged=[5, 6, 7, 8], still=[1, 2])
+    trace["moved"][[5, 6, 7, 8]] = 0
+    (cycle,) = cycles_of(trace)
+    assert cycle.length == 10 - 2 - 4
+    assert cycle.has_recharge
+
+
+def test_a_charge_outside_every_cycle_is_no_recharge_cycle() -> None:
+    # Charging before the first PICK and after the last one belongs to no complete cycle.
+    trace = trace_of(20, picked=[4, 12], delivered=[8], charged=[1, 2, 15])
+    (cycle,) = cycles_of(trace)
+    assert not cycle.has_recharge
+    assert mean_recharge_cycle_length([cycle]) is None
+
+
+def test_waypoint_order_follows_the_first_delivery_and_the_first_charge() -> None:
+    abca = trace_of(20, picked=[0, 19], delivered=[5], charged=[9, 10, 11])
+    acba = trace_of(20, picked=[0, 19], delivered=[12], charged=[4, 5])
+    assert cycles_of(abca)[0].waypoints == ("A", "B", "C", "A")
+    assert cycles_of(acba)[0].waypoints == ("A", "C", "B", "A")
+
+
+def test_mean_recharge_cycle_length_averages_recharge_cycles_only() -> None:
+    cycles = [
+        Cycle(0, 10, 10, True, ("A", "B", "C", "A")),
+        Cycle(10, 14, 4, False, ("A", "B", "A")),
+        Cycle(14, 30, 15, True, ("A", "C", "B", "A")),
+    ]
+    assert mean_recharge_cycle_length(cycles) == pytest.approx(12.5)
+    assert mean_recharge_cycle_length(cycles[1:2]) is None
+    assert mean_recharge_cycle_length([]) is None
+
+
+def test_shortest_totals_sum_the_bfs_tours_of_recharge_cycles() -> None:
+    layout = layout_of(WALL_MAP, "wall")
+    assert (layout.terminal_a, layout.terminal_b, layout.terminal_c) == ((0, 0), (2, 4), (4, 0))
+    # King moves: A -> B must pass under the wall at (3, 2):
+    #   (0,0) (1,1) (2,1) (3,2) (2,3) (2,4) = 5; B -> C = 4 ((3,3) (4,2) (4,1) (4,0)); C -> A = 4.
+    # Rook moves: A -> B = 3 down + 4 right + 1 up = 8; B -> C = 2 + 4 = 6; C -> A = 4.
+    cycles = [
+        Cycle(0, 40, 30, True, ("A", "B", "C", "A")),
+        Cycle(40, 50, 9, False, ("A", "B", "A")),  # not a recharge cycle: left out
+        Cycle(50, 80, 20, True, ("A", "C", "B", "A")),
+    ]
+    assert shortest_totals(cycles, layout) == (13 + 13, 30 + 20)
+    assert shortest_totals(cycles, layout, connectivity=4) == (18 + 18, 30 + 20)
+    assert shortest_totals(cycles[1:2], layout) == (0, 0)
+
+
+def test_the_terminal_legs_are_kept_by_contents_not_by_name() -> None:
+    # The legs are worked out once per layout; an edited layout of the same name gets its own.
+    walled = layout_of(WALL_MAP, "wall")
+    opened = layout_of(WALL_MAP.replace("..#.B", "....B"), "wall")
+    assert terminal_legs(walled)[("A", "B")] == 5
+    assert terminal_legs(opened)[("A", "B")] == 4  # (0,0) (1,1) (2,2) (2,3) (2,4)
+    assert terminal_legs(walled, 4)[("A", "B")] == 8
+    assert terminal_legs(walled) is terminal_legs(walled)
+    assert terminal_legs(walled)[("C", "A")] == terminal_legs(walled)[("A", "C")] == 4
+    cycle = [Cycle(0, 40, 30, True, ("A", "B", "C", "A"))]
+    assert shortest_totals(cycle, walled) == (13, 30)
+    assert shortest_totals(cycle, opened) == (12, 30)
+    cells = walled.cells.copy()
+    cells[3:, 2] = CellKind.SOBJ  # the wall now runs to the bottom: no layout file could say so
+    shut = Layout("shut", cells)
+    with pytest.raises(ValueError, match="no path through A->B->C->A on shut"):
+        shortest_totals(cycle, shut)
+
+
+TRANSPORT, POWER, AVOID = 0, 1, 2
+GOAL_LETTERS = {"T": TRANSPORT, "P": POWER, "A": AVOID}
+
+
+def motor_trace(
+    motor: str,
+    switched: Iterable[int] = (),
+    charged: Iterable[int] = (),
+    plus: Iterable[int] = (),
+    energy: Iterable[int] | None = None,
+) -> dict[str, np.ndarray]:
+    """A trace whose motor winner per step is spelled by ``motor`` (T, P, A)."""
+    steps = len(motor)
+    trace = trace_of(steps, charged=charged, switched=switched)
+    touched = np.zeros(steps, dtype=np.int64)
+    touched[list(plus)] = 1
+    trace["touched_plus"] = touched
+    trace["motor_goal"] = np.array([GOAL_LETTERS[c] for c in motor], dtype=np.int64)
+    trace["energy"] = np.array(list(energy) if energy is not None else [500] * steps)
+    return trace
+
+
+def test_an_episode_that_charges_and_hands_back_succeeds() -> None:
+    trace = motor_trace("TTPPPPTT", switched=[2], charged=[4])
+    (episode,) = power_episodes(trace, TRANSPORT, session_succeeded=True)
+    assert episode == PowerEpisode(2, 6, True, 500, counted=True, succeeded=True)
+
+
+def test_an_episode_without_energy_gained_before_transport_is_back_fails() -> None:
+    trace = motor_trace("TTPPPPTTTT", switched=[2], charged=[7])  # the charge comes too late
+    (episode,) = power_episodes(trace, TRANSPORT, session_succeeded=True)
+    assert episode.counted and not episode.succeeded and episode.end == 6
+
+
+def test_an_obj_plus_is_energy_gained() -> None:
+    trace = motor_trace("TPPT", switched=[1], plus=[2])
+    assert power_episodes(trace, TRANSPORT, session_succeeded=True)[0].succeeded
+
+
+def test_steps_held_by_collision_avoidance_do_not_close_an_episode() -> None:
+    trace = motor_trace("TPAAPPTT", switched=[1], charged=[5])
+    (episode,) = power_episodes(trace, TRANSPORT, session_succeeded=True)
+    assert (episode.end, episode.succeeded) == (6, True)
+
+
+def test_an_episode_open_when_the_last_delivery_ends_the_session_is_not_counted() -> None:
+    trace = motor_trace("TTPPP", switched=[2], charged=[4])
+    (episode,) = power_episodes(trace, TRANSPORT, session_succeeded=True)
+    assert not episode.counted and not episode.succeeded
+    measures = switching_measures(trace, TRANSPORT, POWER, "success", full_energy=900)
+    assert measures["power_episodes"] == 0 and measures["episodes_uncounted"] == 1
+    assert measures["switch_success"] is False  # no counted episode: never a success
+
+
+@pytest.mark.parametrize("outcome", ["depleted", "truncated"])
+def test_an_episode_open_at_depletion_or_truncation_fails(outcome: str) -> None:
+    trace = motor_trace("TTPPP", switched=[2], charged=[4])
+    (episode,) = power_episodes(trace, TRANSPORT, session_succeeded=False)
+    assert episode.counted and not episode.succeeded
+    measures = switching_measures(trace, TRANSPORT, POWER, outcome, full_energy=900)
+    assert measures["power_episodes"] == 1 and measures["episodes_succeeded"] == 0
+    assert measures["switch_success"] is False
+
+
+def test_a_depleted_session_never_switches_successfully() -> None:
+    trace = motor_trace("TPPTT", switched=[1], charged=[2])
+    measures = switching_measures(trace, TRANSPORT, POWER, "depleted", full_energy=900)
+    assert measures["episodes_succeeded"] == 1 and measures["switch_success"] is False
+
+
+def test_episodes_full_counts_those_handed_back_at_nine_tenths_or_more() -> None:
+    # With commitment off Transport takes the motor back after one charge (energy 680).
+    energy = [590, 585, 580, 680, 680, 670, 665, 660, 1000, 999]
+    trace = motor_trace("TPPTTPPPTT", switched=[1, 5], charged=[2, 7], energy=energy)
+    measures = switching_measures(trace, TRANSPORT, POWER, "success", full_energy=900)
+    assert measures["power_episodes"] == 2 and measures["episodes_succeeded"] == 2
+    assert measures["episodes_full"] == 1  # 680 at the first close, 1000 at the second
+    assert measures["switch_success"] is True
+
+
+def test_handovers_count_passes_between_transport_and_power_either_way() -> None:
+    assert handovers(motor_trace("TTPPTT"), TRANSPORT, POWER) == 2
+    assert handovers(motor_trace("TAPAAT"), TRANSPORT, POWER) == 2  # avoid steps skipped
+    assert handovers(motor_trace("TTAATT"), TRANSPORT, POWER) == 0
+    assert handovers(motor_trace("TPTPTP"), TRANSPORT, POWER) == 5
+
+
+def test_the_pooled_ratio_is_a_ratio_of_means_not_a_mean_of_ratios() -> None:
+    best, current = np.array([100.0, 100.0]), np.array([100.0, 300.0])
+    assert pooled_ratio(best, current) == pytest.approx(200 / 400)
+    assert np.mean(best / current) == pytest.approx((1 + 1 / 3) / 2)  # 0.667, not 0.5
+
+
+def test_the_pooled_ratio_interval_resamples_simulations() -> None:
+    best, current = np.array([110.0, 120, 100, 130, 90]), np.array([120.0, 150, 100, 170, 95])
+    low, high = bootstrap_pooled_ratio(best, current, np.random.default_rng(0), resamples=2_000)
+    assert low <= pooled_ratio(best, current) <= high
+    assert min(best / current) <= low < high <= max(best / current)
+
+
+def test_bootstrap_interval_contains_the_mean_and_is_seeded() -> None:
+    values = np.array([0.62, 0.71, 0.55, 0.9, 0.83, 0.68, 0.77])
+
+    def interval(seed: int) -> tuple[float, float]:
+        return bootstrap_interval(values, np.random.default_rng(seed), resamples=2_000)
+
+    low, high = interval(3)
+    assert low <= values.mean() <= high
+    assert values.min() <= low < high <= values.max()
+    assert interval(3) == (low, high)
+    assert interval(4) != (low, high)
+
+
+def test_bootstrap_interval_of_constant_and_empty_values() -> None:
+    rng = np.random.default_rng(0)
+    assert bootstrap_interval(np.ones(5), rng, resamples=500) == (1.0, 1.0)
+    low, high = bootstrap_interval(np.array([]), rng)
+    assert np.isnan(low) and np.isnan(high)
