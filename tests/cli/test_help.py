@@ -12,6 +12,7 @@ from typer.core import TyperGroup, TyperOption
 from typer.testing import CliRunner
 
 from attentional.cli import app
+from attentional.cli.experiment import add_registered
 
 _BRACKETED = re.compile(r"\[[a-z_]+\]")
 """A word in brackets in a help text of the source: "[world]", "[agent]", "[ours]"."""
@@ -24,6 +25,7 @@ def _commands(command: Any, path: tuple[str, ...] = ()) -> Iterator[tuple[tuple[
             yield from _commands(sub, (*path, name))
 
 
+add_registered()  # what the command line does first for `attentional experiment`
 COMMANDS = dict(_commands(typer.main.get_command(app)))
 
 

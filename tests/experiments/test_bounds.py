@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -11,7 +12,7 @@ from attentional.agent.config import AgentConfig
 from attentional.cli import main
 from attentional.engine import backends
 from attentional.errors import QUOTE_LIMIT
-from attentional.experiments import ablations, fig3, forward_models
+from attentional.experiments.registry import EXPERIMENTS, experiment
 from attentional.sessions.config import RunConfig
 from tests.agent.conftest import LANE
 from tests.experiments.runs import QUICK
@@ -36,9 +37,8 @@ def no_experiment_runs(request: pytest.FixtureRequest, monkeypatch: pytest.Monke
     def refuse(*args: object, **kwargs: object) -> None:
         raise AssertionError("the experiment ran")
 
-    monkeypatch.setattr(fig3, "run_fig3", refuse)
-    monkeypatch.setattr(forward_models, "run_forward_models", refuse)
-    monkeypatch.setattr(ablations, "run_ablations", refuse)
+    for name in ("fig3", "forward-models", "ablations"):
+        monkeypatch.setitem(EXPERIMENTS, name, replace(experiment(name), run=refuse))
 
 
 SETS = [

@@ -13,6 +13,7 @@ import contextlib
 import json
 import math
 import shutil
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,7 @@ from hypothesis import strategies as st
 from attentional.agent.config import AgentConfig
 from attentional.engine.folder import MANIFEST_FILE
 from attentional.errors import InputError
-from attentional.experiments import ablations, fig3, forward_models
+from attentional.experiments.registry import EXPERIMENTS, experiment
 from attentional.learning.config import TrainingConfig
 from attentional.sessions.config import RunConfig
 from attentional.world.config import WorldConfig
@@ -52,9 +53,8 @@ def _accept(*args: object, **kwargs: object) -> None:
 @pytest.fixture
 def no_runs(monkeypatch: pytest.MonkeyPatch) -> None:
     """Valid input reaches a run that refuses: nothing is computed, nothing written."""
-    monkeypatch.setattr(fig3, "run_fig3", _accept)
-    monkeypatch.setattr(forward_models, "run_forward_models", _accept)
-    monkeypatch.setattr(ablations, "run_ablations", _accept)
+    for name in ("fig3", "forward-models", "ablations"):
+        monkeypatch.setitem(EXPERIMENTS, name, replace(experiment(name), run=_accept))
 
 
 # --- strategies ----------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from typer.core import TyperGroup
 
 from attentional.cli.baseline import baseline_app
 from attentional.cli.config import config_app
-from attentional.cli.experiment import experiment_app
+from attentional.cli.experiment import add_registered, experiment_app
 from attentional.cli.replay import replay
 from attentional.cli.rollout import rollout
 from attentional.cli.show import show
@@ -139,6 +139,8 @@ RESUMABLE = ("experiment", "sweep")
 
 def _main(argv: list[str] | None) -> int:
     try:
+        if (sys.argv[1:] if argv is None else argv)[:1] == ["experiment"]:
+            add_registered()  # the experiments' modules are imported only for them
         result = app(args=argv, prog_name="attentional", standalone_mode=False)
     except typer.Exit as done:
         return int(done.exit_code)

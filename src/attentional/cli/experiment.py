@@ -1,16 +1,21 @@
-"""``attentional experiment``: the paper's experiments, one results folder per run."""
+"""``attentional experiment NAME``: one command per registered experiment, one results folder a run.
+
+The commands are built from :mod:`attentional.experiments.registry`: the flags every
+experiment has are written once here, an experiment's own come from its definition,
+and its tables from its ``report``. A new experiment needs no code here.
+"""
 
 from __future__ import annotations
 
+import inspect
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 from rich.console import Console
-from rich.table import Table
 
-from attentional.cli.tables import print_table
 from attentional.sessions.config import MAX_SIMULATIONS, SEED_MAX
 
 experiment_app = typer.Typer(help="Reproduce the paper's experiments.", no_args_is_help=True)
@@ -70,6 +75,18 @@ AddressOption = Annotated[
     ),
 ]
 
+_COMMON: tuple[tuple[str, Any, Any], ...] = (
+    ("config", ConfigOption, None),
+    ("set_", SetOption, None),
+    ("simulations", SimulationsOption, None),
+    ("iterations", IterationsOption, None),
+    ("seed", SeedOption, None),
+    ("workers", WorkersOption, None),
+    ("backend", BackendOption, "local"),
+    ("address", AddressOption, None),
+)
+"""The flags every experiment has, after ``--out`` and its own: (parameter, type, default)."""
+
 
 def check_backend(backend: str, address: str | None) -> Any:
     """``--backend`` and ``--address`` checked together."""
@@ -124,281 +141,72 @@ def _invocation(ctx: typer.Context, overrides: list[str] | None) -> Any:
     return Invocation(rerun_command(ctx), tuple(overrides or ()))
 
 
-def _level(level: Any) -> str:
-    return "exact" if level == "exact" else f"{int(level):,}"
-
-
-def _number(value: float | None, digits: int = 3) -> str:
-    return "-" if value is None else f"{value:.{digits}f}"
-
-
-@experiment_app.command("fig3", short_help="The paper's Fig. 3, switching and collisions.")
-def fig3(
-    ctx: typer.Context,
-    out: OutOption = Path("runs/fig3"),
-    config: ConfigOption = None,
-    set_: SetOption = None,
-    simulations: SimulationsOption = None,
-    iterations: IterationsOption = None,
-    seed: SeedOption = None,
-    workers: WorkersOption = None,
-    backend: BackendOption = "local",
-    address: AddressOption = None,
-) -> None:
-    """Fig. 3 (ratio against training), switching and collisions (SPEC 4.1, 4.2)."""
+def run_experiment(name: str, ctx: typer.Context, out: Path, options: dict[str, Any]) -> None:
+    """Run the experiment ``name`` with the command line's options, then print its report."""
     from attentional.engine.run import EngineRun
-    from attentional.experiments.fig3 import run_fig3
+    from attentional.experiments.registry import experiment
 
-    chosen = check_backend(backend, address)
-    resolved = _config(config, set_, simulations, iterations, seed)
+    definition = experiment(name)
+    chosen = check_backend(options["backend"], options["address"])
+    own = [
+        override
+        for flag in definition.flags
+        if options[flag.name] is not None
+        for override in flag.overrides(options[flag.name])
+    ]
+    overrides = [*(options["set_"] or []), *own]
+    resolved = _config(
+        options["config"], overrides, options["simulations"], options["iterations"], options["seed"]
+    )
     _check_out(out)
     started = time.perf_counter()
-    invocation = _invocation(ctx, set_)
-    summary = run_fig3(
-        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
-    )
-    assert summary is not None
+    invocation = _invocation(ctx, options["set_"])
+    workers = _workers(options["workers"])
+    engine_run = EngineRun(workers, True, invocation, chosen, options["address"])
+    summary = definition.run(resolved, out, engine_run)
+    assert summary is not None  # no limit here
     elapsed = time.perf_counter() - started
-    console = Console(width=max(100, Console().width))
-    table = Table(title=f"Fig. 3: {summary['simulations']} simulations on {summary['layout']}")
-    for column in (
-        "level",
-        "ratio",
-        "95% CI",
-        "mean of ratios",
-        "vs shortest",
-        "n",
-        "deliveries",
-        "switching",
-        "P(coll)",
-        "coll/1k",
-    ):
-        table.add_column(column, justify="right")
-    for row in summary["fig3"]:
-        key = str(row["iterations"])
-        interval = (
-            f"{_number(row['ci_low'])}-{_number(row['ci_high'])}"
-            if row["ci_low"] is not None
-            else "-"
-        )
-        table.add_row(
-            _level(row["iterations"]),
-            _number(row["ratio"]),
-            interval,
-            _number(row["mean_of_ratios"]),
-            _number(row["mean_ratio_shortest"]),
-            str(row["simulations_with_recharge"]),
-            _number(row["mean_deliveries"], 2),
-            _number(summary["switching"][key]["switching_success"], 2),
-            _number(summary["collision_probability"][key], 2),
-            _number(summary["collisions_per_1000_steps"][key], 2),
-        )
-    print_table(console, table)
-    console.print(
-        "ratio: mean over the n simulations of the exact maps' mean recharge-cycle length, over"
-        " the same at this level (the paper's Fig. 3, pooled); mean of ratios: of the"
-        " per-simulation ratios;\nvs shortest: BFS shortest / actual; n: simulations with a"
-        " recharge cycle in both runs; switching: share of simulations with at least one"
-        " Power Monitor episode, every one closed by Transport after energy was gained, never"
-        " depleted."
-    )
-    console.print(f"results in {out}/ ({elapsed:.1f} s)")
+    definition.report(summary, resolved, Console(width=max(100, Console().width)))
+    Console().print(f"results in {out}/ ({elapsed:.1f} s)")
 
 
-@experiment_app.command(
-    "forward-models", short_help="Forward-model error and collisions against experience."
-)
-def forward_models(
-    ctx: typer.Context,
-    out: OutOption = Path("runs/forward-models"),
-    config: ConfigOption = None,
-    set_: SetOption = None,
-    simulations: SimulationsOption = None,
-    iterations: IterationsOption = None,
-    seed: SeedOption = None,
-    workers: WorkersOption = None,
-    backend: BackendOption = "local",
-    address: AddressOption = None,
-) -> None:
-    """Forward-model error and collisions against the robot's own experience (SPEC 4.3)."""
-    from attentional.engine.run import EngineRun
-    from attentional.experiments.forward_models import run_forward_models
+def _command(
+    name: str, help_text: str, default_out: Path, flags: tuple[Any, ...]
+) -> Callable[..., None]:
+    """The command of experiment ``name``: ``--out``, its own flags, then the common ones."""
 
-    chosen = check_backend(backend, address)
-    resolved = _config(config, set_, simulations, iterations, seed)
-    _check_out(out)
-    started = time.perf_counter()
-    invocation = _invocation(ctx, set_)
-    summary = run_forward_models(
-        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
-    )
-    assert summary is not None
-    elapsed = time.perf_counter() - started
-    console = Console(width=max(100, Console().width))
-    for world, modes in summary["forward_models"].items():
-        table = Table(
-            title=f"Forward models, {world}: {summary['simulations']} simulations, value maps"
-            f" at {summary['value_maps_level']:,} iterations"
-        )
-        table.add_column("learning")
-        for entry in next(iter(modes.values())):
-            table.add_column(f"{entry['experience']}", justify="right")
-        for mode, entries in modes.items():
-            table.add_row(
-                mode,
-                *(
-                    f"{_number(e['one_step_error'])} / {_number(e['collisions_per_1000_steps'], 2)}"
-                    for e in entries
-                ),
-            )
-        print_table(console, table)
-    console.print(
-        "columns: steps of experience before the counted session; cells: mean one-step"
-        " prediction error of the objects in range (cells) / MObj collisions per 1000 steps."
-    )
-    console.print(f"results in {out}/ ({elapsed:.1f} s)")
+    def command(ctx: typer.Context, **options: Any) -> None:
+        run_experiment(name, ctx, options.pop("out"), options)
+
+    keyword = inspect.Parameter.KEYWORD_ONLY
+    parameters = [
+        inspect.Parameter("ctx", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation=typer.Context),
+        inspect.Parameter("out", keyword, default=default_out, annotation=OutOption),
+    ]
+    for flag in flags:
+        option = Annotated[str | None, typer.Option(f"--{flag.name}", help=flag.help)]
+        parameters.append(inspect.Parameter(flag.name, keyword, default=None, annotation=option))
+    parameters += [
+        inspect.Parameter(parameter, keyword, default=default, annotation=annotation)
+        for parameter, annotation, default in _COMMON
+    ]
+    command.__signature__ = inspect.Signature(parameters)  # type: ignore[attr-defined]
+    command.__annotations__ = {p.name: p.annotation for p in parameters}
+    command.__doc__ = help_text
+    command.__name__ = name.replace("-", "_")
+    return command
 
 
-@experiment_app.command(
-    "ablations", short_help="What each mechanism contributes: one change a row."
-)
-def ablations(
-    ctx: typer.Context,
-    out: OutOption = Path("runs/ablations"),
-    config: ConfigOption = None,
-    set_: SetOption = None,
-    simulations: SimulationsOption = None,
-    iterations: IterationsOption = None,
-    seed: SeedOption = None,
-    workers: WorkersOption = None,
-    backend: BackendOption = "local",
-    address: AddressOption = None,
-) -> None:
-    """What each mechanism contributes: one change from the default per row (SPEC 4.5)."""
-    from attentional.engine.run import EngineRun
-    from attentional.experiments.ablations import COLUMNS, NOT_RUN, run_ablations
-
-    chosen = check_backend(backend, address)
-    resolved = _config(config, set_, simulations, iterations, seed)
-    _check_out(out)
-    started = time.perf_counter()
-    invocation = _invocation(ctx, set_)
-    table_rows = run_ablations(
-        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
-    )
-    assert table_rows is not None
-    elapsed = time.perf_counter() - started
-    console = Console(width=max(140, Console().width))
-    table = Table(title=f"Ablations: {resolved.experiment.simulations} simulations")
-    headers = {
-        "variant": "variant",
-        "level": "level",
-        "ratio": "ratio",
-        "n": "n",
-        "deliveries": "deliv.",
-        "depleted": "depleted",
-        "switching_success": "switching",
-        "handovers_per_recharge": "handovers/rech.",
-        "collisions_per_1000_steps": "coll/1k",
-        "bumps_sobj": "SObj",
-        "touches_minus": "Obj-",
-        "steps": "steps",
-    }
-    for key in headers:
-        table.add_column(headers[key], justify="left" if key == "variant" else "right")
-    for row in table_rows:
-        cells = []
-        for key in headers:
-            value = row[key]
-            if key in ("variant", "level", "n"):
-                cells.append(_level(value) if key == "level" else str(value))
-            elif NOT_RUN in row:
-                cells.append("not run" if key == "ratio" else "-")
-            elif key == "steps":
-                cells.append(f"{value:.0f}")
-            else:
-                cells.append(_number(value, 3 if key == "ratio" else 2))
-        table.add_row(*cells)
-    print_table(console, table)
-    skipped = {row["variant"]: row[NOT_RUN] for row in table_rows if NOT_RUN in row}
-    for variant, why in skipped.items():
-        console.print(f"variant {variant} not run: {why}")
-    console.print(
-        f"ratio: against the default's exact run; columns of {len(COLUMNS)} in ablations.csv."
-    )
-    console.print(f"results in {out}/ ({elapsed:.1f} s)")
+_ADDED: set[str] = set()
 
 
-def _rules_flag(rules: str | None) -> list[str]:
-    """``--rules a,b`` as a ``compare.rules`` override (every name checked)."""
-    if rules is None:
-        return []
-    from attentional.arbitration import check_rule
-    from attentional.errors import InputError, quoted
+def add_registered() -> None:
+    """Give every registered experiment its command (those added since too: a test's own)."""
+    from attentional.experiments.registry import registered
 
-    names = [name.strip() for name in rules.split(",")]
-    if not all(names):
-        raise InputError("--rules", f"expected rule names separated by commas, not {quoted(rules)}")
-    for name in names:
-        check_rule(name, "--rules")
-    return [f"compare.rules={names!r}".replace("'", '"')]
-
-
-@experiment_app.command("compare", short_help="The arbitration rules side by side (SPEC 5.1).")
-def compare(
-    ctx: typer.Context,
-    out: OutOption = Path("runs/compare"),
-    rules: Annotated[
-        str | None,
-        typer.Option(help="Rules to compare, separated by commas (default: every known rule)."),
-    ] = None,
-    config: ConfigOption = None,
-    set_: SetOption = None,
-    simulations: SimulationsOption = None,
-    iterations: IterationsOption = None,
-    seed: SeedOption = None,
-    workers: WorkersOption = None,
-    backend: BackendOption = "local",
-    address: AddressOption = None,
-) -> None:
-    """The arbitration rules side by side, with robustness studies (SPEC 5.1)."""
-    from attentional.engine.run import EngineRun
-    from attentional.experiments.compare import run_compare
-    from attentional.experiments.compare_report import COLUMNS, digits_of, level_label
-
-    chosen = check_backend(backend, address)
-    resolved = _config(config, [*(set_ or []), *_rules_flag(rules)], simulations, iterations, seed)
-    _check_out(out)
-    started = time.perf_counter()
-    invocation = _invocation(ctx, set_)
-    summary = run_compare(
-        resolved, out, EngineRun(_workers(workers), True, invocation, chosen, address)
-    )
-    assert summary is not None
-    elapsed = time.perf_counter() - started
-    console = Console(width=max(140, Console().width))
-    timing = {row["rule"]: row for row in summary["timing"]}
-    for entry in summary["studies"].values():
-        table = Table(title=f"{entry['title']} ({entry['simulations']} simulations)")
-        for heading in ("rule", "maps", *(label for _, label in COLUMNS)):
-            table.add_column(heading, justify="right")
-        if entry is summary["studies"].get("default"):
-            table.add_column("us/step", justify="right")
-        for rule, levels in entry["rules"].items():
-            for level, measures in levels.items():
-                cells = [_number(measures[name]["value"], digits_of(name)) for name, _ in COLUMNS]
-                if entry is summary["studies"].get("default"):
-                    row = timing.get(rule)
-                    cells.append(_number(row["us_per_decision"], 0) if row else "-")
-                table.add_row(rule, level_label(level), *cells)
-        print_table(console, table)
-    for study, why in summary["skipped"].items():
-        console.print(f"study {study} skipped: {why}")
-    for study, entry in summary["studies"].items():
-        for rule, why in entry["skipped_rules"].items():
-            console.print(f"rule {rule} not run in study {study}: {why}")
-    console.print(
-        "means over simulations (95% bootstrap intervals in compare.md); full sessions: 10"
-        " deliveries without depletion; us/step: wall-clock decision time (timing.md)."
-    )
-    console.print(f"results in {out}/ ({elapsed:.1f} s)")
+    for name, definition in registered().items():
+        if name in _ADDED:
+            continue
+        command = _command(name, definition.help, definition.out, definition.flags)
+        experiment_app.command(name, short_help=definition.short_help)(command)
+        _ADDED.add(name)

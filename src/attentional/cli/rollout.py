@@ -11,8 +11,8 @@ from rich.console import Console
 from rich.table import Table
 
 from attentional.cli.options import MAX_DELAY, finite_seconds
-from attentional.cli.tables import print_table
 from attentional.sessions.config import SEED_MAX
+from attentional.viz.tables import print_table
 from attentional.world.config import MAX_MOVING_OBJECTS
 
 MAX_ROLLOUT_STEPS = 1_000_000

@@ -12,11 +12,11 @@ from rich.console import Console
 from rich.table import Table
 
 from attentional.cli.options import MAX_DELAY, finite_seconds
-from attentional.cli.tables import print_table
 from attentional.engine.session_folder import SESSION_OUTPUTS
 from attentional.errors import InputError, quoted
 from attentional.learning.levels import choose_level, parse_level
 from attentional.sessions.config import MAX_PRETRAIN_STEPS, SEED_MAX
+from attentional.viz.tables import print_table
 from attentional.world.config import MAX_MOVING_OBJECTS
 
 SIMULATE_OUTPUTS = (*SESSION_OUTPUTS, "provenance.json")

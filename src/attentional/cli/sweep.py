@@ -17,7 +17,7 @@ from attentional.cli.experiment import (
     SetOption,
     WorkersOption,
 )
-from attentional.cli.tables import print_table
+from attentional.viz.tables import print_table
 
 MAX_SHOWN = 40
 """The most grid points printed (all of them are in points.csv)."""

@@ -28,13 +28,13 @@ from rich.progress import (
 from rich.table import Table
 
 from attentional.cli.experiment import MAX_ITERATIONS
-from attentional.cli.tables import print_table
 from attentional.engine.lock import FolderLock
 from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import validation_error
 from attentional.learning.levels import prepare_folder
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import SEED_MAX, load_training_config
+from attentional.viz.tables import print_table
 from attentional.world.layout import Layout, load_layout
 
 if TYPE_CHECKING:

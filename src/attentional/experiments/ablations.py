@@ -28,6 +28,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from rich.console import Console
+from rich.table import Table
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import LEVEL, Sweep, sweep_of_cases
@@ -38,11 +40,13 @@ from attentional.engine.provenance import (
 )
 from attentional.engine.records import read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
+from attentional.experiments.registry import Experiment, register
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.sessions.simulation import check_inputs, session_tree
+from attentional.viz.tables import level_text, number, print_table
 
 BOOTSTRAP_STREAM = 45
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -337,3 +341,58 @@ def run_ablations(
             write_text_atomic(out / "ablations.csv", csv_table(table))
             write_text_atomic(out / "ablations.md", markdown_table(table))
     return table
+
+
+def print_ablations(
+    table_rows: list[dict[str, Any]], config: ExperimentConfig, console: Console
+) -> None:
+    """The console's table of the ablations: one change from the default a row."""
+    console = Console(width=max(140, console.width), file=console.file)
+    table = Table(title=f"Ablations: {config.experiment.simulations} simulations")
+    headers = {
+        "variant": "variant",
+        "level": "level",
+        "ratio": "ratio",
+        "n": "n",
+        "deliveries": "deliv.",
+        "depleted": "depleted",
+        "switching_success": "switching",
+        "handovers_per_recharge": "handovers/rech.",
+        "collisions_per_1000_steps": "coll/1k",
+        "bumps_sobj": "SObj",
+        "touches_minus": "Obj-",
+        "steps": "steps",
+    }
+    for key in headers:
+        table.add_column(headers[key], justify="left" if key == "variant" else "right")
+    for row in table_rows:
+        cells = []
+        for key in headers:
+            value = row[key]
+            if key in ("variant", "level", "n"):
+                cells.append(level_text(value) if key == "level" else str(value))
+            elif NOT_RUN in row:
+                cells.append("not run" if key == "ratio" else "-")
+            elif key == "steps":
+                cells.append(f"{value:.0f}")
+            else:
+                cells.append(number(value, 3 if key == "ratio" else 2))
+        table.add_row(*cells)
+    print_table(console, table)
+    skipped = {row["variant"]: row[NOT_RUN] for row in table_rows if NOT_RUN in row}
+    for variant, why in skipped.items():
+        console.print(f"variant {variant} not run: {why}")
+    console.print(
+        f"ratio: against the default's exact run; columns of {len(COLUMNS)} in ablations.csv."
+    )
+
+
+ABLATIONS = register(
+    Experiment(
+        name="ablations",
+        short_help="What each mechanism contributes: one change a row.",
+        help="What each mechanism contributes: one change from the default per row (SPEC 4.5).",
+        run=run_ablations,
+        report=print_ablations,
+    )
+)

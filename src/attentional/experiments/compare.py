@@ -50,6 +50,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from rich.console import Console
+from rich.table import Table
+
 from attentional.arbitration import RULES, check_rule
 from attentional.baselines.policy import load_policy
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
@@ -65,7 +68,7 @@ from attentional.engine.records import read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.engine.sweep import ValueMapSets, layouts_of
 from attentional.engine.tasks import FlatValueMaps, ValueMapSet, at_level
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 from attentional.experiments.compare_plan import (
     PPO,
     STUDIES,
@@ -73,8 +76,16 @@ from attentional.experiments.compare_plan import (
     study_sessions,
     with_rule,
 )
-from attentional.experiments.compare_report import summarise, write_report, write_timing
+from attentional.experiments.compare_report import (
+    COLUMNS,
+    digits_of,
+    level_label,
+    summarise,
+    write_report,
+    write_timing,
+)
 from attentional.experiments.compare_timing import time_decisions
+from attentional.experiments.registry import Experiment, Flag, register
 from attentional.learning.files import EXACT
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import ExperimentConfig
@@ -84,6 +95,7 @@ from attentional.sessions.simulation import (
     check_inputs,
     check_one_layout,
 )
+from attentional.viz.tables import number, print_table
 
 __all__ = [
     "OUTPUTS",
@@ -311,3 +323,62 @@ def _compare_folder(
         timing_rows = write_timing(timing, out)
         write_provenance(out, provenance)
     return {**summary, "timing": timing_rows}
+
+
+def print_compare(summary: dict[str, Any], config: ExperimentConfig, console: Console) -> None:
+    """The console's tables of a comparison: one per study, the default's with its timing."""
+    console = Console(width=max(140, console.width), file=console.file)
+    timing = {row["rule"]: row for row in summary["timing"]}
+    for entry in summary["studies"].values():
+        table = Table(title=f"{entry['title']} ({entry['simulations']} simulations)")
+        for heading in ("rule", "maps", *(label for _, label in COLUMNS)):
+            table.add_column(heading, justify="right")
+        if entry is summary["studies"].get("default"):
+            table.add_column("us/step", justify="right")
+        for rule, levels in entry["rules"].items():
+            for level, measures in levels.items():
+                cells = [number(measures[name]["value"], digits_of(name)) for name, _ in COLUMNS]
+                if entry is summary["studies"].get("default"):
+                    row = timing.get(rule)
+                    cells.append(number(row["us_per_decision"], 0) if row else "-")
+                table.add_row(rule, level_label(level), *cells)
+        print_table(console, table)
+    for study, why in summary["skipped"].items():
+        console.print(f"study {study} skipped: {why}")
+    for study, entry in summary["studies"].items():
+        for rule, why in entry["skipped_rules"].items():
+            console.print(f"rule {rule} not run in study {study}: {why}")
+    console.print(
+        "means over simulations (95% bootstrap intervals in compare.md); full sessions: 10"
+        " deliveries without depletion; us/step: wall-clock decision time (timing.md)."
+    )
+
+
+def rules_overrides(rules: str) -> list[str]:
+    """``--rules a,b`` as a ``compare.rules`` override (every name checked)."""
+    from attentional.arbitration import check_rule
+
+    names = [name.strip() for name in rules.split(",")]
+    if not all(names):
+        raise InputError("--rules", f"expected rule names separated by commas, not {quoted(rules)}")
+    for name in names:
+        check_rule(name, "--rules")
+    return [f"compare.rules={names!r}".replace("'", '"')]
+
+
+COMPARE = register(
+    Experiment(
+        name="compare",
+        short_help="The arbitration rules side by side (SPEC 5.1).",
+        help="The arbitration rules side by side, with robustness studies (SPEC 5.1).",
+        run=run_compare,
+        report=print_compare,
+        flags=(
+            Flag(
+                "rules",
+                "Rules to compare, separated by commas (default: every known rule).",
+                rules_overrides,
+            ),
+        ),
+    )
+)

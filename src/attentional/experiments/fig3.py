@@ -15,6 +15,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from rich.console import Console
+from rich.table import Table
 
 from attentional import ENV_ID
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
@@ -29,6 +31,7 @@ from attentional.engine.records import read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.engine.sweep import kept_set
 from attentional.engine.tasks import VALUE_MAPS, at_level, load_set
+from attentional.experiments.registry import Experiment, register
 from attentional.inputs import NPZ_ERRORS
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
@@ -46,6 +49,7 @@ from attentional.sessions.simulation import (
     run_level,
 )
 from attentional.sessions.trace import save_trace
+from attentional.viz.tables import level_text, number, print_table
 
 CSV_COLUMNS = (
     "simulation",
@@ -344,3 +348,60 @@ def _mean(values: list[float]) -> float | None:
 
 def _finite(value: float) -> float | None:
     return None if math.isnan(value) else value
+
+
+def print_fig3(summary: dict[str, Any], config: ExperimentConfig, console: Console) -> None:
+    """The console's table of a Fig. 3 summary."""
+    table = Table(title=f"Fig. 3: {summary['simulations']} simulations on {summary['layout']}")
+    for column in (
+        "level",
+        "ratio",
+        "95% CI",
+        "mean of ratios",
+        "vs shortest",
+        "n",
+        "deliveries",
+        "switching",
+        "P(coll)",
+        "coll/1k",
+    ):
+        table.add_column(column, justify="right")
+    for row in summary["fig3"]:
+        key = str(row["iterations"])
+        interval = (
+            f"{number(row['ci_low'])}-{number(row['ci_high'])}"
+            if row["ci_low"] is not None
+            else "-"
+        )
+        table.add_row(
+            level_text(row["iterations"]),
+            number(row["ratio"]),
+            interval,
+            number(row["mean_of_ratios"]),
+            number(row["mean_ratio_shortest"]),
+            str(row["simulations_with_recharge"]),
+            number(row["mean_deliveries"], 2),
+            number(summary["switching"][key]["switching_success"], 2),
+            number(summary["collision_probability"][key], 2),
+            number(summary["collisions_per_1000_steps"][key], 2),
+        )
+    print_table(console, table)
+    console.print(
+        "ratio: mean over the n simulations of the exact maps' mean recharge-cycle length, over"
+        " the same at this level (the paper's Fig. 3, pooled); mean of ratios: of the"
+        " per-simulation ratios;\nvs shortest: BFS shortest / actual; n: simulations with a"
+        " recharge cycle in both runs; switching: share of simulations with at least one"
+        " Power Monitor episode, every one closed by Transport after energy was gained, never"
+        " depleted."
+    )
+
+
+FIG3 = register(
+    Experiment(
+        name="fig3",
+        short_help="The paper's Fig. 3, switching and collisions.",
+        help="Fig. 3 (ratio against training), switching and collisions (SPEC 4.1, 4.2).",
+        run=run_fig3,
+        report=print_fig3,
+    )
+)

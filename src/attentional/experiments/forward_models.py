@@ -29,6 +29,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from rich.console import Console
+from rich.table import Table
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import MAX_TASKS, Sweep, sweep_of
@@ -40,10 +42,12 @@ from attentional.engine.provenance import (
 from attentional.engine.records import read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.errors import InputError
+from attentional.experiments.registry import Experiment, register
 from attentional.io import write_text_atomic
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import bootstrap_pooled_ratio
 from attentional.sessions.simulation import check_inputs
+from attentional.viz.tables import number, print_table
 
 BOOTSTRAP_STREAM = 44
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -244,3 +248,41 @@ def run_forward_models(
 
             plots.forward_models(summary, folder.path / "forward_models.png")
     return summary
+
+
+def print_forward_models(
+    summary: dict[str, Any], config: ExperimentConfig, console: Console
+) -> None:
+    """The console's tables of a forward-models summary: one per world."""
+    for world, modes in summary["forward_models"].items():
+        table = Table(
+            title=f"Forward models, {world}: {summary['simulations']} simulations, value maps"
+            f" at {summary['value_maps_level']:,} iterations"
+        )
+        table.add_column("learning")
+        for entry in next(iter(modes.values())):
+            table.add_column(f"{entry['experience']}", justify="right")
+        for mode, entries in modes.items():
+            table.add_row(
+                mode,
+                *(
+                    f"{number(e['one_step_error'])} / {number(e['collisions_per_1000_steps'], 2)}"
+                    for e in entries
+                ),
+            )
+        print_table(console, table)
+    console.print(
+        "columns: steps of experience before the counted session; cells: mean one-step"
+        " prediction error of the objects in range (cells) / MObj collisions per 1000 steps."
+    )
+
+
+FORWARD_MODELS = register(
+    Experiment(
+        name="forward-models",
+        short_help="Forward-model error and collisions against experience.",
+        help="Forward-model error and collisions against the robot's own experience (SPEC 4.3).",
+        run=run_forward_models,
+        report=print_forward_models,
+    )
+)

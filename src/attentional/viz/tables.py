@@ -23,3 +23,13 @@ def print_table(console: Console, table: Table) -> None:
     if needed > console.width:
         console = Console(width=needed, file=console.file)
     console.print(table)
+
+
+def number(value: float | None, digits: int = 3) -> str:
+    """A table cell of ``value`` with ``digits`` decimals; ``-`` for none."""
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def level_text(level: object) -> str:
+    """A training level as the tables print it: ``1,000,000``, or ``exact``."""
+    return "exact" if level == "exact" else f"{int(str(level)):,}"

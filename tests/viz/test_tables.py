@@ -7,7 +7,7 @@ import io
 from rich.console import Console
 from rich.table import Table
 
-from attentional.cli.tables import print_table
+from attentional.viz.tables import print_table
 
 
 def _table() -> Table:
