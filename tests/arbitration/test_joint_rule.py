@@ -9,7 +9,10 @@ import pytest
 from attentional import ENV_ID
 from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
-from attentional.arbitration import JointRule, check_value_maps, make_rule
+from attentional.agent.goals import GoalsTree
+from attentional.agent.required_maps import RequiredMap
+from attentional.agent.tree import load_tree
+from attentional.arbitration import JointRule, make_rule
 from attentional.errors import InputError
 from attentional.experiments.session import run_session
 from attentional.learning.config import TrainingConfig
@@ -121,19 +124,26 @@ def test_docked_means_the_step_before_started_and_ended_on_c():
         assert motors == [E, E, STAY, S]
 
 
-def test_its_table_is_checked():
+def test_its_table_is_checked_when_the_agent_is_built():
     layout = layout_of(LANE, "lane")
-    rule = JointRule()
-    world = WorldConfig()
-    with pytest.raises(InputError, match="no value map 'joint' for rule 'joint'"):
-        check_value_maps(rule, value_maps_of(layout), layout, world)
-    with pytest.raises(InputError, match=r"needs \(3040, 27\)"):
-        check_value_maps(rule, {JOINT: np.zeros((10, 27))}, layout, world)
-    check_value_maps(rule, {JOINT: blank_table(layout)}, layout, world)
-    observation, _ = gym.make(ENV_ID, layout=layout, moving=0).reset(seed=0)
-    # Refused when the agent is built (once it calls check_value_maps), else at its first step.
-    with pytest.raises(InputError, match="value map 'joint'"):
-        AttentionalAgent(layout, value_maps_of(layout), rule="joint").act(observation)
+    with pytest.raises(InputError, match=r"^value maps: no value map 'joint' for rule 'joint'$"):
+        AttentionalAgent(layout, value_maps_of(layout), rule="joint")
+    with pytest.raises(InputError, match=r"value map 'joint' has shape \(10, 27\), but rule "):
+        agent_with(layout, np.zeros((10, 27)))
+    required = JointRule().required_value_maps(
+        GoalsTree.build(load_tree()), layout, AgentConfig(), WorldConfig()
+    )
+    assert required[JOINT] == RequiredMap((3040, 27), "rule 'joint'")
+    assert required["goto_A"] == RequiredMap((75, 9), "goal 'Goto A'")  # its goals' maps too
+    agent_with(layout, blank_table(layout))
+
+
+def test_a_goal_map_missing_is_refused_when_the_agent_is_built():
+    layout = layout_of(LANE, "lane")
+    value_maps = {**value_maps_of(layout), JOINT: blank_table(layout)}
+    del value_maps["energy"]
+    with pytest.raises(InputError, match="no value map 'energy' for goal 'Power Monitor'"):
+        AttentionalAgent(layout, value_maps, rule="joint")
 
 
 SHORT_LANE = """\

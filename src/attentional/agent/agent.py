@@ -20,10 +20,10 @@ from attentional.agent.context import StepContext
 from attentional.agent.forward_models import ForwardModelBank, LearningRule
 from attentional.agent.goals import Goal, GoalsTree
 from attentional.agent.observer import Observer
+from attentional.agent.required_maps import check_value_maps
 from attentional.agent.route_planning import HazardCache
 from attentional.agent.tree import TreeSpec, load_tree
 from attentional.arbitration import Decision, make_rule
-from attentional.errors import InputError
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell, moves
 from attentional.world.layout import Layout
@@ -55,8 +55,8 @@ class AttentionalAgent:
             the config's ``rule`` (``"attention"`` by default).
 
     Raises:
-        InputError: If a value map that a goal needs is missing or has the wrong shape,
-            or the rule is unknown.
+        InputError: If the rule is unknown, or a value map that the rule or one of its
+            goals reads is missing or has the wrong shape.
     """
 
     def __init__(
@@ -78,7 +78,8 @@ class AttentionalAgent:
         self.rng = np.random.default_rng(agent_stream(seed) if isinstance(seed, int) else seed)
         self.rule = make_rule(rule if rule is not None else self.config.rule)
         self.tree = GoalsTree.build(self.tree_spec)
-        self._check_value_maps()
+        required = self.rule.required_value_maps(self.tree, layout, self.config, self.world)
+        check_value_maps(required, value_maps)
         self._hazards: HazardCache = {}
         self.forward_models = ForwardModelBank(rule=LearningRule.of(self.config))
         # fm_learning = "random" draws from a stream of its own, so that its draws do not
@@ -148,24 +149,3 @@ class AttentionalAgent:
             attention_range=self.config.attention_range,
             learning=self.config.fm_learning,
         )
-
-    def _check_value_maps(self) -> None:
-        """Every value map a goal needs is there, states x actions as its encoding says."""
-        for goal in self.goals:
-            shapes: dict[str, tuple[int, int]] = {}
-            if goal.behaviour is not None:
-                rows = goal.behaviour.num_states(self.layout, self.config.attention_range)
-                for name in goal.behaviour.required_maps(self.layout.plus_cells):
-                    shapes[name] = (rows, len(self.moves))
-            if goal.spec.boundary_map is not None:
-                shapes[goal.spec.boundary_map] = (self.world.max_energy + 1, 1)
-            for name, shape in shapes.items():
-                table = self.value_maps.get(name)
-                if table is None:
-                    raise InputError("value maps", f"no value map {name!r} for goal {goal.name!r}")
-                if table.shape != shape:
-                    raise InputError(
-                        "value maps",
-                        f"value map {name!r} has shape {table.shape}, but goal {goal.name!r} needs "
-                        f"{shape} (states x actions) with this layout and world",
-                    )

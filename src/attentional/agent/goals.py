@@ -26,8 +26,13 @@ from operator import attrgetter
 from attentional.agent.attention import boundary_attention, decayed, priority
 from attentional.agent.behaviours import BEHAVIOURS, Behaviour
 from attentional.agent.conditions import Compiled, compile_conditions, holds
+from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
+from attentional.agent.required_maps import RequiredMap
 from attentional.agent.tree import GoalSpec, TreeSpec
+from attentional.world.config import WorldConfig
+from attentional.world.grid import moves
+from attentional.world.layout import Layout
 
 
 class GoalState(Enum):
@@ -381,6 +386,28 @@ class GoalsTree:
 
     def __getitem__(self, goal_id: str) -> Goal:
         return self._by_id[goal_id]
+
+    def required_value_maps(
+        self, layout: Layout, config: AgentConfig, world: WorldConfig
+    ) -> dict[str, RequiredMap]:
+        """Every value map a goal reads, in goal order, states x actions as its encoding says.
+
+        A leaf's maps have one row per state of its behaviour's encoding and one column
+        per motor action; a boundary map one row per energy level and one column.
+        """
+        num_actions = len(moves(world.connectivity))
+        required: dict[str, RequiredMap] = {}
+        for goal in self.goals:
+            needed_by = f"goal {goal.name!r}"
+            behaviour = goal.behaviour
+            if behaviour is not None:
+                rows = behaviour.num_states(layout, config.attention_range)
+                for name in behaviour.required_maps(layout.plus_cells):
+                    required.setdefault(name, RequiredMap((rows, num_actions), needed_by))
+            if goal.spec.boundary_map is not None:
+                shape = (world.max_energy + 1, 1)
+                required.setdefault(goal.spec.boundary_map, RequiredMap(shape, needed_by))
+        return required
 
     def index(self, goal_id: str | None) -> int:
         """Place of a goal in :attr:`goals` (-1 for None)."""

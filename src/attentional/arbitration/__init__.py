@@ -10,7 +10,7 @@ for the shipped rules).
 from __future__ import annotations
 
 from attentional.arbitration.attention import AttentionRule
-from attentional.arbitration.base import ArbitrationRule, Decision, check_value_maps
+from attentional.arbitration.base import ArbitrationRule, Decision
 from attentional.arbitration.greatest_mass import GreatestMassNormRule, GreatestMassRule
 from attentional.arbitration.joint import JointRule
 from attentional.arbitration.negotiated_w import NegotiatedWRule
@@ -71,7 +71,6 @@ __all__ = [
     "PriorityRule",
     "TopQRule",
     "check_rule",
-    "check_value_maps",
     "make_rule",
     "register_rule",
 ]

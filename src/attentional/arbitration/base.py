@@ -11,17 +11,17 @@ priorities (eq. 1) are computed by the goals themselves
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 
+from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.agent.goals import Goal, GoalsTree, LeafGoal
 from attentional.agent.observer import Percept
+from attentional.agent.required_maps import RequiredMap
 from attentional.agent.route_planning import STAY
-from attentional.errors import InputError
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell, Gripper
 from attentional.world.layout import Layout
@@ -145,36 +145,20 @@ class ArbitrationRule(ABC):
     def reset(self) -> None:  # noqa: B027  (a hook: most rules remember nothing)
         """Forget what the rule remembered (a new session starts). Nothing by default."""
 
-    def required_value_maps(self, layout: Layout, world: WorldConfig) -> dict[str, tuple[int, int]]:
-        """Value maps the rule reads itself, beyond its goals' (name: states x actions).
+    def required_value_maps(
+        self, tree: GoalsTree, layout: Layout, config: AgentConfig, world: WorldConfig
+    ) -> dict[str, RequiredMap]:
+        """Every value map the rule reads, by name: its goals' and any of its own.
 
-        None by default; the agent checks them when it is built (:func:`check_value_maps`).
+        The goals' by default (every rule evaluates them); a rule that reads a map
+        itself adds it. The agent checks them once, when it is built
+        (:func:`~attentional.agent.required_maps.check_value_maps`).
         """
-        return {}
+        return tree.required_value_maps(layout, config, world)
 
     @abstractmethod
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
         """Evaluate the goals as the rule needs and choose this step's actions."""
-
-
-def check_value_maps(
-    rule: ArbitrationRule, value_maps: Mapping[str, np.ndarray], layout: Layout, world: WorldConfig
-) -> None:
-    """Refuse a missing or misshapen value map that the rule itself reads.
-
-    Raises:
-        InputError: One line naming the value map and what is wrong.
-    """
-    for name, shape in rule.required_value_maps(layout, world).items():
-        table = value_maps.get(name)
-        if table is None:
-            raise InputError("value maps", f"no value map {name!r} for rule {rule.name!r}")
-        if table.shape != shape:
-            raise InputError(
-                "value maps",
-                f"value map {name!r} has shape {table.shape}, but rule {rule.name!r} needs "
-                f"{shape} (states x actions) with this layout and world",
-            )
 
 
 _NO_GRIPPER_ACTION = int(Gripper.NONE)

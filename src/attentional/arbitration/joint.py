@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
+from attentional.agent.required_maps import RequiredMap
 from attentional.agent.route_planning import STAY, allowed_moves, best_action
 from attentional.arbitration.base import ArbitrationRule, Decision, whole_task_decision
-from attentional.errors import InputError
 from attentional.learning.joint import (
     JOINT,
     JointConfig,
@@ -54,17 +55,20 @@ class JointRule(ArbitrationRule):
         """A new session: no step before."""
         self.previous_cell = None
 
-    def required_value_maps(self, layout: Layout, world: WorldConfig) -> dict[str, tuple[int, int]]:
-        """The ``joint`` table, states x actions for this layout and world."""
+    def required_value_maps(
+        self, tree: GoalsTree, layout: Layout, config: AgentConfig, world: WorldConfig
+    ) -> dict[str, RequiredMap]:
+        """The goals' maps (they are evaluated for the trace) and the ``joint`` table."""
         num_actions = len(moves(world.connectivity)) * NUM_GRIPPER_ACTIONS
-        return {JOINT: (num_joint_states(layout, self.config), num_actions)}
+        shape = (num_joint_states(layout, self.config), num_actions)
+        required = super().required_value_maps(tree, layout, config, world)
+        required[JOINT] = RequiredMap(shape, f"rule {self.name!r}")
+        return required
 
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
         """Evaluate the goals (for the trace), then act from the joint table."""
         percept, layout = ctx.percept, ctx.layout
-        table = ctx.value_maps.get(JOINT)
-        if table is None:
-            raise InputError("value maps", f"rule 'joint' needs the value map {JOINT!r}")
+        table = ctx.value_maps[JOINT]
         for goal in tree.plain:
             goal.evaluate(ctx)
         here = percept.cell
