@@ -409,6 +409,10 @@ class GoalsTree:
                 required.setdefault(goal.spec.boundary_map, RequiredMap(shape, needed_by))
         return required
 
+    def top_of(self, goal: Goal) -> Goal:
+        """The top-level goal a goal belongs to (itself at the top level)."""
+        return self._path[goal.id][-1]
+
     def index(self, goal_id: str | None) -> int:
         """Place of a goal in :attr:`goals` (-1 for None)."""
         return -1 if goal_id is None else self._index[goal_id]

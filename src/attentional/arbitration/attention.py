@@ -25,8 +25,6 @@ map. One step, in order:
 
 from __future__ import annotations
 
-import numpy as np
-
 from attentional.agent.conditions import holds
 from attentional.agent.context import StepContext
 from attentional.agent.goals import Goal, GoalsTree
@@ -36,8 +34,10 @@ from attentional.arbitration.base import (
     PowerEpisodes,
     decision_of,
     gripper_winner,
+    guide_of,
     highest_priority,
     motor_action_of,
+    motor_values_of,
 )
 
 
@@ -75,15 +75,9 @@ class AttentionRule(ArbitrationRule):
         first_motor = motor_action_of(first_leaf, ctx)
         ctx.intended = ctx.percept.cell
         if first_leaf is not None:
-            behaviour = first_leaf.behaviour
-            ctx.intended = behaviour.intended_cell(ctx, first_motor)
-            guide = behaviour.values(ctx) if behaviour.subspace == "motor" else None
-            if guide is None:
-                # A step without a map (Dock, or a gripper step offering STAY) prefers its
-                # own motor action, so a dodge with nothing to dodge does not leave C or A.
-                guide = np.zeros(len(ctx.moves))
-                guide[first_motor] = 1.0
-            ctx.guide = guide
+            ctx.intended = first_leaf.behaviour.intended_cell(ctx, first_motor)
+            values = motor_values_of(first_leaf, ctx)
+            ctx.guide = guide_of(values, first_motor, len(ctx.moves))
         for goal in tree.avoiding:
             goal.evaluate(ctx)
 

@@ -178,6 +178,31 @@ def gripper_action_of(leaf: LeafGoal | None, ctx: StepContext) -> int:
     return leaf.behaviour.act(ctx)
 
 
+def motor_values_of(leaf: LeafGoal, ctx: StepContext) -> np.ndarray | None:
+    """A motor leaf's action values at its state now (None: a gripper leaf or no map)."""
+    behaviour = leaf.behaviour
+    return behaviour.values(ctx) if behaviour.subspace == "motor" else None
+
+
+def guide_of(values: np.ndarray | None, motor_action: int, num_actions: int) -> np.ndarray:
+    """The guide a choice gives the avoid leaves for their ties (SPEC 3.4).
+
+    Its action values when it has them; a choice without a map (Dock, or a gripper
+    step offering STAY) prefers its own motor action instead, so that a dodge with
+    nothing to dodge does not leave C or A.
+
+    Args:
+        values: The chosen leaf's action values at its state (None: it has no map).
+        motor_action: The motor action it chose.
+        num_actions: The number of motor actions.
+    """
+    if values is not None:
+        return values
+    guide = np.zeros(num_actions)
+    guide[motor_action] = 1.0
+    return guide
+
+
 def gripper_leaf_of(goal: Goal) -> LeafGoal | None:
     """The leaf through which an unfinished goal asks for the gripper, if it does now."""
     if goal.is_finished:

@@ -39,7 +39,7 @@ from attentional.arbitration.base import (
     ArbitrationRule,
     Decision,
     PowerEpisodes,
-    gripper_action_of,
+    decision_of,
     gripper_winner,
 )
 from attentional.learning.subproblems import collect_goal_name
@@ -74,6 +74,11 @@ class Candidate:
     def is_avoidance(self) -> bool:
         """An avoid leaf (its values can break ties only by a guide)."""
         return self.leaf.behaviour.is_avoidance
+
+    @property
+    def map_values(self) -> np.ndarray | None:
+        """Its values when they come from a value map (None: a map-less leaf's offer)."""
+        return self.values if self.value_map is not None else None
 
     def best_value(self) -> float:
         """``drive * max_a Q(s, a)`` over the allowed moves."""
@@ -268,13 +273,6 @@ def target_cell(ctx: StepContext, action: int) -> Cell:
     return ctx.percept.cell[0] + d_row, ctx.percept.cell[1] + d_col
 
 
-def one_hot(action: int, num_actions: int) -> np.ndarray:
-    """A guide that prefers one action (a map-less choice: a dodge keeps the robot put)."""
-    guide = np.zeros(num_actions)
-    guide[action] = 1.0
-    return guide
-
-
 class CandidateRule(ArbitrationRule):
     """A rule that picks the motor among candidates (SPEC 5); subclasses write :meth:`choose`."""
 
@@ -319,17 +317,10 @@ class CandidateRule(ArbitrationRule):
         else:
             chosen = first
 
-        gripper_goal, gripper_leaf = gripper_winner(tree)
-        motor_goal = chosen.candidate.goal.id if chosen is not None else None
-        return Decision(
-            motor_action=chosen.action if chosen is not None else STAY,
-            gripper_action=gripper_action_of(gripper_leaf, ctx),
-            motor_goal=motor_goal,
-            motor_leaf=chosen.candidate.leaf.id if chosen is not None else None,
-            gripper_goal=gripper_goal.id if gripper_goal is not None else None,
-            gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-            intended=ctx.intended,
-            switched=self.episodes.update(tree, motor_goal, ctx),
-            reason=chosen.reason if chosen is not None else "no goal asked for the motor",
-            percept=ctx.percept,
-        )
+        winner = chosen.candidate.goal if chosen is not None else None
+        leaf = chosen.candidate.leaf if chosen is not None else None
+        motor = chosen.action if chosen is not None else STAY
+        reason = chosen.reason if chosen is not None else "no goal asked for the motor"
+        gripper = gripper_winner(tree)
+        switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
+        return decision_of(ctx, motor, winner, leaf, gripper, switched, frozenset(), reason)

@@ -17,7 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from attentional.agent.context import StepContext
-from attentional.arbitration.candidates import Candidate, CandidateRule, Choice, one_hot
+from attentional.arbitration.base import guide_of
+from attentional.arbitration.candidates import Candidate, CandidateRule, Choice
 
 
 def negotiate(
@@ -65,5 +66,5 @@ class NegotiatedWRule(CandidateRule):
         leader, w, changes = negotiate(candidates, proposals, first)
         winner = candidates[leader]
         action = proposals[leader]
-        values = winner.values if winner.value_map is not None else one_hot(action, len(ctx.moves))
-        return Choice(winner, action, values, f"leader after {changes} changes (W {w:.3g})")
+        guide = guide_of(winner.map_values, action, len(ctx.moves))
+        return Choice(winner, action, guide, f"leader after {changes} changes (W {w:.3g})")

@@ -25,9 +25,10 @@ from attentional.arbitration.base import (
     PowerEpisodes,
     decision_of,
     gripper_winner,
+    guide_of,
     motor_action_of,
+    motor_values_of,
 )
-from attentional.arbitration.candidates import one_hot
 from attentional.world.grid import Cell, distance
 from attentional.world.objects import CellKind
 
@@ -76,8 +77,7 @@ class PriorityRule(ArbitrationRule):
         ctx.intended = ctx.percept.cell
         if leaf is not None:
             ctx.intended = leaf.behaviour.intended_cell(ctx, motor)
-            values = leaf.behaviour.values(ctx) if leaf.behaviour.subspace == "motor" else None
-            ctx.guide = values if values is not None else one_hot(motor, len(ctx.moves))
+            ctx.guide = guide_of(motor_values_of(leaf, ctx), motor, len(ctx.moves))
         for goal in tree.avoiding:
             goal.evaluate(ctx)
 
@@ -88,7 +88,7 @@ class PriorityRule(ArbitrationRule):
         if avoider is not None:
             leaf, reason = avoider
             motor = motor_action_of(leaf, ctx)
-            winner = _top_of(leaf)
+            winner = tree.top_of(leaf)
 
         gripper = gripper_winner(tree)
         held = frozenset(g.id for g in others) if self.recharging else frozenset()
@@ -127,8 +127,3 @@ class PriorityRule(ArbitrationRule):
                     return leaf, why
         return None
 
-
-def _top_of(goal: Goal) -> Goal:
-    while goal.parent is not None:
-        goal = goal.parent
-    return goal

@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from attentional.agent.context import StepContext
-from attentional.arbitration.candidates import Candidate, CandidateRule, Choice, one_hot
+from attentional.arbitration.base import guide_of
+from attentional.arbitration.candidates import Candidate, CandidateRule, Choice
 
 
 class TopQRule(CandidateRule):
@@ -35,5 +36,5 @@ class TopQRule(CandidateRule):
             if value > best_value:
                 best, best_value = candidate, value
         action = best.propose(ctx, guide)
-        values = best.values if best.value_map is not None else one_hot(action, len(ctx.moves))
-        return Choice(best, action, values, f"highest max Q ({best_value:.3g})")
+        guide = guide_of(best.map_values, action, len(ctx.moves))
+        return Choice(best, action, guide, f"highest max Q ({best_value:.3g})")
