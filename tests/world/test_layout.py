@@ -246,3 +246,20 @@ def test_leading_blank_lines_are_skipped_and_a_tab_is_an_unknown_symbol():
     with pytest.raises(InputError) as caught:
         parse_layout("A...B\n.....\n..\t..\n.....\n....C\n", "tab.txt")
     assert str(caught.value).startswith("tab.txt:3:3: unknown symbol '\\t'")
+
+
+def test_sight_masks_see_the_wall_the_border_and_the_obj_minus_within_the_window() -> None:
+    layout = parse_layout(WALLED_7X7, "walled.txt")  # wall (1, 2), Obj- (4, 3)
+    sobj_seen, minus_seen = layout.sight_masks(1)
+    # Radius 1: the wall is seen from its 8 neighbours, the border from rows/cols 0 and 6.
+    expected_sobj = np.zeros((7, 7), dtype=bool)
+    expected_sobj[0, :] = expected_sobj[6, :] = expected_sobj[:, 0] = expected_sobj[:, 6] = True
+    expected_sobj[0:3, 1:4] = True
+    assert np.array_equal(sobj_seen, expected_sobj)
+    expected_minus = np.zeros((7, 7), dtype=bool)
+    expected_minus[3:6, 2:5] = True
+    assert np.array_equal(minus_seen, expected_minus)
+    assert not layout.sight_masks(2)[1][1, 3] and layout.sight_masks(2)[1][2, 1]  # 3, 2 away
+    # Worked out once per radius and kept on the layout, read-only.
+    assert layout.sight_masks(1)[0] is sobj_seen
+    assert not sobj_seen.flags.writeable

@@ -44,8 +44,6 @@ from attentional.arbitration.base import (
 )
 from attentional.learning.subproblems import collect_goal_name
 from attentional.world.grid import Cell
-from attentional.world.layout import Layout
-from attentional.world.objects import CellKind
 
 
 @dataclass(frozen=True)
@@ -155,47 +153,12 @@ def allowed_for(leaf: LeafGoal, ctx: StepContext) -> tuple[int, ...]:
     return tuple(allowed) if allowed else (STAY,)
 
 
-_SIGHT: dict[tuple[int, int], tuple[Layout, np.ndarray, np.ndarray]] = {}
-
-
-def _sight_masks(layout: Layout, radius: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell: an SObj or the border, and an Obj-, within the sensor window around it.
-
-    Worked out once per layout object and radius (the layout is static; its hash
-    would read every cell at every step).
-    """
-    known = _SIGHT.get((id(layout), radius))
-    if known is None or known[0] is not layout:
-        known = (layout, *_sight_of(layout, radius))
-        if len(_SIGHT) > 16:
-            _SIGHT.clear()
-        _SIGHT[(id(layout), radius)] = known
-    return known[1], known[2]
-
-
-def _sight_of(layout: Layout, radius: int) -> tuple[np.ndarray, np.ndarray]:
-    rows, cols = layout.shape
-    # The grid with a frame of border cells as wide as the window's half-width.
-    blocked = np.ones((rows + 2 * radius, cols + 2 * radius), dtype=bool)
-    blocked[radius:-radius, radius:-radius] = layout.cells == int(CellKind.SOBJ)
-    minus = np.zeros_like(blocked)
-    minus[radius:-radius, radius:-radius] = layout.cells == int(CellKind.MINUS)
-    side = 2 * radius + 1
-    sobj_seen = np.zeros((rows, cols), dtype=bool)
-    minus_seen = np.zeros((rows, cols), dtype=bool)
-    for d_row in range(side):
-        for d_col in range(side):
-            sobj_seen |= blocked[d_row : d_row + rows, d_col : d_col + cols]
-            minus_seen |= minus[d_row : d_row + rows, d_col : d_col + cols]
-    return sobj_seen, minus_seen
-
-
 def hazard_in_sight(behaviour: Behaviour, ctx: StepContext) -> bool:
     """Whether an avoid leaf's hazard is within sensor range (SPEC 5's avoid candidates)."""
     if isinstance(behaviour, AvoidMobj):
         return bool(ctx.percept.moving)
     if isinstance(behaviour, AvoidSobj | AvoidMinus):
-        sobj_seen, minus_seen = _sight_masks(ctx.layout, ctx.sensor_range)
+        sobj_seen, minus_seen = ctx.layout.sight_masks(ctx.sensor_range)
         seen = sobj_seen if isinstance(behaviour, AvoidSobj) else minus_seen
         return bool(seen[ctx.percept.cell])
     return True  # an avoid behaviour of another kind is always a candidate

@@ -55,6 +55,9 @@ class Layout:
     _positions: dict[CellKind, tuple[Cell, ...]] = field(
         default_factory=dict, init=False, repr=False, compare=False
     )
+    _sight: dict[int, tuple[np.ndarray, np.ndarray]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         cells = np.array(self.cells, dtype=np.int8)
@@ -159,6 +162,38 @@ class Layout:
         if avoid_minus:
             blocked |= self.cells == CellKind.MINUS
         return blocked
+
+    def sight_masks(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
+        """Per cell: an SObj or the border, and an Obj-, within the window around it.
+
+        The window is the ``(2 * radius + 1)`` square centred on the cell (the agent's
+        sensor window). Worked out once per radius, on first use (the layout is static).
+
+        Returns:
+            Two read-only bool arrays of the grid's shape: SObj or border seen, Obj- seen.
+        """
+        known = self._sight.get(radius)
+        if known is None:
+            known = self._sight[radius] = self._sight_of(radius)
+        return known
+
+    def _sight_of(self, radius: int) -> tuple[np.ndarray, np.ndarray]:
+        rows, cols = self.shape
+        # The grid with a frame of border cells as wide as the window's half-width.
+        blocked = np.ones((rows + 2 * radius, cols + 2 * radius), dtype=bool)
+        blocked[radius:-radius, radius:-radius] = self.cells == int(CellKind.SOBJ)
+        minus = np.zeros_like(blocked)
+        minus[radius:-radius, radius:-radius] = self.cells == int(CellKind.MINUS)
+        side = 2 * radius + 1
+        sobj_seen = np.zeros((rows, cols), dtype=bool)
+        minus_seen = np.zeros((rows, cols), dtype=bool)
+        for d_row in range(side):
+            for d_col in range(side):
+                sobj_seen |= blocked[d_row : d_row + rows, d_col : d_col + cols]
+                minus_seen |= minus[d_row : d_row + rows, d_col : d_col + cols]
+        sobj_seen.setflags(write=False)
+        minus_seen.setflags(write=False)
+        return sobj_seen, minus_seen
 
     def content_hash(self) -> str:
         """A SHA-256 of the grid's shape and contents (not its name)."""
