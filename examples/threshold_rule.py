@@ -62,9 +62,10 @@ class ThresholdRule(ArbitrationRule):
         winner = power if in_danger or not others else others[0]
         leaf = winner.descend()
         motor = motor_action_of(leaf, ctx)
-        ctx.intended = leaf.behaviour.intended_cell(ctx, motor) if leaf else ctx.percept.cell
+        intended = leaf.behaviour.intended_cell(ctx, motor) if leaf else ctx.percept.cell
+        avoid_ctx = ctx.with_intention(intended, None)  # c' for the avoid goals, no guide
         for goal in tree.avoiding:  # evaluated against c' so that the trace shows them
-            goal.evaluate(ctx)
+            goal.evaluate(avoid_ctx)
         gripper_goal, gripper_leaf = gripper_winner(tree)
         return Decision(
             motor_action=motor,
@@ -73,7 +74,7 @@ class ThresholdRule(ArbitrationRule):
             motor_leaf=leaf.id if leaf is not None else None,
             gripper_goal=gripper_goal.id if gripper_goal is not None else None,
             gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-            intended=ctx.intended,
+            intended=intended,
             switched=self.episodes.update(tree, winner.id, ctx),
             reason="B-AI above the threshold" if winner is power else "next in tie order",
             percept=ctx.percept,

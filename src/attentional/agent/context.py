@@ -17,7 +17,14 @@ from attentional.world.layout import Layout
 
 @dataclass
 class StepContext:
-    """The shared inputs of every goal in one step.
+    """The shared inputs of every goal in one step, made once and never changed.
+
+    What a rule tells the avoid goals (``c'`` and the guide for their ties) is
+    not written into the step's context: the rule gives them a context of their
+    own that carries it (:meth:`with_intention`). One is made every step, so it is
+    a plain dataclass (a frozen one pays for each field it sets);
+    ``tests/arbitration/test_step_context.py`` runs every rule on a context that
+    refuses every write.
 
     Attributes:
         percept: The Observer's estimate at this step.
@@ -28,7 +35,8 @@ class StepContext:
         config: The agent's settings.
         rng: The agent's generator (tie-breaking).
         intended: ``c'``: the cell the motor goal that would win without the
-            avoid goals intends to enter; None until that competition has run.
+            avoid goals intends to enter; None in the context of the goals that
+            find it (it is known only once they have competed).
         guide: That goal's action values at its state (breaks ties in avoid maps).
         hazards: The agent's cache of static hazard flags per cell (route planning).
         sensor_range: Half-width of the observation window, cells (the world's
@@ -46,3 +54,24 @@ class StepContext:
     guide: np.ndarray | None = None
     hazards: HazardCache = field(default_factory=dict)
     sensor_range: int = 5
+
+    def with_intention(self, intended: Cell, guide: np.ndarray | None) -> StepContext:
+        """The same step's context for the avoid goals, with ``c'`` and the guide (SPEC 3.3).
+
+        Args:
+            intended: ``c'``, the cell the winner without the avoid goals intends to enter.
+            guide: Its action values, which break ties in an avoid map (None: no winner).
+        """
+        return type(self)(
+            self.percept,
+            self.situation,
+            self.layout,
+            self.moves,
+            self.value_maps,
+            self.config,
+            self.rng,
+            intended=intended,
+            guide=guide,
+            hazards=self.hazards,
+            sensor_range=self.sensor_range,
+        )

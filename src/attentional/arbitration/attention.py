@@ -73,13 +73,13 @@ class AttentionRule(ArbitrationRule):
         first_winner = highest_priority(self._candidates(tree.plain), tree.tie_rank)
         first_leaf = first_winner.descend() if first_winner is not None else None
         first_motor = motor_action_of(first_leaf, ctx)
-        ctx.intended = ctx.percept.cell
+        intended, guide = ctx.percept.cell, None
         if first_leaf is not None:
-            ctx.intended = first_leaf.behaviour.intended_cell(ctx, first_motor)
-            values = motor_values_of(first_leaf, ctx)
-            ctx.guide = guide_of(values, first_motor, len(ctx.moves))
+            intended = first_leaf.behaviour.intended_cell(ctx, first_motor)
+            guide = guide_of(motor_values_of(first_leaf, ctx), first_motor, len(ctx.moves))
+        avoid_ctx = ctx.with_intention(intended, guide)
         for goal in tree.avoiding:
-            goal.evaluate(ctx)
+            goal.evaluate(avoid_ctx)
 
         candidates = self._candidates(tree.top)
         winner = highest_priority(candidates, tree.tie_rank)
@@ -87,14 +87,16 @@ class AttentionRule(ArbitrationRule):
             leaf, motor = first_leaf, first_motor
         else:
             leaf = winner.descend() if winner is not None else None
-            motor = motor_action_of(leaf, ctx)
+            motor = motor_action_of(leaf, avoid_ctx)
 
         gripper = gripper_winner(tree)
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
         if switched and commitment is not None and ctx.config.commitment:
             self.suspended = self.suspended | {commitment.suspends}
         reason = _reason(winner, candidates)
-        return decision_of(ctx, motor, winner, leaf, gripper, switched, self.suspended, reason)
+        return decision_of(
+            ctx, intended, motor, winner, leaf, gripper, switched, self.suspended, reason
+        )
 
     def _candidates(self, goals: list[Goal]) -> list[Goal]:
         candidates = []

@@ -69,6 +69,7 @@ class Decision:
 
 def decision_of(
     ctx: StepContext,
+    intended: Cell,
     motor_action: int,
     winner: Goal | None,
     leaf: LeafGoal | None,
@@ -80,7 +81,8 @@ def decision_of(
     """The decision of a step whose motor went to ``winner`` through ``leaf``.
 
     Args:
-        ctx: The step (its ``c'`` and percept are recorded).
+        ctx: The step (its percept is recorded).
+        intended: ``c'``, the cell the winner without the avoid goals intends to enter.
         motor_action: The motor action.
         winner: The top-level goal that won the motor (None: nobody asked).
         leaf: Its leaf that acted.
@@ -90,7 +92,6 @@ def decision_of(
         reason: Why the winner won.
     """
     gripper_goal, gripper_leaf = gripper
-    assert ctx.intended is not None, "a rule works out c' before it decides"
     return Decision(
         motor_action=motor_action,
         gripper_action=gripper_action_of(gripper_leaf, ctx),
@@ -98,7 +99,7 @@ def decision_of(
         motor_leaf=leaf.id if leaf is not None else None,
         gripper_goal=gripper_goal.id if gripper_goal is not None else None,
         gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-        intended=ctx.intended,
+        intended=intended,
         switched=switched,
         suspended=suspended,
         reason=reason,
@@ -116,9 +117,10 @@ def whole_task_decision(
     """
     here = ctx.percept.cell
     d_row, d_col = ctx.moves[motor_action]
-    ctx.intended = (here[0] + d_row, here[1] + d_col)
+    intended = (here[0] + d_row, here[1] + d_col)
+    avoid_ctx = ctx.with_intention(intended, None)
     for goal in tree.avoiding:
-        goal.evaluate(ctx)
+        goal.evaluate(avoid_ctx)
     return Decision(
         motor_action=motor_action,
         gripper_action=gripper_action,
@@ -126,7 +128,7 @@ def whole_task_decision(
         motor_leaf=None,
         gripper_goal=None,
         gripper_leaf=None,
-        intended=ctx.intended,
+        intended=intended,
         reason=reason,
         percept=ctx.percept,
     )

@@ -267,16 +267,17 @@ class CandidateRule(ArbitrationRule):
         moves_by_kind: dict[type[Behaviour], tuple[int, ...]] = {}
         plain = candidates_of(tree, ctx, tree.plain, moves_by_kind)
         first = self.choose(plain, ctx, None) if plain else None
-        ctx.intended = target_cell(ctx, first.action) if first is not None else ctx.percept.cell
-        ctx.guide = first.guide if first is not None else None
+        intended = target_cell(ctx, first.action) if first is not None else ctx.percept.cell
+        guide = first.guide if first is not None else None
+        avoid_ctx = ctx.with_intention(intended, guide)
         for goal in tree.avoiding:
-            goal.evaluate(ctx)
-        avoiding = candidates_of(tree, ctx, tree.avoiding, moves_by_kind)
+            goal.evaluate(avoid_ctx)
+        avoiding = candidates_of(tree, avoid_ctx, tree.avoiding, moves_by_kind)
         if avoiding:
             everyone = sorted(
                 plain + avoiding, key=lambda c: (tree.tie_rank[c.goal.id], tree.index(c.leaf.id))
             )
-            chosen: Choice | None = self.choose(everyone, ctx, ctx.guide)
+            chosen: Choice | None = self.choose(everyone, avoid_ctx, guide)
         else:
             chosen = first
 
@@ -286,4 +287,6 @@ class CandidateRule(ArbitrationRule):
         reason = chosen.reason if chosen is not None else "no goal asked for the motor"
         gripper = gripper_winner(tree)
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
-        return decision_of(ctx, motor, winner, leaf, gripper, switched, frozenset(), reason)
+        return decision_of(
+            ctx, intended, motor, winner, leaf, gripper, switched, frozenset(), reason
+        )

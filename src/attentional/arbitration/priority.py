@@ -74,26 +74,27 @@ class PriorityRule(ArbitrationRule):
             next_goal = others[0] if others else power
         leaf = next_goal.descend() if next_goal is not None else None
         motor = motor_action_of(leaf, ctx)
-        ctx.intended = ctx.percept.cell
+        intended, guide = ctx.percept.cell, None
         if leaf is not None:
-            ctx.intended = leaf.behaviour.intended_cell(ctx, motor)
-            ctx.guide = guide_of(motor_values_of(leaf, ctx), motor, len(ctx.moves))
+            intended = leaf.behaviour.intended_cell(ctx, motor)
+            guide = guide_of(motor_values_of(leaf, ctx), motor, len(ctx.moves))
+        avoid_ctx = ctx.with_intention(intended, guide)
         for goal in tree.avoiding:
-            goal.evaluate(ctx)
+            goal.evaluate(avoid_ctx)
 
         winner, reason = next_goal, "next in order"
         if self.recharging and winner is power:
             reason = "energy low: recharging until docked full"
-        avoider = self._avoid_leaf(tree, ctx, ctx.intended)
+        avoider = self._avoid_leaf(tree, ctx, intended)
         if avoider is not None:
             leaf, reason = avoider
-            motor = motor_action_of(leaf, ctx)
+            motor = motor_action_of(leaf, avoid_ctx)
             winner = tree.top_of(leaf)
 
         gripper = gripper_winner(tree)
         held = frozenset(g.id for g in others) if self.recharging else frozenset()
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
-        return decision_of(ctx, motor, winner, leaf, gripper, switched, held, reason)
+        return decision_of(ctx, intended, motor, winner, leaf, gripper, switched, held, reason)
 
     def _avoid_leaf(
         self, tree: GoalsTree, ctx: StepContext, intended: Cell
