@@ -53,7 +53,7 @@ class ThresholdRule(ArbitrationRule):
         """Evaluate the goals, then give the motor by the threshold."""
         for goal in tree.plain:  # every top-level goal but the avoid goals
             goal.evaluate(ctx)
-        power = next(goal for goal in tree.plain if goal.spec.boundary_map is not None)
+        power = next(goal for goal in tree.plain if goal.is_homeostatic)  # Power Monitor
         others = sorted(
             (goal for goal in tree.plain if goal is not power and not goal.is_finished),
             key=lambda goal: tree.tie_rank[goal.id],

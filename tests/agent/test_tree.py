@@ -125,8 +125,16 @@ def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
             1,
             "behaviour",
         ),
+        (
+            'boundary_variable = "energy"',
+            'boundary_variable = "water"',
+            "unknown internal variable 'water' \\(known: energy\\)",
+            "power_monitor",
+            1,
+            "boundary_variable",
+        ),
     ],
-    ids=["behaviour", "duplicate", "parent", "condition", "map"],
+    ids=["behaviour", "duplicate", "parent", "condition", "map", "internal variable"],
 )
 def test_a_bad_tree_is_one_error_at_its_goal(
     old: str, new: str, message: str, goal_id: str, occurrence: int, key: str

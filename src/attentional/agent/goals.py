@@ -25,9 +25,11 @@ from operator import attrgetter
 
 from attentional.agent.attention import boundary_attention, decayed, priority
 from attentional.agent.behaviours import BEHAVIOURS, Behaviour
-from attentional.agent.conditions import Compiled, compile_conditions, holds
+from attentional.agent.conditions import Compiled, Situation, compile_conditions, holds
 from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
+from attentional.agent.homeostasis import INTERNAL_VARIABLES, InternalVariable
+from attentional.agent.observer import Percept
 from attentional.agent.required_maps import RequiredMap
 from attentional.agent.tree import GoalSpec, TreeSpec
 from attentional.world.config import WorldConfig
@@ -60,6 +62,19 @@ _OVER = (GoalState.COMPLETED, GoalState.FAILED)
 """The states of a goal that completed or failed this step."""
 
 
+@dataclass(frozen=True)
+class Commitment:
+    """A goal's commitment (SPEC 3.4): from a switch to it, another goal waits.
+
+    Attributes:
+        suspends: Id of the top-level goal that does not compete for the motor meanwhile.
+        until: When it ends (compiled conditions).
+    """
+
+    suspends: str
+    until: Compiled
+
+
 @dataclass(eq=False)
 class Goal:
     """One goal of the tree and its per-step attention state (base of the three kinds).
@@ -77,6 +92,7 @@ class Goal:
         priority: ActInd of eq. (1).
         contributing: Whether it feeds its parent's eq. (1) this step.
         raw_motor_attention: This step's M-AI before decay.
+        commitment: What a switch to it suspends, and until when (None: nothing).
     """
 
     spec: GoalSpec
@@ -90,6 +106,7 @@ class Goal:
     priority: float = 0.0
     contributing: bool = False
     raw_motor_attention: float = 0.0
+    commitment: Commitment | None = None
     _subtree: list[Goal] | None = field(default=None, repr=False)
     _at_rest: bool = field(default=True, repr=False)
     id: str = field(init=False)
@@ -100,6 +117,11 @@ class Goal:
         self._complete_when: Compiled = compile_conditions(self.spec.complete_when)
         self._aggregates_motor = self.spec.motor_attention == "children"
         self._boundary_map = self.spec.boundary_map
+        self.internal_variable: InternalVariable | None = (
+            INTERNAL_VARIABLES[self.spec.boundary_variable] if self._boundary_map else None
+        )
+        """The internal variable its boundary map is read at (None: no boundary map)."""
+        self._level_of = self.internal_variable.level if self.internal_variable else None
         self._quiet_priority = priority(self.weight, 0.0, 0.0, 0.0)
         """Eq. (1) with every index 0 and no contributing child (most goals, most steps)."""
 
@@ -117,6 +139,25 @@ class Goal:
     def is_finished(self) -> bool:
         """Completed this step."""
         return self.state is _COMPLETED
+
+    @property
+    def is_homeostatic(self) -> bool:
+        """It watches an internal variable through a boundary map (Power Monitor)."""
+        return self.internal_variable is not None
+
+    def level(self, percept: Percept) -> int:
+        """The level of the internal variable it watches (0 for a goal that watches none)."""
+        return self._level_of(percept) if self._level_of is not None else 0
+
+    def is_at_its_station(self, situation: Situation) -> bool:
+        """The robot is where its internal variable is restored (at C for the energy)."""
+        variable = self.internal_variable
+        return variable is not None and situation.facts[variable.station]
+
+    def is_satisfied(self, situation: Situation) -> bool:
+        """Its internal variable is restored (the battery full)."""
+        variable = self.internal_variable
+        return variable is not None and situation.facts[variable.satisfied]
 
     @property
     def is_avoidance(self) -> bool:
@@ -180,7 +221,7 @@ class Goal:
         boundary = 0.0
         if self._boundary_map is not None:
             boundary = boundary_attention(
-                float(ctx.value_maps[self._boundary_map][ctx.percept.energy, 0])
+                float(ctx.value_maps[self._boundary_map][self.level(ctx.percept), 0])
             )
         self.boundary_attention = boundary
         contributing: list[float] = []
@@ -352,6 +393,9 @@ class GoalsTree:
                 parent = by_id[goal_spec.parent]
                 goal.parent = parent
                 parent.children.append(goal)
+        if spec.commitment is not None:
+            until = compile_conditions(spec.commitment.until)
+            by_id[spec.commitment.goal].commitment = Commitment(spec.commitment.suspends, until)
         goals = [goal for root in top for goal in root.walk()]
         return cls(spec, top, goals)
 
@@ -371,9 +415,10 @@ class GoalsTree:
             if any(leaf.behaviour.subspace == "gripper" for leaf in goal.leaves())
         ]
         """The top-level goals with a gripper leaf (the only ones that can ask for the gripper)."""
-        commitment = self.spec.commitment
-        self.commitment_until = compile_conditions(commitment.until if commitment else ())
-        """When commitment ends (compiled conditions; SPEC 3.4)."""
+        self.homeostatic = [goal for goal in self.plain if goal.is_homeostatic]
+        """The top-level goals that watch an internal variable, in description order."""
+        self.committing = [goal for goal in self.top if goal.commitment is not None]
+        """The top-level goals with a commitment, in description order."""
         self._path: dict[str, tuple[Goal, ...]] = {}
         for goal in self.goals:
             path: list[Goal] = []
@@ -393,7 +438,8 @@ class GoalsTree:
         """Every value map a goal reads, in goal order, states x actions as its encoding says.
 
         A leaf's maps have one row per state of its behaviour's encoding and one column
-        per motor action; a boundary map one row per energy level and one column.
+        per motor action; a boundary map one row per level of its internal variable
+        and one column.
         """
         num_actions = len(moves(world.connectivity))
         required: dict[str, RequiredMap] = {}
@@ -404,8 +450,9 @@ class GoalsTree:
                 rows = behaviour.num_states(layout, config.attention_range)
                 for name in behaviour.required_maps(layout.plus_cells):
                     required.setdefault(name, RequiredMap((rows, num_actions), needed_by))
-            if goal.spec.boundary_map is not None:
-                shape = (world.max_energy + 1, 1)
+            variable = goal.internal_variable
+            if goal.spec.boundary_map is not None and variable is not None:
+                shape = (variable.num_levels(world), 1)
                 required.setdefault(goal.spec.boundary_map, RequiredMap(shape, needed_by))
         return required
 

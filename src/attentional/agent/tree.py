@@ -69,6 +69,13 @@ class GoalSpec(BaseModel):
         (), description="Conditions under which it is done (at most 16)."
     )
     boundary_map: Name | None = Field(None, description="Map whose value gives its B-AI (eq. 2).")
+    boundary_variable: Name = Field(
+        "energy",
+        description=(
+            "The internal variable its boundary map is read at, one row per level"
+            " (see INTERNAL_VARIABLES; energy by default)."
+        ),
+    )
     motor_attention: Literal["children"] | None = Field(
         None, description='"children": own M-AI is the max of its children\'s raw M-AI.'
     )
@@ -113,6 +120,7 @@ class TreeSpec(BaseModel):
     @model_validator(mode="after")
     def _check_structure(self) -> TreeSpec:
         from attentional.agent.behaviours import BEHAVIOURS
+        from attentional.agent.homeostasis import INTERNAL_VARIABLES
 
         seen: dict[str, GoalSpec] = {}
         for index, spec in enumerate(self.goal):
@@ -127,6 +135,12 @@ class TreeSpec(BaseModel):
                     )
                 if parent.kind == "leaf":
                     raise ValueError(f"{where}.parent: parent {spec.parent!r} is a leaf")
+            if spec.boundary_variable not in INTERNAL_VARIABLES:
+                known = ", ".join(sorted(INTERNAL_VARIABLES))
+                raise ValueError(
+                    f"{where}.boundary_variable: unknown internal variable"
+                    f" {spec.boundary_variable!r} (known: {known})"
+                )
             if spec.kind == "leaf":
                 if spec.behaviour is None:
                     raise ValueError(f"{where}.id: a leaf needs a behaviour")

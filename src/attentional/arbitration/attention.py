@@ -17,10 +17,11 @@ map. One step, in order:
    Generation applies the Move primitive's filter.
 5. The gripper, in parallel: the same competition among the goals whose
    current leaf acts on the gripper.
-6. A switch: Power Monitor wins the motor while Transport is unfinished, its
-   B-AI is above ``switch_min_boundary`` and no Power Monitor episode is open.
-   It opens an episode (closed when Transport wins the motor again) and, with
-   ``commitment`` on, suspends Transport in the motor sub-space.
+6. A switch: a goal with a commitment (Power Monitor) wins the motor while the
+   goal it suspends (Transport) is unfinished, its B-AI is above
+   ``switch_min_boundary`` and no episode of it is open. It opens an episode
+   (closed when Transport wins the motor again) and, with ``commitment`` on,
+   suspends Transport in the motor sub-space until the goal's commitment ends.
 """
 
 from __future__ import annotations
@@ -59,13 +60,14 @@ class AttentionRule(ArbitrationRule):
 
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
         """One step of the competition (the module docstring lists its parts)."""
-        commitment = tree.spec.commitment
-        if (
-            commitment is not None
-            and commitment.suspends in self.suspended
-            and holds(tree.commitment_until, ctx.situation)
-        ):
-            self.suspended = self.suspended - {commitment.suspends}
+        for goal in tree.committing:
+            commitment = goal.commitment
+            if (
+                commitment is not None
+                and commitment.suspends in self.suspended
+                and holds(commitment.until, ctx.situation)
+            ):
+                self.suspended = self.suspended - {commitment.suspends}
 
         # Without the avoid goals: c' and the guide for ties in avoid maps (SPEC 3.3, 3.4).
         for goal in tree.plain:
@@ -91,8 +93,10 @@ class AttentionRule(ArbitrationRule):
 
         gripper = gripper_winner(tree)
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
-        if switched and commitment is not None and ctx.config.commitment:
-            self.suspended = self.suspended | {commitment.suspends}
+        if switched and ctx.config.commitment and winner is not None:
+            commitment = winner.commitment
+            if commitment is not None:
+                self.suspended = self.suspended | {commitment.suspends}
         reason = _reason(winner, candidates)
         return decision_of(
             ctx, intended, motor, winner, leaf, gripper, switched, self.suspended, reason

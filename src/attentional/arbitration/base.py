@@ -246,39 +246,47 @@ def highest_priority(candidates: list[Goal], tie_rank: dict[str, int]) -> Goal |
 
 
 class PowerEpisodes:
-    """Switches to Power Monitor and the episodes they open (SPEC 3.4), for any rule.
+    """Switches to a goal with a commitment and the episodes they open (SPEC 3.4), for any rule.
 
-    A *switch* is a step at which the tree's commitment goal (Power Monitor) wins
+    A *switch* is a step at which a goal with a commitment (Power Monitor) wins
     the motor while the goal it would suspend (Transport) is unfinished, its
-    B-AI is above ``switch_min_boundary`` and no episode is open; the episode
-    closes at the first later step at which Transport wins the motor again.
-    Every rule counts switches this way, so that the switching measures of
-    SPEC 4.2 mean the same thing for all of them. A tree without commitment
-    has no switches.
+    B-AI is above ``switch_min_boundary`` and no episode of it is open; the
+    episode closes at the first later step at which the suspended goal wins the
+    motor again. Every rule counts switches this way, so that the switching
+    measures of SPEC 4.2 mean the same thing for all of them. A tree without a
+    commitment has no switches.
     """
 
     def __init__(self) -> None:
-        self.is_open = False
-        """A Power Monitor episode is open."""
+        self.open: set[str] = set()
+        """Ids of the goals whose episode is open."""
+
+    @property
+    def is_open(self) -> bool:
+        """An episode is open."""
+        return bool(self.open)
 
     def reset(self) -> None:
         """No episode open (a new session)."""
-        self.is_open = False
+        self.open.clear()
 
     def update(self, tree: GoalsTree, motor_goal: str | None, ctx: StepContext) -> bool:
         """Record who won the motor this step; True when it is a switch (an episode opens)."""
-        commitment = tree.spec.commitment
-        if commitment is None or motor_goal is None:
+        if motor_goal is None:
             return False
-        if motor_goal == commitment.suspends:
-            self.is_open = False
-            return False
-        if (
-            motor_goal == commitment.goal
-            and not self.is_open
-            and not tree[commitment.suspends].is_finished
-            and tree[commitment.goal].boundary_attention > ctx.config.switch_min_boundary
-        ):
-            self.is_open = True
-            return True
-        return False
+        switched = False
+        for goal in tree.committing:
+            commitment = goal.commitment
+            if commitment is None:
+                continue
+            if motor_goal == commitment.suspends:
+                self.open.discard(goal.id)
+            elif (
+                motor_goal == goal.id
+                and goal.id not in self.open
+                and not tree[commitment.suspends].is_finished
+                and goal.boundary_attention > ctx.config.switch_min_boundary
+            ):
+                self.open.add(goal.id)
+                switched = True
+        return switched

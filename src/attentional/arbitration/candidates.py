@@ -118,8 +118,8 @@ class Choice:
 
 
 def drive_of(goal: Goal) -> float:
-    """Power Monitor's drive: its B-AI (eq. 2) for a goal with a boundary map, else 1 (SPEC 5)."""
-    return goal.boundary_attention if goal.spec.boundary_map is not None else 1.0
+    """A goal's drive: its B-AI (eq. 2) for a homeostatic goal (Power Monitor), else 1 (SPEC 5)."""
+    return goal.boundary_attention if goal.is_homeostatic else 1.0
 
 
 def goal_reward(leaf: Goal) -> float:

@@ -4,9 +4,10 @@ Brooks, "A robust layered control system for a mobile robot" (IEEE Journal of
 Robotics and Automation 2(1), 1986): a higher layer subsumes the ones below
 when it has something to do; the same as a behaviour tree's fallback selector
 (py_trees ``composites.Selector``); SPEC 5. In order: an avoid leaf when the
-cell the next goal intends is predicted unsafe; else Power Monitor when the
-energy is below ``agent.priority_low_energy`` (and then until docked full);
-else Transport.
+cell the next goal intends is predicted unsafe; else a homeostatic goal (Power
+Monitor) when the level of the variable it watches (the energy) is below
+``agent.priority_low_energy``, and then until that goal is satisfied at its
+station (docked full); else Transport.
 
 *Unsafe* (checked in this order, each handled by the first avoid leaf of its
 kind in the tree): an MObj predicted within 1 cell of ``c'`` (never at a
@@ -37,41 +38,44 @@ UNSAFE_DISTANCE = 1
 
 
 class PriorityRule(ArbitrationRule):
-    """Subsumption over the goals: avoid, then Power Monitor when low, then Transport."""
+    """Subsumption over the goals: avoid, then a homeostatic goal when low, then Transport."""
 
     name = "priority"
 
     def __init__(self) -> None:
-        self.recharging = False
-        """Power Monitor holds the motor until docked and full."""
+        self.restoring: str | None = None
+        """The homeostatic goal that holds the motor until it is satisfied at its station."""
         self.episodes = PowerEpisodes()
 
     def reset(self) -> None:
-        """Not recharging, no episode open."""
-        self.recharging = False
+        """Nothing being restored, no episode open."""
+        self.restoring = None
         self.episodes.reset()
 
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
         """One step: the next goal, its ``c'``, then an avoid leaf if ``c'`` is unsafe."""
         for goal in tree.plain:
             goal.evaluate(ctx)
-        facts = ctx.situation.facts
-        power = next((g for g in tree.plain if g.spec.boundary_map is not None), None)
-        if self.recharging and facts["at_C"] and facts["full"]:
-            self.recharging = False
-        if (
-            power is not None
-            and not power.is_finished
-            and ctx.percept.energy < ctx.config.priority_low_energy
-        ):
-            self.recharging = True
+        situation = ctx.situation
+        if self.restoring is not None:
+            held_by = tree[self.restoring]
+            if held_by.is_at_its_station(situation) and held_by.is_satisfied(situation):
+                self.restoring = None
+        for goal in tree.homeostatic:
+            if (
+                self.restoring is None
+                and not goal.is_finished
+                and goal.level(ctx.percept) < ctx.config.priority_low_energy
+            ):
+                self.restoring = goal.id
+        restoring = tree[self.restoring] if self.restoring is not None else None
         others = sorted(
-            (g for g in tree.plain if g is not power and not g.is_finished),
+            (g for g in tree.plain if not g.is_homeostatic and not g.is_finished),
             key=lambda g: tree.tie_rank[g.id],
         )
-        next_goal: Goal | None = power if self.recharging and power is not None else None
+        next_goal: Goal | None = restoring
         if next_goal is None:
-            next_goal = others[0] if others else power
+            next_goal = others[0] if others else next(iter(tree.homeostatic), None)
         leaf = next_goal.descend() if next_goal is not None else None
         motor = motor_action_of(leaf, ctx)
         intended, guide = ctx.percept.cell, None
@@ -83,8 +87,9 @@ class PriorityRule(ArbitrationRule):
             goal.evaluate(avoid_ctx)
 
         winner, reason = next_goal, "next in order"
-        if self.recharging and winner is power:
-            reason = "energy low: recharging until docked full"
+        if restoring is not None and restoring.internal_variable is not None:
+            variable = restoring.internal_variable
+            reason = f"{variable.name} low: {variable.restoring}"
         avoider = self._avoid_leaf(tree, ctx, intended)
         if avoider is not None:
             leaf, reason = avoider
@@ -92,7 +97,7 @@ class PriorityRule(ArbitrationRule):
             winner = tree.top_of(leaf)
 
         gripper = gripper_winner(tree)
-        held = frozenset(g.id for g in others) if self.recharging else frozenset()
+        held = frozenset(g.id for g in others) if restoring is not None else frozenset()
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
         return decision_of(ctx, intended, motor, winner, leaf, gripper, switched, held, reason)
 
