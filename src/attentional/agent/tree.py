@@ -8,9 +8,17 @@ from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    ValidationError,
+    model_serializer,
+    model_validator,
+)
 
 from attentional.agent.conditions import check_condition
 from attentional.errors import InputError
@@ -33,6 +41,8 @@ MAX_VALUE_TOTAL = 1e9
 """The largest ``value_total``."""
 MAX_CONDITIONS = 16
 """The most conditions of one ``when``, ``complete_when`` or ``until``."""
+DEFAULT_BOUNDARY_VARIABLE = "energy"
+"""The internal variable a boundary map is read at unless a goal names another."""
 MAX_NAME_LENGTH = 64
 """The longest goal id, value-map or behaviour name."""
 
@@ -70,7 +80,7 @@ class GoalSpec(BaseModel):
     )
     boundary_map: Name | None = Field(None, description="Map whose value gives its B-AI (eq. 2).")
     boundary_variable: Name = Field(
-        "energy",
+        DEFAULT_BOUNDARY_VARIABLE,
         description=(
             "The internal variable its boundary map is read at, one row per level"
             " (see INTERNAL_VARIABLES; energy by default)."
@@ -84,6 +94,18 @@ class GoalSpec(BaseModel):
     def name(self) -> str:
         """The label, or the id when there is none."""
         return self.label or self.id
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """Its fields, ``boundary_variable`` left out when it is the default energy.
+
+        A tree's fingerprint hashes its dump (``experiments/provenance.py``): trees
+        written before goals named their variable keep theirs.
+        """
+        dumped: dict[str, Any] = handler(self)
+        if dumped.get("boundary_variable") == DEFAULT_BOUNDARY_VARIABLE:
+            del dumped["boundary_variable"]
+        return dumped
 
 
 class CommitmentSpec(BaseModel):
