@@ -17,7 +17,7 @@ import time
 import gymnasium as gym
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
+from attentional.attentional_agent import AttentionalAgent
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps
 from attentional.world.config import WorldConfig

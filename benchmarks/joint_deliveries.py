@@ -22,7 +22,7 @@ from pathlib import Path
 import gymnasium as gym
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.session import run_session
 from attentional.experiments.simulation import exact_value_maps
 from attentional.learning.config import TrainingConfig

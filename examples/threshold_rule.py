@@ -17,7 +17,6 @@ from pathlib import Path
 import gymnasium as gym
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
 from attentional.arbitration import ArbitrationRule, Decision, register_rule
@@ -27,6 +26,7 @@ from attentional.arbitration.base import (
     gripper_winner,
     motor_action_of,
 )
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.session import SessionResult, run_session
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps

@@ -17,11 +17,11 @@ from pathlib import Path
 import gymnasium as gym
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.behaviours import BEHAVIOURS, AvoidMobj
 from attentional.agent.context import StepContext
 from attentional.agent.route_planning import STAY
 from attentional.agent.tree import TreeSpec, load_tree
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.session import SessionResult, run_session
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps

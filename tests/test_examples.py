@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.tree import load_tree
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.config import load_config
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps

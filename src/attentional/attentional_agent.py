@@ -5,6 +5,11 @@ takes the env's observation and returns the env's action with the whole
 decision; it also knows the static layout its value maps were trained on.
 Which goal acts is the business of its arbitration rule
 (:mod:`attentional.arbitration`; the paper's competition by default).
+
+It sits above both of its halves: the goals and the parts they read
+(:mod:`attentional.agent`) and the rules that make them compete
+(:mod:`attentional.arbitration`, which imports the goals); the agent's parts
+never import a rule (``tests/test_imports.py``).
 """
 
 from __future__ import annotations

@@ -16,12 +16,12 @@ import gymnasium as gym
 import numpy as np
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.agent.goals import GoalState
 from attentional.agent.observer import Percept
 from attentional.agent.tree import TreeSpec
 from attentional.arbitration import Decision
+from attentional.attentional_agent import AttentionalAgent
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import ExactValueMapCache, exact_value_maps
 from attentional.world.config import WorldConfig

@@ -14,13 +14,13 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import boundary_attention, danger_of_moving
 from attentional.agent.conditions import Situation
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalState
 from attentional.agent.observer import Percept, TrackedObject
 from attentional.agent.tree import parse_tree
+from attentional.attentional_agent import AttentionalAgent
 from attentional.world.moving import MovingObject, patrol_path
 from attentional.world.objects import CellKind
 from tests.agent.conftest import (

@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.session import SUMMARY_KEYS, run_session
 from attentional.world.layout import load_layout
 from tests.agent.conftest import value_maps_of

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig, FmLearning
 from attentional.agent.forward_models import (
     KING_DISPLACEMENTS,
@@ -28,6 +27,7 @@ from attentional.agent.forward_models import (
     associative_rate,
 )
 from attentional.agent.observer import Observer, Percept
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.session import run_session
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell

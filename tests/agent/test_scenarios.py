@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import danger_of_moving
 from attentional.agent.config import AgentConfig
 from attentional.agent.goals import GoalState
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.session import run_session, watch_moving_objects
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
+from attentional.attentional_agent import AttentionalAgent
 from attentional.cli import main
 from attentional.errors import InputError
 from attentional.experiments.session import SUMMARY_KEYS, run_session

@@ -11,10 +11,10 @@ import gymnasium as gym
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import danger_of_moving
 from attentional.agent.config import AgentConfig
 from attentional.agent.tree import load_tree, parse_tree
+from attentional.attentional_agent import AttentionalAgent
 from attentional.errors import InputError
 from attentional.experiments.session import run_session
 from attentional.world.config import WorldConfig

@@ -12,12 +12,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.conditions import Situation
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
 from attentional.agent.observer import Percept, TrackedObject
 from attentional.arbitration import Decision
+from attentional.attentional_agent import AttentionalAgent
 from attentional.world.grid import Cell, moves
 from attentional.world.layout import Layout
 from attentional.world.objects import CellKind

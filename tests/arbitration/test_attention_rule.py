@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
 from attentional.arbitration import RULES, ArbitrationRule, Decision, make_rule, register_rule
 from attentional.arbitration.base import gripper_action_of, gripper_leaf_of, motor_action_of
+from attentional.attentional_agent import AttentionalAgent
 from attentional.errors import InputError
 from attentional.experiments.session import run_session
 from attentional.world.layout import load_layout

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import boundary_attention
 from attentional.agent.config import AgentConfig
 from attentional.agent.goals import GoalsTree
@@ -13,6 +12,7 @@ from attentional.agent.observer import Percept, TrackedObject
 from attentional.agent.tree import load_tree
 from attentional.arbitration.base import PowerEpisodes
 from attentional.arbitration.candidates import Candidate, candidates_of, drive_of, goal_reward
+from attentional.attentional_agent import AttentionalAgent
 from tests.agent.conftest import LANE, STAY, layout_of, value_maps_of
 from tests.arbitration.conftest import context, decide, percept
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import boundary_attention
 from attentional.agent.config import AgentConfig
+from attentional.attentional_agent import AttentionalAgent
 from tests.agent.conftest import LANE, SE, W_POWER, W_TRANSPORT, E, S, layout_of, value_maps_of
 from tests.arbitration.conftest import constant_map, decide, percept, zero_avoid_maps
 

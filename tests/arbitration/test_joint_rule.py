@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.agent.goals import GoalsTree
 from attentional.agent.required_maps import RequiredMap
 from attentional.agent.tree import load_tree
 from attentional.arbitration import JointRule, make_rule
+from attentional.attentional_agent import AttentionalAgent
 from attentional.errors import InputError
 from attentional.experiments.session import run_session
 from attentional.learning.config import TrainingConfig

@@ -7,12 +7,12 @@ import copy
 import numpy as np
 import pytest
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.agent.goals import GoalsTree, LeafGoal
 from attentional.agent.tree import load_tree
 from attentional.arbitration.candidates import Candidate
 from attentional.arbitration.negotiated_w import negotiate
+from attentional.attentional_agent import AttentionalAgent
 from tests.agent.conftest import LANE, STAY, E, S, layout_of, value_maps_of
 from tests.arbitration.conftest import constant_map, decide, percept
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.agent.observer import TrackedObject
+from attentional.attentional_agent import AttentionalAgent
 from tests.agent.conftest import (
     LANE,
     MINUS_LANE,

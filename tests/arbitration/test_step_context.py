@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.arbitration import RULES
+from attentional.attentional_agent import AttentionalAgent
 from attentional.learning.joint import JOINT, JointConfig, num_joint_states
 from attentional.world.config import WorldConfig
 from tests.agent.conftest import CROSSING, layout_of, value_maps_of

@@ -6,9 +6,9 @@ import gymnasium as gym
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import boundary_attention
 from attentional.agent.config import AgentConfig
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.session import run_session
 from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, LANE, E, S, layout_of, value_maps_of

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.config import AgentConfig
+from attentional.attentional_agent import AttentionalAgent
 from attentional.experiments.config import ExperimentConfig, load_config
 from attentional.experiments.folder import MANIFEST_FILE, RECORDS
 from attentional.experiments.forward_models import OUTPUTS, worlds

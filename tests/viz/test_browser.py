@@ -275,7 +275,7 @@ def real_session(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, np
     import gymnasium as gym
 
     from attentional import ENV_ID
-    from attentional.agent.agent import AttentionalAgent
+    from attentional.attentional_agent import AttentionalAgent
     from attentional.cli import main
     from attentional.experiments.session import run_session
     from attentional.experiments.trace import load_trace, save_trace

@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
 from attentional.arbitration.base import ArbitrationRule, Decision, whole_task_decision
+from attentional.attentional_agent import AttentionalAgent
 from attentional.baselines.policy import PpoPolicy, policy_input
 
 PPO = "ppo"

@@ -121,8 +121,8 @@ def simulate(
     import gymnasium as gym
 
     from attentional import ENV_ID
-    from attentional.agent.agent import AttentionalAgent
     from attentional.arbitration import check_rule
+    from attentional.attentional_agent import AttentionalAgent
     from attentional.experiments.session import run_session
     from attentional.experiments.session_folder import session_config_toml, write_session_folder
     from attentional.learning.joint import JOINT

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from attentional.agent.agent import AttentionalAgent
+from attentional.attentional_agent import AttentionalAgent
 from attentional.baselines.agent import PpoAgent
 from attentional.baselines.policy import load_policy
 from attentional.experiments.compare_plan import PPO, compared_rules, with_rule

@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from attentional.agent.agent import WATCH_STREAM, AttentionalAgent
+from attentional.attentional_agent import WATCH_STREAM, AttentionalAgent
 from attentional.experiments.trace import Trace
 from attentional.world.dynamics import World
 from attentional.world.env import GridWorldEnv

@@ -18,8 +18,8 @@ import gymnasium as gym
 import numpy as np
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.tree import TreeSpec, load_tree, parse_tree
+from attentional.attentional_agent import AttentionalAgent
 from attentional.baselines.policy import PolicyFiles, load_policy, policy_digest, read_policy_files
 from attentional.errors import InputError
 from attentional.experiments.config import ExperimentConfig
