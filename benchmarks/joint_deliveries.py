@@ -22,7 +22,7 @@ from pathlib import Path
 import gymnasium as gym
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
+from attentional.attentional_agent import AttentionalAgent
 from attentional.learning.config import TrainingConfig
 from attentional.learning.joint import JOINT
 from attentional.learning.joint_training import joint_value_maps

@@ -17,7 +17,6 @@ from pathlib import Path
 import gymnasium as gym
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
 from attentional.arbitration import ArbitrationRule, Decision, register_rule
@@ -27,6 +26,7 @@ from attentional.arbitration.base import (
     gripper_winner,
     motor_action_of,
 )
+from attentional.attentional_agent import AttentionalAgent
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps
 from attentional.sessions.session import SessionResult, run_session
@@ -53,7 +53,7 @@ class ThresholdRule(ArbitrationRule):
         """Evaluate the goals, then give the motor by the threshold."""
         for goal in tree.plain:  # every top-level goal but the avoid goals
             goal.evaluate(ctx)
-        power = next(goal for goal in tree.plain if goal.spec.boundary_map is not None)
+        power = next(goal for goal in tree.plain if goal.is_homeostatic)  # Power Monitor
         others = sorted(
             (goal for goal in tree.plain if goal is not power and not goal.is_finished),
             key=lambda goal: tree.tie_rank[goal.id],
@@ -62,9 +62,10 @@ class ThresholdRule(ArbitrationRule):
         winner = power if in_danger or not others else others[0]
         leaf = winner.descend()
         motor = motor_action_of(leaf, ctx)
-        ctx.intended = leaf.behaviour.intended_cell(ctx, motor) if leaf else ctx.percept.cell
+        intended = leaf.behaviour.intended_cell(ctx, motor) if leaf else ctx.percept.cell
+        avoid_ctx = ctx.with_intention(intended, None)  # c' for the avoid goals, no guide
         for goal in tree.avoiding:  # evaluated against c' so that the trace shows them
-            goal.evaluate(ctx)
+            goal.evaluate(avoid_ctx)
         gripper_goal, gripper_leaf = gripper_winner(tree)
         return Decision(
             motor_action=motor,
@@ -73,7 +74,7 @@ class ThresholdRule(ArbitrationRule):
             motor_leaf=leaf.id if leaf is not None else None,
             gripper_goal=gripper_goal.id if gripper_goal is not None else None,
             gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-            intended=ctx.intended,
+            intended=intended,
             switched=self.episodes.update(tree, winner.id, ctx),
             reason="B-AI above the threshold" if winner is power else "next in tie order",
             percept=ctx.percept,

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.tree import load_tree
+from attentional.attentional_agent import AttentionalAgent
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps
 from attentional.sessions.config import load_config

@@ -11,10 +11,10 @@ import gymnasium as gym
 import pytest
 
 from attentional import ENV_ID
-from attentional.agent.agent import AttentionalAgent
 from attentional.agent.attention import danger_of_moving
 from attentional.agent.config import AgentConfig
 from attentional.agent.tree import load_tree, parse_tree
+from attentional.attentional_agent import AttentionalAgent
 from attentional.errors import InputError
 from attentional.sessions.session import run_session
 from attentional.world.config import WorldConfig
@@ -125,8 +125,16 @@ def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
             1,
             "behaviour",
         ),
+        (
+            'boundary_variable = "energy"',
+            'boundary_variable = "water"',
+            "unknown internal variable 'water' \\(known: energy\\)",
+            "power_monitor",
+            1,
+            "boundary_variable",
+        ),
     ],
-    ids=["behaviour", "duplicate", "parent", "condition", "map"],
+    ids=["behaviour", "duplicate", "parent", "condition", "map", "internal variable"],
 )
 def test_a_bad_tree_is_one_error_at_its_goal(
     old: str, new: str, message: str, goal_id: str, occurrence: int, key: str

@@ -8,9 +8,17 @@ from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    ValidationError,
+    model_serializer,
+    model_validator,
+)
 
 from attentional.agent.conditions import check_condition
 from attentional.errors import InputError
@@ -33,6 +41,8 @@ MAX_VALUE_TOTAL = 1e9
 """The largest ``value_total``."""
 MAX_CONDITIONS = 16
 """The most conditions of one ``when``, ``complete_when`` or ``until``."""
+DEFAULT_BOUNDARY_VARIABLE = "energy"
+"""The internal variable a boundary map is read at unless a goal names another."""
 MAX_NAME_LENGTH = 64
 """The longest goal id, value-map or behaviour name."""
 
@@ -69,6 +79,13 @@ class GoalSpec(BaseModel):
         (), description="Conditions under which it is done (at most 16)."
     )
     boundary_map: Name | None = Field(None, description="Map whose value gives its B-AI (eq. 2).")
+    boundary_variable: Name = Field(
+        DEFAULT_BOUNDARY_VARIABLE,
+        description=(
+            "The internal variable its boundary map is read at, one row per level"
+            " (see INTERNAL_VARIABLES; energy by default)."
+        ),
+    )
     motor_attention: Literal["children"] | None = Field(
         None, description='"children": own M-AI is the max of its children\'s raw M-AI.'
     )
@@ -77,6 +94,18 @@ class GoalSpec(BaseModel):
     def name(self) -> str:
         """The label, or the id when there is none."""
         return self.label or self.id
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """Its fields, ``boundary_variable`` left out when it is the default energy.
+
+        A tree's fingerprint hashes its dump (``engine/provenance.py``): trees
+        written before goals named their variable keep theirs.
+        """
+        dumped: dict[str, Any] = handler(self)
+        if dumped.get("boundary_variable") == DEFAULT_BOUNDARY_VARIABLE:
+            del dumped["boundary_variable"]
+        return dumped
 
 
 class CommitmentSpec(BaseModel):
@@ -113,6 +142,7 @@ class TreeSpec(BaseModel):
     @model_validator(mode="after")
     def _check_structure(self) -> TreeSpec:
         from attentional.agent.behaviours import BEHAVIOURS
+        from attentional.agent.homeostasis import INTERNAL_VARIABLES
 
         seen: dict[str, GoalSpec] = {}
         for index, spec in enumerate(self.goal):
@@ -127,6 +157,12 @@ class TreeSpec(BaseModel):
                     )
                 if parent.kind == "leaf":
                     raise ValueError(f"{where}.parent: parent {spec.parent!r} is a leaf")
+            if spec.boundary_variable not in INTERNAL_VARIABLES:
+                known = ", ".join(sorted(INTERNAL_VARIABLES))
+                raise ValueError(
+                    f"{where}.boundary_variable: unknown internal variable"
+                    f" {spec.boundary_variable!r} (known: {known})"
+                )
             if spec.kind == "leaf":
                 if spec.behaviour is None:
                     raise ValueError(f"{where}.id: a leaf needs a behaviour")

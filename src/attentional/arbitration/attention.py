@@ -17,15 +17,14 @@ map. One step, in order:
    Generation applies the Move primitive's filter.
 5. The gripper, in parallel: the same competition among the goals whose
    current leaf acts on the gripper.
-6. A switch: Power Monitor wins the motor while Transport is unfinished, its
-   B-AI is above ``switch_min_boundary`` and no Power Monitor episode is open.
-   It opens an episode (closed when Transport wins the motor again) and, with
-   ``commitment`` on, suspends Transport in the motor sub-space.
+6. A switch: a goal with a commitment (Power Monitor) wins the motor while the
+   goal it suspends (Transport) is unfinished, its B-AI is above
+   ``switch_min_boundary`` and no episode of it is open. It opens an episode
+   (closed when Transport wins the motor again) and, with ``commitment`` on,
+   suspends Transport in the motor sub-space until the goal's commitment ends.
 """
 
 from __future__ import annotations
-
-import numpy as np
 
 from attentional.agent.conditions import holds
 from attentional.agent.context import StepContext
@@ -36,8 +35,10 @@ from attentional.arbitration.base import (
     PowerEpisodes,
     decision_of,
     gripper_winner,
+    guide_of,
     highest_priority,
     motor_action_of,
+    motor_values_of,
 )
 
 
@@ -59,13 +60,14 @@ class AttentionRule(ArbitrationRule):
 
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
         """One step of the competition (the module docstring lists its parts)."""
-        commitment = tree.spec.commitment
-        if (
-            commitment is not None
-            and commitment.suspends in self.suspended
-            and holds(tree.commitment_until, ctx.situation)
-        ):
-            self.suspended = self.suspended - {commitment.suspends}
+        for goal in tree.committing:
+            commitment = goal.commitment
+            if (
+                commitment is not None
+                and commitment.suspends in self.suspended
+                and holds(commitment.until, ctx.situation)
+            ):
+                self.suspended = self.suspended - {commitment.suspends}
 
         # Without the avoid goals: c' and the guide for ties in avoid maps (SPEC 3.3, 3.4).
         for goal in tree.plain:
@@ -73,19 +75,13 @@ class AttentionRule(ArbitrationRule):
         first_winner = highest_priority(self._candidates(tree.plain), tree.tie_rank)
         first_leaf = first_winner.descend() if first_winner is not None else None
         first_motor = motor_action_of(first_leaf, ctx)
-        ctx.intended = ctx.percept.cell
+        intended, guide = ctx.percept.cell, None
         if first_leaf is not None:
-            behaviour = first_leaf.behaviour
-            ctx.intended = behaviour.intended_cell(ctx, first_motor)
-            guide = behaviour.values(ctx) if behaviour.subspace == "motor" else None
-            if guide is None:
-                # A step without a map (Dock, or a gripper step offering STAY) prefers its
-                # own motor action, so a dodge with nothing to dodge does not leave C or A.
-                guide = np.zeros(len(ctx.moves))
-                guide[first_motor] = 1.0
-            ctx.guide = guide
+            intended = first_leaf.behaviour.intended_cell(ctx, first_motor)
+            guide = guide_of(motor_values_of(first_leaf, ctx), first_motor, len(ctx.moves))
+        avoid_ctx = ctx.with_intention(intended, guide)
         for goal in tree.avoiding:
-            goal.evaluate(ctx)
+            goal.evaluate(avoid_ctx)
 
         candidates = self._candidates(tree.top)
         winner = highest_priority(candidates, tree.tie_rank)
@@ -93,14 +89,18 @@ class AttentionRule(ArbitrationRule):
             leaf, motor = first_leaf, first_motor
         else:
             leaf = winner.descend() if winner is not None else None
-            motor = motor_action_of(leaf, ctx)
+            motor = motor_action_of(leaf, avoid_ctx)
 
         gripper = gripper_winner(tree)
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
-        if switched and commitment is not None and ctx.config.commitment:
-            self.suspended = self.suspended | {commitment.suspends}
+        if switched and ctx.config.commitment and winner is not None:
+            commitment = winner.commitment
+            if commitment is not None:
+                self.suspended = self.suspended | {commitment.suspends}
         reason = _reason(winner, candidates)
-        return decision_of(ctx, motor, winner, leaf, gripper, switched, self.suspended, reason)
+        return decision_of(
+            ctx, intended, motor, winner, leaf, gripper, switched, self.suspended, reason
+        )
 
     def _candidates(self, goals: list[Goal]) -> list[Goal]:
         candidates = []

@@ -11,17 +11,17 @@ priorities (eq. 1) are computed by the goals themselves
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 
+from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.agent.goals import Goal, GoalsTree, LeafGoal
 from attentional.agent.observer import Percept
+from attentional.agent.required_maps import RequiredMap
 from attentional.agent.route_planning import STAY
-from attentional.errors import InputError
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell, Gripper
 from attentional.world.layout import Layout
@@ -69,6 +69,7 @@ class Decision:
 
 def decision_of(
     ctx: StepContext,
+    intended: Cell,
     motor_action: int,
     winner: Goal | None,
     leaf: LeafGoal | None,
@@ -80,7 +81,8 @@ def decision_of(
     """The decision of a step whose motor went to ``winner`` through ``leaf``.
 
     Args:
-        ctx: The step (its ``c'`` and percept are recorded).
+        ctx: The step (its percept is recorded).
+        intended: ``c'``, the cell the winner without the avoid goals intends to enter.
         motor_action: The motor action.
         winner: The top-level goal that won the motor (None: nobody asked).
         leaf: Its leaf that acted.
@@ -90,7 +92,6 @@ def decision_of(
         reason: Why the winner won.
     """
     gripper_goal, gripper_leaf = gripper
-    assert ctx.intended is not None, "a rule works out c' before it decides"
     return Decision(
         motor_action=motor_action,
         gripper_action=gripper_action_of(gripper_leaf, ctx),
@@ -98,7 +99,7 @@ def decision_of(
         motor_leaf=leaf.id if leaf is not None else None,
         gripper_goal=gripper_goal.id if gripper_goal is not None else None,
         gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-        intended=ctx.intended,
+        intended=intended,
         switched=switched,
         suspended=suspended,
         reason=reason,
@@ -116,9 +117,10 @@ def whole_task_decision(
     """
     here = ctx.percept.cell
     d_row, d_col = ctx.moves[motor_action]
-    ctx.intended = (here[0] + d_row, here[1] + d_col)
+    intended = (here[0] + d_row, here[1] + d_col)
+    avoid_ctx = ctx.with_intention(intended, None)
     for goal in tree.avoiding:
-        goal.evaluate(ctx)
+        goal.evaluate(avoid_ctx)
     return Decision(
         motor_action=motor_action,
         gripper_action=gripper_action,
@@ -126,7 +128,7 @@ def whole_task_decision(
         motor_leaf=None,
         gripper_goal=None,
         gripper_leaf=None,
-        intended=ctx.intended,
+        intended=intended,
         reason=reason,
         percept=ctx.percept,
     )
@@ -145,36 +147,20 @@ class ArbitrationRule(ABC):
     def reset(self) -> None:  # noqa: B027  (a hook: most rules remember nothing)
         """Forget what the rule remembered (a new session starts). Nothing by default."""
 
-    def required_value_maps(self, layout: Layout, world: WorldConfig) -> dict[str, tuple[int, int]]:
-        """Value maps the rule reads itself, beyond its goals' (name: states x actions).
+    def required_value_maps(
+        self, tree: GoalsTree, layout: Layout, config: AgentConfig, world: WorldConfig
+    ) -> dict[str, RequiredMap]:
+        """Every value map the rule reads, by name: its goals' and any of its own.
 
-        None by default; the agent checks them when it is built (:func:`check_value_maps`).
+        The goals' by default (every rule evaluates them); a rule that reads a map
+        itself adds it. The agent checks them once, when it is built
+        (:func:`~attentional.agent.required_maps.check_value_maps`).
         """
-        return {}
+        return tree.required_value_maps(layout, config, world)
 
     @abstractmethod
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
         """Evaluate the goals as the rule needs and choose this step's actions."""
-
-
-def check_value_maps(
-    rule: ArbitrationRule, value_maps: Mapping[str, np.ndarray], layout: Layout, world: WorldConfig
-) -> None:
-    """Refuse a missing or misshapen value map that the rule itself reads.
-
-    Raises:
-        InputError: One line naming the value map and what is wrong.
-    """
-    for name, shape in rule.required_value_maps(layout, world).items():
-        table = value_maps.get(name)
-        if table is None:
-            raise InputError("value maps", f"no value map {name!r} for rule {rule.name!r}")
-        if table.shape != shape:
-            raise InputError(
-                "value maps",
-                f"value map {name!r} has shape {table.shape}, but rule {rule.name!r} needs "
-                f"{shape} (states x actions) with this layout and world",
-            )
 
 
 _NO_GRIPPER_ACTION = int(Gripper.NONE)
@@ -192,6 +178,31 @@ def gripper_action_of(leaf: LeafGoal | None, ctx: StepContext) -> int:
     if leaf is None:
         return _NO_GRIPPER_ACTION
     return leaf.behaviour.act(ctx)
+
+
+def motor_values_of(leaf: LeafGoal, ctx: StepContext) -> np.ndarray | None:
+    """A motor leaf's action values at its state now (None: a gripper leaf or no map)."""
+    behaviour = leaf.behaviour
+    return behaviour.values(ctx) if behaviour.subspace == "motor" else None
+
+
+def guide_of(values: np.ndarray | None, motor_action: int, num_actions: int) -> np.ndarray:
+    """The guide a choice gives the avoid leaves for their ties (SPEC 3.4).
+
+    Its action values when it has them; a choice without a map (Dock, or a gripper
+    step offering STAY) prefers its own motor action instead, so that a dodge with
+    nothing to dodge does not leave C or A.
+
+    Args:
+        values: The chosen leaf's action values at its state (None: it has no map).
+        motor_action: The motor action it chose.
+        num_actions: The number of motor actions.
+    """
+    if values is not None:
+        return values
+    guide = np.zeros(num_actions)
+    guide[motor_action] = 1.0
+    return guide
 
 
 def gripper_leaf_of(goal: Goal) -> LeafGoal | None:
@@ -235,39 +246,47 @@ def highest_priority(candidates: list[Goal], tie_rank: dict[str, int]) -> Goal |
 
 
 class PowerEpisodes:
-    """Switches to Power Monitor and the episodes they open (SPEC 3.4), for any rule.
+    """Switches to a goal with a commitment and the episodes they open (SPEC 3.4), for any rule.
 
-    A *switch* is a step at which the tree's commitment goal (Power Monitor) wins
+    A *switch* is a step at which a goal with a commitment (Power Monitor) wins
     the motor while the goal it would suspend (Transport) is unfinished, its
-    B-AI is above ``switch_min_boundary`` and no episode is open; the episode
-    closes at the first later step at which Transport wins the motor again.
-    Every rule counts switches this way, so that the switching measures of
-    SPEC 4.2 mean the same thing for all of them. A tree without commitment
-    has no switches.
+    B-AI is above ``switch_min_boundary`` and no episode of it is open; the
+    episode closes at the first later step at which the suspended goal wins the
+    motor again. Every rule counts switches this way, so that the switching
+    measures of SPEC 4.2 mean the same thing for all of them. A tree without a
+    commitment has no switches.
     """
 
     def __init__(self) -> None:
-        self.is_open = False
-        """A Power Monitor episode is open."""
+        self.open: set[str] = set()
+        """Ids of the goals whose episode is open."""
+
+    @property
+    def is_open(self) -> bool:
+        """An episode is open."""
+        return bool(self.open)
 
     def reset(self) -> None:
         """No episode open (a new session)."""
-        self.is_open = False
+        self.open.clear()
 
     def update(self, tree: GoalsTree, motor_goal: str | None, ctx: StepContext) -> bool:
         """Record who won the motor this step; True when it is a switch (an episode opens)."""
-        commitment = tree.spec.commitment
-        if commitment is None or motor_goal is None:
+        if motor_goal is None:
             return False
-        if motor_goal == commitment.suspends:
-            self.is_open = False
-            return False
-        if (
-            motor_goal == commitment.goal
-            and not self.is_open
-            and not tree[commitment.suspends].is_finished
-            and tree[commitment.goal].boundary_attention > ctx.config.switch_min_boundary
-        ):
-            self.is_open = True
-            return True
-        return False
+        switched = False
+        for goal in tree.committing:
+            commitment = goal.commitment
+            if commitment is None:
+                continue
+            if motor_goal == commitment.suspends:
+                self.open.discard(goal.id)
+            elif (
+                motor_goal == goal.id
+                and goal.id not in self.open
+                and not tree[commitment.suspends].is_finished
+                and goal.boundary_attention > ctx.config.switch_min_boundary
+            ):
+                self.open.add(goal.id)
+                switched = True
+        return switched

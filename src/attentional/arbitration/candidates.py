@@ -39,13 +39,11 @@ from attentional.arbitration.base import (
     ArbitrationRule,
     Decision,
     PowerEpisodes,
-    gripper_action_of,
+    decision_of,
     gripper_winner,
 )
 from attentional.learning.subproblems import collect_goal_name
 from attentional.world.grid import Cell
-from attentional.world.layout import Layout
-from attentional.world.objects import CellKind
 
 
 @dataclass(frozen=True)
@@ -74,6 +72,11 @@ class Candidate:
     def is_avoidance(self) -> bool:
         """An avoid leaf (its values can break ties only by a guide)."""
         return self.leaf.behaviour.is_avoidance
+
+    @property
+    def map_values(self) -> np.ndarray | None:
+        """Its values when they come from a value map (None: a map-less leaf's offer)."""
+        return self.values if self.value_map is not None else None
 
     def best_value(self) -> float:
         """``drive * max_a Q(s, a)`` over the allowed moves."""
@@ -115,8 +118,8 @@ class Choice:
 
 
 def drive_of(goal: Goal) -> float:
-    """Power Monitor's drive: its B-AI (eq. 2) for a goal with a boundary map, else 1 (SPEC 5)."""
-    return goal.boundary_attention if goal.spec.boundary_map is not None else 1.0
+    """A goal's drive: its B-AI (eq. 2) for a homeostatic goal (Power Monitor), else 1 (SPEC 5)."""
+    return goal.boundary_attention if goal.is_homeostatic else 1.0
 
 
 def goal_reward(leaf: Goal) -> float:
@@ -150,47 +153,12 @@ def allowed_for(leaf: LeafGoal, ctx: StepContext) -> tuple[int, ...]:
     return tuple(allowed) if allowed else (STAY,)
 
 
-_SIGHT: dict[tuple[int, int], tuple[Layout, np.ndarray, np.ndarray]] = {}
-
-
-def _sight_masks(layout: Layout, radius: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell: an SObj or the border, and an Obj-, within the sensor window around it.
-
-    Worked out once per layout object and radius (the layout is static; its hash
-    would read every cell at every step).
-    """
-    known = _SIGHT.get((id(layout), radius))
-    if known is None or known[0] is not layout:
-        known = (layout, *_sight_of(layout, radius))
-        if len(_SIGHT) > 16:
-            _SIGHT.clear()
-        _SIGHT[(id(layout), radius)] = known
-    return known[1], known[2]
-
-
-def _sight_of(layout: Layout, radius: int) -> tuple[np.ndarray, np.ndarray]:
-    rows, cols = layout.shape
-    # The grid with a frame of border cells as wide as the window's half-width.
-    blocked = np.ones((rows + 2 * radius, cols + 2 * radius), dtype=bool)
-    blocked[radius:-radius, radius:-radius] = layout.cells == int(CellKind.SOBJ)
-    minus = np.zeros_like(blocked)
-    minus[radius:-radius, radius:-radius] = layout.cells == int(CellKind.MINUS)
-    side = 2 * radius + 1
-    sobj_seen = np.zeros((rows, cols), dtype=bool)
-    minus_seen = np.zeros((rows, cols), dtype=bool)
-    for d_row in range(side):
-        for d_col in range(side):
-            sobj_seen |= blocked[d_row : d_row + rows, d_col : d_col + cols]
-            minus_seen |= minus[d_row : d_row + rows, d_col : d_col + cols]
-    return sobj_seen, minus_seen
-
-
 def hazard_in_sight(behaviour: Behaviour, ctx: StepContext) -> bool:
     """Whether an avoid leaf's hazard is within sensor range (SPEC 5's avoid candidates)."""
     if isinstance(behaviour, AvoidMobj):
         return bool(ctx.percept.moving)
     if isinstance(behaviour, AvoidSobj | AvoidMinus):
-        sobj_seen, minus_seen = _sight_masks(ctx.layout, ctx.sensor_range)
+        sobj_seen, minus_seen = ctx.layout.sight_masks(ctx.sensor_range)
         seen = sobj_seen if isinstance(behaviour, AvoidSobj) else minus_seen
         return bool(seen[ctx.percept.cell])
     return True  # an avoid behaviour of another kind is always a candidate
@@ -268,13 +236,6 @@ def target_cell(ctx: StepContext, action: int) -> Cell:
     return ctx.percept.cell[0] + d_row, ctx.percept.cell[1] + d_col
 
 
-def one_hot(action: int, num_actions: int) -> np.ndarray:
-    """A guide that prefers one action (a map-less choice: a dodge keeps the robot put)."""
-    guide = np.zeros(num_actions)
-    guide[action] = 1.0
-    return guide
-
-
 class CandidateRule(ArbitrationRule):
     """A rule that picks the motor among candidates (SPEC 5); subclasses write :meth:`choose`."""
 
@@ -306,30 +267,26 @@ class CandidateRule(ArbitrationRule):
         moves_by_kind: dict[type[Behaviour], tuple[int, ...]] = {}
         plain = candidates_of(tree, ctx, tree.plain, moves_by_kind)
         first = self.choose(plain, ctx, None) if plain else None
-        ctx.intended = target_cell(ctx, first.action) if first is not None else ctx.percept.cell
-        ctx.guide = first.guide if first is not None else None
+        intended = target_cell(ctx, first.action) if first is not None else ctx.percept.cell
+        guide = first.guide if first is not None else None
+        avoid_ctx = ctx.with_intention(intended, guide)
         for goal in tree.avoiding:
-            goal.evaluate(ctx)
-        avoiding = candidates_of(tree, ctx, tree.avoiding, moves_by_kind)
+            goal.evaluate(avoid_ctx)
+        avoiding = candidates_of(tree, avoid_ctx, tree.avoiding, moves_by_kind)
         if avoiding:
             everyone = sorted(
                 plain + avoiding, key=lambda c: (tree.tie_rank[c.goal.id], tree.index(c.leaf.id))
             )
-            chosen: Choice | None = self.choose(everyone, ctx, ctx.guide)
+            chosen: Choice | None = self.choose(everyone, avoid_ctx, guide)
         else:
             chosen = first
 
-        gripper_goal, gripper_leaf = gripper_winner(tree)
-        motor_goal = chosen.candidate.goal.id if chosen is not None else None
-        return Decision(
-            motor_action=chosen.action if chosen is not None else STAY,
-            gripper_action=gripper_action_of(gripper_leaf, ctx),
-            motor_goal=motor_goal,
-            motor_leaf=chosen.candidate.leaf.id if chosen is not None else None,
-            gripper_goal=gripper_goal.id if gripper_goal is not None else None,
-            gripper_leaf=gripper_leaf.id if gripper_leaf is not None else None,
-            intended=ctx.intended,
-            switched=self.episodes.update(tree, motor_goal, ctx),
-            reason=chosen.reason if chosen is not None else "no goal asked for the motor",
-            percept=ctx.percept,
+        winner = chosen.candidate.goal if chosen is not None else None
+        leaf = chosen.candidate.leaf if chosen is not None else None
+        motor = chosen.action if chosen is not None else STAY
+        reason = chosen.reason if chosen is not None else "no goal asked for the motor"
+        gripper = gripper_winner(tree)
+        switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
+        return decision_of(
+            ctx, intended, motor, winner, leaf, gripper, switched, frozenset(), reason
         )
