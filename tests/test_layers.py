@@ -29,6 +29,25 @@ def test_no_circle_between_packages() -> None:
     assert cycles(GRAPH) == [], draw(GRAPH)
 
 
+def _reachable(start: str) -> set[str]:
+    """Every package ``start`` imports, directly or through others."""
+    seen: set[str] = set()
+    todo = [start]
+    while todo:
+        for other in GRAPH.get(todo.pop(), set()):
+            if other not in seen:
+                seen.add(other)
+                todo.append(other)
+    return seen
+
+
+def test_the_rules_sit_above_the_agent_s_parts_and_the_assembled_agent_above_both() -> None:
+    assert "agent" in GRAPH["arbitration"]
+    assert "arbitration" not in _reachable("agent")  # not directly, nor through another
+    assert {"agent", "arbitration"} <= GRAPH["attentional_agent"]
+    assert "attentional_agent" not in _reachable("agent") | _reachable("arbitration")
+
+
 def test_the_cycle_finder_finds_a_circle() -> None:
     graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
     assert cycles(graph) == [["a", "b", "c"]]

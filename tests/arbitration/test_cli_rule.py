@@ -127,3 +127,15 @@ def test_train_joint_takes_no_value_maps(
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("--joint: takes no --value-maps")
+
+
+def test_the_rule_flag_s_help_lists_every_registered_rule_in_order() -> None:
+    import inspect
+
+    from attentional.arbitration import RULES
+    from attentional.cli.simulate import simulate
+
+    annotation = inspect.signature(simulate, eval_str=True).parameters["rule"].annotation
+    [option] = [extra for extra in annotation.__metadata__ if hasattr(extra, "help")]
+    listed = option.help.split(": ", 1)[1].split(" (default")[0].split(", ")
+    assert listed == list(RULES)

@@ -151,8 +151,8 @@ def run_experiment(name: str, ctx: typer.Context, out: Path, options: dict[str, 
     own = [
         override
         for flag in definition.flags
-        if options[flag.name] is not None
-        for override in flag.overrides(options[flag.name])
+        if options[flag.parameter] is not None
+        for override in flag.overrides(options[flag.parameter])
     ]
     overrides = [*(options["set_"] or []), *own]
     resolved = _config(
@@ -166,8 +166,9 @@ def run_experiment(name: str, ctx: typer.Context, out: Path, options: dict[str, 
     summary = definition.run(resolved, out, engine_run)
     assert summary is not None  # no limit here
     elapsed = time.perf_counter() - started
-    definition.report(summary, resolved, Console(width=max(100, Console().width)))
-    Console().print(f"results in {out}/ ({elapsed:.1f} s)")
+    console = Console(width=max(100, Console().width))
+    definition.report(summary, resolved, console)
+    console.print(f"results in {out}/ ({elapsed:.1f} s)")
 
 
 def _command(
@@ -185,7 +186,9 @@ def _command(
     ]
     for flag in flags:
         option = Annotated[str | None, typer.Option(f"--{flag.name}", help=flag.help)]
-        parameters.append(inspect.Parameter(flag.name, keyword, default=None, annotation=option))
+        parameters.append(
+            inspect.Parameter(flag.parameter, keyword, default=None, annotation=option)
+        )
     parameters += [
         inspect.Parameter(parameter, keyword, default=default, annotation=annotation)
         for parameter, annotation, default in _COMMON

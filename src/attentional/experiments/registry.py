@@ -43,6 +43,11 @@ class Flag:
     help: str
     overrides: Callable[[str], list[str]]
 
+    @property
+    def parameter(self) -> str:
+        """The flag's name as a Python identifier (``max_steps`` for ``--max-steps``)."""
+        return self.name.replace("-", "_")
+
 
 @dataclass(frozen=True)
 class Experiment:
