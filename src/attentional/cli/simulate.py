@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -118,28 +119,14 @@ def simulate(
     summary, the trace, the resolved [world] and [agent] settings (config.toml,
     which --config reads back), the path and attention plots, and the replay page.
     """
-    import gymnasium as gym
-
-    from attentional import ENV_ID
-    from attentional.arbitration import check_rule
-    from attentional.attentional_agent import AttentionalAgent
+    from attentional.engine.folder import ResultsFolder
     from attentional.engine.session_folder import session_config_toml, write_session_folder
-    from attentional.learning.joint import JOINT
-    from attentional.learning.joint_files import load_joint_table
-    from attentional.learning.levels import load_level
     from attentional.sessions.session import run_session
-    from attentional.world.layout import load_layout
 
-    if rule is not None:
-        check_rule(rule, "--rule")
     if render not in (None, "ansi"):
         raise InputError("--render", f"unknown mode {quoted(render)} (known: ansi)")
     if out.exists() and not out.is_dir():
         raise InputError(out, "--out is not a folder")
-    from attentional.engine.folder import ResultsFolder
-    from attentional.sessions.config import load_config
-    from attentional.world.scenario import load_scenario
-
     flags: dict[str, tuple[str, Any]] = {}
     if pretrain is not None:
         flags["agent.forward_model_pretrain_steps"] = ("--pretrain", pretrain)
@@ -147,53 +134,102 @@ def simulate(
         flags["agent.commitment"] = ("--no-commitment", False)
     if rule is not None:
         flags["agent.rule"] = ("--rule", rule)
-    settings = load_config(config, set_, flags=flags, sections=("world", "agent"))
-    world = settings.world
-    agent_config = settings.agent
-    check_rule(agent_config.rule, "agent.rule")
-    loaded = load_scenario(scenario) if scenario is not None else None
-    layout = loaded.layout if loaded is not None else load_layout(layout_ref)
-    chosen = choose_level(value_maps_dir, parse_level(level) if level is not None else None)
-    loaded_maps = load_level(
-        value_maps_dir, layout, chosen, attention_range=agent_config.attention_range
+    session = _session(
+        value_maps_dir, layout_ref, scenario, level, goals, config, set_, flags, moving, seed
     )
-    value_maps = {goal: value_map.q for goal, value_map in loaded_maps.items()}
-    if agent_config.rule == JOINT:
-        value_maps[JOINT] = load_joint_table(value_maps_dir, layout, chosen)
-    from attentional.agent.tree import load_tree
-
-    tree = load_tree(goals)
-    env = gym.make(ENV_ID, layout=layout, scenario=loaded, moving=moving, config=world)
-    agent = AttentionalAgent(
-        layout, value_maps, tree=tree, config=agent_config, world=world, seed=seed
-    )
+    settings, layout, env, agent = session.settings, session.layout, session.env, session.agent
     on_step = _live_view(delay) if render == "ansi" else None
     with ResultsFolder(out, "simulate", SIMULATE_OUTPUTS) as folder:
-        _provenance(ctx, folder, settings, set_, loaded_maps, layout, goals)
+        _provenance(ctx, folder, settings, set_, session.loaded_maps, layout, goals)
         result = run_session(env, agent, seed=seed, on_step=on_step)
-        summary = _summary(result.summary, layout.name, seed, chosen, env, agent_config)
+        summary = _summary(result.summary, layout.name, seed, session.level, env, settings.agent)
         assert result.trace is not None
-        title = f"{layout.name}, seed {seed}, value maps at {chosen}, rule {agent_config.rule}"
+        title = (
+            f"{layout.name}, seed {seed}, value maps at {session.level}, rule {settings.agent.rule}"
+        )
         written = write_session_folder(
             folder,
             result.trace.arrays(),
             summary,
-            session_config_toml(world, agent_config),
+            session_config_toml(settings.world, settings.agent),
             layout,
-            moving_paths=[obj.path for obj in env.unwrapped.moving_objects],  # type: ignore[attr-defined]
+            moving_paths=[obj.path for obj in env.unwrapped.moving_objects],
             title=title,
             html=not no_html,
             plots=not no_plots,
         )
+    _print_summary(title, summary)
+    Console(soft_wrap=True).print(
+        f"wrote {', '.join(written)} in {out}/", markup=False, highlight=False
+    )
+
+
+@dataclass(frozen=True)
+class _Session:
+    """What one session is run with: its settings, layout, value maps, env and agent."""
+
+    settings: Any
+    layout: Any
+    level: int | str
+    loaded_maps: dict[str, Any]
+    env: Any
+    agent: Any
+
+
+def _session(
+    value_maps_dir: Path,
+    layout_ref: str,
+    scenario: Path | None,
+    level: str | None,
+    goals: Path | None,
+    config: Path | None,
+    overrides: list[str] | None,
+    flags: dict[str, tuple[str, Any]],
+    moving: int | None,
+    seed: int,
+) -> _Session:
+    """The settings (``--config``, ``--set`` and the flags), layout, value maps, env and agent."""
+    import gymnasium as gym
+
+    from attentional import ENV_ID
+    from attentional.agent.tree import load_tree
+    from attentional.arbitration import check_rule
+    from attentional.attentional_agent import AttentionalAgent
+    from attentional.learning.joint import JOINT
+    from attentional.learning.joint_files import load_joint_table
+    from attentional.learning.levels import load_level
+    from attentional.sessions.config import load_config
+    from attentional.world.layout import load_layout
+    from attentional.world.scenario import load_scenario
+
+    if "agent.rule" in flags:
+        check_rule(flags["agent.rule"][1], "--rule")
+    settings = load_config(config, overrides, flags=flags, sections=("world", "agent"))
+    check_rule(settings.agent.rule, "agent.rule")
+    loaded = load_scenario(scenario) if scenario is not None else None
+    layout = loaded.layout if loaded is not None else load_layout(layout_ref)
+    chosen = choose_level(value_maps_dir, parse_level(level) if level is not None else None)
+    loaded_maps = load_level(
+        value_maps_dir, layout, chosen, attention_range=settings.agent.attention_range
+    )
+    value_maps = {goal: value_map.q for goal, value_map in loaded_maps.items()}
+    if settings.agent.rule == JOINT:
+        value_maps[JOINT] = load_joint_table(value_maps_dir, layout, chosen)
+    tree = load_tree(goals)
+    env = gym.make(ENV_ID, layout=layout, scenario=loaded, moving=moving, config=settings.world)
+    agent = AttentionalAgent(
+        layout, value_maps, tree=tree, config=settings.agent, world=settings.world, seed=seed
+    )
+    return _Session(settings, layout, chosen, loaded_maps, env, agent)
+
+
+def _print_summary(title: str, summary: dict[str, Any]) -> None:
     table = Table(title=title)
     table.add_column("measure")
     table.add_column("value", justify="right")
     for key, value in summary.items():
         table.add_row(key, str(value))
     print_table(Console(), table)
-    Console(soft_wrap=True).print(
-        f"wrote {', '.join(written)} in {out}/", markup=False, highlight=False
-    )
 
 
 def _provenance(
