@@ -220,6 +220,7 @@ def test_no_token_at_all_is_one_line(local_head: LocalHead, tmp_path: Path) -> N
     assert err.count("\n") == 1, err
     assert "no Ray token found (RAY_AUTH_TOKEN, RAY_AUTH_TOKEN_PATH, ~/.ray/auth_token)" in err
     assert "'ray get-auth-token --generate'" in err
+    assert not (tmp_path / "out").exists()  # found out before the folder was made
 
 
 def test_a_token_file_that_cannot_be_read_is_one_line(
@@ -271,3 +272,4 @@ def test_an_address_where_nothing_listens_is_one_line(tmp_path: Path) -> None:
         f" head there first ('ray start --head --port {address.split(':')[1]}'), or leave"
         " --address out for a head of its own\n"
     )
+    assert not (tmp_path / "out").exists()

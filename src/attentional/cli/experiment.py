@@ -96,6 +96,10 @@ def check_backend(backend: str, address: str | None) -> Any:
         raise InputError("--backend", f"unknown backend {backend!r} (known: local, ray)")
     if address is not None and backend != "ray":
         raise InputError("--address", "is for --backend ray")
+    if address is not None:  # its token and listener, before a folder is made
+        from attentional.engine.ray_backend import check_address
+
+        check_address(address)
     return backend
 
 

@@ -71,8 +71,7 @@ class RayBackend:
                 address, changes = self._head.address, local_driver_changes(self._head.token_path)
                 options["_node_ip_address"] = LOOPBACK
             else:
-                source, changes = cluster_token(address)
-                _check_listening(address)
+                source, changes = check_address(address)
             self._environment.enter_context(driver_environment(changes))
             with _handlers_kept(), _stderr_quiet():
                 ray.init(address=address, **options)
@@ -204,6 +203,20 @@ def _handlers_kept() -> Iterator[None]:
         for signum, handler in kept.items():
             if handler is not None:
                 signal.signal(signum, handler)
+
+
+def check_address(address: str) -> tuple[str | None, dict[str, str | None]]:
+    """What can be checked of ``--address`` before anything runs: a token, and a listener.
+
+    Returns:
+        What :func:`~.ray_auth.cluster_token` returns.
+
+    Raises:
+        InputError: No token is to be found, or nothing answers at ``HOST:PORT``.
+    """
+    found = cluster_token(address)
+    _check_listening(address)
+    return found
 
 
 PROBE_SECONDS = 5.0
