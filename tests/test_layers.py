@@ -19,6 +19,12 @@ GRAPH = package_graph()
         ("learning", {"agent", "arbitration", "sessions", "engine", "experiments", "viz"}),
         ("agent", {"sessions", "engine", "experiments", "viz", "cli"}),
         ("arbitration", {"sessions", "engine", "experiments", "viz", "cli"}),
+        # plain data that the engine, the experiments and viz/ read: it reads none of them
+        (
+            "summaries",
+            {"world", "learning", "agent", "arbitration", "sessions", "engine", "experiments"}
+            | {"viz", "cli"},
+        ),
     ],
 )
 def test_a_package_never_imports_those_above_it(package: str, never: set[str]) -> None:

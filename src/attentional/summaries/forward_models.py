@@ -1,0 +1,52 @@
+"""The summary of the forward-model experiment (SPEC 4.3): per world, mode and experience."""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+from attentional.summaries.files import SummaryModel
+
+
+class ForwardModelEntry(SummaryModel):
+    """One world, learning mode and experience: the counted sessions' pooled measures.
+
+    Attributes:
+        experience: Steps of experience before the counted session.
+        one_step_error: Mean one-step prediction error of the objects in range (cells;
+            NaN when no object was predicted).
+        error_ci: Its 95% bootstrap interval (None ends: not defined).
+        predictions: Predictions counted.
+        collisions_per_1000_steps: MObj collisions per 1000 steps, pooled.
+        collisions_ci: Its 95% bootstrap interval.
+        collision_probability: Share of sessions with a collision.
+        mean_deliveries: Mean deliveries per session.
+    """
+
+    experience: int
+    one_step_error: float
+    error_ci: tuple[float | None, float | None]
+    predictions: int
+    collisions_per_1000_steps: float
+    collisions_ci: tuple[float, float]
+    collision_probability: float
+    mean_deliveries: float
+
+
+class ForwardModelsSummary(SummaryModel):
+    """What ``summary.json`` of a forward-models folder holds.
+
+    Attributes:
+        simulations: Simulations per cell.
+        layout: The layout's name.
+        value_maps_level: Training iterations of the value maps every session uses.
+        worlds: Each world's route changes per moving object, by world name.
+        forward_models: ``{world: {mode: entries}}``, the entries by growing experience.
+    """
+
+    KIND: ClassVar[str] = "forward-models"
+
+    simulations: int
+    layout: str
+    value_maps_level: int
+    worlds: dict[str, int]
+    forward_models: dict[str, dict[str, tuple[ForwardModelEntry, ...]]]
