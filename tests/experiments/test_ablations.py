@@ -23,7 +23,6 @@ from attentional.engine.provenance import describe
 from attentional.engine.run import EngineRun
 from attentional.experiments.ablations import (
     COLUMNS,
-    NOT_RUN,
     OUTPUTS,
     VARIANTS,
     ablations_sweep,
@@ -39,6 +38,7 @@ from attentional.sessions.simulation import (
     session_tree,
     trained_value_maps,
 )
+from attentional.summaries.ablations import NOT_RUN
 from tests.experiments.conftest import SharedRuns, experiment_cli
 from tests.hostile import refused
 

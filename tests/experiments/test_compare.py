@@ -47,6 +47,8 @@ from attentional.learning.training import exact_value_maps
 from attentional.sessions import simulation
 from attentional.sessions.config import ExperimentConfig, load_config
 from attentional.sessions.simulation import layout_at_seed
+from attentional.summaries.compare import CompareSummary
+from attentional.summaries.files import read_summary
 from attentional.world.layout import Layout, load_layout, parse_layout
 from tests.agent.conftest import LANE
 from tests.baselines.conftest import east_then_west
@@ -202,7 +204,8 @@ def test_every_file_is_written_with_every_rule_and_study(compare_one: Path) -> N
     table = list(csv.DictReader((compare_one / "compare.csv").open(encoding="utf-8")))
     skipped = [(r["study"], r["rule"], r["not_run"]) for r in table if r["not_run"]]
     assert skipped == [("scaled", "joint", JOINT_NOT_SCALED)]
-    assert markdown(summary) == text  # the summary read back (sorted keys) gives the same table
+    # the summary read back (sorted keys) gives the same table
+    assert markdown(read_summary(compare_one / "summary.json", CompareSummary)) == text
 
 
 def test_the_summary_agrees_with_the_rows(compare_one: Path) -> None:

@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 import pytest
 
+from attentional.summaries.fig3 import Fig3Summary
+from attentional.summaries.forward_models import ForwardModelEntry, ForwardModelsSummary
 from attentional.viz import plots, session_plots
 from attentional.viz.valuemap import flat_map_note
 from attentional.world.layout import Layout
@@ -88,11 +90,11 @@ def test_attention_of_a_long_session_keeps_its_spikes(figures):
 
 
 def test_collisions_stand_in_two_aligned_panels(figures):
-    summary = {
-        "simulations": 3,
-        "collisions_per_1000_steps": {"5000": 2.5, "exact": 0.4},
-        "collision_probability": {"5000": 1.0, "exact": 1 / 3},
-    }
+    summary = Fig3Summary.model_construct(  # only what the picture reads
+        simulations=3,
+        collisions_per_1000_steps={"5000": 2.5, "exact": 0.4},
+        collision_probability={"5000": 1.0, "exact": 1 / 3},
+    )
     plots.collisions(summary, Path("unused.png"))
     (figure,) = figures
     top, bottom = figure.axes
@@ -105,13 +107,16 @@ def test_collisions_stand_in_two_aligned_panels(figures):
 
 
 def _fm_entry(experience, error, collisions):
-    return {
-        "experience": experience,
-        "one_step_error": error,
-        "error_ci": [error - 0.05, error + 0.05],
-        "collisions_per_1000_steps": collisions,
-        "collisions_ci": [0.0, collisions + 1.0],
-    }
+    return ForwardModelEntry(
+        experience=experience,
+        one_step_error=error,
+        error_ci=(error - 0.05, error + 0.05),
+        predictions=10,
+        collisions_per_1000_steps=collisions,
+        collisions_ci=(0.0, collisions + 1.0),
+        collision_probability=0.5,
+        mean_deliveries=1.0,
+    )
 
 
 def test_forward_models_has_a_panel_per_world_a_legend_and_units(figures):
@@ -119,7 +124,13 @@ def test_forward_models_has_a_panel_per_world_a_legend_and_units(figures):
         "attention": [_fm_entry(0, 0.4, 3.0), _fm_entry(50, 0.2, 1.0)],
         "none": [_fm_entry(0, 0.5, 4.0), _fm_entry(50, 0.5, 4.0)],
     }
-    summary = {"simulations": 2, "forward_models": {"stationary": modes, "route changes": modes}}
+    summary = ForwardModelsSummary(
+        simulations=2,
+        layout="fig2",
+        value_maps_level=400,
+        worlds={"stationary": 0, "route changes": 2},
+        forward_models={"stationary": modes, "route changes": modes},
+    )
     plots.forward_models(summary, Path("unused.png"))
     axes = figures[0].axes
     assert len(axes) == 4  # error and collisions, for each of two worlds

@@ -35,6 +35,7 @@ from typing import Any
 from attentional.engine.lock import LOCK_FILE, FolderInUse, FolderLock
 from attentional.errors import InputError
 from attentional.io import is_temporary_of, write_json_atomic, write_text_atomic
+from attentional.summaries.files import SummaryModel, write_summary
 
 __all__ = [
     "LOCK_FILE",
@@ -272,9 +273,12 @@ def final_writes(
     folder: ResultsFolder,
     outputs: tuple[str, ...],
     config_toml: str,
-    summary: dict[str, Any],
+    summary: SummaryModel | dict[str, Any],
 ) -> Iterator[None]:
     """Around an experiment's final files: ``config.toml`` (its text), then ``summary.json``, last.
+
+    ``summary`` is written by :func:`~attentional.summaries.files.write_summary`
+    (a session's, still a plain mapping, as the same JSON).
 
     ``summary.json`` is removed first and written last: a folder that holds it is
     finished, and its ``config.toml`` and every other file are those of the same run
@@ -291,4 +295,7 @@ def final_writes(
             raise InputError(out / "summary.json", f"cannot remove it: {why}") from None
         yield
         write_text_atomic(out / "config.toml", config_toml)
-        write_json_atomic(out / "summary.json", summary)
+        if isinstance(summary, SummaryModel):
+            write_summary(out / "summary.json", summary)
+        else:
+            write_json_atomic(out / "summary.json", summary)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -46,6 +47,7 @@ from attentional.learning.files import EXACT
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.sessions.simulation import check_inputs, session_tree
+from attentional.summaries.ablations import AblationRow, AblationsSummary
 from attentional.viz.tables import level_text, number, print_table
 
 BOOTSTRAP_STREAM = 45
@@ -183,15 +185,12 @@ COLUMNS = (
 )
 """The columns of the ablation table (means per simulation where not said otherwise)."""
 
-NOT_RUN = "not_run"
-"""The key of a row that was not run, in ``summary.json``: why (absent from rows that ran)."""
-
 
 def summarise(
     config: ExperimentConfig,
     sessions: dict[str, list[dict[str, Any]]],
     skipped: dict[str, str] | None = None,
-) -> list[dict[str, Any]]:
+) -> list[AblationRow]:
     """One row per variant and level (SPEC 4.5).
 
     Args:
@@ -214,7 +213,7 @@ def summarise(
         if variant.name in skipped:
             row: dict[str, Any] = dict.fromkeys(COLUMNS)
             row.update(variant=variant.name, level=str(level), n=0)
-            table.append({**row, NOT_RUN: skipped[variant.name]})
+            table.append(AblationRow(**row, not_run=skipped[variant.name]))
             continue
         rows = sessions[case_name(variant, level)]
         lengths = np.array(
@@ -230,37 +229,36 @@ def summarise(
         steps = sum(r["steps"] for r in rows)
         recharges = sum(r["recharges"] for r in rows)
         table.append(
-            {
-                "variant": variant.name,
-                "level": str(level),
-                "ratio": pooled_ratio(best, mine) if len(mine) else None,
-                "ratio_ci_low": None if np.isnan(low) else low,
-                "ratio_ci_high": None if np.isnan(high) else high,
-                "n": len(mine),
-                "deliveries": float(np.mean([r["deliveries"] for r in rows])),
-                "depleted": float(np.mean([r["depleted"] for r in rows])),
-                "switching_success": float(np.mean([r["switch_success"] for r in rows])),
-                "handovers_per_recharge": sum(r["handovers"] for r in rows) / recharges
+            AblationRow(
+                variant=variant.name,
+                level=str(level),
+                ratio=pooled_ratio(best, mine) if len(mine) else None,
+                ratio_ci_low=None if np.isnan(low) else low,
+                ratio_ci_high=None if np.isnan(high) else high,
+                n=len(mine),
+                deliveries=float(np.mean([r["deliveries"] for r in rows])),
+                depleted=float(np.mean([r["depleted"] for r in rows])),
+                switching_success=float(np.mean([r["switch_success"] for r in rows])),
+                handovers_per_recharge=sum(r["handovers"] for r in rows) / recharges
                 if recharges
                 else None,
-                "collisions_per_1000_steps": 1000.0
-                * sum(r["collisions_mobj"] for r in rows)
-                / steps,
-                "bumps_sobj": float(np.mean([r["bumps_sobj"] for r in rows])),
-                "touches_minus": float(np.mean([r["touches_minus"] for r in rows])),
-                "steps": float(np.mean([r["steps"] for r in rows])),
-            }
+                collisions_per_1000_steps=1000.0 * sum(r["collisions_mobj"] for r in rows) / steps,
+                bumps_sobj=float(np.mean([r["bumps_sobj"] for r in rows])),
+                touches_minus=float(np.mean([r["touches_minus"] for r in rows])),
+                steps=float(np.mean([r["steps"] for r in rows])),
+            )
         )
     return table
 
 
-def csv_table(table: list[dict[str, Any]]) -> str:
+def csv_table(table: Sequence[AblationRow]) -> str:
     """The ablation table as CSV (a row not run: its variant and level, ``n`` 0, no numbers)."""
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
     writer.writeheader()
     for row in table:
-        writer.writerow({k: "" if row[k] is None else _cell(row[k]) for k in COLUMNS})
+        cells = row.model_dump(include=set(COLUMNS))
+        writer.writerow({k: "" if cells[k] is None else _cell(cells[k]) for k in COLUMNS})
     return buffer.getvalue()
 
 
@@ -268,7 +266,7 @@ def _cell(value: Any) -> Any:
     return repr(round(value, 10)) if isinstance(value, float) else value
 
 
-def markdown_table(table: list[dict[str, Any]]) -> str:
+def markdown_table(table: Sequence[AblationRow]) -> str:
     """The ablation table as Markdown (a row not run says why)."""
     lines = [
         "| variant | level | ratio | 95% CI | n | deliveries | depleted | switching"
@@ -276,20 +274,21 @@ def markdown_table(table: list[dict[str, Any]]) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
-        if NOT_RUN in r:
-            why = f"| {r['variant']} | {r['level']} | not run: {r[NOT_RUN]} |"
+        if r.not_run is not None:
+            why = f"| {r.variant} | {r.level} | not run: {r.not_run} |"
             lines.append(why + " |" * 10)  # the ten columns after the ratio, empty
             continue
         interval = (
-            f"{r['ratio_ci_low']:.3f}-{r['ratio_ci_high']:.3f}"
-            if r["ratio_ci_low"] is not None
+            f"{r.ratio_ci_low:.3f}-{r.ratio_ci_high:.3f}"
+            if r.ratio_ci_low is not None and r.ratio_ci_high is not None
             else "-"
         )
         lines.append(
-            f"| {r['variant']} | {r['level']} | {_fmt(r['ratio'])} | {interval} | {r['n']}"
-            f" | {r['deliveries']:.2f} | {r['depleted']:.2f} | {r['switching_success']:.2f}"
-            f" | {_fmt(r['handovers_per_recharge'], 2)} | {r['collisions_per_1000_steps']:.2f}"
-            f" | {r['bumps_sobj']:.2f} | {r['touches_minus']:.2f} | {r['steps']:.0f} |"
+            f"| {r.variant} | {r.level} | {_fmt(r.ratio)} | {interval} | {r.n}"
+            f" | {_fmt(r.deliveries, 2)} | {_fmt(r.depleted, 2)}"
+            f" | {_fmt(r.switching_success, 2)} | {_fmt(r.handovers_per_recharge, 2)}"
+            f" | {_fmt(r.collisions_per_1000_steps, 2)} | {_fmt(r.bumps_sobj, 2)}"
+            f" | {_fmt(r.touches_minus, 2)} | {_fmt(r.steps, 0)} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -306,7 +305,7 @@ def run_ablations(
     config: ExperimentConfig,
     out: Path,
     run: EngineRun = DEFAULT_RUN,
-) -> list[dict[str, Any]] | None:
+) -> AblationsSummary | None:
     """Run (or resume) the ablations of SPEC 4.5 and write their folder.
 
     The sessions run on the sweep engine (:mod:`~attentional.engine`),
@@ -319,7 +318,8 @@ def run_ablations(
         run: Where and how the sessions run (workers, backend, progress, ``limit``).
 
     Returns:
-        The table written to ``ablations.csv`` (None if stopped by ``limit``).
+        The summary written to ``summary.json``, its rows those of ``ablations.csv``
+        (None if stopped by ``limit``).
 
     Raises:
         InputError: For a bad layout or goals tree, or a folder of another run.
@@ -333,22 +333,20 @@ def run_ablations(
             return None
         sessions, sums = ablation_sessions(out, sweep)
         table = summarise(config, sessions, skipped)
-        summary = {"simulations": config.experiment.simulations, "ablations": table}
+        summary = AblationsSummary(simulations=config.experiment.simulations, ablations=table)
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
             write_provenance(
                 out, provenance_of("ablations", config, run.invocation, sums, extra=grid)
             )
             write_text_atomic(out / "ablations.csv", csv_table(table))
             write_text_atomic(out / "ablations.md", markdown_table(table))
-    return table
+    return summary
 
 
-def print_ablations(
-    table_rows: list[dict[str, Any]], config: ExperimentConfig, console: Console
-) -> None:
+def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console: Console) -> None:
     """The console's table of the ablations: one change from the default a row."""
     console = Console(width=max(140, console.width), file=console.file)
-    table = Table(title=f"Ablations: {config.experiment.simulations} simulations")
+    table = Table(title=f"Ablations: {summary.simulations} simulations")
     headers = {
         "variant": "variant",
         "level": "level",
@@ -365,21 +363,22 @@ def print_ablations(
     }
     for key in headers:
         table.add_column(headers[key], justify="left" if key == "variant" else "right")
-    for row in table_rows:
+    for row in summary.ablations:
+        values = row.model_dump(include=set(headers))
         cells = []
         for key in headers:
-            value = row[key]
+            value = values[key]
             if key in ("variant", "level", "n"):
                 cells.append(level_text(value) if key == "level" else str(value))
-            elif NOT_RUN in row:
+            elif not row.is_run:
                 cells.append("not run" if key == "ratio" else "-")
             elif key == "steps":
-                cells.append(f"{value:.0f}")
+                cells.append(number(value, 0))
             else:
                 cells.append(number(value, 3 if key == "ratio" else 2))
         table.add_row(*cells)
     print_table(console, table)
-    skipped = {row["variant"]: row[NOT_RUN] for row in table_rows if NOT_RUN in row}
+    skipped = {row.variant: row.not_run for row in summary.ablations if row.not_run is not None}
     for variant, why in skipped.items():
         console.print(f"variant {variant} not run: {why}")
     console.print(

@@ -95,6 +95,7 @@ from attentional.sessions.simulation import (
     check_inputs,
     check_one_layout,
 )
+from attentional.summaries.compare import CompareResults
 from attentional.viz.tables import number, print_table
 
 __all__ = [
@@ -223,7 +224,7 @@ def run_compare(
     config: ExperimentConfig,
     out: Path,
     run: EngineRun = DEFAULT_RUN,
-) -> dict[str, Any] | None:
+) -> CompareResults | None:
     """Run (or resume) the comparison and write its results folder.
 
     Args:
@@ -234,8 +235,8 @@ def run_compare(
         run: Where and how the sessions run (workers, backend, progress, ``limit``).
 
     Returns:
-        The summary written to ``summary.json``, with the decision times under
-        ``timing`` (None if stopped by ``limit``).
+        The summary written to ``summary.json`` and the decision times (None if
+        stopped by ``limit``).
     """
     config = config.model_copy(
         update={"compare": config.compare.model_copy(update={"rules": resolved_rules(config)})}
@@ -311,7 +312,7 @@ def _compare_folder(
     folder: ResultsFolder,
     invocation: Invocation | None,
     exact: FlatValueMaps | None,
-) -> dict[str, Any]:
+) -> CompareResults:
     out = folder.path
     records, sums = compare_records(out, sweep, config)
     summary = summarise(config, records, skipped_studies(config))
@@ -322,31 +323,34 @@ def _compare_folder(
         write_report(config, records, summary, out)
         timing_rows = write_timing(timing, out)
         write_provenance(out, provenance)
-    return {**summary, "timing": timing_rows}
+    return CompareResults(summary=summary, timing=tuple(timing_rows))
 
 
-def print_compare(summary: dict[str, Any], config: ExperimentConfig, console: Console) -> None:
+def print_compare(results: CompareResults, config: ExperimentConfig, console: Console) -> None:
     """The console's tables of a comparison: one per study, the default's with its timing."""
     console = Console(width=max(140, console.width), file=console.file)
-    timing = {row["rule"]: row for row in summary["timing"]}
-    for entry in summary["studies"].values():
-        table = Table(title=f"{entry['title']} ({entry['simulations']} simulations)")
+    summary = results.summary
+    timing = {row.rule: row for row in results.timing}
+    for study, entry in summary.studies.items():
+        table = Table(title=f"{entry.title} ({entry.simulations} simulations)")
         for heading in ("rule", "maps", *(label for _, label in COLUMNS)):
             table.add_column(heading, justify="right")
-        if entry is summary["studies"].get("default"):
+        if study == "default":
             table.add_column("us/step", justify="right")
-        for rule, levels in entry["rules"].items():
+        for rule, levels in entry.rules.items():
             for level, measures in levels.items():
-                cells = [number(measures[name]["value"], digits_of(name)) for name, _ in COLUMNS]
-                if entry is summary["studies"].get("default"):
+                cells = [
+                    number(measures.estimate(name).value, digits_of(name)) for name, _ in COLUMNS
+                ]
+                if study == "default":
                     row = timing.get(rule)
-                    cells.append(number(row["us_per_decision"], 0) if row else "-")
+                    cells.append(number(row.us_per_decision, 0) if row else "-")
                 table.add_row(rule, level_label(level), *cells)
         print_table(console, table)
-    for study, why in summary["skipped"].items():
+    for study, why in summary.skipped.items():
         console.print(f"study {study} skipped: {why}")
-    for study, entry in summary["studies"].items():
-        for rule, why in entry["skipped_rules"].items():
+    for study, entry in summary.studies.items():
+        for rule, why in entry.skipped_rules.items():
             console.print(f"rule {rule} not run in study {study}: {why}")
     console.print(
         "means over simulations (95% bootstrap intervals in compare.md); full sessions: 10"

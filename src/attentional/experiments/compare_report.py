@@ -38,6 +38,13 @@ from attentional.sessions.metrics import (
     pooled_ratio,
 )
 from attentional.sessions.session import SUMMARY_KEYS
+from attentional.summaries.compare import (
+    CompareSummary,
+    DecisionTiming,
+    Estimate,
+    RuleMeasures,
+    Study,
+)
 
 STUDY_TITLES = {
     "default": "default simulations",
@@ -92,7 +99,7 @@ def _stream(config: ExperimentConfig, study: str, rule: str, level: str, column:
 
 def _measure(
     config: ExperimentConfig, rows: list[dict[str, Any]], study: str, rule: str, level: str
-) -> dict[str, Any]:
+) -> RuleMeasures:
     """Every measure of one study, rule and level, with its interval."""
     resamples = config.experiment.bootstrap_resamples
     commands = config.world.transport_commands
@@ -109,10 +116,7 @@ def _measure(
         ],
         "steps": [float(r["steps"]) for r in rows],
     }
-    result: dict[str, Any] = {
-        "simulations": len(rows),
-        "with_recharge_cycle": len(per_simulation["mean_recharge_cycle_length"]),
-    }
+    estimates: dict[str, Estimate] = {}
     for position, (name, _) in enumerate(COLUMNS):
         rng = _stream(config, study, rule, level, position)
         if name == "collisions_per_1000_steps":
@@ -126,38 +130,42 @@ def _measure(
             values = np.array(per_simulation[name])
             value = float(values.mean()) if values.size else None
             low, high = bootstrap_interval(values, rng, resamples)
-        result[name] = {"value": value, "low": _finite(low), "high": _finite(high)}
-    return result
+        estimates[name] = Estimate(value=value, low=_finite(low), high=_finite(high))
+    return RuleMeasures(
+        simulations=len(rows),
+        with_recharge_cycle=len(per_simulation["mean_recharge_cycle_length"]),
+        **estimates,
+    )
 
 
 def summarise(
     config: ExperimentConfig, records: dict[str, list[dict[str, Any]]], skipped: dict[str, str]
-) -> dict[str, Any]:
+) -> CompareSummary:
     """The numbers of SPEC 5.1 from the simulation records of every study that ran."""
-    studies: dict[str, Any] = {}
+    studies: dict[str, Study] = {}
     for study in STUDIES:
         if study not in records:
             continue
-        studies[study] = {
-            "title": _title(config, study),
-            "simulations": len(records[study]),
-            "levels": study_levels(config, study),
-            "rules": _measures(config, records[study], study),
-            "skipped_rules": skipped_rules(config, study),
-        }
-    return {
-        "layout": config.experiment.layout,
-        "rules": list(compared_rules(config)),
-        "studies": studies,
-        "skipped": skipped,
-    }
+        studies[study] = Study(
+            title=_title(config, study),
+            simulations=len(records[study]),
+            levels=tuple(study_levels(config, study)),
+            rules=_measures(config, records[study], study),
+            skipped_rules=skipped_rules(config, study),
+        )
+    return CompareSummary(
+        layout=config.experiment.layout,
+        rules=compared_rules(config),
+        studies=studies,
+        skipped=skipped,
+    )
 
 
 def _measures(
     config: ExperimentConfig, records: list[dict[str, Any]], study: str
-) -> dict[str, dict[str, Any]]:
+) -> dict[str, dict[str, RuleMeasures]]:
     """``{rule: {level: measures}}`` of the sessions a study ran."""
-    measures: dict[str, dict[str, Any]] = {}
+    measures: dict[str, dict[str, RuleMeasures]] = {}
     for rule, level in study_sessions(config, study):
         rows = _rows(records, study, rule, level)
         measures.setdefault(rule, {})[level] = _measure(config, rows, study, rule, level)
@@ -175,7 +183,7 @@ def _title(config: ExperimentConfig, study: str) -> str:
 def write_report(
     config: ExperimentConfig,
     records: dict[str, list[dict[str, Any]]],
-    summary: dict[str, Any],
+    summary: CompareSummary,
     out: Path,
 ) -> None:
     """``simulations.csv``, ``compare.csv``, ``compare.md`` and ``compare.png``.
@@ -183,7 +191,7 @@ def write_report(
     ``summary.json`` is the results folder's to write, last (:func:`final_writes`).
     """
     rows = []
-    for study in summary["studies"]:
+    for study in summary.studies:
         for record in records[study]:
             for rule, level in study_sessions(config, study):
                 row = record["sessions"][session_key(study, rule, level)]
@@ -203,27 +211,27 @@ def write_report(
     plot(summary, out / "compare.png")
 
 
-def _table_rows(summary: dict[str, Any]) -> tuple[tuple[str, ...], list[dict[str, Any]]]:
+def _table_rows(summary: CompareSummary) -> tuple[tuple[str, ...], list[dict[str, Any]]]:
     names = ["study", "rule", "level", "simulations", "with_recharge_cycle"]
     for name, _ in COLUMNS:
         names += [name, f"{name}_low", f"{name}_high"]
     names.append("not_run")
     rows = []
     for study, entry in _in_order(summary):
-        for rule in summary["rules"]:
-            if rule not in entry["rules"]:
-                why = entry["skipped_rules"][rule]
+        for rule in summary.rules:
+            if rule not in entry.rules:
+                why = entry.skipped_rules[rule]
                 rows.append({"study": study, "rule": rule, "level": "", "not_run": why})
                 continue
             for level in _levels_of(entry, rule):
                 row: dict[str, Any] = {"study": study, "rule": rule, "level": level}
-                measures = entry["rules"][rule][level]
-                row["simulations"] = measures["simulations"]
-                row["with_recharge_cycle"] = measures["with_recharge_cycle"]
+                measures = entry.rules[rule][level]
+                row["simulations"] = measures.simulations
+                row["with_recharge_cycle"] = measures.with_recharge_cycle
                 for name, _ in COLUMNS:
-                    cell = measures[name]
-                    row[name], row[f"{name}_low"] = cell["value"], cell["low"]
-                    row[f"{name}_high"] = cell["high"]
+                    cell = measures.estimate(name)
+                    row[name], row[f"{name}_low"] = cell.value, cell.low
+                    row[f"{name}_high"] = cell.high
                 rows.append(row)
     return tuple(names), rows
 
@@ -239,23 +247,23 @@ def digits_of(name: str) -> int:
     )
 
 
-def cell_text(cell: dict[str, Any], name: str) -> str:
+def cell_text(cell: Estimate, name: str) -> str:
     """A measure and its interval as ``value (low-high)``."""
     digits = digits_of(name)
-    text = _number(cell["value"], digits)
-    if cell["low"] is not None:
-        text += f" ({_number(cell['low'], digits)}-{_number(cell['high'], digits)})"
+    text = _number(cell.value, digits)
+    if cell.low is not None:
+        text += f" ({_number(cell.low, digits)}-{_number(cell.high, digits)})"
     return text
 
 
-def _in_order(summary: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+def _in_order(summary: CompareSummary) -> list[tuple[str, Study]]:
     """The studies of a summary in table order (a summary read from JSON has sorted keys)."""
-    return [(study, summary["studies"][study]) for study in STUDIES if study in summary["studies"]]
+    return [(study, summary.studies[study]) for study in STUDIES if study in summary.studies]
 
 
-def _levels_of(entry: dict[str, Any], rule: str) -> list[str]:
+def _levels_of(entry: Study, rule: str) -> list[str]:
     """The levels of a rule that ran in a study, in the study's order."""
-    return [level for level in entry["levels"] if level in entry["rules"][rule]]
+    return [level for level in entry.levels if level in entry.rules[rule]]
 
 
 def level_label(level: str) -> str:
@@ -266,26 +274,26 @@ def level_label(level: str) -> str:
     return f"{count // 1000}K" if count < 1_000_000 else f"{count / 1e6:g}M"
 
 
-def markdown(summary: dict[str, Any]) -> str:
+def markdown(summary: CompareSummary) -> str:
     """The comparison as Markdown: one table per study, 95% intervals in brackets."""
-    lines = [f"# Arbitration rules compared (layout {summary['layout']} unless said)", ""]
+    lines = [f"# Arbitration rules compared (layout {summary.layout} unless said)", ""]
     for _, entry in _in_order(summary):
-        lines += [f"## {entry['title']} ({entry['simulations']} simulations)", ""]
+        lines += [f"## {entry.title} ({entry.simulations} simulations)", ""]
         heads = ["rule", "maps", *(label for _, label in COLUMNS)]
         lines.append("| " + " | ".join(heads) + " |")
         lines.append("|" + "---|" * len(heads))
-        for rule in summary["rules"]:
-            if rule not in entry["rules"]:
-                why = entry["skipped_rules"][rule]
+        for rule in summary.rules:
+            if rule not in entry.rules:
+                why = entry.skipped_rules[rule]
                 lines.append(f"| {rule} | - | not run: {why} |" + " |" * (len(COLUMNS) - 1))
                 continue
             for level in _levels_of(entry, rule):
-                measures = entry["rules"][rule][level]
-                cells = [cell_text(measures[name], name) for name, _ in COLUMNS]
-                cells[-2] += f" n={measures['with_recharge_cycle']}"
+                measures = entry.rules[rule][level]
+                cells = [cell_text(measures.estimate(name), name) for name, _ in COLUMNS]
+                cells[-2] += f" n={measures.with_recharge_cycle}"
                 lines.append("| " + " | ".join([rule, level_label(level), *cells]) + " |")
         lines.append("")
-    for study, why in summary["skipped"].items():
+    for study, why in summary.skipped.items():
         lines.append(f"Study {study} skipped: {why}.")
     lines += [
         "",
@@ -294,7 +302,7 @@ def markdown(summary: dict[str, Any]) -> str:
         " recharge cycle: mean length over the n simulations that have one.",
         "",
     ]
-    if JOINT in summary["rules"]:
+    if JOINT in summary.rules:
         lines += [
             "joint at a learned level: its one table trained for the separate maps' total"
             " number of updates (the level times the number of value maps); exact: its"
@@ -304,7 +312,7 @@ def markdown(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def plot(summary: dict[str, Any], path: Path) -> None:
+def plot(summary: CompareSummary, path: Path) -> None:
     """Full sessions, deliveries, depleted share and collisions per rule, with intervals.
 
     One bar per study and value-map level; ``ppo``'s one level stands in its exact bars.
@@ -314,27 +322,27 @@ def plot(summary: dict[str, Any], path: Path) -> None:
     series = [
         (study, level)
         for study, entry in _in_order(summary)
-        for level in entry["levels"]
+        for level in entry.levels
         if level != TRAINED
     ]
-    rules = summary["rules"]
-    skipped = [summary["studies"][study]["skipped_rules"] for study, _ in series]
+    rules = list(summary.rules)
+    skipped = [summary.studies[study].skipped_rules for study, _ in series]
     not_run = np.array([[rule in why for rule in rules] for why in skipped], dtype=np.bool_)
     not_run = not_run.reshape(len(series), len(rules))
     panels = []
     for name, label in COLUMNS[:4]:
         values = np.full((3, len(series), len(rules)), np.nan)
         for k, (study, level) in enumerate(series):
-            ran = summary["studies"][study]["rules"]
+            ran = summary.studies[study].rules
             for j, rule in enumerate(rules):
                 levels = ran.get(rule, {})
                 measures = levels.get(level, levels.get(TRAINED) if level == EXACT else None)
                 if measures is not None:
-                    cell = measures[name]
-                    for i, key in enumerate(("value", "low", "high")):
-                        values[i, k, j] = np.nan if cell[key] is None else cell[key]
+                    cell = measures.estimate(name)
+                    for i, bound in enumerate((cell.value, cell.low, cell.high)):
+                        values[i, k, j] = np.nan if bound is None else bound
         panels.append((label, values))
-    title = f"Arbitration rules (layout {summary['layout']} but for the generated study)"
+    title = f"Arbitration rules (layout {summary.layout} but for the generated study)"
     if PPO in rules:
         title += "; ppo's trained policy in the exact bars"
     rule_comparison(
@@ -349,7 +357,7 @@ def plot(summary: dict[str, Any], path: Path) -> None:
 
 def timing_summary(
     timing: dict[str, list[float]], resamples: int = 2000, seed: int = 0
-) -> list[dict[str, Any]]:
+) -> list[DecisionTiming]:
     """Mean microseconds per decision of each rule, with a bootstrap interval over decisions."""
     rows = []
     for rule, seconds in timing.items():
@@ -357,28 +365,28 @@ def timing_summary(
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(BOOTSTRAP_STREAM,)))
         low, high = bootstrap_interval(micro, rng, resamples)
         rows.append(
-            {
-                "rule": rule,
-                "decisions": int(micro.size),
-                "us_per_decision": float(micro.mean()) if micro.size else None,
-                "low": _finite(low),
-                "high": _finite(high),
-            }
+            DecisionTiming(
+                rule=rule,
+                decisions=int(micro.size),
+                us_per_decision=float(micro.mean()) if micro.size else None,
+                low=_finite(low),
+                high=_finite(high),
+            )
         )
     return rows
 
 
-def write_timing(timing: dict[str, list[float]], out: Path) -> list[dict[str, Any]]:
+def write_timing(timing: dict[str, list[float]], out: Path) -> list[DecisionTiming]:
     """``timing.csv`` and ``timing.md``: decision time per step of each rule (wall-clock)."""
     rows = timing_summary(timing)
     names = ("rule", "decisions", "us_per_decision", "low", "high")
-    write_text_atomic(out / "timing.csv", _csv(names, rows))
+    write_text_atomic(out / "timing.csv", _csv(names, [row.model_dump() for row in rows]))
     lines = [
         "| rule | decisions | decision time per step (us) |",
         "|---|---|---|",
         *(
-            f"| {r['rule']} | {r['decisions']} | {_number(r['us_per_decision'], 0)}"
-            f" ({_number(r['low'], 0)}-{_number(r['high'], 0)}) |"
+            f"| {r.rule} | {r.decisions} | {_number(r.us_per_decision, 0)}"
+            f" ({_number(r.low, 0)}-{_number(r.high, 0)}) |"
             for r in rows
         ),
         "",

@@ -49,6 +49,7 @@ from attentional.sessions.simulation import (
     run_level,
 )
 from attentional.sessions.trace import save_trace
+from attentional.summaries.fig3 import Fig3Row, Fig3Summary, SessionOutcomes, Switching
 from attentional.viz.tables import level_text, number, print_table
 
 CSV_COLUMNS = (
@@ -95,7 +96,7 @@ def run_fig3(
     config: ExperimentConfig,
     out: Path,
     run: EngineRun = DEFAULT_RUN,
-) -> dict[str, Any] | None:
+) -> Fig3Summary | None:
     """Run (or resume) the Fig. 3 experiment and write its results folder.
 
     The sessions run on the sweep engine (:mod:`~attentional.engine`),
@@ -147,7 +148,7 @@ def _fig3_folder(
     sweep: Sweep,
     folder: ResultsFolder,
     invocation: Invocation | None,
-) -> dict[str, Any]:
+) -> Fig3Summary:
     out = folder.path
     records, sums = fig3_records(out, sweep)
     levels = [str(level) for level in config.levels()]
@@ -209,7 +210,7 @@ def _write_fig3(
     config: ExperimentConfig,
     out: Path,
     rows: list[dict[str, Any]],
-    summary: dict[str, Any],
+    summary: Fig3Summary,
     value_maps: dict[Level, ValueMaps],
 ) -> None:
     write_text_atomic(out / "simulations.csv", _csv(rows))
@@ -241,12 +242,15 @@ def _write_fig3(
     session_plots.value_maps(layout, value_maps, out / "value_maps.png")
 
 
-def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> dict[str, Any]:
+def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> Fig3Summary:
     """The numbers of SPEC 4.1 and 4.2 from the simulation records."""
     levels = config.levels()
     resamples = config.experiment.bootstrap_resamples
     fig3_rows = []
-    switching, probability, per_1000, health = {}, {}, {}, {}
+    switching: dict[str, Switching] = {}
+    probability: dict[str, float | None] = {}
+    per_1000: dict[str, float | None] = {}
+    health: dict[str, SessionOutcomes] = {}
     for position, level in enumerate(levels):
         # Each level's interval has its own stream: adding a level changes no other interval.
         rng = np.random.default_rng(
@@ -267,41 +271,41 @@ def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> d
         low, high = bootstrap_pooled_ratio(best_array, array, rng, resamples)
         level_rows = [record["levels"][key] for record in records]
         fig3_rows.append(
-            {
-                "iterations": level,
-                "ratio": pooled_ratio(best_array, array) if lengths else None,
-                "ci_low": _finite(low),
-                "ci_high": _finite(high),
-                "mean_of_ratios": _mean(ratios),
-                "mean_ratio_shortest": _mean(shortest),
-                "simulations_with_recharge": len(ratios),
-                "mean_deliveries": _mean([r["deliveries"] for r in level_rows]),
-            }
+            Fig3Row(
+                iterations=level,
+                ratio=pooled_ratio(best_array, array) if lengths else None,
+                ci_low=_finite(low),
+                ci_high=_finite(high),
+                mean_of_ratios=_mean(ratios),
+                mean_ratio_shortest=_mean(shortest),
+                simulations_with_recharge=len(ratios),
+                mean_deliveries=_mean([r["deliveries"] for r in level_rows]),
+            )
         )
         switching[key] = _switching(level_rows)
         probability[key] = _mean([float(r["collisions_mobj"] > 0) for r in level_rows])
         steps = sum(r["steps"] for r in level_rows)
         collisions = sum(r["collisions_mobj"] for r in level_rows)
         per_1000[key] = 1000.0 * collisions / steps if steps else None
-        health[key] = {
-            "success": sum(r["outcome"] == "success" for r in level_rows),
-            "truncated": sum(r["outcome"] == "truncated" for r in level_rows),
-            "depleted": sum(r["outcome"] == "depleted" for r in level_rows),
-            "mean_steps": _mean([r["steps"] for r in level_rows]),
-            "mean_recharges": _mean([r["recharges"] for r in level_rows]),
-            "mean_switches_to_power": _mean([r["switches_to_power"] for r in level_rows]),
-            "mean_bumps_sobj": _mean([r["bumps_sobj"] for r in level_rows]),
-            "mean_touches_minus": _mean([r["touches_minus"] for r in level_rows]),
-        }
-    return {
-        "simulations": len(records),
-        "layout": config.experiment.layout,
-        "fig3": fig3_rows,
-        "switching": switching,
-        "collision_probability": probability,
-        "collisions_per_1000_steps": per_1000,
-        "sessions": health,
-    }
+        health[key] = SessionOutcomes(
+            success=sum(r["outcome"] == "success" for r in level_rows),
+            truncated=sum(r["outcome"] == "truncated" for r in level_rows),
+            depleted=sum(r["outcome"] == "depleted" for r in level_rows),
+            mean_steps=_mean([r["steps"] for r in level_rows]),
+            mean_recharges=_mean([r["recharges"] for r in level_rows]),
+            mean_switches_to_power=_mean([r["switches_to_power"] for r in level_rows]),
+            mean_bumps_sobj=_mean([r["bumps_sobj"] for r in level_rows]),
+            mean_touches_minus=_mean([r["touches_minus"] for r in level_rows]),
+        )
+    return Fig3Summary(
+        simulations=len(records),
+        layout=config.experiment.layout,
+        fig3=tuple(fig3_rows),
+        switching=switching,
+        collision_probability=probability,
+        collisions_per_1000_steps=per_1000,
+        sessions=health,
+    )
 
 
 def _csv(rows: list[dict[str, Any]]) -> str:
@@ -323,19 +327,19 @@ def _cell(value: Any) -> Any:
     return value
 
 
-def _switching(rows: list[dict[str, Any]]) -> dict[str, Any]:
+def _switching(rows: list[dict[str, Any]]) -> Switching:
     """The switching summary of SPEC 4.2 (v2) over one level's sessions."""
     episodes = sum(r["power_episodes"] for r in rows)
     recharges = sum(r["recharges"] for r in rows)
-    return {
-        "switching_success": _mean([float(r["switch_success"]) for r in rows]),
-        "simulations_without_switch": sum(r["power_episodes"] == 0 for r in rows),
-        "episodes": episodes,
-        "episodes_succeeded": _share(sum(r["episodes_succeeded"] for r in rows), episodes),
-        "episodes_full": _share(sum(r["episodes_full"] for r in rows), episodes),
-        "episodes_uncounted": sum(r["episodes_uncounted"] for r in rows),
-        "handovers_per_recharge": _share(sum(r["handovers"] for r in rows), recharges),
-    }
+    return Switching(
+        switching_success=_mean([float(r["switch_success"]) for r in rows]),
+        simulations_without_switch=sum(r["power_episodes"] == 0 for r in rows),
+        episodes=episodes,
+        episodes_succeeded=_share(sum(r["episodes_succeeded"] for r in rows), episodes),
+        episodes_full=_share(sum(r["episodes_full"] for r in rows), episodes),
+        episodes_uncounted=sum(r["episodes_uncounted"] for r in rows),
+        handovers_per_recharge=_share(sum(r["handovers"] for r in rows), recharges),
+    )
 
 
 def _share(part: float, whole: float) -> float | None:
@@ -350,9 +354,9 @@ def _finite(value: float) -> float | None:
     return None if math.isnan(value) else value
 
 
-def print_fig3(summary: dict[str, Any], config: ExperimentConfig, console: Console) -> None:
+def print_fig3(summary: Fig3Summary, config: ExperimentConfig, console: Console) -> None:
     """The console's table of a Fig. 3 summary."""
-    table = Table(title=f"Fig. 3: {summary['simulations']} simulations on {summary['layout']}")
+    table = Table(title=f"Fig. 3: {summary.simulations} simulations on {summary.layout}")
     for column in (
         "level",
         "ratio",
@@ -366,24 +370,20 @@ def print_fig3(summary: dict[str, Any], config: ExperimentConfig, console: Conso
         "coll/1k",
     ):
         table.add_column(column, justify="right")
-    for row in summary["fig3"]:
-        key = str(row["iterations"])
-        interval = (
-            f"{number(row['ci_low'])}-{number(row['ci_high'])}"
-            if row["ci_low"] is not None
-            else "-"
-        )
+    for row in summary.fig3:
+        key = str(row.iterations)
+        interval = f"{number(row.ci_low)}-{number(row.ci_high)}" if row.ci_low is not None else "-"
         table.add_row(
-            level_text(row["iterations"]),
-            number(row["ratio"]),
+            level_text(row.iterations),
+            number(row.ratio),
             interval,
-            number(row["mean_of_ratios"]),
-            number(row["mean_ratio_shortest"]),
-            str(row["simulations_with_recharge"]),
-            number(row["mean_deliveries"], 2),
-            number(summary["switching"][key]["switching_success"], 2),
-            number(summary["collision_probability"][key], 2),
-            number(summary["collisions_per_1000_steps"][key], 2),
+            number(row.mean_of_ratios),
+            number(row.mean_ratio_shortest),
+            str(row.simulations_with_recharge),
+            number(row.mean_deliveries, 2),
+            number(summary.switching[key].switching_success, 2),
+            number(summary.collision_probability[key], 2),
+            number(summary.collisions_per_1000_steps[key], 2),
         )
     print_table(console, table)
     console.print(

@@ -47,6 +47,7 @@ from attentional.io import write_text_atomic
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import bootstrap_pooled_ratio
 from attentional.sessions.simulation import check_inputs
+from attentional.summaries.forward_models import ForwardModelEntry, ForwardModelsSummary
 from attentional.viz.tables import number, print_table
 
 BOOTSTRAP_STREAM = 44
@@ -127,10 +128,10 @@ def fm_records(
     return records, sums
 
 
-def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> dict[str, Any]:
+def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> ForwardModelsSummary:
     """Per world, mode and experience: pooled one-step error and collisions, with intervals."""
     resamples = config.experiment.bootstrap_resamples
-    table: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    table: dict[str, dict[str, tuple[ForwardModelEntry, ...]]] = {}
     for position, (world, mode) in enumerate(
         (w, m) for w in worlds(config) for m in config.experiment.fm_modes
     ):
@@ -151,25 +152,25 @@ def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> dict[s
             )
             coll_low, coll_high = bootstrap_pooled_ratio(collisions, steps, rng, resamples)
             entries.append(
-                {
-                    "experience": experience,
-                    "one_step_error": _ratio(errors.sum(), counts.sum()),
-                    "error_ci": [_finite(error_low), _finite(error_high)],
-                    "predictions": int(counts.sum()),
-                    "collisions_per_1000_steps": 1000.0 * _ratio(collisions.sum(), steps.sum()),
-                    "collisions_ci": [1000.0 * coll_low, 1000.0 * coll_high],
-                    "collision_probability": float(np.mean(collisions > 0)),
-                    "mean_deliveries": float(np.mean([r["deliveries"] for r in rows])),
-                }
+                ForwardModelEntry(
+                    experience=experience,
+                    one_step_error=_ratio(errors.sum(), counts.sum()),
+                    error_ci=(_finite(error_low), _finite(error_high)),
+                    predictions=int(counts.sum()),
+                    collisions_per_1000_steps=1000.0 * _ratio(collisions.sum(), steps.sum()),
+                    collisions_ci=(1000.0 * coll_low, 1000.0 * coll_high),
+                    collision_probability=float(np.mean(collisions > 0)),
+                    mean_deliveries=float(np.mean([r["deliveries"] for r in rows])),
+                )
             )
-        table.setdefault(world, {})[mode] = entries
-    return {
-        "simulations": len(records),
-        "layout": config.experiment.layout,
-        "value_maps_level": config.training.iterations,
-        "worlds": worlds(config),
-        "forward_models": table,
-    }
+        table.setdefault(world, {})[mode] = tuple(entries)
+    return ForwardModelsSummary(
+        simulations=len(records),
+        layout=config.experiment.layout,
+        value_maps_level=config.training.iterations,
+        worlds=worlds(config),
+        forward_models=table,
+    )
 
 
 def _ratio(part: float, whole: float) -> float:
@@ -180,23 +181,23 @@ def _finite(value: float) -> float | None:
     return None if np.isnan(value) else float(value)
 
 
-def markdown_table(summary: dict[str, Any]) -> str:
+def markdown_table(summary: ForwardModelsSummary) -> str:
     """The summary as a Markdown table: a row per world, mode and experience."""
     lines = [
         "| world | learning | experience | one-step error | 95% CI | collisions / 1000 steps"
         " | 95% CI | P(collision) |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for world, modes in summary["forward_models"].items():
+    for world, modes in summary.forward_models.items():
         for mode, entries in modes.items():
             for e in entries:
-                low, high = e["error_ci"]
+                low, high = e.error_ci
                 interval = f"{low:.3f}-{high:.3f}" if low is not None else "-"
-                c_low, c_high = e["collisions_ci"]
+                c_low, c_high = e.collisions_ci
                 lines.append(
-                    f"| {world} | {mode} | {e['experience']} | {e['one_step_error']:.3f}"
-                    f" | {interval} | {e['collisions_per_1000_steps']:.2f}"
-                    f" | {c_low:.2f}-{c_high:.2f} | {e['collision_probability']:.2f} |"
+                    f"| {world} | {mode} | {e.experience} | {e.one_step_error:.3f}"
+                    f" | {interval} | {e.collisions_per_1000_steps:.2f}"
+                    f" | {c_low:.2f}-{c_high:.2f} | {e.collision_probability:.2f} |"
                 )
     return "\n".join(lines) + "\n"
 
@@ -216,7 +217,7 @@ def run_forward_models(
     config: ExperimentConfig,
     out: Path,
     run: EngineRun = DEFAULT_RUN,
-) -> dict[str, Any] | None:
+) -> ForwardModelsSummary | None:
     """Run (or resume) the forward-model experiment of SPEC 4.3 and write its folder.
 
     The sessions run on the sweep engine, each recorded as it lands
@@ -251,22 +252,22 @@ def run_forward_models(
 
 
 def print_forward_models(
-    summary: dict[str, Any], config: ExperimentConfig, console: Console
+    summary: ForwardModelsSummary, config: ExperimentConfig, console: Console
 ) -> None:
     """The console's tables of a forward-models summary: one per world."""
-    for world, modes in summary["forward_models"].items():
+    for world, modes in summary.forward_models.items():
         table = Table(
-            title=f"Forward models, {world}: {summary['simulations']} simulations, value maps"
-            f" at {summary['value_maps_level']:,} iterations"
+            title=f"Forward models, {world}: {summary.simulations} simulations, value maps"
+            f" at {summary.value_maps_level:,} iterations"
         )
         table.add_column("learning")
         for entry in next(iter(modes.values())):
-            table.add_column(f"{entry['experience']}", justify="right")
+            table.add_column(f"{entry.experience}", justify="right")
         for mode, entries in modes.items():
             table.add_row(
                 mode,
                 *(
-                    f"{number(e['one_step_error'])} / {number(e['collisions_per_1000_steps'], 2)}"
+                    f"{number(e.one_step_error)} / {number(e.collisions_per_1000_steps, 2)}"
                     for e in entries
                 ),
             )

@@ -7,32 +7,31 @@ The figures of one session (its trajectory, attention, value maps) are
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from attentional.summaries.fig3 import Fig3Summary
+from attentional.summaries.forward_models import ForwardModelsSummary
 from attentional.viz.figures import level_label, pyplot, save
 
 
-def fig3(summary: dict[str, Any], path: Path) -> None:
+def fig3(summary: Fig3Summary, path: Path) -> None:
     """The paper's Fig. 3: ratio of best to current A-B-C-A lengths against training."""
     plt = pyplot()
-    rows = summary["fig3"]
-    labels = [level_label(r["iterations"]) for r in rows]
+    rows = summary.fig3
+    labels = [level_label(r.iterations) for r in rows]
     x = np.arange(len(rows))
-    mean = np.array([np.nan if r["ratio"] is None else r["ratio"] for r in rows])
-    low = np.array([np.nan if r["ci_low"] is None else r["ci_low"] for r in rows])
-    high = np.array([np.nan if r["ci_high"] is None else r["ci_high"] for r in rows])
-    shortest = np.array(
-        [np.nan if r["mean_ratio_shortest"] is None else r["mean_ratio_shortest"] for r in rows]
-    )
+    mean = _values([r.ratio for r in rows])
+    low = _values([r.ci_low for r in rows])
+    high = _values([r.ci_high for r in rows])
+    shortest = _values([r.mean_ratio_shortest for r in rows])
     figure, axes = plt.subplots(figsize=(6, 4))
     axes.fill_between(x, low, high, alpha=0.25, color="tab:blue", label="95% bootstrap interval")
     axes.plot(x, mean, "o-", color="tab:blue", label="best / current (the paper's ratio)")
     axes.plot(x, shortest, "s--", color="tab:gray", label="shortest path / current")
     for i, r in enumerate(rows):
         axes.annotate(
-            f"n={r['simulations_with_recharge']}",
+            f"n={r.simulations_with_recharge}",
             (x[i] + 0.12, 0.02),
             xycoords=("data", "axes fraction"),
             ha="center",
@@ -42,24 +41,24 @@ def fig3(summary: dict[str, Any], path: Path) -> None:
     axes.set_xlabel("training iterations per value map")
     axes.set_ylabel("ratio of path lengths A-B-C-A")
     axes.set_ylim(0, 1.05)
-    axes.set_title(f"Fig. 3: {summary['simulations']} simulations on {summary['layout']}")
+    axes.set_title(f"Fig. 3: {summary.simulations} simulations on {summary.layout}")
     axes.legend(loc="lower right", bbox_to_anchor=(1.0, 0.07), fontsize=8)
     axes.grid(alpha=0.3)
     figure.tight_layout()
     save(figure, path)
 
 
-def collisions(summary: dict[str, Any], path: Path) -> None:
+def collisions(summary: Fig3Summary, path: Path) -> None:
     """Collisions per 1000 steps (top) and the share of sessions with one (bottom).
 
     Two panels on one training axis, so that each level's bars stand one above
     the other and neither scale is read off the wrong side.
     """
     plt = pyplot()
-    keys = list(summary["collisions_per_1000_steps"])
+    keys = list(summary.collisions_per_1000_steps)
     labels = [level_label(k) for k in keys]
-    rate = np.array([summary["collisions_per_1000_steps"][k] or 0.0 for k in keys])
-    share = np.array([summary["collision_probability"][k] or 0.0 for k in keys])
+    rate = np.array([summary.collisions_per_1000_steps[k] or 0.0 for k in keys])
+    share = np.array([summary.collision_probability[k] or 0.0 for k in keys])
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(6.5, 5.2), sharex=True)
     x = np.arange(len(keys))
     top.bar(x, rate, 0.6, color="tab:red", label="mean over sessions")
@@ -84,13 +83,13 @@ def collisions(summary: dict[str, Any], path: Path) -> None:
             )
     bottom.set_xticks(x, labels)
     bottom.set_xlabel("training iterations per value map")
-    top.set_title(f"Collisions with moving objects ({summary['simulations']} simulations)")
+    top.set_title(f"Collisions with moving objects ({summary.simulations} simulations)")
     figure.align_ylabels([top, bottom])
     figure.tight_layout()
     save(figure, path)
 
 
-def forward_models(summary: dict[str, Any], path: Path) -> None:
+def forward_models(summary: ForwardModelsSummary, path: Path) -> None:
     """One-step prediction error and collisions against experience, a panel per world.
 
     Top row: the mean one-step error of the objects in range during the counted
@@ -98,7 +97,7 @@ def forward_models(summary: dict[str, Any], path: Path) -> None:
     learning mode, with its 95% interval shaded.
     """
     plt = pyplot()
-    table = summary["forward_models"]
+    table = summary.forward_models
     world_names = list(table)
     figure, axes = plt.subplots(
         2, len(world_names), figsize=(5.5 * len(world_names), 6.5), squeeze=False, sharex=True
@@ -108,33 +107,38 @@ def forward_models(summary: dict[str, Any], path: Path) -> None:
         for mode, entries in table[world].items():
             x = np.arange(len(entries))
             colour = colours.get(mode, "tab:grey")
-            for row, key, interval in (
-                (0, "one_step_error", "error_ci"),
-                (1, "collisions_per_1000_steps", "collisions_ci"),
-            ):
+            panels: tuple[tuple[list[float | None], list[tuple[float | None, ...]]], ...] = (
+                ([e.one_step_error for e in entries], [e.error_ci for e in entries]),
+                (
+                    [e.collisions_per_1000_steps for e in entries],
+                    [e.collisions_ci for e in entries],
+                ),
+            )
+            for row, (measured, intervals) in enumerate(panels):
                 axis = axes[row][column]
-                values = np.array([np.nan if e[key] is None else e[key] for e in entries])
-                low = np.array(
-                    [np.nan if e[interval][0] is None else e[interval][0] for e in entries]
-                )
-                high = np.array(
-                    [np.nan if e[interval][1] is None else e[interval][1] for e in entries]
-                )
+                values = _values(measured)
+                low = _values([interval[0] for interval in intervals])
+                high = _values([interval[1] for interval in intervals])
                 axis.plot(x, values, "o-", color=colour, label=mode, lw=1.2, ms=3)
                 axis.fill_between(x, low, high, color=colour, alpha=0.15, lw=0)
-        labels = [str(e["experience"]) for e in next(iter(table[world].values()))]
+        labels = [str(e.experience) for e in next(iter(table[world].values()))]
         for row in range(2):
             axis = axes[row][column]
             axis.set_xticks(range(len(labels)), labels)
             axis.set_ylim(bottom=0)
             axis.grid(alpha=0.3)
-        axes[0][column].set_title(f"{world} ({summary['simulations']} simulations)")
+        axes[0][column].set_title(f"{world} ({summary.simulations} simulations)")
         axes[0][column].set_ylabel("one-step error of objects in range (cells)")
         axes[1][column].set_ylabel("MObj collisions per 1000 steps")
         axes[1][column].set_xlabel("experience before the counted session (steps)")
     axes[0][0].legend(title="forward-model learning", fontsize=8, loc="upper right")
     figure.tight_layout()
     save(figure, path)
+
+
+def _values(numbers: list[float | None]) -> np.ndarray:
+    """The numbers as floats, NaN for a number not defined (drawn as a gap)."""
+    return np.array([np.nan if n is None else n for n in numbers], dtype=np.float64)
 
 
 def rule_comparison(
