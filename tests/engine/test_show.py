@@ -20,6 +20,12 @@ def _shown(folder: Path, capsys: pytest.CaptureFixture[str]) -> list[str]:
     return capsys.readouterr().out.splitlines()
 
 
+def _rerun(lines: list[str]) -> str:
+    """The command of the ``rerun:`` line (the results' tables follow it)."""
+    [rerun] = [line for line in lines if line.startswith("rerun: ")]
+    return rerun.removeprefix("rerun: ")
+
+
 def test_a_sweep_folder_says_what_it_is(straight: Path, capsys: pytest.CaptureFixture[str]) -> None:
     provenance = json.loads((straight / "provenance.json").read_text("utf-8"))
     assert provenance["kind"] == "sweep"
@@ -35,7 +41,7 @@ def test_a_sweep_folder_says_what_it_is(straight: Path, capsys: pytest.CaptureFi
     assert lines[2] == 'grid (4 points): "agent.decay" = [0.1, 0.9]; "level" = [400, "exact"]'
     assert "  world.max_steps = 300" in lines
     assert "  agent.decay = 0.5" not in lines  # the default, not shown
-    rerun = shlex.split(lines[-1].removeprefix("rerun: "))
+    rerun = shlex.split(_rerun(lines))
     assert rerun[:2] == ["attentional", "sweep"] and "--workers" not in rerun
     assert rerun[rerun.index("--out") + 1] == str(straight)
 
@@ -67,10 +73,11 @@ def test_fig3_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     assert lines[1] == "status: finished; simulation records: 5 of 5"  # a session per level
     assert lines[2] == 'grid (5 points): "level" = [100, 200, 300, 400, "exact"]'
     assert "  world.max_steps = 200" in lines
-    assert lines[-1] == (
-        f"rerun: attentional experiment fig3 --out {out} --set world.max_steps=200"
+    assert _rerun(lines) == (
+        f"attentional experiment fig3 --out {out} --set world.max_steps=200"
         " --simulations 1 --iterations 400"
     )
+    assert "Fig. 3: 1 simulations on fig2" in lines[lines.index(f"rerun: {_rerun(lines)}") + 1]
 
 
 def test_simulate_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -92,9 +99,13 @@ def test_simulate_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     assert provenance["value_maps"] == {"value_maps": checksum(loaded)}
     lines = _shown(out, capsys)
     assert lines[0].startswith(f"{out}: simulate")
-    assert lines[1] == "status: finished; simulation records: 0"
+    assert lines[1] == "status: finished"  # a session has no records
     assert "  agent.decay = 0.3" in lines
-    assert shlex.split(lines[-1].removeprefix("rerun: ")) == [
+    summary = json.loads((out / "summary.json").read_text("utf-8"))
+    cells = [line.split("│") for line in lines if "│" in line]
+    measures = {cell[1].strip(): cell[2].strip() for cell in cells}
+    assert measures["steps"] == str(summary["steps"]) and measures["rule"] == "attention"
+    assert shlex.split(_rerun(lines)) == [
         "attentional", "simulate", "--value-maps", str(maps), "--out", str(out),
         "--layout", str(layout), "--moving", "0", "--set", "agent.decay=0.3",
     ]  # fmt: skip

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -63,3 +64,26 @@ def test_a_test_s_own_experiment_runs_resumes_and_reports(
     capsys.readouterr()
     assert main(["experiment", "fig3", "--out", str(resumed), *FLAGS[:4]]) == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_show_prints_a_finished_experiment_s_tables_from_its_summary(
+    fig3_one_worker: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    capsys.readouterr()
+    assert main(["show", str(fig3_one_worker)]) == 0
+    shown = capsys.readouterr().out
+    summary = json.loads((fig3_one_worker / "summary.json").read_text("utf-8"))
+    assert f"Fig. 3: {summary['simulations']} simulations on fig2" in shown
+    assert re.search(r"│ +exact │", shown)
+
+    # An edited summary is one line, after what the folder is.
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(fig3_one_worker, copy)
+    summary["fig3"][0]["ratio"] = "high"
+    (copy / "summary.json").write_text(json.dumps(summary), "utf-8")
+    assert main(["show", str(copy)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"{copy}/summary.json: ") and err.count("\n") == 1
+    assert "fig3[0].ratio" in err

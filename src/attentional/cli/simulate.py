@@ -158,7 +158,7 @@ def simulate(
             html=not no_html,
             plots=not no_plots,
         )
-    _print_summary(title, summary)
+    print_session_summary(title, summary)
     Console(soft_wrap=True).print(
         f"wrote {', '.join(written)} in {out}/", markup=False, highlight=False
     )
@@ -223,7 +223,8 @@ def _session(
     return _Session(settings, layout, chosen, loaded_maps, env, agent)
 
 
-def _print_summary(title: str, summary: dict[str, Any]) -> None:
+def print_session_summary(title: str, summary: dict[str, Any]) -> None:
+    """A session's measures, one row each."""
     table = Table(title=title)
     table.add_column("measure")
     table.add_column("value", justify="right")

@@ -241,7 +241,10 @@ def describe(out: Path) -> list[str]:
     expected = _expected_records(kind, provenance)
     recorded = f"{count} of {expected}" if expected is not None else str(count)
     status = "finished" if finished else "unfinished (run the command again to resume)"
-    lines.append(f"status: {status}; simulation records: {recorded}")
+    if kind == "simulate":  # one session, no records: its measures are its summary
+        lines.append(f"status: {status}")
+    else:
+        lines.append(f"status: {status}; simulation records: {recorded}")
     if provenance is None:
         return lines
     grid = provenance.get("sweep")

@@ -48,6 +48,7 @@ from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.sessions.simulation import check_inputs, session_tree
 from attentional.summaries.ablations import AblationRow, AblationsSummary
+from attentional.summaries.files import read_summary
 from attentional.viz.tables import level_text, number, print_table
 
 BOOTSTRAP_STREAM = 45
@@ -393,5 +394,6 @@ ABLATIONS = register(
         help="What each mechanism contributes: one change from the default per row (SPEC 4.5).",
         run=run_ablations,
         report=print_ablations,
+        read=lambda out: read_summary(out / "summary.json", AblationsSummary),
     )
 )

@@ -95,7 +95,8 @@ from attentional.sessions.simulation import (
     check_inputs,
     check_one_layout,
 )
-from attentional.summaries.compare import CompareResults
+from attentional.summaries.compare import CompareResults, CompareSummary
+from attentional.summaries.files import read_summary
 from attentional.viz.tables import number, print_table
 
 __all__ = [
@@ -358,6 +359,11 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
     )
 
 
+def read_compare(out: Path) -> CompareResults:
+    """A finished comparison's summary, read back (its decision times are in timing.csv)."""
+    return CompareResults(summary=read_summary(out / "summary.json", CompareSummary))
+
+
 def rules_overrides(rules: str) -> list[str]:
     """``--rules a,b`` as a ``compare.rules`` override (every name checked)."""
     from attentional.arbitration import check_rule
@@ -377,6 +383,7 @@ COMPARE = register(
         help="The arbitration rules side by side, with robustness studies (SPEC 5.1).",
         run=run_compare,
         report=print_compare,
+        read=read_compare,
         flags=(
             Flag(
                 "rules",

@@ -50,6 +50,7 @@ from attentional.sessions.simulation import (
 )
 from attentional.sessions.trace import save_trace
 from attentional.summaries.fig3 import Fig3Row, Fig3Summary, SessionOutcomes, Switching
+from attentional.summaries.files import read_summary
 from attentional.viz.tables import level_text, number, print_table
 
 CSV_COLUMNS = (
@@ -403,5 +404,6 @@ FIG3 = register(
         help="Fig. 3 (ratio against training), switching and collisions (SPEC 4.1, 4.2).",
         run=run_fig3,
         report=print_fig3,
+        read=lambda out: read_summary(out / "summary.json", Fig3Summary),
     )
 )

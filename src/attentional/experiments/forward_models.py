@@ -47,6 +47,7 @@ from attentional.io import write_text_atomic
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import bootstrap_pooled_ratio
 from attentional.sessions.simulation import check_inputs
+from attentional.summaries.files import read_summary
 from attentional.summaries.forward_models import ForwardModelEntry, ForwardModelsSummary
 from attentional.viz.tables import number, print_table
 
@@ -285,5 +286,6 @@ FORWARD_MODELS = register(
         help="Forward-model error and collisions against the robot's own experience (SPEC 4.3).",
         run=run_forward_models,
         report=print_forward_models,
+        read=lambda out: read_summary(out / "summary.json", ForwardModelsSummary),
     )
 )

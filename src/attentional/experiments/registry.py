@@ -62,6 +62,8 @@ class Experiment:
         report: ``report(summary, config, console)``: prints its tables.
         flags: Flags of its own, beyond those every experiment has.
         default_out: The results folder when ``--out`` is not given.
+        read: ``read(out)``: what ``report`` takes, read back from a finished folder
+            (checked: a bad file is one line), for ``attentional show``; None: not shown.
     """
 
     name: str
@@ -71,6 +73,7 @@ class Experiment:
     report: Callable[[Any, ExperimentConfig, Console], None]
     flags: tuple[Flag, ...] = field(default=())
     default_out: Path | None = None
+    read: Callable[[Path], Any] | None = None
 
     @property
     def out(self) -> Path:
