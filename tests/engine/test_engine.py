@@ -18,6 +18,8 @@ from attentional.engine.backends import LocalBackend
 from attentional.engine.grid import load_sweep
 from attentional.engine.sweep import run_sweep
 from attentional.errors import InputError
+from attentional.summaries.files import read_summary
+from attentional.summaries.sweep import SweepSummary
 from tests.engine.conftest import table_bytes, write_sweep
 
 
@@ -111,6 +113,10 @@ def test_more_simulations_per_point_reuse_the_records(straight: Path, tmp_path: 
     sweep = load_sweep(path, ["experiment.simulations=3"])
     result = run_sweep(sweep, out, lambda: LocalBackend(1), show_progress=False)
     assert (result.ran, result.reused) == (4, 8)
+    # The typed summary it returns is the one summary.json holds, read back strictly.
+    assert result.summary == read_summary(out / "summary.json", SweepSummary)
+    assert (result.summary.simulations, result.summary.points) == (12, 4)
+    assert len(result.summary.point_summaries) == 4 and result.finished
 
 
 def test_value_maps_are_made_once_per_training_and_seed(

@@ -59,17 +59,17 @@ def sweep(
     _print(checked, result.summary, out, elapsed, result)
 
 
-def _print(checked: Any, summary: dict[str, Any], out: Path, elapsed: float, result: Any) -> None:
+def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -> None:
     from attentional.engine.grid import LEVEL
 
     console = Console(width=max(120, Console().width))
     keys = [key for key in checked.grid_keys() if key != LEVEL]
     table = Table(
-        title=f"Sweep: {summary['points']} grid points x {checked.simulations} simulations"
+        title=f"Sweep: {summary.points} grid points x {checked.simulations} simulations"
     )
     for heading in (*keys, "level", "full", "deliveries", "depleted", "coll/1k", "steps"):
         table.add_column(heading, justify="right")
-    for entry in summary["point_summaries"][:MAX_SHOWN]:
+    for entry in summary.point_summaries[:MAX_SHOWN]:
         table.add_row(
             *(str(entry[key]) for key in keys),
             entry["level"],
@@ -80,7 +80,7 @@ def _print(checked: Any, summary: dict[str, Any], out: Path, elapsed: float, res
             _number(entry["steps"], 0),
         )
     print_table(console, table)
-    if summary["points"] > MAX_SHOWN:
+    if summary.points > MAX_SHOWN:
         console.print(f"(the first {MAX_SHOWN} points; all of them in points.csv)")
     console.print(
         f"{result.ran} simulations run, {result.reused} already there, {result.value_map_sets}"

@@ -27,7 +27,8 @@ import hashlib
 import json
 import re
 import stat
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -268,17 +269,25 @@ def _sha256(path: Path) -> str:
         raise InputError(path, f"cannot read it: {error.strerror or error}") from None
 
 
+@dataclass
+class FinalWrites:
+    """What :func:`final_writes` wrote as ``summary.json``, once its block has ended."""
+
+    summary: SummaryModel | dict[str, Any] | None = None
+
+
 @contextlib.contextmanager
 def final_writes(
     folder: ResultsFolder,
     outputs: tuple[str, ...],
     config_toml: str,
-    summary: SummaryModel | dict[str, Any],
-) -> Iterator[None]:
+    summary: SummaryModel | dict[str, Any] | Callable[[], SummaryModel],
+) -> Iterator[FinalWrites]:
     """Around an experiment's final files: ``config.toml`` (its text), then ``summary.json``, last.
 
     ``summary`` is written by :func:`~attentional.summaries.files.write_summary`
-    (a session's, still a plain mapping, as the same JSON).
+    (a session's, still a plain mapping, as the same JSON); a callable is called for
+    it once the block has written everything else (a summary of the files it wrote).
 
     ``summary.json`` is removed first and written last: a folder that holds it is
     finished, and its ``config.toml`` and every other file are those of the same run
@@ -287,15 +296,18 @@ def final_writes(
     configuration's.
     """
     out = folder.path
+    written = FinalWrites()
     with folder.writing(name for name in outputs if name != RECORDS):
         try:
             (out / "summary.json").unlink(missing_ok=True)
         except OSError as error:
             why = error.strerror or error
             raise InputError(out / "summary.json", f"cannot remove it: {why}") from None
-        yield
+        yield written
         write_text_atomic(out / "config.toml", config_toml)
-        if isinstance(summary, SummaryModel):
-            write_summary(out / "summary.json", summary)
+        final = summary() if callable(summary) else summary
+        written.summary = final
+        if isinstance(final, SummaryModel):
+            write_summary(out / "summary.json", final)
         else:
-            write_json_atomic(out / "summary.json", summary)
+            write_json_atomic(out / "summary.json", final)

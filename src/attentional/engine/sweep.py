@@ -63,6 +63,7 @@ from attentional.learning.files import EXACT
 from attentional.learning.joint import JOINT
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.simulation import at_seed, check_inputs, layout_at_seed
+from attentional.summaries.sweep import SweepSummary
 
 OUTPUTS = (
     "config.toml",
@@ -82,21 +83,19 @@ class SweepResult:
     """What a sweep run did.
 
     Attributes:
-        summary: ``summary.json`` (None if the run stopped early, by ``limit``).
+        finished: Every simulation of the sweep has its record.
         ran: Simulations run by this call.
         reused: Simulations whose records were there already.
         value_map_sets: Sets of value maps made by this call (not those the caller made).
+        summary: ``summary.json`` of a finished sweep run by :func:`run_sweep` (None
+            otherwise: stopped early by ``limit``, or an experiment's records only).
     """
 
-    summary: dict[str, Any] | None
+    finished: bool
     ran: int
     reused: int
     value_map_sets: int
-
-    @property
-    def finished(self) -> bool:
-        """Every simulation of the sweep has its record."""
-        return self.summary is not None
+    summary: SweepSummary | None = None
 
 
 def has_parquet() -> bool:
@@ -144,7 +143,7 @@ def run_sweep(
         if not result.finished:
             return result
         summary = _finish(sweep, folder, provenance)
-    return SweepResult(summary, result.ran, result.reused, result.value_map_sets)
+    return SweepResult(True, result.ran, result.reused, result.value_map_sets, summary)
 
 
 def run_records(
@@ -197,7 +196,7 @@ def run_records(
         given = made or {}
         count = _run(sweep, out, backend, todo, prints, show_progress, len(done), kept, given)
     finished = len(done) + len(todo) == sweep.size
-    return SweepResult({} if finished else None, len(todo), len(done), count)
+    return SweepResult(finished, len(todo), len(done), count)
 
 
 class ValueMapSets:
@@ -334,7 +333,7 @@ def _remove_unused_sets(out: Path, keys: set[str]) -> None:
                 entry.unlink(missing_ok=True)
 
 
-def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> dict[str, Any]:
+def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> SweepSummary:
     out = folder.path
     sets: dict[str, str] = {}
 
@@ -346,18 +345,27 @@ def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> dict
 
     parquet = has_parquet()
     outputs = tuple(name for name in OUTPUTS if parquet or name != "sweep.parquet")
-    summary: dict[str, Any] = {"simulations": sweep.size, "points": len(sweep.points)}
-    with final_writes(folder, outputs, sweep.to_toml(), summary):
+    tables: list[list[dict[str, Any]]] = []
+
+    def summary() -> SweepSummary:  # once the tables are written
+        return SweepSummary(
+            simulations=sweep.size,
+            points=len(sweep.points),
+            grid=sweep.grid(),
+            point_summaries=tables[0],
+        )
+
+    with final_writes(folder, outputs, sweep.to_toml(), summary) as written:
         table = write_tables(sweep, records, out, parquet)
+        tables.append(table)
         from attentional.viz.sweep_plot import sweep as draw
 
         keys = [key for key in sweep.grid_keys() if key != LEVEL]
         draw(table, keys, out / "sweep.png", sweep.simulations)
-        summary["grid"] = sweep.grid()
-        summary["point_summaries"] = table
         provenance.value_maps = sets
         write_provenance(out, provenance)
-    return summary
+    assert isinstance(written.summary, SweepSummary)
+    return written.summary
 
 
 def _provenance(sweep: Sweep, invocation: Invocation | None) -> Provenance:

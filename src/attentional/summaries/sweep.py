@@ -1,0 +1,31 @@
+"""A sweep's ``summary.json``: its size, its grid, and the summary of each grid point.
+
+A point's summary is keyed by the sweep's own grid keys (``agent.decay``) beside the
+measures of ``points.csv``, so it stays a mapping: the columns are the sweep's, not
+this model's.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from attentional.summaries.files import SummaryModel
+
+
+class SweepSummary(SummaryModel):
+    """What ``summary.json`` of a finished sweep holds.
+
+    Attributes:
+        simulations: Simulations in all (grid points times simulations per point).
+        points: Grid points.
+        grid: Each grid key's values, in the sweep file's order.
+        point_summaries: Each grid point's row of ``points.csv``: its grid values, its
+            level, and each measure's mean with its 95% bootstrap interval.
+    """
+
+    KIND: ClassVar[str] = "a sweep"
+
+    simulations: int
+    points: int
+    grid: dict[str, list[Any]]
+    point_summaries: list[dict[str, Any]]
