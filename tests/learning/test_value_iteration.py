@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from attentional.agent.attention import boundary_attention
+from attentional.learning import value_iteration as value_iteration_module
 from attentional.learning.config import TrainingConfig
+from attentional.learning.joint import joint_subproblem
 from attentional.learning.qlearning import q_learning
 from attentional.learning.states import NO_MINUS, NO_MOBJ, mobj_state_of, offset_index
 from attentional.learning.subproblems import build_subproblem
@@ -113,3 +115,30 @@ def test_value_iteration_reports_no_convergence(tiny):
     problem = build_subproblem("goto_B", tiny, TrainingConfig())
     with pytest.raises(RuntimeError, match="did not converge"):
         value_iteration(problem, 0.9, tolerance=0.0, max_sweeps=2)
+
+
+@pytest.mark.parametrize("work_per_call", [1, 97, 5_000])
+def test_value_iteration_in_calls_gives_the_same_bytes(work_per_call, tiny, monkeypatch):
+    # The joint MDP has two outcomes per move: every kind of entry is summed.
+    problem = joint_subproblem(tiny)
+    whole = value_iteration(problem, 0.99)
+    calls = []
+    kernel = value_iteration_module._value_iteration_kernel
+
+    def counted(*args):
+        calls.append(args[-1])
+        return kernel(*args)
+
+    monkeypatch.setattr(value_iteration_module, "WORK_PER_CALL", work_per_call)
+    monkeypatch.setattr(value_iteration_module, "_value_iteration_kernel", counted)
+    assert value_iteration(problem, 0.99).tobytes() == whole.tobytes()
+    entries = problem.num_states * problem.num_actions * problem.num_outcomes
+    assert len(calls) > entries // work_per_call  # at least one call per sweep's worth
+    assert set(calls) == {work_per_call}
+
+
+def test_value_iteration_in_calls_counts_sweeps_as_one_call(tiny, monkeypatch):
+    problem = build_subproblem("goto_B", tiny, TrainingConfig())
+    monkeypatch.setattr(value_iteration_module, "WORK_PER_CALL", 7)
+    with pytest.raises(RuntimeError, match="did not converge in 3 sweeps"):
+        value_iteration(problem, 0.9, tolerance=0.0, max_sweeps=3)

@@ -14,6 +14,14 @@ from numba import njit
 from attentional.learning.config import TrainingConfig
 from attentional.learning.mdp import SubProblem
 
+WORK_PER_CALL = 1 << 22
+"""Table entries (state, action, outcome) one kernel call sweeps at most, about 10 ms of work.
+
+Between calls the interpreter runs, so a Ctrl-C or SIGTERM stops a long value
+iteration within a call's time; where a run stops between calls does not
+change its result.
+"""
+
 
 @njit(cache=True)
 def _value_iteration_kernel(
@@ -24,22 +32,54 @@ def _value_iteration_kernel(
     gamma: float,
     tolerance: float,
     max_sweeps: int,
-) -> tuple[np.ndarray, int, float]:
+    q: np.ndarray,
+    value: np.ndarray,
+    cursor: np.ndarray,
+    largest_change: np.ndarray,
+    work_limit: int,
+) -> bool:
+    """Continue value iteration in place for about ``work_limit`` table entries.
+
+    Args:
+        next_state: See :class:`SubProblem` (and the other tables).
+        reward: See :class:`SubProblem`.
+        is_terminal: See :class:`SubProblem`.
+        probability: See :class:`SubProblem`.
+        gamma: Discount factor.
+        tolerance: Largest change of the last sweep.
+        max_sweeps: Give up after this many sweeps.
+        q: ``(S, A)`` float64, updated in place (zeros before the first call).
+        value: ``(S,)`` float64 work array: ``max_a Q(s, a)`` at the current sweep's start.
+        cursor: int64 ``[sweeps started, next state of the current sweep]``, updated in place.
+        largest_change: float64 ``[largest change of the current sweep so far]`` (inf at
+            first), updated in place.
+        work_limit: Stop after the first state that brings the entries swept to this many.
+
+    Returns:
+        Whether the iteration is over: converged, or out of sweeps.
+    """
     num_states, num_actions, num_outcomes = next_state.shape
-    q = np.zeros((num_states, num_actions))
-    value = np.zeros(num_states)
-    sweeps = 0
-    delta = np.inf
-    while sweeps < max_sweeps:
-        sweeps += 1
-        for s in range(num_states):
-            best = q[s, 0]
-            for a in range(1, num_actions):
-                if q[s, a] > best:
-                    best = q[s, a]
-            value[s] = best
-        delta = 0.0
-        for s in range(num_states):
+    sweeps = cursor[0]
+    first = cursor[1]
+    delta = largest_change[0]
+    work = 0
+    is_over = False
+    while work < work_limit:
+        if first == 0:
+            if sweeps >= max_sweeps:
+                is_over = True
+                break
+            sweeps += 1
+            for s in range(num_states):
+                best = q[s, 0]
+                for a in range(1, num_actions):
+                    if q[s, a] > best:
+                        best = q[s, a]
+                value[s] = best
+            delta = 0.0
+            work += num_states * num_actions
+        s = first
+        while s < num_states:  # at least one state per call: every call moves on
             for a in range(num_actions):
                 total = 0.0
                 for k in range(num_outcomes):
@@ -53,9 +93,20 @@ def _value_iteration_kernel(
                 if change > delta:
                     delta = change
                 q[s, a] = total
-        if delta <= tolerance:
-            break
-    return q, sweeps, delta
+            s += 1
+            work += num_actions * num_outcomes
+            if work >= work_limit:
+                break
+        first = s
+        if first == num_states:
+            first = 0
+            if delta <= tolerance:
+                is_over = True
+                break
+    cursor[0] = sweeps
+    cursor[1] = first
+    largest_change[0] = delta
+    return is_over
 
 
 def value_iteration(
@@ -65,7 +116,8 @@ def value_iteration(
 
     ``Q(s, a) = sum_k p_k (r_k + gamma * [not terminal_k] * max_a' Q(s'_k, a'))``,
     swept until no value changes by more than ``tolerance``. A step cap is a
-    time limit, not part of the MDP, so it plays no role here.
+    time limit, not part of the MDP, so it plays no role here. The kernel runs
+    in calls of :data:`WORK_PER_CALL` entries, so a signal stops it within one.
 
     Args:
         problem: The sub-problem.
@@ -79,21 +131,22 @@ def value_iteration(
     Raises:
         RuntimeError: If it did not converge within ``max_sweeps``.
     """
-    q, sweeps, delta = _value_iteration_kernel(
-        problem.next_state,
-        problem.reward,
-        problem.is_terminal,
-        problem.probability,
-        gamma,
-        tolerance,
-        max_sweeps,
-    )
+    q = np.zeros((problem.num_states, problem.num_actions))
+    value = np.zeros(problem.num_states)
+    cursor = np.zeros(2, dtype=np.int64)
+    largest_change = np.array([np.inf])
+    tables = (problem.next_state, problem.reward, problem.is_terminal, problem.probability)
+    while not _value_iteration_kernel(
+        *tables, gamma, tolerance, max_sweeps, q, value, cursor, largest_change, WORK_PER_CALL
+    ):
+        pass  # the interpreter runs here: a pending Ctrl-C or SIGTERM is raised
+    sweeps, delta = int(cursor[0]), float(largest_change[0])
     if delta > tolerance:
         raise RuntimeError(
             f"value iteration of {problem.goal} did not converge in {sweeps} sweeps"
             f" (last change {delta:.3g})"
         )
-    return np.asarray(q)
+    return q
 
 
 def immediate_reward(problem: SubProblem) -> np.ndarray:
