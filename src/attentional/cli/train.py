@@ -135,6 +135,21 @@ def train(
             " or joint-exact.npz with --exact.",
         ),
     ] = False,
+    dry_run: Annotated[
+        bool,
+        typer.Option(
+            "--dry-run",
+            help="Print the plan (tables, their sizes, the work) and stop, writing nothing.",
+        ),
+    ] = False,
+    memory_limit: Annotated[
+        str | None,
+        typer.Option(
+            "--memory-limit",
+            help="Refuse a run whose tables need more memory than this (8G, 512M; default the"
+            " memory available).",
+        ),
+    ] = None,
 ) -> None:
     """Train value maps (SPEC 2): {goal}-{iterations}.npz + .json per snapshot, and quality.json.
 
@@ -163,6 +178,8 @@ def train(
     chosen = parse_value_map_names(value_maps, layout)
     if out.exists() and not out.is_dir():
         raise InputError(out, "--out is not a folder")
+    if _checked_plan(console, layout, chosen, training, world, joint, exact, dry_run, memory_limit):
+        return
 
     from attentional.learning.training import save_value_maps
 
@@ -183,6 +200,76 @@ def train(
         except RuntimeError as error:  # value iteration out of sweeps (vi_max_sweeps)
             raise InputError(config or "--exact", str(error)) from None
     _print_summary(console, layout, out, chosen, rows, exact, training.iterations)
+
+
+LARGE_RUN_BYTES = 1 << 30
+"""A run whose tables need at least this many bytes prints its plan before it starts."""
+
+
+def _checked_plan(
+    console: Console,
+    layout: Layout,
+    goals: list[str],
+    training: TrainingConfig,
+    world: WorldConfig,
+    joint: bool,
+    exact: bool,
+    dry_run: bool,
+    memory_limit: str | None,
+) -> bool:
+    """Work out the run's tables; print them if large; refuse what would not fit.
+
+    A separate value map is at most a few MB (2.9 MB per Q table on a 200 x 200
+    layout), so only the joint table is counted before a real run; with
+    ``--dry-run`` every table is.
+
+    Returns:
+        Whether the run stops here (``--dry-run``).
+
+    Raises:
+        InputError: If the tables need more memory than is available (or ``--memory-limit``).
+    """
+    from attentional.learning.plan import (
+        available_memory,
+        byte_size,
+        joint_plan,
+        parse_byte_size,
+        separate_plan,
+    )
+
+    try:
+        limit = parse_byte_size(memory_limit) if memory_limit is not None else None
+    except ValueError as error:
+        raise InputError("--memory-limit", str(error)) from None
+    if joint:
+        plan = joint_plan(layout, training, world, exact)
+    elif dry_run:
+        plan = separate_plan(layout, goals, training, world, exact)
+    else:
+        return False
+    available = limit if limit is not None else available_memory()
+    where = "allowed by --memory-limit" if limit is not None else "available"
+    fits = plan.peak_bytes <= available
+    if dry_run or plan.peak_bytes >= LARGE_RUN_BYTES:
+        what = "the joint table" if joint else f"{len(goals)} value maps"
+        console.print(f"plan: {what} of {layout.name}, made one after another:")
+        for line in plan.lines():
+            console.print(line)
+        verdict = "fits in" if fits else "does not fit in"
+        console.print(f"  {verdict} the {byte_size(available)} of memory {where}")
+    if dry_run:
+        console.print("dry run: nothing written")
+        return True
+    if not fits:
+        table = plan.tables[0]
+        raise InputError(
+            "--layout",
+            f"the joint table of {layout.name} needs about {byte_size(plan.peak_bytes)}"
+            f" ({table.num_states:,} states x {table.num_actions} actions x"
+            f" {table.num_outcomes} outcomes), more than the {byte_size(available)} of memory"
+            f" {where}: use a smaller layout, or set --memory-limit",
+        )
+    return False
 
 
 def _train_joint(

@@ -240,6 +240,39 @@ def energy_outcomes(
     return tuple((b, is_below, n / count) for (b, is_below), n in sorted(outcomes.items()))
 
 
+def joint_num_outcomes(layout: Layout, world: WorldConfig, config: JointConfig) -> int:
+    """At most how many outcomes one (state, action) of the joint MDP has, without building it.
+
+    The largest :func:`energy_outcomes` over every kind of energy step the
+    layout's objects allow (entered energy, charging, move or idle cost): the
+    ``K`` of :func:`joint_subproblem`'s tables, or more when a kind is never used.
+    """
+    present = [CELL_OBJECTS[int(kind)] for kind in np.unique(layout.cells)]
+    deltas = {0} | {
+        obj.energy_on_enter for obj in present if config.plus_energy or not obj.is_consumed_on_enter
+    }
+    charging = (False, True) if any(obj.is_charger for obj in present) else (False,)
+    costs = {world.move_cost, world.idle_cost}
+    return max(
+        1,
+        *(
+            len(energy_outcomes(b, delta, charges, cost, world, config))
+            for b in range(config.num_bins)
+            for delta in deltas
+            for charges in charging
+            for cost in costs
+        ),
+    )
+
+
+def joint_reward_bound(config: JointConfig) -> float:
+    """A bound on ``|reward|`` of one joint step: every reward of the module docstring at once."""
+    entered = max(abs(obj.reward_on_enter) for obj in CELL_OBJECTS)
+    return (
+        DELIVERY_REWARD + abs(BUMP_REWARD) + entered + CHARGE_REWARD + abs(config.depletion_reward)
+    )
+
+
 def joint_subproblem(
     layout: Layout, world: WorldConfig | None = None, config: JointConfig | None = None
 ) -> SubProblem:
