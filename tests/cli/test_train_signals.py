@@ -1,0 +1,108 @@
+"""SIGTERM and Ctrl-C inside each numba kernel of ``attentional train``: a prompt, clean stop.
+
+Each run is a real process of the CLI whose kernel is wrapped to touch a
+marker file at every call, so the signal is sent once the process is
+between kernel calls or in one (a call lasts milliseconds, the run tens of
+seconds). It must end within 3 seconds with 143 (SIGTERM) or 130 (SIGINT),
+the one interrupted line, and no value-map file, whole or partial.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from tests.cli.conftest import TINY_5X5
+
+STOP_SECONDS = 3.0
+"""The most a run may take to end after the signal."""
+START_SECONDS = 120.0
+"""The most a run may take to reach its kernel (imports, the MDP; a loaded machine)."""
+
+RUNNER = textwrap.dedent(
+    """
+    import sys
+    from pathlib import Path
+
+    from attentional.learning import qlearning, value_iteration
+    from attentional.cli import main
+
+    marker = Path(sys.argv[1])
+    module = {"vi": value_iteration, "q": qlearning}[sys.argv[2]]
+    name = {"vi": "_value_iteration_kernel", "q": "run_kernel"}[sys.argv[2]]
+    kernel = getattr(module, name)
+
+    def marked(*args):
+        marker.touch()
+        return kernel(*args)
+
+    setattr(module, name, marked)
+    sys.exit(main(sys.argv[3:]))
+    """
+)
+"""Runs the CLI with the kernel ``vi`` or ``q`` wrapped to touch a marker file at each call."""
+
+
+def open_layout(size: int) -> str:
+    """A square layout of floor: A top left, C bottom left, B bottom right."""
+    rows = ["A" + "." * (size - 1), *["." * size] * (size - 2), "C" + "." * (size - 2) + "B"]
+    return "\n".join(rows) + "\n"
+
+
+# gamma 0.999 makes the exact goto map of a 200 x 200 layout take about 30,000 sweeps.
+SLOW_EXACT = "gamma = 0.999\nvi_tolerance = 1e-12\n"
+
+KERNELS = {
+    "value iteration": ("vi", 200, SLOW_EXACT, ["--exact", "--value-maps", "goto_B"]),
+    "q-learning": ("q", 5, None, ["--iterations", "1000000000", "--value-maps", "goto_B"]),
+    "joint value iteration": ("vi", 20, None, ["--joint", "--exact"]),
+    "joint q-learning": ("q", 20, None, ["--joint", "--iterations", "100000000"]),
+}
+
+
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+@pytest.mark.parametrize("kernel", list(KERNELS))
+def test_a_signal_in_a_kernel_stops_the_run_cleanly(kernel, stop, tmp_path):
+    which, size, config, flags = KERNELS[kernel]
+    layout = tmp_path / "layout.txt"
+    layout.write_text(open_layout(size) if size > 5 else TINY_5X5)
+    out = tmp_path / "maps"
+    marker = tmp_path / "in-kernel"
+    args = ["train", "--layout", str(layout), "--out", str(out), *flags]
+    if config is not None:
+        (tmp_path / "training.toml").write_text(config)
+        args += ["--config", str(tmp_path / "training.toml")]
+    process = subprocess.Popen(
+        [sys.executable, "-c", RUNNER, str(marker), which, *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "COLUMNS": "200"},
+    )
+    try:
+        deadline = time.monotonic() + START_SECONDS
+        while not marker.exists():
+            assert process.poll() is None, process.communicate()
+            assert time.monotonic() < deadline, "the run never reached its kernel"
+            time.sleep(0.02)
+        time.sleep(0.3)  # well into the kernel's calls
+        assert process.poll() is None
+        sent = time.monotonic()
+        process.send_signal(stop)
+        _, stderr = process.communicate(timeout=STOP_SECONDS)
+        stopped = time.monotonic() - sent
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert process.returncode == 128 + stop
+    assert stderr == "attentional: interrupted\n"
+    assert stopped < STOP_SECONDS
+    # Nothing written, not even in part: only the folder's lock file is there.
+    assert sorted(path.name for path in out.iterdir()) == [".attentional.lock"]
