@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import os
+import signal
 from pathlib import Path
 
 import numpy as np
 import pytest
+from matplotlib.animation import PillowWriter
 from PIL import Image
 
 from attentional.cli import main
@@ -81,3 +84,27 @@ def test_mp4_where_ffmpeg_exists(tmp_path: Path, trace):
     path = tmp_path / "run.mp4"
     assert write_animation(trace, path, stride=STEPS // 3) == 3
     assert path.read_bytes()[4:8] == b"ftyp"
+
+
+@pytest.mark.parametrize("frames_before", [0, 2])
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_a_signal_while_writing_a_gif_leaves_no_file(
+    frames_before, stop, tmp_path: Path, trace, capsys, monkeypatch
+):
+    grab = PillowWriter.grab_frame
+    grabbed = []
+
+    def signalled_grab(writer, **kwargs):
+        if len(grabbed) == frames_before:
+            os.kill(os.getpid(), stop)  # the CLI's handler raises at the next line
+        grabbed.append(True)
+        grab(writer, **kwargs)
+
+    monkeypatch.setattr(PillowWriter, "grab_frame", signalled_grab)
+    np.savez_compressed(tmp_path / "trace.npz", **trace)
+    capsys.readouterr()
+    status = main(["replay", str(tmp_path / "trace.npz"), "--gif", str(tmp_path / "r.gif")])
+    assert status == 128 + stop
+    assert capsys.readouterr().err == "attentional: interrupted\n"
+    assert len(grabbed) == frames_before  # stopped at once, not after every frame
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["trace.npz"]  # no temporary

@@ -282,13 +282,37 @@ def write_animation(
     else:
         writer = animation.PillowWriter(fps=fps)
     try:
-        with (
-            atomic_path(path, suffix=path.suffix or ".gif") as tmp,
-            writer.saving(figure, str(tmp), dpi=_DPI),
-        ):
-            for step in shown:
-                update(int(step))
-                writer.grab_frame()
+        with atomic_path(path, suffix=path.suffix or ".gif") as tmp:
+            _write_frames(writer, figure, tmp, shown, update)
     finally:
         plt.close(figure)
     return len(shown)
+
+
+def _write_frames(writer: Any, figure: Any, tmp: Path, shown: np.ndarray, update: Any) -> None:
+    """Draw each step of ``shown`` into ``writer``'s file ``tmp``; finish it only when all are in.
+
+    Not matplotlib's ``writer.saving``: on an exception (Ctrl-C, SIGTERM) that
+    finishes the file anyway, which with no frame yet raises its own
+    ``IndexError`` over the interruption, and with some encodes them all
+    before the interruption is seen. Here an unfinished writer is dropped, its
+    ffmpeg ended; :func:`~attentional.io.atomic_path` then removes the file.
+    """
+    from matplotlib import rc_context
+
+    writer.setup(figure, str(tmp), dpi=_DPI)
+    is_complete = False
+    try:
+        with rc_context({"savefig.bbox": None}):  # as writer.saving draws: fixed frame sizes
+            for step in shown:
+                update(int(step))
+                writer.grab_frame()
+        is_complete = True
+    finally:
+        if is_complete:
+            writer.finish()
+        else:
+            process = getattr(writer, "_proc", None)  # the ffmpeg of matplotlib's MovieWriter
+            if process is not None:
+                process.kill()
+                process.communicate()
