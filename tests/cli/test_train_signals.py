@@ -18,6 +18,7 @@ import time
 
 import pytest
 
+from attentional.learning.files import load_value_map
 from tests.cli.conftest import TINY_5X5
 
 STOP_SECONDS = 3.0
@@ -55,11 +56,12 @@ def open_layout(size: int) -> str:
     return "\n".join(rows) + "\n"
 
 
-# gamma 0.999 makes the exact goto map of a 200 x 200 layout take about 30,000 sweeps.
+# Three exact goto maps of a 200 x 200 layout, each solved twice (the map, its judge's
+# reference): seconds of value iteration, a few hundred sweeps each.
 SLOW_EXACT = "gamma = 0.999\nvi_tolerance = 1e-12\n"
 
 KERNELS = {
-    "value iteration": ("vi", 200, SLOW_EXACT, ["--exact", "--value-maps", "goto_B"]),
+    "value iteration": ("vi", 200, SLOW_EXACT, ["--exact", "--value-maps", "goto_A,goto_B,goto_C"]),
     "q-learning": ("q", 5, None, ["--iterations", "1000000000", "--value-maps", "goto_B"]),
     "joint value iteration": ("vi", 20, None, ["--joint", "--exact"]),
     "joint q-learning": ("q", 20, None, ["--joint", "--iterations", "100000000"]),
@@ -104,5 +106,11 @@ def test_a_signal_in_a_kernel_stops_the_run_cleanly(kernel, stop, tmp_path):
     assert process.returncode == 128 + stop
     assert stderr == "attentional: interrupted\n"
     assert stopped < STOP_SECONDS
-    # Nothing written, not even in part: only the folder's lock file is there.
-    assert sorted(path.name for path in out.iterdir()) == [".attentional.lock"]
+    # Nothing in part: beside the folder's lock, only whole pairs of maps finished before.
+    names = {path.name for path in out.iterdir()} - {".attentional.lock", "quality.json"}
+    stems = {name.removesuffix(".npz") for name in names if name.endswith(".npz")}
+    assert names == {f"{stem}{suffix}" for stem in stems for suffix in (".npz", ".json")}
+    for stem in stems:
+        load_value_map(out / f"{stem}.npz")
+    if kernel != "value iteration":  # one kernel run: nothing finished
+        assert not names
