@@ -28,8 +28,12 @@ START_SECONDS = 120.0
 
 RUNNER = textwrap.dedent(
     """
+    import signal
     import sys
     from pathlib import Path
+
+    # As started from a terminal, even under a runner that ignores SIGINT (a background job).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     from attentional.learning import qlearning, value_iteration
     from attentional.cli import main

@@ -101,9 +101,14 @@ def test_a_signal_while_writing_a_gif_leaves_no_file(
         grab(writer, **kwargs)
 
     monkeypatch.setattr(PillowWriter, "grab_frame", signalled_grab)
+    # As started from a terminal, even under a runner that ignores SIGINT (a background job).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     np.savez_compressed(tmp_path / "trace.npz", **trace)
     capsys.readouterr()
-    status = main(["replay", str(tmp_path / "trace.npz"), "--gif", str(tmp_path / "r.gif")])
+    try:
+        status = main(["replay", str(tmp_path / "trace.npz"), "--gif", str(tmp_path / "r.gif")])
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert status == 128 + stop
     assert capsys.readouterr().err == "attentional: interrupted\n"
     assert len(grabbed) == frames_before  # stopped at once, not after every frame
