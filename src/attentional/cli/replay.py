@@ -82,10 +82,14 @@ def replay(
     for out in (gif, mp4):
         if out is None:
             continue
+        from attentional.engine.progress import frames_progress
         from attentional.viz.animation import write_animation
 
         began = time.perf_counter()
-        frames = write_animation(arrays, out, fps=fps, stride=stride, start=start, stop=stop)
+        with frames_progress(out.suffix.lstrip(".") or "gif") as on_frame:
+            frames = write_animation(
+                arrays, out, fps=fps, stride=stride, start=start, stop=stop, on_frame=on_frame
+            )
         console.print(
             f"wrote {out} ({frames} frames, {out.stat().st_size / 1e6:.2f} MB, "
             f"{time.perf_counter() - began:.1f} s)"

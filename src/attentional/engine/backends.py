@@ -32,7 +32,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
-from attentional.engine.jobs import IN_FLIGHT_PER_WORKER, Done, Job
+from attentional.engine.jobs import IN_FLIGHT_PER_WORKER, Done, Job, SetWatch
 from attentional.engine.provenance import checksum
 from attentional.engine.tasks import (
     FlatValueMaps,
@@ -75,9 +75,11 @@ class LocalBackend:
         uses: dict[str, int],
         out: Path,
         keep: frozenset[str] = frozenset(),
+        watch: SetWatch | None = None,
     ) -> Done:
         """Each job in a worker; its value maps made first if no worker made them yet."""
         state = _Sets(out, uses, keep)
+        told = watch if watch is not None else _Unwatched()
         workers = min(self.workers, sum(uses.values()))  # no process without a job to run
         if workers <= 1:  # in this process: the sets stay in memory, no file
             held: dict[str, tuple[FlatValueMaps, str]] = {}
@@ -87,7 +89,9 @@ class LocalBackend:
                     if spec.key in state.made:  # left by an interrupted run of a pool
                         held[spec.key] = load_set(state.path(spec))
                     else:
+                        told.making(spec.key)
                         made = spec.make()
+                        told.made(spec.key)
                         held[spec.key] = made, checksum(made)
                         if spec.key in keep:
                             # For the caller to read back; without room it makes them again.
@@ -99,7 +103,7 @@ class LocalBackend:
                     del held[spec.key]
             return
         scheduler = _Scheduler(
-            state, jobs, workers * IN_FLIGHT_PER_WORKER, workers * PARKED_PER_WORKER
+            state, jobs, workers * IN_FLIGHT_PER_WORKER, workers * PARKED_PER_WORKER, told
         )
         restarts = 0
         while True:
@@ -123,6 +127,16 @@ class LocalBackend:
 def _simulate(out: Path, job: Job) -> dict[str, Any]:
     key = job.value_maps.key
     return simulate_from_file(job.config, job.level, job.task, key, set_path(out, key))
+
+
+class _Unwatched:
+    """A watch that is told nothing."""
+
+    def making(self, key: str) -> None:
+        """Nothing."""
+
+    def made(self, key: str) -> None:
+        """Nothing."""
 
 
 class _Sets:
@@ -153,8 +167,11 @@ class _Scheduler:
     Survives a broken pool: what was in flight is submitted again to the next pool.
     """
 
-    def __init__(self, sets: _Sets, jobs: Iterator[Job], window: int, parking: int) -> None:
+    def __init__(
+        self, sets: _Sets, jobs: Iterator[Job], window: int, parking: int, watch: SetWatch
+    ) -> None:
         self.sets = sets
+        self.watch = watch
         self.jobs = jobs
         self.window = window
         self.parking = parking
@@ -169,6 +186,7 @@ class _Scheduler:
             kind, item = call
             future: Future[Any]
             if kind == "set":
+                self.watch.making(item.key)
                 future = pool.submit(make_set_file, item, self.sets.path(item))
             else:
                 future = pool.submit(_simulate, self.sets.out, item)
@@ -193,6 +211,7 @@ class _Scheduler:
                     if kind == "set":
                         self.making.discard(item.key)
                         self.sets.made.add(item.key)
+                        self.watch.made(item.key)
                         for job in self.parked.pop(item.key, []):
                             submit(("sim", job))
                     else:

@@ -31,7 +31,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import Any
+from typing import Any, Protocol
 
 from attentional.engine.lock import LOCK_FILE, FolderInUse, FolderLock
 from attentional.errors import InputError
@@ -60,6 +60,18 @@ MAX_MANIFEST_BYTES = 16 << 20
 _RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+(-\d+)?\.json)\..+")
 
 
+class Display(Protocol):
+    """A run's progress display, held by its folder (:class:`~.progress.RunProgress`)."""
+
+    def files(self) -> contextlib.AbstractContextManager[None]:
+        """Around the files written after the sessions."""
+        ...
+
+    def close(self) -> None:
+        """Stop drawing."""
+        ...
+
+
 class ResultsFolder:
     """A results folder, locked for this run while the ``with`` block lasts.
 
@@ -86,6 +98,7 @@ class ResultsFolder:
         self.outputs = tuple(outputs)
         self._lock = FolderLock(self.path)
         self._manifest: dict[str, Any] = _empty_manifest(kind)
+        self.display: Display | None = None  # the run's progress, closed with the folder
 
     def __enter__(self) -> ResultsFolder:
         self._lock.acquire()
@@ -104,7 +117,12 @@ class ResultsFolder:
         error: BaseException | None,
         traceback: TracebackType | None,
     ) -> None:
-        self._lock.release()
+        try:
+            if self.display is not None:
+                self.display.close()
+                self.display = None
+        finally:
+            self._lock.release()
 
     @property
     def settings(self) -> dict[str, Any] | None:
@@ -297,7 +315,8 @@ def final_writes(
     """
     out = folder.path
     written = FinalWrites()
-    with folder.writing(name for name in outputs if name != RECORDS):
+    shown = folder.display.files() if folder.display is not None else contextlib.nullcontext()
+    with shown, folder.writing(name for name in outputs if name != RECORDS):
         try:
             (out / "summary.json").unlink(missing_ok=True)
         except OSError as error:

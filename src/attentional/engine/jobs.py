@@ -40,6 +40,18 @@ Done = Iterator[tuple[Job, dict[str, Any]]]
 """Each job with its record, as it finishes (in any order)."""
 
 
+class SetWatch(Protocol):
+    """Told when a backend starts and finishes making a set of value maps (for the display)."""
+
+    def making(self, key: str) -> None:
+        """The set ``key`` is being made."""
+        ...
+
+    def made(self, key: str) -> None:
+        """The set ``key`` is made (told also of sets it was not told were being made)."""
+        ...
+
+
 class Backend(Protocol):
     """What the sweep engine runs its jobs on."""
 
@@ -49,11 +61,13 @@ class Backend(Protocol):
         uses: dict[str, int],
         out: Path,
         keep: frozenset[str] = frozenset(),
+        watch: SetWatch | None = None,
     ) -> Done:
         """Run the jobs; ``uses``: how many of them use each set (to let it go after).
 
         ``keep``: sets to leave in ``OUT/value_maps/`` after their last use, for the
         caller to read (a backend that keeps its sets elsewhere may ignore it).
+        ``watch``: told of the sets being made, if given.
         """
         ...
 

@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from attentional.engine.jobs import IN_FLIGHT_PER_WORKER, Done, Job
+from attentional.engine.jobs import IN_FLIGHT_PER_WORKER, Done, Job, SetWatch
 from attentional.engine.ray_auth import (
     check_version,
     cluster_token,
@@ -94,11 +94,13 @@ class RayBackend:
         uses: dict[str, int],
         out: Path,
         keep: frozenset[str] = frozenset(),
+        watch: SetWatch | None = None,
     ) -> Done:
         """One task per job (and per set), ``IN_FLIGHT_PER_WORKER`` per CPU at a time.
 
         The sets stay in the object store: ``keep`` is not needed (the caller makes
-        what it did not find in ``OUT/value_maps/``).
+        what it did not find in ``OUT/value_maps/``). ``watch`` is told a set is made
+        when the first simulation that uses it is back.
         """
         window = self._cpus * IN_FLIGHT_PER_WORKER
         left = dict(uses)
@@ -121,6 +123,8 @@ class RayBackend:
                     if path.is_file():  # made before (by the caller, or a local run)
                         sets[spec.key] = self._ray.put(load_set(path)[0])
                     else:
+                        if watch is not None:
+                            watch.making(spec.key)
                         sets[spec.key] = self._make.remote(given, spec)
                 ref = self._simulate.remote(
                     given, job.config, job.level, job.task, spec.key, sets[spec.key]
@@ -133,6 +137,8 @@ class RayBackend:
                 job = pending.pop(ref)
                 yield job, self._get(ref)
                 key = job.value_maps.key
+                if watch is not None:
+                    watch.made(key)
                 left[key] -= 1
                 if left[key] == 0:
                     del sets[key]  # the object store may let it go

@@ -54,7 +54,7 @@ class EngineRun:
         """Every session of ``sweep`` recorded in the held ``folder``, run now if not there.
 
         Args:
-            kind: The experiment, for ``provenance.json``.
+            kind: The experiment, for ``provenance.json`` and its progress rows.
             config: Its configuration.
             sweep: Its fixed grid.
             folder: Its results folder, held.
@@ -79,6 +79,7 @@ class EngineRun:
             started,
             keep=keep,
             made=made,
+            kind=kind,
         )
 
 

@@ -28,11 +28,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import LEVEL, GridPoint, SimulationTask, Sweep
 from attentional.engine.jobs import Backend, Job
+from attentional.engine.progress import RunProgress
 from attentional.engine.provenance import (
     PROVENANCE,
     Invocation,
@@ -155,6 +154,7 @@ def run_records(
     started: Callable[[], None] | None = None,
     keep: Callable[[SimulationTask], bool] | None = None,
     made: dict[str, FlatValueMaps] | None = None,
+    kind: str = KIND,
 ) -> SweepResult:
     """Steps 1 to 4 on a folder this run holds: every record there, checked, or run now.
 
@@ -175,6 +175,9 @@ def run_records(
         made: Sets of value maps the caller has made already, by key
             (:meth:`ValueMapSets.of`): handed to the simulations that use them, not
             made again (read after ``started``, which may add to it).
+        kind: The run's name on its progress rows (:mod:`.progress`), which the
+            folder closes when it is let go (after the files written with
+            :func:`~.folder.final_writes`).
 
     Returns:
         Its ``summary`` is ``{}`` when every record is there, None if some are not.
@@ -191,10 +194,16 @@ def run_records(
     if limit is not None:
         todo = todo[:limit]
     kept = [task for task in sweep.tasks() if keep(task)] if keep is not None else []
+    shown = folder.display
+    if not isinstance(shown, RunProgress):
+        shown = RunProgress(kind, show_progress)
+        folder.display = shown
     count = 0
     if todo:
         given = made or {}
-        count = _run(sweep, out, backend, todo, prints, show_progress, len(done), kept, given)
+        count = _run(sweep, out, backend, todo, prints, shown, len(done), kept, given)
+    else:
+        shown.sessions(sweep.size, len(done))
     finished = len(done) + len(todo) == sweep.size
     return SweepResult(finished, len(todo), len(done), count)
 
@@ -252,7 +261,7 @@ def _run(
     backend: Callable[[], Backend],
     todo: list[SimulationTask],
     prints: dict[int, str],
-    show_progress: bool,
+    progress: RunProgress,
     already: int,
     kept: list[SimulationTask],
     made: dict[str, FlatValueMaps],
@@ -271,21 +280,14 @@ def _run(
         Job(at_seed(points[t.point].config, t.seed), points[t.point].level, t, sets.of(t))
         for t in todo
     )
-    progress = Progress(
-        TextColumn(KIND),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        disable=not show_progress,
-    )
+    progress.value_maps(sum(1 for key in uses if not set_path(out, key).is_file()))
+    progress.sessions(sweep.size, already)
     opened = backend()
     try:
-        with progress:
-            bar = progress.add_task(KIND, total=sweep.size, completed=already)
-            for job, record in opened.run(jobs, dict(uses), out, keep):
-                record = {"fingerprint": prints[job.task.point], **record}
-                write_json_atomic(record_path(out, job.task.point, job.task.simulation), record)
-                progress.advance(bar)
+        for job, record in opened.run(jobs, dict(uses), out, keep, progress):
+            record = {"fingerprint": prints[job.task.point], **record}
+            write_json_atomic(record_path(out, job.task.point, job.task.simulation), record)
+            progress.session_done()
     except RunFailed as error:
         raise RunFailed(f"{out}: {error}") from None
     finally:

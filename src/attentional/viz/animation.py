@@ -10,6 +10,7 @@ The frames are drawn from the trace's arrays (version 2, SPEC 3.6), one every
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -140,6 +141,7 @@ def write_animation(
     start: int = 0,
     stop: int | None = None,
     cell_px: int | None = None,
+    on_frame: Callable[[int, int], None] | None = None,
 ) -> int:
     """Write the animation of ``trace`` to ``path``: a GIF, or an MP4 when it ends in ``.mp4``.
 
@@ -151,6 +153,7 @@ def write_animation(
         start: The first step shown.
         stop: The step before which the frames end (default: the last).
         cell_px: Pixels per cell side (default: about 480 pixels across the layout).
+        on_frame: Called with ``(frames written, frames in all)`` after each frame (a display).
 
     Returns:
         The number of frames written.
@@ -283,13 +286,20 @@ def write_animation(
         writer = animation.PillowWriter(fps=fps)
     try:
         with atomic_path(path, suffix=path.suffix or ".gif") as tmp:
-            _write_frames(writer, figure, tmp, shown, update)
+            _write_frames(writer, figure, tmp, shown, update, on_frame)
     finally:
         plt.close(figure)
     return len(shown)
 
 
-def _write_frames(writer: Any, figure: Any, tmp: Path, shown: np.ndarray, update: Any) -> None:
+def _write_frames(
+    writer: Any,
+    figure: Any,
+    tmp: Path,
+    shown: np.ndarray,
+    update: Any,
+    on_frame: Callable[[int, int], None] | None = None,
+) -> None:
     """Draw each step of ``shown`` into ``writer``'s file ``tmp``; finish it only when all are in.
 
     Not matplotlib's ``writer.saving``: on an exception (Ctrl-C, SIGTERM) that
@@ -304,9 +314,11 @@ def _write_frames(writer: Any, figure: Any, tmp: Path, shown: np.ndarray, update
     is_complete = False
     try:
         with rc_context({"savefig.bbox": None}):  # as writer.saving draws: fixed frame sizes
-            for step in shown:
+            for done, step in enumerate(shown, start=1):
                 update(int(step))
                 writer.grab_frame()
+                if on_frame is not None:
+                    on_frame(done, len(shown))
         is_complete = True
     finally:
         if is_complete:
