@@ -7,6 +7,7 @@ always has recharge cycles, so the ratios are numbers), on the sweep engine.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import shutil
 from importlib import resources
@@ -15,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from rich.console import Console
 
 from attentional.agent.tree import load_tree
 from attentional.cli import main
@@ -27,6 +29,7 @@ from attentional.experiments.ablations import (
     VARIANTS,
     ablations_sweep,
     not_run,
+    print_ablations,
     run_ablations,
 )
 from attentional.learning.training import exact_value_maps
@@ -38,7 +41,8 @@ from attentional.sessions.simulation import (
     session_tree,
     trained_value_maps,
 )
-from attentional.summaries.ablations import NOT_RUN
+from attentional.summaries.ablations import NOT_RUN, AblationsSummary
+from attentional.summaries.files import read_summary
 from tests.experiments.conftest import SharedRuns, experiment_cli
 from tests.hostile import refused
 
@@ -383,3 +387,14 @@ def test_a_bad_backend_is_one_line(
     out = tmp_path / "out"
     assert refused(["experiment", "ablations", "--out", str(out), *flags], capsys) == message
     assert not out.exists()
+
+
+@pytest.mark.parametrize("width", [80, 200])
+def test_the_console_table_fits_100_columns(two_workers: Path, width: int) -> None:
+    summary = read_summary(two_workers / "summary.json", AblationsSummary)
+    out = io.StringIO()
+    print_ablations(summary, _config(), Console(file=out, width=width))
+    text = out.getvalue()
+    tables = [line for line in text.splitlines() if line[:1] in "┏┃┡│└"]
+    assert tables and max(len(line) for line in tables) <= 100  # notes wrap at the console's width
+    assert "handovers/rech." in text and "steps" in text and "switching" in text

@@ -10,6 +10,7 @@ simulation.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import shutil
 from pathlib import Path
@@ -17,6 +18,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from rich.console import Console
 
 from attentional.arbitration import RULES
 from attentional.baselines.policy import save_policy
@@ -27,6 +29,8 @@ from attentional.errors import InputError
 from attentional.experiments.compare import (
     compare_cases,
     compare_sweep,
+    print_compare,
+    read_compare,
     resolved_rules,
     run_compare,
     skipped_studies,
@@ -506,3 +510,17 @@ def test_a_case_sweep_runs_fewer_simulations_where_a_case_says_so() -> None:
     }
     assert sweep.size == 14
     assert [(t.point, t.simulation) for t in sweep.tasks()][-2:] == [(4, 0), (4, 1)]
+
+
+@pytest.mark.parametrize("width", [80, 200])
+def test_the_console_tables_fit_100_columns_and_compare_md_has_them_whole(
+    compare_one: Path, width: int
+) -> None:
+    config = load_config(compare_one / "config.toml")
+    out = io.StringIO()
+    print_compare(read_compare(compare_one), config, Console(file=out, width=width))
+    text = out.getvalue()
+    tables = [line for line in text.splitlines() if line[:1] in "┏┃┡│└"]
+    assert tables and max(len(line) for line in tables) <= 100  # notes wrap at the console's width
+    assert "part 2 of 2" in text and "us/step" in text and "steps" in text
+    assert "MObj coll./1000 steps" in (compare_one / "compare.md").read_text("utf-8")

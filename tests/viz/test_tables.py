@@ -7,7 +7,7 @@ import io
 from rich.console import Console
 from rich.table import Table
 
-from attentional.viz.tables import print_table
+from attentional.viz.tables import MAX_WIDTH, Column, print_rows, print_table
 
 
 def _table() -> Table:
@@ -35,3 +35,29 @@ def test_a_table_that_fits_is_printed_as_rich_prints_it() -> None:
     Console(file=plain, width=120).print(_table())
     print_table(Console(file=ours, width=120), _table())
     assert ours.getvalue() == plain.getvalue()
+
+
+def _wide() -> tuple[list[Column], list[list[str]]]:
+    columns = [Column("rule"), *(Column(f"a measure of {n}") for n in range(8))]
+    rows = [["paper", *(f"{n}.00" for n in range(8))], ["threshold", *("-" for _ in range(8))]]
+    return columns, rows
+
+
+def test_a_wide_table_is_printed_in_parts_that_fit_each_naming_its_rows() -> None:
+    columns, rows = _wide()
+    out = io.StringIO()
+    print_rows(Console(file=out, width=200), "rules", columns, rows, keys=1)
+    text = out.getvalue()
+    assert max(len(line) for line in text.splitlines()) <= MAX_WIDTH
+    assert "rules, part 1 of 2" in text and "rules, part 2 of 2" in text
+    assert text.count("threshold") == 2  # each part names the rows
+    for column in columns:
+        assert text.count(column.heading) >= 1
+    assert all(f"{n}.00" in text for n in range(8))
+
+
+def test_a_table_that_fits_is_one_table() -> None:
+    columns, rows = _wide()
+    out = io.StringIO()
+    print_rows(Console(file=out, width=80), "rules", columns[:3], rows, keys=1)
+    assert "part" not in out.getvalue() and out.getvalue().count("threshold") == 1

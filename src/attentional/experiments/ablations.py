@@ -30,7 +30,6 @@ from typing import Any
 
 import numpy as np
 from rich.console import Console
-from rich.table import Table
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import LEVEL, Sweep, sweep_of_cases
@@ -49,7 +48,7 @@ from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.sessions.simulation import check_inputs, session_tree
 from attentional.summaries.ablations import AblationRow, AblationsSummary
 from attentional.summaries.files import read_summary
-from attentional.viz.tables import level_text, number, print_table
+from attentional.viz.tables import Column, level_text, number, print_rows
 
 BOOTSTRAP_STREAM = 45
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -345,9 +344,11 @@ def run_ablations(
 
 
 def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console: Console) -> None:
-    """The console's table of the ablations: one change from the default a row."""
-    console = Console(width=max(140, console.width), file=console.file)
-    table = Table(title=f"Ablations: {summary.simulations} simulations")
+    """The console's table of the ablations: one change from the default a row.
+
+    It fits :data:`~attentional.viz.tables.MAX_WIDTH` columns, in two parts
+    when it must (``ablations.md`` has it whole).
+    """
     headers = {
         "variant": "variant",
         "level": "level",
@@ -362,8 +363,11 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
         "touches_minus": "Obj-",
         "steps": "steps",
     }
-    for key in headers:
-        table.add_column(headers[key], justify="left" if key == "variant" else "right")
+    columns = [
+        Column(heading, justify="left" if key == "variant" else "right")
+        for key, heading in headers.items()
+    ]
+    rows = []
     for row in summary.ablations:
         values = row.model_dump(include=set(headers))
         cells = []
@@ -377,8 +381,9 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
                 cells.append(number(value, 0))
             else:
                 cells.append(number(value, 3 if key == "ratio" else 2))
-        table.add_row(*cells)
-    print_table(console, table)
+        rows.append(cells)
+    title = f"Ablations: {summary.simulations} simulations"
+    print_rows(console, title, columns, rows, keys=2)
     skipped = {row.variant: row.not_run for row in summary.ablations if row.not_run is not None}
     for variant, why in skipped.items():
         console.print(f"variant {variant} not run: {why}")

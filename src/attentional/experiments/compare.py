@@ -51,7 +51,6 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
-from rich.table import Table
 
 from attentional.arbitration import RULES, check_rule
 from attentional.baselines.policy import load_policy
@@ -97,7 +96,7 @@ from attentional.sessions.simulation import (
 )
 from attentional.summaries.compare import CompareResults, CompareSummary
 from attentional.summaries.files import read_summary
-from attentional.viz.tables import number, print_table
+from attentional.viz.tables import Column, number, print_rows
 
 __all__ = [
     "OUTPUTS",
@@ -328,16 +327,18 @@ def _compare_folder(
 
 
 def print_compare(results: CompareResults, config: ExperimentConfig, console: Console) -> None:
-    """The console's tables of a comparison: one per study, the default's with its timing."""
-    console = Console(width=max(140, console.width), file=console.file)
+    """The console's tables of a comparison: one per study, the default's with its timing.
+
+    Each fits :data:`~attentional.viz.tables.MAX_WIDTH` columns, in two parts
+    when it must (``compare.md`` has the whole of each).
+    """
     summary = results.summary
     timing = {row.rule: row for row in results.timing}
     for study, entry in summary.studies.items():
-        table = Table(title=f"{entry.title} ({entry.simulations} simulations)")
-        for heading in ("rule", "maps", *(label for _, label in COLUMNS)):
-            table.add_column(heading, justify="right")
+        headings = ["rule", "maps", *(label for _, label in COLUMNS)]
         if study == "default":
-            table.add_column("us/step", justify="right")
+            headings.append("us/step")
+        rows = []
         for rule, levels in entry.rules.items():
             for level, measures in levels.items():
                 cells = [
@@ -346,8 +347,9 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
                 if study == "default":
                     row = timing.get(rule)
                     cells.append(number(row.us_per_decision, 0) if row else "-")
-                table.add_row(rule, level_label(level), *cells)
-        print_table(console, table)
+                rows.append([rule, level_label(level), *cells])
+        title = f"{entry.title} ({entry.simulations} simulations)"
+        print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
     for study, why in summary.skipped.items():
         console.print(f"study {study} skipped: {why}")
     for study, entry in summary.studies.items():
