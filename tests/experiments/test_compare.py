@@ -524,3 +524,16 @@ def test_the_console_tables_fit_100_columns_and_compare_md_has_them_whole(
     assert tables and max(len(line) for line in tables) <= 100  # notes wrap at the console's width
     assert "part 2 of 2" in text and "us/step" in text and "steps" in text
     assert "MObj coll./1000 steps" in (compare_one / "compare.md").read_text("utf-8")
+
+
+def test_the_joint_row_says_the_updates_its_own_table_is_trained_for(compare_one: Path) -> None:
+    # 7 maps of 4K each: the joint table's 28K updates, not the separate maps' 4K.
+    summary = read_summary(compare_one / "summary.json", CompareSummary)
+    assert summary.joint_updates == {"4000": 28_000}
+    rows = [line.split(" | ")[:2] for line in markdown(summary).splitlines()]
+    assert ["| joint", "28K"] in rows and ["| attention", "4K"] in rows
+    assert ["| joint", "exact"] in rows
+    out = io.StringIO()
+    config = load_config(compare_one / "config.toml")
+    print_compare(read_compare(compare_one), config, Console(file=out, width=100))
+    assert "│     joint │   28K │" in out.getvalue()

@@ -78,7 +78,7 @@ from attentional.experiments.compare_plan import (
 from attentional.experiments.compare_report import (
     COLUMNS,
     digits_of,
-    level_label,
+    maps_label,
     summarise,
     write_report,
     write_timing,
@@ -347,7 +347,7 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
                 if study == "default":
                     row = timing.get(rule)
                     cells.append(number(row.us_per_decision, 0) if row else "-")
-                rows.append([rule, level_label(level), *cells])
+                rows.append([rule, maps_label(summary, rule, level), *cells])
         title = f"{entry.title} ({entry.simulations} simulations)"
         print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
     for study, why in summary.skipped.items():

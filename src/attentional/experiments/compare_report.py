@@ -30,7 +30,7 @@ from attentional.experiments.compare_plan import (
 )
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
-from attentional.learning.joint import JOINT
+from attentional.learning.joint import JOINT, separate_budget
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import (
     bootstrap_interval,
@@ -45,6 +45,7 @@ from attentional.summaries.compare import (
     RuleMeasures,
     Study,
 )
+from attentional.world.layout import load_layout
 
 STUDY_TITLES = {
     "default": "default simulations",
@@ -153,12 +154,23 @@ def summarise(
             rules=_measures(config, records[study], study),
             skipped_rules=skipped_rules(config, study),
         )
+    rules = compared_rules(config)
     return CompareSummary(
         layout=config.experiment.layout,
-        rules=compared_rules(config),
+        rules=rules,
         studies=studies,
         skipped=skipped,
+        joint_updates=_joint_updates(config, studies) if JOINT in rules else {},
     )
+
+
+def _joint_updates(config: ExperimentConfig, studies: dict[str, Study]) -> dict[str, int]:
+    """``{level: updates}`` of the joint table at the learned levels of the studies."""
+    learned = {level for entry in studies.values() for level in entry.levels if level.isdigit()}
+    if not learned:
+        return {}
+    layout = load_layout(config.experiment.layout)  # the learned levels are the default study's
+    return {level: separate_budget(layout, int(level)) for level in sorted(learned, key=int)}
 
 
 def _measures(
@@ -274,6 +286,13 @@ def level_label(level: str) -> str:
     return f"{count // 1000}K" if count < 1_000_000 else f"{count / 1e6:g}M"
 
 
+def maps_label(summary: CompareSummary, rule: str, level: str) -> str:
+    """A row's ``maps`` cell: its level, or for ``joint`` its own table's updates (``11M``)."""
+    if rule == JOINT and level in summary.joint_updates:
+        return level_label(str(summary.joint_updates[level]))
+    return level_label(level)
+
+
 def markdown(summary: CompareSummary) -> str:
     """The comparison as Markdown: one table per study, 95% intervals in brackets."""
     lines = [f"# Arbitration rules compared (layout {summary.layout} unless said)", ""]
@@ -291,7 +310,8 @@ def markdown(summary: CompareSummary) -> str:
                 measures = entry.rules[rule][level]
                 cells = [cell_text(measures.estimate(name), name) for name, _ in COLUMNS]
                 cells[-2] += f" n={measures.with_recharge_cycle}"
-                lines.append("| " + " | ".join([rule, level_label(level), *cells]) + " |")
+                label = maps_label(summary, rule, level)
+                lines.append("| " + " | ".join([rule, label, *cells]) + " |")
         lines.append("")
     for study, why in summary.skipped.items():
         lines.append(f"Study {study} skipped: {why}.")
@@ -304,9 +324,9 @@ def markdown(summary: CompareSummary) -> str:
     ]
     if JOINT in summary.rules:
         lines += [
-            "joint at a learned level: its one table trained for the separate maps' total"
-            " number of updates (the level times the number of value maps); exact: its"
-            " exact table.",
+            "joint at a learned level: its maps column gives the updates of its one table,"
+            " the separate maps' total number of updates (the level times the number of"
+            " value maps); exact: its exact table.",
             "",
         ]
     return "\n".join(lines)

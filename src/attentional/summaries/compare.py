@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import ClassVar
 
+from pydantic import Field
+
 from attentional.summaries.files import SummaryModel
 
 
@@ -87,6 +89,9 @@ class CompareSummary(SummaryModel):
         rules: The rules compared, in table order.
         studies: The studies that ran, by name.
         skipped: The studies switched off, with why.
+        joint_updates: ``{level: updates}``: the updates the joint table is trained for
+            at each learned level of the separate maps (their total: the level times
+            their number); empty without the joint rule.
     """
 
     KIND: ClassVar[str] = "compare"
@@ -95,6 +100,7 @@ class CompareSummary(SummaryModel):
     rules: tuple[str, ...]
     studies: dict[str, Study]
     skipped: dict[str, str]
+    joint_updates: dict[str, int] = Field(default_factory=dict)
 
 
 class DecisionTiming(SummaryModel):
