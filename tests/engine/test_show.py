@@ -77,7 +77,7 @@ def test_fig3_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
         f"attentional experiment fig3 --out {out} --set world.max_steps=200"
         " --simulations 1 --iterations 400"
     )
-    assert "Fig. 3: 1 simulations on fig2" in lines[lines.index(f"rerun: {_rerun(lines)}") + 1]
+    assert "Fig. 3: 1 simulation on fig2" in lines[lines.index(f"rerun: {_rerun(lines)}") + 1]
 
 
 def test_simulate_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -106,6 +106,16 @@ def test_collisions_stand_in_two_aligned_panels(figures):
     assert [t.get_text() for t in bottom.texts] == ["100%", "33%"]
 
 
+def test_the_titles_of_one_simulation_say_simulation(figures):
+    summary = Fig3Summary.model_construct(  # only what the picture reads
+        simulations=1,
+        collisions_per_1000_steps={"5000": 2.5, "exact": 0.4},
+        collision_probability={"5000": 1.0, "exact": 0.0},
+    )
+    plots.collisions(summary, Path("unused.png"))
+    assert figures[0].axes[0].get_title() == "Collisions with moving objects (1 simulation)"
+
+
 def _fm_entry(experience, error, collisions):
     return ForwardModelEntry(
         experience=experience,

@@ -7,7 +7,7 @@ import io
 from rich.console import Console
 from rich.table import Table
 
-from attentional.viz.tables import MAX_WIDTH, Column, print_rows, print_table
+from attentional.viz.tables import MAX_WIDTH, Column, plural, print_rows, print_table
 
 
 def _table() -> Table:
@@ -61,3 +61,11 @@ def test_a_table_that_fits_is_one_table() -> None:
     out = io.StringIO()
     print_rows(Console(file=out, width=80), "rules", columns[:3], rows, keys=1)
     assert "part" not in out.getvalue() and out.getvalue().count("threshold") == 1
+
+
+def test_a_count_of_one_takes_the_singular() -> None:
+    assert plural(1, "simulation") == "1 simulation"
+    assert plural(0, "simulation") == "0 simulations"
+    assert plural(2, "set") == "2 sets"
+    assert plural(3, "grid point") == "3 grid points"
+    assert plural(2, "mouse", "mice") == "2 mice"

@@ -17,7 +17,7 @@ from attentional.cli.experiment import (
     SetOption,
     WorkersOption,
 )
-from attentional.viz.tables import print_table
+from attentional.viz.tables import plural, print_table
 
 MAX_SHOWN = 40
 """The most grid points printed (all of them are in points.csv)."""
@@ -65,7 +65,8 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
     console = Console(width=max(120, Console().width))
     keys = [key for key in checked.grid_keys() if key != LEVEL]
     table = Table(
-        title=f"Sweep: {summary.points} grid points x {checked.simulations} simulations"
+        title=f"Sweep: {plural(summary.points, 'grid point')}"
+        f" x {plural(checked.simulations, 'simulation')}"
     )
     for heading in (*keys, "level", "full", "deliveries", "depleted", "coll/1k", "steps"):
         table.add_column(heading, justify="right")
@@ -83,8 +84,9 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
     if summary.points > MAX_SHOWN:
         console.print(f"(the first {MAX_SHOWN} points; all of them in points.csv)")
     console.print(
-        f"{result.ran} simulations run, {result.reused} already there, {result.value_map_sets}"
-        f" sets of value maps made; intervals: 95% bootstrap over simulations"
+        f"{plural(result.ran, 'simulation')} run, {result.reused} already there,"
+        f" {plural(result.value_map_sets, 'set')} of value maps made;"
+        " intervals: 95% bootstrap over simulations"
     )
     console.print(f"results in {out}/ ({elapsed:.1f} s)")
 

@@ -48,7 +48,7 @@ from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.sessions.simulation import check_inputs, session_tree
 from attentional.summaries.ablations import AblationRow, AblationsSummary
 from attentional.summaries.files import read_summary
-from attentional.viz.tables import Column, level_text, number, print_rows
+from attentional.viz.tables import Column, level_text, number, plural, print_rows
 
 BOOTSTRAP_STREAM = 45
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -382,7 +382,7 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
             else:
                 cells.append(number(value, 3 if key == "ratio" else 2))
         rows.append(cells)
-    title = f"Ablations: {summary.simulations} simulations"
+    title = f"Ablations: {plural(summary.simulations, 'simulation')}"
     print_rows(console, title, columns, rows, keys=2)
     skipped = {row.variant: row.not_run for row in summary.ablations if row.not_run is not None}
     for variant, why in skipped.items():

@@ -96,7 +96,7 @@ from attentional.sessions.simulation import (
 )
 from attentional.summaries.compare import CompareResults, CompareSummary
 from attentional.summaries.files import read_summary
-from attentional.viz.tables import Column, number, print_rows
+from attentional.viz.tables import Column, number, plural, print_rows
 
 __all__ = [
     "OUTPUTS",
@@ -348,7 +348,7 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
                     row = timing.get(rule)
                     cells.append(number(row.us_per_decision, 0) if row else "-")
                 rows.append([rule, maps_label(summary, rule, level), *cells])
-        title = f"{entry.title} ({entry.simulations} simulations)"
+        title = f"{entry.title} ({plural(entry.simulations, 'simulation')})"
         print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
     for study, why in summary.skipped.items():
         console.print(f"study {study} skipped: {why}")

@@ -51,7 +51,7 @@ from attentional.sessions.simulation import (
 from attentional.sessions.trace import save_trace
 from attentional.summaries.fig3 import Fig3Row, Fig3Summary, SessionOutcomes, Switching
 from attentional.summaries.files import read_summary
-from attentional.viz.tables import level_text, number, print_table
+from attentional.viz.tables import level_text, number, plural, print_table
 
 CSV_COLUMNS = (
     "simulation",
@@ -357,7 +357,9 @@ def _finite(value: float) -> float | None:
 
 def print_fig3(summary: Fig3Summary, config: ExperimentConfig, console: Console) -> None:
     """The console's table of a Fig. 3 summary."""
-    table = Table(title=f"Fig. 3: {summary.simulations} simulations on {summary.layout}")
+    table = Table(
+        title=f"Fig. 3: {plural(summary.simulations, 'simulation')} on {summary.layout}"
+    )
     for column in (
         "level",
         "ratio",

@@ -49,7 +49,7 @@ from attentional.sessions.metrics import bootstrap_pooled_ratio
 from attentional.sessions.simulation import check_inputs
 from attentional.summaries.files import read_summary
 from attentional.summaries.forward_models import ForwardModelEntry, ForwardModelsSummary
-from attentional.viz.tables import number, print_table
+from attentional.viz.tables import number, plural, print_table
 
 BOOTSTRAP_STREAM = 44
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -258,8 +258,8 @@ def print_forward_models(
     """The console's tables of a forward-models summary: one per world."""
     for world, modes in summary.forward_models.items():
         table = Table(
-            title=f"Forward models, {world}: {summary.simulations} simulations, value maps"
-            f" at {summary.value_maps_level:,} iterations"
+            title=f"Forward models, {world}: {plural(summary.simulations, 'simulation')},"
+            f" value maps at {summary.value_maps_level:,} iterations"
         )
         table.add_column("learning")
         for entry in next(iter(modes.values())):

@@ -13,6 +13,7 @@ import numpy as np
 from attentional.summaries.fig3 import Fig3Summary
 from attentional.summaries.forward_models import ForwardModelsSummary
 from attentional.viz.figures import level_label, pyplot, save
+from attentional.viz.tables import plural
 
 
 def fig3(summary: Fig3Summary, path: Path) -> None:
@@ -41,7 +42,7 @@ def fig3(summary: Fig3Summary, path: Path) -> None:
     axes.set_xlabel("training iterations per value map")
     axes.set_ylabel("ratio of path lengths A-B-C-A")
     axes.set_ylim(0, 1.05)
-    axes.set_title(f"Fig. 3: {summary.simulations} simulations on {summary.layout}")
+    axes.set_title(f"Fig. 3: {plural(summary.simulations, 'simulation')} on {summary.layout}")
     axes.legend(loc="lower right", bbox_to_anchor=(1.0, 0.07), fontsize=8)
     axes.grid(alpha=0.3)
     figure.tight_layout()
@@ -83,7 +84,7 @@ def collisions(summary: Fig3Summary, path: Path) -> None:
             )
     bottom.set_xticks(x, labels)
     bottom.set_xlabel("training iterations per value map")
-    top.set_title(f"Collisions with moving objects ({summary.simulations} simulations)")
+    top.set_title(f"Collisions with moving objects ({plural(summary.simulations, 'simulation')})")
     figure.align_ylabels([top, bottom])
     figure.tight_layout()
     save(figure, path)
@@ -127,7 +128,7 @@ def forward_models(summary: ForwardModelsSummary, path: Path) -> None:
             axis.set_xticks(range(len(labels)), labels)
             axis.set_ylim(bottom=0)
             axis.grid(alpha=0.3)
-        axes[0][column].set_title(f"{world} ({summary.simulations} simulations)")
+        axes[0][column].set_title(f"{world} ({plural(summary.simulations, 'simulation')})")
         axes[0][column].set_ylabel("one-step error of objects in range (cells)")
         axes[1][column].set_ylabel("MObj collisions per 1000 steps")
         axes[1][column].set_xlabel("experience before the counted session (steps)")

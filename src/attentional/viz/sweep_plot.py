@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from attentional.viz.figures import level_label, pyplot, save
+from attentional.viz.tables import plural
 
 PANELS = (
     ("full_sessions", "full sessions\n(share)"),
@@ -57,7 +58,8 @@ def sweep(points: list[dict[str, Any]], keys: list[str], path: Path, simulations
         axes.grid(axis="y", alpha=0.3)
     panels[-1].set_xticks(x, [point_label(e, keys) for e in shown], fontsize=7)
     more = f", the first {MAX_POINTS} of {len(points)} points" if len(points) > MAX_POINTS else ""
-    panels[0].set_title(f"Sweep: {simulations} simulations per point, 95% intervals{more}")
+    per_point = plural(simulations, "simulation")
+    panels[0].set_title(f"Sweep: {per_point} per point, 95% intervals{more}")
     figure.align_ylabels(list(panels))
     figure.tight_layout()
     save(figure, path)

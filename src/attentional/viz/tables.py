@@ -99,6 +99,17 @@ def print_rows(
         print_table(console, _table(heading, columns, rows, named + picked))
 
 
+def plural(count: int, word: str, words: str | None = None) -> str:
+    """``count`` and ``word``, plural unless ``count`` is 1: ``1 simulation``, ``2 simulations``.
+
+    Args:
+        count: How many.
+        word: The word for one.
+        words: The word for several, when it is not ``word`` with an ``s``.
+    """
+    return f"{count} {word if count == 1 else words or word + 's'}"
+
+
 def number(value: float | None, digits: int = 3) -> str:
     """A table cell of ``value`` with ``digits`` decimals; ``-`` for none."""
     return "-" if value is None else f"{value:.{digits}f}"
