@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import difflib
 import re
+from collections.abc import Iterable
 from pathlib import Path
 
 QUOTE_LIMIT = 80
@@ -18,6 +20,12 @@ def quoted(value: object) -> str:
 def shortened(text: str) -> str:
     """``text`` itself, cut to :data:`QUOTE_LIMIT` characters (``...`` at the end) if longer."""
     return text if len(text) <= QUOTE_LIMIT else text[: QUOTE_LIMIT - 3] + "..."
+
+
+def close_match(word: str, choices: Iterable[str]) -> str | None:
+    """The one of ``choices`` closest to a mistyped ``word`` (difflib); None if none is close."""
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return close[0] if close else None
 
 
 class AttentionalError(Exception):

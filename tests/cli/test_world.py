@@ -178,6 +178,16 @@ def test_show_an_unknown_map_is_one_line(capsys: pytest.CaptureFixture[str]) -> 
     assert err.splitlines() == ["no-such-map: no such layout file (shipped layouts: fig2)"]
 
 
+def test_a_layout_name_close_to_a_shipped_one_says_which(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    status, _, err = run(capsys, "world", "show", "--layout", "fig")
+    assert status == 2
+    assert err.splitlines() == [
+        "fig: no such layout file (did you mean fig2? shipped layouts: fig2)"
+    ]
+
+
 def test_world_check_takes_a_shipped_layout_name(capsys):
     assert main(["world", "check", "fig2"]) == 0
     assert capsys.readouterr().out == "fig2: ok\n"

@@ -64,7 +64,10 @@ def test_attention_range_swept_moves_both_sections(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("grid", "message"),
     [
-        ('"agent.decy" = [0.1]', "[sweep] \"agent.decy\": unknown field 'decy' of [agent]"),
+        (
+            '"agent.decy" = [0.1]',
+            "[sweep] \"agent.decy\": unknown field 'decy' of [agent] (did you mean agent.decay?)",
+        ),
         ('"agnt.decay" = [0.1]', "[sweep] \"agnt.decay\": unknown section 'agnt'"),
         ('"decay" = [0.1]', '[sweep] "decay": expected section.field (one dot) or level'),
         ('"agent.decay" = 0.1', '[sweep] "agent.decay": expected a non-empty array of values'),

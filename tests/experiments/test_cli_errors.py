@@ -90,6 +90,21 @@ def test_a_bad_set_names_the_override(
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    ("override", "said"),
+    [
+        ("agent.decai=0.3", "agent.decai: unknown field (did you mean agent.decay?)"),
+        ("world.max_step=3", "world.max_step: unknown field (did you mean world.max_steps?)"),
+        ("agent.zzzzqq=1", "agent.zzzzqq: unknown field"),  # nothing close: no guess
+    ],
+)
+def test_an_unknown_field_says_the_field_it_is_closest_to(
+    override: str, said: str, out: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    err = _fails(["experiment", "fig3", "--out", str(out), "--set", override], capsys)
+    assert err == f"--set {override}: {said}"
+
+
 def test_a_bad_set_among_good_ones_is_the_one_named(
     out: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from attentional.arbitration import check_rule
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, close_match, quoted
 from attentional.inputs import load_toml, read_text
 from attentional.learning.files import EXACT
 from attentional.sessions.config import ExperimentConfig, validate_document
@@ -322,7 +322,9 @@ def _check_key(key: str, where: _Where, overridden: set[str]) -> None:
     model = fields[section].annotation
     known = getattr(model, "model_fields", {})
     if name not in known:
-        where.fail(f"unknown field {quoted(name)} of [{section}]")
+        match = close_match(name, known)
+        hint = f" (did you mean {section}.{match}?)" if match is not None else ""
+        where.fail(f"unknown field {quoted(name)} of [{section}]{hint}")
     if key in NOT_SWEPT:
         where.fail(f"cannot be swept: {NOT_SWEPT[key]}")
     if key in overridden:

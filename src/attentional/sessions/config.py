@@ -37,7 +37,7 @@ from pydantic import (
 )
 
 from attentional.agent.config import AgentConfig, FmLearning
-from attentional.errors import InputError, quoted, shortened
+from attentional.errors import InputError, close_match, quoted, shortened
 from attentional.inputs import (
     NotFinite,
     fault_message,
@@ -518,7 +518,23 @@ def _validation_fault(
         loc, message = tuple(named.split(".")), rest
     if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
         message = "'map' is now 'layout'"
+    elif first["type"] == "extra_forbidden" and loc:
+        message += _did_you_mean(loc)
     return _located(loc, message, given, text, source)
+
+
+def _did_you_mean(loc: tuple[Any, ...]) -> str:
+    """`` (did you mean agent.decay?)`` for an unknown field at ``loc``; "" when none is close."""
+    model: Any = ExperimentConfig
+    for part in loc[:-1]:
+        field = getattr(model, "model_fields", {}).get(part)
+        model = field.annotation if field is not None else None
+    fields = getattr(model, "model_fields", None)
+    if not isinstance(fields, dict):
+        return ""
+    match = close_match(str(loc[-1]), fields)
+    where = ".".join(str(part) for part in (*loc[:-1], match))
+    return f" (did you mean {where}?)" if match is not None else ""
 
 
 def _located(

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attentional.errors import InputError
+from attentional.errors import InputError, close_match
 from attentional.inputs import read_text_prefix
 from attentional.world.generated import DEFAULT_COLS, DEFAULT_ROWS, generate_cells
 from attentional.world.grid import Cell, move_counts
@@ -417,8 +417,10 @@ def load_layout(name_or_path: str | Path) -> Layout:
     if text_name.startswith(GENERATED_PREFIX):
         return _generated_reference(text_name)
     path = Path(name_or_path)
-    known = ", ".join(shipped_layouts())
-    missing = f"no such layout file (shipped layouts: {known})"
+    shipped = shipped_layouts()
+    match = close_match(text_name, shipped)
+    hint = f"did you mean {match}? " if match is not None else ""
+    missing = f"no such layout file ({hint}shipped layouts: {', '.join(shipped)})"
     text, is_complete = read_text_prefix(path, "layout", missing, MAX_LAYOUT_BYTES)
     if not is_complete:
         _grid_rows(text, str(path))  # a row too long or too many rows, named where it is
