@@ -2,8 +2,11 @@
 
 from pathlib import Path
 
+import pytest
+
 from attentional.agent.tree import load_tree
 from attentional.attentional_agent import AttentionalAgent
+from attentional.cli import main
 from attentional.learning.config import TrainingConfig
 from attentional.learning.training import exact_value_maps
 from attentional.sessions.config import load_config
@@ -35,5 +38,20 @@ def test_the_example_tree_adds_one_goal_the_agent_accepts():
 def test_the_example_config_is_valid():
     config = load_config(EXAMPLES / "quick.toml")
     assert config.experiment.simulations == 10
-    assert config.levels() == [100_000, 200_000, 300_000, 400_000, "exact"]
+    assert config.levels() == [500_000, 1_000_000, 2_000_000, "exact"]
     assert config.agent.commitment is False
+
+
+def test_the_quick_example_prints_a_number_in_every_cell(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Some 15 s on 2 cores: at each level some simulations have a recharge cycle to compare.
+    out = tmp_path / "quick"
+    argv = ["experiment", "fig3", "--config", str(EXAMPLES / "quick.toml"), "--out", str(out)]
+    capsys.readouterr()
+    assert main([*argv, "--workers", "2"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("│")]
+    assert len(rows) == 4
+    for row in rows:
+        cells = [cell.strip() for cell in row.strip("│").split("│")]
+        assert len(cells) == 10 and "-" not in cells, row
