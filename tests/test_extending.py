@@ -134,14 +134,14 @@ def test_the_new_goal_takes_the_motor_where_avoid_mobj_had_it(
     folder, _ = guide_run
     held = {}
     for run in ("shipped", "keep_clear"):
-        trace = load_trace(folder / run / "trace.npz")
+        trace = load_trace(folder / "runs" / run / "trace.npz")
         goal_ids = [str(goal_id) for goal_id in trace["goal_ids"]]
         held[run] = {g: int((trace["motor_leaf"] == i).sum()) for i, g in enumerate(goal_ids)}
         assert trace["delivered"].sum() == 10
     assert "keep_clear" not in held["shipped"] and held["shipped"]["avoid_mobj"] > 0
     assert held["keep_clear"]["keep_clear"] > 0  # the new goal acted...
     assert held["keep_clear"]["avoid_mobj"] == 0  # ...in place of the one it outweighs
-    assert (folder / "keep_clear" / "replay.html").is_file()
+    assert (folder / "runs" / "keep_clear" / "replay.html").is_file()
 
 
 def test_the_layout_is_one_world_check_accepts(
@@ -149,8 +149,14 @@ def test_the_layout_is_one_world_check_accepts(
 ) -> None:
     folder, _ = guide_run
     assert main(["world", "check", str(EXAMPLES / "yard.txt")]) == 0
-    assert (folder / "yard.png").read_bytes().startswith(b"\x89PNG")
-    assert (folder / "maps" / "goto_B-exact.npz").is_file()
+    assert (folder / "runs" / "yard.png").read_bytes().startswith(b"\x89PNG")
+    assert (folder / "runs" / "maps" / "yard" / "goto_B-exact.npz").is_file()
+
+
+def test_the_guide_writes_only_under_runs(guide_run: tuple[Path, dict[str, str]]) -> None:
+    folder, _ = guide_run  # runs/ is in .gitignore: the guide's outputs stay out of git
+    assert sorted(path.name for path in folder.iterdir()) == ["examples", "runs"]
+    assert "runs/" in (ROOT / ".gitignore").read_text(encoding="utf-8").splitlines()
 
 
 def _example(name: str) -> dict[str, object]:
