@@ -28,19 +28,26 @@ def _module_name(path: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def _imports(path: Path) -> set[str]:
+def imported_modules(path: Path, with_names: bool = False) -> set[str]:
+    """Every ``attentional`` module a file imports, at the top or inside a function.
+
+    With ``with_names``, ``from attentional.x import y`` also gives ``attentional.x.y``
+    (``y`` may be a module).
+    """
     found: set[str] = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             found.add(node.module)
+            if with_names:
+                found.update(f"{node.module}.{alias.name}" for alias in node.names)
     return {name for name in found if name.split(".")[0] == "attentional"}
 
 
 def module_imports() -> dict[str, set[str]]:
     """``{module: the attentional modules it imports}`` for every module of the package."""
-    return {_module_name(path): _imports(path) for path in sorted(SOURCE.rglob("*.py"))}
+    return {_module_name(path): imported_modules(path) for path in sorted(SOURCE.rglob("*.py"))}
 
 
 def package_graph() -> dict[str, set[str]]:

@@ -2,24 +2,17 @@
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import attentional.world
+from tests.imports_graph import imported_modules
 
 WORLD = Path(attentional.world.__file__).parent
 
 
-def imported_modules(path: Path) -> set[str]:
-    """Every ``attentional`` module a file imports, at the top or inside a function."""
-    found: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.Import):
-            found.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            found.add(node.module)
-            found.update(f"{node.module}.{alias.name}" for alias in node.names)
-    return {name for name in found if name.startswith("attentional")}
+def _imported(path: Path) -> set[str]:
+    """Every ``attentional`` module (or name) a world file imports."""
+    return imported_modules(path, with_names=True)
 
 
 def world_modules() -> dict[str, set[str]]:
@@ -27,14 +20,14 @@ def world_modules() -> dict[str, set[str]]:
     names = {f"attentional.world.{path.stem}": path for path in WORLD.glob("*.py")}
     names["attentional.world"] = names.pop("attentional.world.__init__")
     return {
-        name: {other for other in imported_modules(path) if other in names and other != name}
+        name: {other for other in _imported(path) if other in names and other != name}
         for name, path in names.items()
     }
 
 
 def test_world_never_imports_viz() -> None:
     offenders = {
-        path.name: sorted(m for m in imported_modules(path) if m.startswith("attentional.viz"))
+        path.name: sorted(m for m in _imported(path) if m.startswith("attentional.viz"))
         for path in WORLD.glob("*.py")
     }
     assert {name: found for name, found in offenders.items() if found} == {}
