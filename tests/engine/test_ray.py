@@ -223,6 +223,18 @@ def test_no_token_at_all_is_one_line(local_head: LocalHead, tmp_path: Path) -> N
     assert not (tmp_path / "out").exists()  # found out before the folder was made
 
 
+def test_a_mode_other_than_token_is_refused_before_anything(
+    local_head: LocalHead, tmp_path: Path
+) -> None:
+    token = str(local_head.token_path)
+    environ = {**NO_TOKEN, "RAY_AUTH_MODE": "off", "RAY_AUTH_TOKEN_PATH": token}
+    status, err = _sweep_line(tmp_path, local_head.address, **environ)
+    assert status == 2, err
+    assert err.count("\n") == 1, err
+    assert "RAY_AUTH_MODE is 'off' here, and this package connects to Ray only with token" in err
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_token_file_that_cannot_be_read_is_one_line(
     local_head: LocalHead, tmp_path: Path
 ) -> None:

@@ -45,7 +45,7 @@ def test_a_new_token_is_64_hex_digits_for_its_owner_only(tmp_path: Path) -> None
 
 
 def test_the_head_gets_token_mode_and_path_and_never_a_token_of_the_environment() -> None:
-    base = {"PATH": "/bin", "RAY_AUTH_TOKEN": "another", "RAY_AUTH_MODE": "disabled"}
+    base = {"PATH": "/bin", "RAY_AUTH_TOKEN": "another", "RAY_AUTH_MODE": "off"}
     environment = head_environment(base, Path("/tmp/x/token"))
     assert environment == {
         "PATH": "/bin",
@@ -65,13 +65,26 @@ def test_the_driver_environment_is_restored_afterwards(home: Path) -> None:
     assert "RAY_AUTH_MODE" not in os.environ and "RAY_AUTH_TOKEN_PATH" not in os.environ
 
 
-def test_token_mode_is_asked_for_unless_the_user_chose_one(home: Path) -> None:
+def test_the_driver_always_speaks_token_mode(home: Path) -> None:
     os.environ["RAY_AUTH_TOKEN"] = "t"
     assert cluster_token(ADDRESS) == ("RAY_AUTH_TOKEN", {"RAY_AUTH_MODE": "token"})
-    os.environ["RAY_AUTH_MODE"] = "token"
-    assert cluster_token(ADDRESS) == ("RAY_AUTH_TOKEN", {})
-    os.environ["RAY_AUTH_MODE"] = "disabled"  # the cluster's owner's choice
-    assert cluster_token(ADDRESS) == (None, {})
+    os.environ["RAY_AUTH_MODE"] = "Token"
+    assert cluster_token(ADDRESS) == ("RAY_AUTH_TOKEN", {"RAY_AUTH_MODE": "token"})
+
+
+@pytest.mark.parametrize("mode", ["off", "none", "k8s"])
+def test_any_other_mode_is_refused_in_one_line_not_followed(home: Path, mode: str) -> None:
+    os.environ["RAY_AUTH_TOKEN"] = "t"
+    os.environ["RAY_AUTH_MODE"] = mode
+    with pytest.raises(InputError) as caught:
+        cluster_token(ADDRESS)
+    assert str(caught.value) == (
+        f"--address {ADDRESS}: RAY_AUTH_MODE is {mode!r} here, and this package connects to"
+        " Ray only with token authentication: unset RAY_AUTH_MODE, and copy the output of"
+        " 'ray get-auth-token' on the cluster's head to ~/.ray/auth_token (or to a file"
+        " RAY_AUTH_TOKEN_PATH names); a new cluster's token is made by 'ray get-auth-token"
+        " --generate' before 'ray start'"
+    )
 
 
 def test_the_token_sources_in_ray_s_order(home: Path) -> None:
@@ -119,7 +132,6 @@ def test_ray_s_refusals_as_lines() -> None:
     assert refused("RAY_AUTH_TOKEN", wrong).startswith(
         "the cluster refused the token of RAY_AUTH_TOKEN: copy the output of 'ray get-auth-token'"
     )
-    assert refused(None, wrong).startswith("the cluster wants a token, and RAY_AUTH_MODE here")
     other = ConnectionError("something new\nsecond line")
     assert refused("X", other) == "Ray's token authentication failed (something new)"
 

@@ -16,7 +16,7 @@ import secrets
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 
 MODE = "RAY_AUTH_MODE"
 TOKEN = "RAY_AUTH_TOKEN"
@@ -76,28 +76,31 @@ def local_driver_changes(token_path: Path) -> dict[str, str | None]:
     return {MODE: "token", TOKEN_PATH: str(token_path), TOKEN: None}
 
 
-def cluster_token(address: str) -> tuple[str | None, dict[str, str | None]]:
+def cluster_token(address: str) -> tuple[str, dict[str, str | None]]:
     """Where the token for the cluster at ``address`` comes from, and the driver's changes.
 
-    Token mode is asked for unless the user set ``RAY_AUTH_MODE`` (a cluster run without
-    authentication is its owner's choice, said on every node and client); then a token
-    must be there: ``RAY_AUTH_TOKEN``, the file of ``RAY_AUTH_TOKEN_PATH`` (readable and
-    not empty: Ray would abort on it), or ``~/.ray/auth_token``.
+    The driver always speaks token mode: a ``RAY_AUTH_MODE`` other than ``token`` is
+    refused, never followed. The token must be there: ``RAY_AUTH_TOKEN``, the file of
+    ``RAY_AUTH_TOKEN_PATH`` (readable and not empty: Ray would abort on it), or
+    ``~/.ray/auth_token``.
 
     Returns:
-        The token's source as the error lines name it (``None`` in disabled mode), and the
-        changes for :func:`driver_environment`.
+        The token's source as the error lines name it, and the changes for
+        :func:`driver_environment`.
 
     Raises:
-        InputError: no token is to be found, or the file named cannot be read.
+        InputError: another mode is asked for, no token is to be found, or the file
+            named cannot be read.
     """
     where = f"--address {address}"
-    changes: dict[str, str | None] = {}
-    mode = os.environ.get(MODE, "").strip().lower()
-    if mode == "disabled":
-        return None, changes
-    if not mode:
-        changes[MODE] = "token"
+    mode = os.environ.get(MODE, "").strip()
+    if mode and mode.lower() != "token":
+        raise InputError(
+            where,
+            f"{MODE} is {quoted(mode)} here, and this package connects to Ray only with token"
+            f" authentication: unset {MODE}, and {HOW_TO_GET_ONE}",
+        )
+    changes: dict[str, str | None] = {MODE: "token"}
     if os.environ.get(TOKEN, "").strip():
         return TOKEN, changes
     named = os.environ.get(TOKEN_PATH)
@@ -114,13 +117,8 @@ def cluster_token(address: str) -> tuple[str | None, dict[str, str | None]]:
     )
 
 
-def refused(source: str | None, error: BaseException) -> str:
+def refused(source: str, error: BaseException) -> str:
     """The one line for Ray's ``AuthenticationError`` on connecting with ``source``'s token."""
-    if source is None:
-        return (
-            f"the cluster wants a token, and {MODE} here says to send none: unset it, and"
-            f" {HOW_TO_GET_ONE}"
-        )
     if "InvalidAuthToken" in str(error):
         return f"the cluster refused the token of {source}: {HOW_TO_GET_ONE}"
     text = str(error).strip().splitlines()

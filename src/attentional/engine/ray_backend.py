@@ -64,7 +64,7 @@ class RayBackend:
         self._head: LocalHead | None = None
         self._environment = contextlib.ExitStack()
         options: dict[str, Any] = {"log_to_driver": False, "logging_level": "ERROR"}
-        source: str | None = None
+        source = "the local head's own token"
         try:
             if address is None:
                 self._head = start_head(workers)
@@ -211,7 +211,7 @@ def _handlers_kept() -> Iterator[None]:
                 signal.signal(signum, handler)
 
 
-def check_address(address: str) -> tuple[str | None, dict[str, str | None]]:
+def check_address(address: str) -> tuple[str, dict[str, str | None]]:
     """What can be checked of ``--address`` before anything runs: a token, and a listener.
 
     Returns:
