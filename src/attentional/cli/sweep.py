@@ -17,7 +17,7 @@ from attentional.cli.experiment import (
     SetOption,
     WorkersOption,
 )
-from attentional.viz.tables import plural, print_table
+from attentional.viz.tables import number, plural, print_table
 
 MAX_SHOWN = 40
 """The most grid points printed (all of them are in points.csv)."""
@@ -75,10 +75,10 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
             *(str(entry[key]) for key in keys),
             entry["level"],
             _with_interval(entry, "full_sessions"),
-            _number(entry["deliveries"]),
-            _number(entry["depleted"]),
+            number(entry["deliveries"], 2),
+            number(entry["depleted"], 2),
             _with_interval(entry, "collisions_per_1000_steps"),
-            _number(entry["steps"], 0),
+            number(entry["steps"], 0),
         )
     print_table(console, table)
     if summary.points > MAX_SHOWN:
@@ -91,12 +91,8 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
     console.print(f"results in {out}/ ({elapsed:.1f} s)")
 
 
-def _number(value: float | None, digits: int = 2) -> str:
-    return "-" if value is None else f"{value:.{digits}f}"
-
-
 def _with_interval(entry: dict[str, Any], name: str) -> str:
     low, high = entry[f"{name}_ci_low"], entry[f"{name}_ci_high"]
     if low is None:
-        return _number(entry[name])
-    return f"{_number(entry[name])} ({_number(low)}-{_number(high)})"
+        return number(entry[name], 2)
+    return f"{number(entry[name], 2)} ({number(low, 2)}-{number(high, 2)})"

@@ -284,17 +284,13 @@ def markdown_table(table: Sequence[AblationRow]) -> str:
             else "-"
         )
         lines.append(
-            f"| {r.variant} | {r.level} | {_fmt(r.ratio)} | {interval} | {r.n}"
-            f" | {_fmt(r.deliveries, 2)} | {_fmt(r.depleted, 2)}"
-            f" | {_fmt(r.switching_success, 2)} | {_fmt(r.handovers_per_recharge, 2)}"
-            f" | {_fmt(r.collisions_per_1000_steps, 2)} | {_fmt(r.bumps_sobj, 2)}"
-            f" | {_fmt(r.touches_minus, 2)} | {_fmt(r.steps, 0)} |"
+            f"| {r.variant} | {r.level} | {number(r.ratio)} | {interval} | {r.n}"
+            f" | {number(r.deliveries, 2)} | {number(r.depleted, 2)}"
+            f" | {number(r.switching_success, 2)} | {number(r.handovers_per_recharge, 2)}"
+            f" | {number(r.collisions_per_1000_steps, 2)} | {number(r.bumps_sobj, 2)}"
+            f" | {number(r.touches_minus, 2)} | {number(r.steps, 0)} |"
         )
     return "\n".join(lines) + "\n"
-
-
-def _fmt(value: float | None, digits: int = 3) -> str:
-    return "-" if value is None else f"{value:.{digits}f}"
 
 
 OUTPUTS = ("config.toml", "summary.json", "ablations.csv", "ablations.md", PROVENANCE, RECORDS)

@@ -45,6 +45,7 @@ from attentional.summaries.compare import (
     RuleMeasures,
     Study,
 )
+from attentional.viz.tables import number
 from attentional.world.layout import load_layout
 
 STUDY_TITLES = {
@@ -248,10 +249,6 @@ def _table_rows(summary: CompareSummary) -> tuple[tuple[str, ...], list[dict[str
     return tuple(names), rows
 
 
-def _number(value: float | None, digits: int) -> str:
-    return "-" if value is None else f"{value:.{digits}f}"
-
-
 def digits_of(name: str) -> int:
     """Decimals shown for a measure."""
     return {"full_sessions": 2, "depleted": 2, "mean_recharge_cycle_length": 1, "steps": 0}.get(
@@ -262,9 +259,9 @@ def digits_of(name: str) -> int:
 def cell_text(cell: Estimate, name: str) -> str:
     """A measure and its interval as ``value (low-high)``."""
     digits = digits_of(name)
-    text = _number(cell.value, digits)
+    text = number(cell.value, digits)
     if cell.low is not None:
-        text += f" ({_number(cell.low, digits)}-{_number(cell.high, digits)})"
+        text += f" ({number(cell.low, digits)}-{number(cell.high, digits)})"
     return text
 
 
@@ -405,8 +402,8 @@ def write_timing(timing: dict[str, list[float]], out: Path) -> list[DecisionTimi
         "| rule | decisions | decision time per step (us) |",
         "|---|---|---|",
         *(
-            f"| {r.rule} | {r.decisions} | {_number(r.us_per_decision, 0)}"
-            f" ({_number(r.low, 0)}-{_number(r.high, 0)}) |"
+            f"| {r.rule} | {r.decisions} | {number(r.us_per_decision, 0)}"
+            f" ({number(r.low, 0)}-{number(r.high, 0)}) |"
             for r in rows
         ),
         "",

@@ -39,15 +39,14 @@ class Column:
 
 def print_table(console: Console, table: Table) -> None:
     """Print ``table`` on ``console``, wider than the console when it needs to be."""
-    unbounded = console.options.update_width(_UNBOUNDED)  # a measure is capped by the width
-    needed = Measurement.get(console, unbounded, table).maximum
+    needed = _width(console, table)
     if needed > console.width:
         console = Console(width=needed, file=console.file)
     console.print(table)
 
 
 def _width(console: Console, table: Table) -> int:
-    """The columns ``table`` takes when nothing cuts it."""
+    """The columns ``table`` takes when nothing cuts it (a measure is capped by the width)."""
     return Measurement.get(console, console.options.update_width(_UNBOUNDED), table).maximum
 
 
