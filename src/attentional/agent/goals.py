@@ -393,9 +393,9 @@ class GoalsTree:
                 parent = by_id[goal_spec.parent]
                 goal.parent = parent
                 parent.children.append(goal)
-        if spec.commitment is not None:
-            until = compile_conditions(spec.commitment.until)
-            by_id[spec.commitment.goal].commitment = Commitment(spec.commitment.suspends, until)
+        for goal_id, commitment in spec.commitments().items():
+            until = compile_conditions(commitment.until)
+            by_id[goal_id].commitment = Commitment(commitment.suspends, until)
         goals = [goal for root in top for goal in root.walk()]
         return cls(spec, top, goals)
 

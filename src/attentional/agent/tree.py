@@ -54,6 +54,15 @@ Conditions = Annotated[
 """Conditions of a goal (``"not carrying"``, ...): at most 16 of at most 100 characters."""
 
 
+class GoalCommitmentSpec(BaseModel):
+    """A goal's own commitment (SPEC 3.4): what a switch to it suspends, and until when."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    suspends: Name
+    until: Conditions = ()
+
+
 class GoalSpec(BaseModel):
     """One goal of the tree, as written in the TOML description."""
 
@@ -89,6 +98,13 @@ class GoalSpec(BaseModel):
     motor_attention: Literal["children"] | None = Field(
         None, description='"children": own M-AI is the max of its children\'s raw M-AI.'
     )
+    commitment: GoalCommitmentSpec | None = Field(
+        None,
+        description=(
+            "A top-level goal's commitment: from a switch to it, `suspends` does not compete"
+            " for the motor until `until` holds (SPEC 3.4; none: no commitment)."
+        ),
+    )
 
     @property
     def name(self) -> str:
@@ -105,11 +121,17 @@ class GoalSpec(BaseModel):
         dumped: dict[str, Any] = handler(self)
         if dumped.get("boundary_variable") == DEFAULT_BOUNDARY_VARIABLE:
             del dumped["boundary_variable"]
+        if dumped.get("commitment", {}) is None:
+            del dumped["commitment"]  # as trees written before goals held their own
         return dumped
 
 
 class CommitmentSpec(BaseModel):
-    """Which switch suspends which goal, and until when (SPEC 3.4 commitment)."""
+    """Which switch suspends which goal, and until when (SPEC 3.4 commitment).
+
+    The tree's ``[commitment]`` table, naming its ``goal``; a goal's own
+    ``commitment`` (:class:`GoalCommitmentSpec`) says the same of that goal.
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -195,13 +217,24 @@ class TreeSpec(BaseModel):
             if goal_id not in seen or seen[goal_id].parent is not None:
                 raise ValueError(f"tie_order: {goal_id!r} is not a top-level goal")
         if self.commitment is not None:
-            for goal_id in (self.commitment.goal, self.commitment.suspends):
-                if goal_id not in seen or seen[goal_id].parent is not None:
-                    raise ValueError(f"commitment: {goal_id!r} is not a top-level goal")
-            for condition in self.commitment.until:
+            owner = seen.get(self.commitment.goal)
+            if owner is not None and owner.commitment is not None:
+                raise ValueError(
+                    f"commitment: {self.commitment.goal!r} has a commitment of its own"
+                    " (give one of them)"
+                )
+        own = {spec.id: f"goal.{index}.commitment" for index, spec in enumerate(self.goal)}
+        for goal_id, commitment in self.commitments().items():
+            where = own[goal_id] if commitment is not self.commitment else "commitment"
+            for named in (goal_id, commitment.suspends):
+                if named not in seen or seen[named].parent is not None:
+                    raise ValueError(f"{where}: {named!r} is not a top-level goal")
+            if commitment.suspends == goal_id:
+                raise ValueError(f"{where}: {goal_id!r} cannot suspend itself")
+            for condition in commitment.until:
                 problem = check_condition(condition)
                 if problem:
-                    raise ValueError(f"commitment: {problem}")
+                    raise ValueError(f"{where}: {problem}")
         if not any(spec.value for spec in self.goal):
             raise ValueError("no goal has a non-zero value, so no weights can be computed")
         total = sum(abs(spec.value) for spec in self.goal if spec.value is not None)
@@ -211,6 +244,24 @@ class TreeSpec(BaseModel):
                 f" goals ({total:g}): the weights would add up to more than 1"
             )
         return self
+
+    def commitments(self) -> dict[str, CommitmentSpec]:
+        """Every commitment by the goal it belongs to, in description order.
+
+        A goal's own ``commitment`` and the tree's ``[commitment]`` table are two
+        ways of writing one; a goal has at most one.
+        """
+        own = {
+            spec.id: CommitmentSpec(
+                goal=spec.id, suspends=spec.commitment.suspends, until=spec.commitment.until
+            )
+            for spec in self.goal
+            if spec.commitment is not None
+        }
+        if self.commitment is not None:
+            own.setdefault(self.commitment.goal, self.commitment)
+        order = {spec.id: index for index, spec in enumerate(self.goal)}
+        return dict(sorted(own.items(), key=lambda item: order.get(item[0], -1)))
 
     def intrinsic_weights(self) -> dict[str, float]:
         """W of every goal: ``|value| / sum |value|``, inherited from the parent when unset."""
@@ -236,10 +287,7 @@ class TreeSpec(BaseModel):
         spec = next((g for g in self.goal if g.id == goal_id and g.parent is None), None)
         if spec is None:
             raise ValueError(f"{goal_id!r} is not a top-level goal")
-        if self.commitment is not None and goal_id in (
-            self.commitment.goal,
-            self.commitment.suspends,
-        ):
+        if any(goal_id in (c.goal, c.suspends) for c in self.commitments().values()):
             raise ValueError(f"commitment names {goal_id!r}")
         removed = {goal_id}
         for goal in self.goal:

@@ -313,7 +313,8 @@ def run_level(
         pretrain_steps=pretrain_steps,
         detailed_trace=keep_trace,
     )
-    commitment = agent.tree_spec.commitment
+    # Switching is measured of the tree's first commitment (Power Monitor's, shipped).
+    commitment = next(iter(agent.tree_spec.commitments().values()), None)
     assert result.trace is not None
     trace = result.trace.arrays()
     cycles = cycles_of(trace)
