@@ -75,7 +75,7 @@ class AttentionalAgent:
         rule: str | None = None,
     ) -> None:
         self.layout = layout
-        self.value_maps = value_maps
+        self._value_maps = value_maps
         self.tree_spec = tree if tree is not None else load_tree()
         self.config = config if config is not None else AgentConfig()
         self.world = world if world is not None else WorldConfig()
@@ -85,12 +85,18 @@ class AttentionalAgent:
         self.tree = GoalsTree.build(self.tree_spec)
         required = self.rule.required_value_maps(self.tree, layout, self.config, self.world)
         check_value_maps(required, value_maps)
+        self.rule.bind(value_maps)
         self._hazards: HazardCache = {}
         self.forward_models = ForwardModelBank(rule=LearningRule.of(self.config))
         # fm_learning = "random" draws from a stream of its own, so that its draws do not
         # shift the tie-breaking of the agent's stream: the modes' routes stay paired.
         self._learning_rng = self.rng.spawn(1)[0]
         self.observer = self._new_observer()
+
+    @property
+    def value_maps(self) -> Mapping[str, np.ndarray]:
+        """The value maps it acts with, by name (checked when it was built; not replaced)."""
+        return self._value_maps
 
     @property
     def goals(self) -> list[Goal]:

@@ -83,3 +83,12 @@ def test_the_normalised_sum_divides_each_map_by_its_largest_absolute_value() -> 
     assert scale(found["goto_B"], ctx) == pytest.approx(1 / 10.0)
     assert scale(found["goto_C"], ctx) == pytest.approx(1 / 1.9)
     assert np.abs(agent.value_maps["goto_B"]).max() == 10.0
+
+
+def test_the_largest_values_are_taken_once_when_the_agent_is_built() -> None:
+    agent = _agent("greatest_mass_norm", scale_b=10.0)
+    largest = agent.rule._largest  # type: ignore[attr-defined]
+    assert largest["goto_B"] == 10.0 and largest["goto_C"] == pytest.approx(1.9)
+    assert set(largest) == set(agent.value_maps)
+    with pytest.raises(AttributeError):
+        agent.value_maps = {}  # type: ignore[misc]

@@ -11,6 +11,7 @@ priorities (eq. 1) are computed by the goals themselves
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -157,6 +158,13 @@ class ArbitrationRule(ABC):
         (:func:`~attentional.agent.required_maps.check_value_maps`).
         """
         return tree.required_value_maps(layout, config, world)
+
+    def bind(self, value_maps: Mapping[str, np.ndarray]) -> None:  # noqa: B027  (a hook)
+        """Take what the rule needs of the agent's value maps, once, after they are checked.
+
+        The agent calls it when it is built; its value maps do not change after
+        that. Nothing by default.
+        """
 
     @abstractmethod
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:

@@ -17,6 +17,8 @@ the sum blind to reward scale by construction.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from attentional.agent.context import StepContext
@@ -57,19 +59,19 @@ class GreatestMassNormRule(GreatestMassRule):
 
     def __init__(self) -> None:
         super().__init__()
-        self._largest: dict[str, tuple[int, float]] = {}
+        self._largest: dict[str, float] = {}
+        """``max |Q|`` of each of the agent's value maps (:meth:`bind`)."""
+
+    def bind(self, value_maps: Mapping[str, np.ndarray]) -> None:
+        """Keep each value map's largest ``|Q|``: the agent's maps do not change."""
+        self._largest = {name: float(np.abs(table).max()) for name, table in value_maps.items()}
 
     def scale(self, candidate: Candidate, ctx: StepContext) -> float:
         """``1 / max |Q|`` of the candidate's map (of its offer for a map-less leaf; 1 if 0)."""
         if candidate.value_map is None:
             largest = float(np.abs(candidate.values).max())
         else:
-            table = ctx.value_maps[candidate.value_map]
-            known = self._largest.get(candidate.value_map)
-            if known is None or known[0] != id(table):
-                known = (id(table), float(np.abs(table).max()))
-                self._largest[candidate.value_map] = known
-            largest = known[1]
+            largest = self._largest[candidate.value_map]
         return 1.0 / largest if largest > 0.0 else 1.0
 
 
