@@ -163,3 +163,32 @@ def test_a_bad_case_names_the_case() -> None:
         sweep_of_cases({}, [("odd", {"experiment.without_goals": ["nobody"]})])
     with pytest.raises(InputError, match="a name of its own"):
         sweep_of_cases({}, [("same", {}), ("same", {})])
+
+
+def test_a_second_block_of_seeds_follows_the_first_with_numbers_of_its_own() -> None:
+    from attentional.engine.grid import sweep_of
+
+    document = {"experiment": {"simulations": 2, "seed": 5, "replicate_seed": 1000}}
+    sweep = sweep_of(document, {"agent.decay": [0.1, 0.5]})
+    assert sweep.blocks == 2 and sweep.size == 8
+    assert sweep.points[0].seeds == {0: 5, 1: 6, 10_000: 1000, 10_001: 1001}
+    tasks = list(sweep.tasks())
+    assert [(t.index, t.point, t.simulation, t.seed) for t in tasks[:4]] == [
+        (0, 0, 0, 5),
+        (1, 0, 1, 6),
+        (2, 0, 10_000, 1000),
+        (3, 0, 10_001, 1001),
+    ]
+    assert tasks[4].index == 4 and tasks[4].point == 1
+
+
+def test_the_blocks_may_not_overlap_and_the_replicate_seed_is_not_swept() -> None:
+    from attentional.engine.grid import sweep_of
+    from attentional.errors import InputError
+    from attentional.sessions.config import load_config
+
+    with pytest.raises(InputError, match="replicate_seed: 3 to 12 overlaps the first block"):
+        load_config(overrides=["experiment.simulations=10", "experiment.replicate_seed=3"])
+    load_config(overrides=["experiment.simulations=10", "experiment.replicate_seed=10"])
+    with pytest.raises(InputError, match="every point runs the same blocks of seeds"):
+        sweep_of({}, {"experiment.replicate_seed": [100, 200]})

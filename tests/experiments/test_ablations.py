@@ -230,7 +230,11 @@ def test_the_experiment_writes_its_table(two_workers: Path) -> None:
     assert summary["simulations"] == SIMULATIONS
     assert len(summary["ablations"]) == len(rows)
     assert all(NOT_RUN not in row for row in summary["ablations"])
-    assert (out / "ablations.md").read_text("utf-8").count("\n") == len(rows) + 2
+    table, title, paired = (out / "ablations.md").read_text("utf-8").split("\n\n")
+    assert table.count("\n") == len(rows) + 1
+    assert title.startswith("Paired differences from the default at the same level")
+    # a line per variant but the default, and per level; row, level, against, 3 measures
+    assert paired.count("\n") == 2 + len(rows) - 2 and paired.splitlines()[2].count("|") == 7
     records = sorted(p.name for p in (out / "simulations").glob("sim-*.json"))
     assert records == [f"sim-{p:05d}-{i:05d}.json" for p in range(CASES) for i in (0, 1)]
     assert not (out / "value_maps").exists()  # the shared sets are gone once used
@@ -369,7 +373,7 @@ def test_a_tree_without_collision_avoidance_runs_the_other_variants(
             assert row["steps"] != ""
     summary = [r for r in _summary(out)["ablations"] if NOT_RUN in r]
     assert [(r["level"], r[NOT_RUN]) for r in summary] == [("400", why), ("exact", why)]
-    md = (out / "ablations.md").read_text("utf-8").splitlines()
+    md = (out / "ablations.md").read_text("utf-8").split("\n\n")[0].splitlines()
     assert md[2 + 10] == f"| without Collision-Avoidance | 400 | not run: {why} |" + " |" * 10
     assert all(line.count("|") == 14 for line in md)
 

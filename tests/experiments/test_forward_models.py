@@ -158,11 +158,17 @@ def test_the_experiment_writes_its_folder(fm_one_worker: Path) -> None:
                 assert low is None or low <= e["one_step_error"] <= high
     assert load_config(out / "config.toml") == fm_config()
     assert (out / "forward_models.png").read_bytes()[:8] == PNG_MAGIC
-    table = (out / "forward_models.md").read_text("utf-8").splitlines()
+    text, title, paired = (out / "forward_models.md").read_text("utf-8").split("\n\n")
+    table = text.splitlines()
     assert table[0].startswith("| world | learning | experience |")
     assert len(table) == 2 + FM_POINTS
     assert table[2].startswith("| stationary | attention | 0 |")
     assert table[-1].startswith("| route changes | none | 350 |")
+    assert title.startswith("Paired differences from attention in the same world")
+    # every mode but attention against it, in each world and at each experience
+    pairs = paired.splitlines()[2:]
+    assert len(pairs) == FM_POINTS // 2
+    assert pairs[-1].startswith("| route changes / none | 350 | route changes / attention |")
     records = sorted(p.name for p in (out / RECORDS).iterdir())
     assert records == RECORD_NAMES
     assert not (out / "value_maps").exists()  # each set removed after its last session

@@ -55,6 +55,7 @@ SIMULATIONS = "experiment.simulations"
 NOT_SWEPT = {
     "experiment.simulations": "the seeds of every point are experiment.simulations",
     "experiment.seed": "the seeds of every point start at experiment.seed",
+    "experiment.replicate_seed": "every point runs the same blocks of seeds",
     "experiment.bootstrap_resamples": "it changes no simulation (set it once)",
     "experiment.trace_simulation": "a sweep keeps no trace",
 }
@@ -97,16 +98,22 @@ class GridPoint:
     level: int | str
     simulations: int
 
+    @property
+    def seeds(self) -> dict[int, int]:
+        """Every simulation's seed by its number, block by block (``RunConfig.seeds``)."""
+        return self.config.experiment.seeds(self.simulations)
+
 
 @dataclass(frozen=True)
 class SimulationTask:
     """One simulation of a sweep: a grid point and a seed.
 
     Attributes:
-        index: Its row in the sweep's table (point-major: ``point * simulations + simulation``).
+        index: Its row in the sweep's table (point-major, in simulation order).
         point: The grid point's index.
-        simulation: Simulation ``i`` of the point.
-        seed: ``experiment.seed + simulation``.
+        simulation: Its number at the point: ``i`` of the first block, 10000 + ``i`` of
+            the second (:meth:`~attentional.sessions.config.RunConfig.seeds`).
+        seed: ``experiment.seed + i``; in the second block, ``experiment.replicate_seed + i``.
     """
 
     index: int
@@ -135,13 +142,18 @@ class Sweep:
 
     @property
     def simulations(self) -> int:
-        """Simulations per grid point (the most: a listed case may run fewer)."""
+        """Simulations per grid point and block (the most: a listed case may run fewer)."""
         return self.base.experiment.simulations
+
+    @property
+    def blocks(self) -> int:
+        """Blocks of seeds: 2 with ``experiment.replicate_seed``, else 1."""
+        return len(self.base.experiment.blocks())
 
     @property
     def size(self) -> int:
         """Simulations of the whole sweep."""
-        return sum(point.simulations for point in self.points)
+        return sum(len(point.seeds) for point in self.points)
 
     def grid(self) -> dict[str, list[Any]]:
         """The grid as JSON data: ``{key: [values]}`` in the order of ``[sweep]``."""
@@ -153,11 +165,11 @@ class Sweep:
 
     def tasks(self) -> Iterator[SimulationTask]:
         """Every simulation, in table order."""
-        seed = self.base.experiment.seed
+        per_point = self.simulations * self.blocks
         for point in self.points:
-            for simulation in range(point.simulations):
-                index = point.index * self.simulations + simulation
-                yield SimulationTask(index, point.index, simulation, seed + simulation)
+            for position, (simulation, seed) in enumerate(point.seeds.items()):
+                index = point.index * per_point + position
+                yield SimulationTask(index, point.index, simulation, seed)
 
     def settings(self) -> dict[str, Any]:
         """What identifies the sweep's records: the base config and the grid (JSON data)."""
@@ -237,10 +249,11 @@ def sweep_of(
         size *= len(values)
     if size > MAX_POINTS:
         raise InputError(source, f"[{TABLE}]: {size} grid points; at most {MAX_POINTS}")
-    if size * base.experiment.simulations > MAX_TASKS:
+    per_point = len(base.experiment.seeds())
+    if size * per_point > MAX_TASKS:
         raise InputError(
             source,
-            f"[{TABLE}]: {size} grid points x {base.experiment.simulations} simulations is"
+            f"[{TABLE}]: {size} grid points x {per_point} simulations is"
             f" above {MAX_TASKS} simulations",
         )
     points = []

@@ -153,7 +153,7 @@ def provenance_of(
         from attentional.sessions.simulation import layout_at_seed
 
         run = config.experiment  # a layout per seed (generated:seed): each simulation's
-        refs = {layout_at_seed(run.layout, run.seed + i) for i in range(run.simulations)}
+        refs = {layout_at_seed(run.layout, seed) for seed in run.seeds().values()}
         layouts, tree = inputs_of(sorted(refs), (run.goals,))
     return Provenance(
         kind,

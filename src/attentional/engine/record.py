@@ -62,9 +62,10 @@ class RecordError(ValueError):
     """A record that this run cannot use: the message says what is wrong."""
 
 
-NOT_IN_RECORDS = ("simulations", "trace_simulation", "bootstrap_resamples")
+NOT_IN_RECORDS = ("simulations", "replicate_seed", "trace_simulation", "bootstrap_resamples")
 """Experiment fields that change the final files but no simulation's record: a run with
-more simulations, another traced simulation or more resamples reuses the records."""
+more simulations, a second block of seeds, another traced simulation or more resamples
+reuses the records."""
 
 
 def fingerprint(config: ExperimentConfig, kind: str, inputs: dict[str, Any] | None = None) -> str:

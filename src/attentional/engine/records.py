@@ -45,8 +45,15 @@ def fingerprints(sweep: Sweep) -> dict[int, str]:
 
 def read_records(out: Path, sweep: Sweep, point: GridPoint) -> Iterator[dict[str, Any]]:
     """A grid point's records, in simulation order, read one by one."""
-    for simulation in range(point.simulations):
+    for simulation in point.seeds:
         yield read_record_file(record_path(out, point.index, simulation))
+
+
+def read_blocks(out: Path, sweep: Sweep, point: GridPoint) -> list[list[dict[str, Any]]]:
+    """A grid point's records, block by block of seeds, each in simulation order."""
+    records = list(read_records(out, sweep, point))
+    count = point.simulations
+    return [records[start : start + count] for start in range(0, len(records), count)]
 
 
 def has_record(out: Path, point: GridPoint, task: SimulationTask, prints: dict[int, str]) -> bool:

@@ -250,8 +250,7 @@ def layouts_of(sweep: Sweep) -> list[str]:
         if layout_at_seed(layout, 0) == layout:
             names.add(layout)
         else:
-            start = point.config.experiment.seed
-            names.update(layout_at_seed(layout, start + i) for i in range(point.simulations))
+            names.update(layout_at_seed(layout, seed) for seed in point.seeds.values())
     return sorted(names)
 
 

@@ -33,12 +33,13 @@ from rich.console import Console
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import LEVEL, Sweep, sweep_of_cases
+from attentional.engine.paired import PAIRED_CSV, Sessions, paired_csv, paired_rows
 from attentional.engine.provenance import (
     PROVENANCE,
     provenance_of,
     write_provenance,
 )
-from attentional.engine.records import read_records
+from attentional.engine.records import read_blocks
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.experiments.registry import Experiment, register
 from attentional.io import write_text_atomic
@@ -48,10 +49,16 @@ from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.sessions.simulation import check_inputs, session_tree
 from attentional.summaries.ablations import AblationRow, AblationsSummary
 from attentional.summaries.files import read_summary
+from attentional.summaries.paired import PairedRow
+from attentional.viz.paired import markdown as paired_markdown
+from attentional.viz.paired import print_paired
 from attentional.viz.tables import Column, level_text, number, plural, print_rows
 
 BOOTSTRAP_STREAM = 45
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
+
+PAIRED_STREAM = 145
+"""Spawn key of its paired differences' bootstrap streams."""
 
 WITHOUT_GOALS = "experiment.without_goals"
 """The field of the goals a variant leaves out (added to those the config leaves out)."""
@@ -153,18 +160,28 @@ def ablations_sweep(config: ExperimentConfig) -> tuple[Sweep, dict[str, str]]:
     return sweep_of_cases(document, cases, "ablations"), skipped
 
 
-def ablation_sessions(
-    out: Path, sweep: Sweep
-) -> tuple[dict[str, list[dict[str, Any]]], dict[str, str]]:
-    """Each case's session rows in simulation order, read from the records; the maps' checksums."""
-    sessions: dict[str, list[dict[str, Any]]] = {}
+def ablation_sessions(out: Path, sweep: Sweep) -> tuple[dict[str, Sessions], dict[str, str]]:
+    """Each case's session rows, block by block in simulation order; the maps' checksums."""
+    sessions: dict[str, Sessions] = {}
     sums: dict[str, str] = {}
     for (name, _), point in zip(sweep.cases, sweep.points, strict=True):
-        rows = sessions.setdefault(name, [])
-        for record in read_records(out, sweep, point):
-            rows.append(record["session"])
+        blocks = read_blocks(out, sweep, point)
+        sessions[name] = [[record["session"] for record in block] for block in blocks]
+        for record in (record for block in blocks for record in block):
             sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
     return sessions, sums
+
+
+def paired(config: ExperimentConfig, sessions: dict[str, Sessions]) -> tuple[PairedRow, ...]:
+    """Each variant's paired differences from the default at its level, block by block."""
+    table = {
+        (variant.name, str(level)): sessions[case_name(variant, level)]
+        for variant in VARIANTS
+        for level in levels(config)
+        if case_name(variant, level) in sessions
+    }
+    run = config.experiment
+    return paired_rows(table, DEFAULT, run.seed, PAIRED_STREAM, run.bootstrap_resamples)
 
 
 COLUMNS = (
@@ -190,14 +207,16 @@ def summarise(
     config: ExperimentConfig,
     sessions: dict[str, list[dict[str, Any]]],
     skipped: dict[str, str] | None = None,
+    block: int = 0,
 ) -> list[AblationRow]:
-    """One row per variant and level (SPEC 4.5).
+    """One row per variant and level (SPEC 4.5), on one block of seeds.
 
     Args:
         config: The experiment.
-        sessions: Each case's session rows, in simulation order (:func:`ablation_sessions`).
+        sessions: Each case's session rows of the block, in simulation order.
         skipped: The variants not run, with the reason (:func:`not_run`): their rows
             have no numbers, ``n`` 0 and the reason under ``not_run``.
+        block: The block (0: the first; its intervals' streams are those of one block).
     """
     skipped = skipped or {}
     resamples = config.experiment.bootstrap_resamples
@@ -207,9 +226,8 @@ def summarise(
     table = []
     for position, (variant, level) in enumerate((v, lv) for v in VARIANTS for lv in levels(config)):
         # Each row has its own stream: a row not run changes no other row's interval.
-        rng = np.random.default_rng(
-            np.random.SeedSequence(config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position))
-        )
+        key = (BOOTSTRAP_STREAM, position) if block == 0 else (BOOTSTRAP_STREAM, position, block)
+        rng = np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=key))
         if variant.name in skipped:
             row: dict[str, Any] = dict.fromkeys(COLUMNS)
             row.update(variant=variant.name, level=str(level), n=0)
@@ -293,7 +311,15 @@ def markdown_table(table: Sequence[AblationRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
-OUTPUTS = ("config.toml", "summary.json", "ablations.csv", "ablations.md", PROVENANCE, RECORDS)
+OUTPUTS = (
+    "config.toml",
+    "summary.json",
+    "ablations.csv",
+    "ablations.md",
+    PAIRED_CSV,
+    PROVENANCE,
+    RECORDS,
+)
 """What the ablations write into their results folder."""
 
 
@@ -328,15 +354,40 @@ def run_ablations(
         if not result.finished:
             return None
         sessions, sums = ablation_sessions(out, sweep)
-        table = summarise(config, sessions, skipped)
-        summary = AblationsSummary(simulations=config.experiment.simulations, ablations=table)
+        tables = [
+            summarise(config, {name: blocks[b] for name, blocks in sessions.items()}, skipped, b)
+            for b in range(sweep.blocks)
+        ]
+        summary = AblationsSummary(
+            simulations=config.experiment.simulations,
+            ablations=tuple(tables[0]),
+            replicate=tuple(tables[1]) if len(tables) > 1 else None,
+            paired=paired(config, sessions),
+        )
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
             write_provenance(
                 out, provenance_of("ablations", config, run.invocation, sums, extra=grid)
             )
-            write_text_atomic(out / "ablations.csv", csv_table(table))
-            write_text_atomic(out / "ablations.md", markdown_table(table))
+            write_text_atomic(out / "ablations.csv", csv_table(tables[0]))
+            write_text_atomic(out / "ablations.md", ablations_markdown(summary, config))
+            write_text_atomic(out / PAIRED_CSV, paired_csv(summary.paired))
     return summary
+
+
+def ablations_markdown(summary: AblationsSummary, config: ExperimentConfig) -> str:
+    """``ablations.md``: the table of each block of seeds, then the paired differences."""
+    text = markdown_table(summary.ablations)
+    if summary.replicate is not None:
+        seeds = _seeds_text(config, 1)
+        text += f"\nThe same on the second block of seeds ({seeds}):\n\n"
+        text += markdown_table(summary.replicate)
+    title = "\nPaired differences from the default at the same level (same seeds):"
+    return text + paired_markdown(summary.paired, title, "variant")
+
+
+def _seeds_text(config: ExperimentConfig, block: int) -> str:
+    seeds = config.experiment.blocks()[block]
+    return f"seeds {seeds[0]} to {seeds[-1]}"
 
 
 def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console: Console) -> None:
@@ -363,8 +414,25 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
         Column(heading, justify="left" if key == "variant" else "right")
         for key, heading in headers.items()
     ]
+    blocks = [summary.ablations] + ([summary.replicate] if summary.replicate else [])
+    for block, table in enumerate(blocks):
+        title = f"Ablations: {plural(summary.simulations, 'simulation')}"
+        if len(blocks) > 1:
+            title += f", {_seeds_text(config, block)}"
+        print_rows(console, title, columns, _console_rows(table, headers), keys=2)
+    title = "Paired differences from the default (same seeds)"
+    print_paired(console, summary.paired, title, "variant")
+    skipped = {row.variant: row.not_run for row in summary.ablations if row.not_run is not None}
+    for variant, why in skipped.items():
+        console.print(f"variant {variant} not run: {why}")
+    console.print(
+        f"ratio: against the default's exact run; columns of {len(COLUMNS)} in ablations.csv."
+    )
+
+
+def _console_rows(table: Sequence[AblationRow], headers: dict[str, str]) -> list[list[str]]:
     rows = []
-    for row in summary.ablations:
+    for row in table:
         values = row.model_dump(include=set(headers))
         cells = []
         for key in headers:
@@ -378,14 +446,7 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
             else:
                 cells.append(number(value, 3 if key == "ratio" else 2))
         rows.append(cells)
-    title = f"Ablations: {plural(summary.simulations, 'simulation')}"
-    print_rows(console, title, columns, rows, keys=2)
-    skipped = {row.variant: row.not_run for row in summary.ablations if row.not_run is not None}
-    for variant, why in skipped.items():
-        console.print(f"variant {variant} not run: {why}")
-    console.print(
-        f"ratio: against the default's exact run; columns of {len(COLUMNS)} in ablations.csv."
-    )
+    return rows
 
 
 ABLATIONS = register(

@@ -56,6 +56,7 @@ from attentional.arbitration import RULES, check_rule
 from attentional.baselines.policy import load_policy
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import CASE, LEVEL, SimulationTask, Sweep, sweep_of_cases
+from attentional.engine.paired import PAIRED_CSV
 from attentional.engine.provenance import (
     PROVENANCE,
     Invocation,
@@ -96,6 +97,7 @@ from attentional.sessions.simulation import (
 )
 from attentional.summaries.compare import CompareResults, CompareSummary
 from attentional.summaries.files import read_summary
+from attentional.viz.paired import print_paired
 from attentional.viz.tables import Column, number, plural, print_rows
 
 __all__ = [
@@ -118,6 +120,7 @@ OUTPUTS = (
     "compare.png",
     "timing.csv",
     "timing.md",
+    PAIRED_CSV,
     PROVENANCE,
     RECORDS,
 )
@@ -281,21 +284,23 @@ def _exact_set(sweep: Sweep) -> ValueMapSet:
 
 def compare_records(
     out: Path, sweep: Sweep, config: ExperimentConfig
-) -> tuple[dict[str, list[dict[str, Any]]], dict[str, str]]:
-    """Per study, per simulation ``{"simulation", "seed", "sessions"}``; the maps' checksums.
+) -> tuple[list[dict[str, list[dict[str, Any]]]], dict[str, str]]:
+    """Per block of seeds, per study, per simulation ``{"simulation", "seed", "sessions"}``.
 
-    Read back from the one-session records of every case, in case order.
+    Read back from the one-session records of every case, in case order; with the
+    maps' checksums.
     """
-    seed = config.experiment.seed
     skipped = skipped_studies(config)
-    records: dict[str, list[dict[str, Any]]] = {}
+    records: dict[str, dict[int, dict[str, Any]]] = {}
+    counts: dict[str, int] = {}
     for study in STUDIES:
         if study not in skipped:
             fields = study_fields(config, study)
-            count = fields.get("experiment.simulations", config.experiment.simulations)
-            records[study] = [
-                {"simulation": i, "seed": seed + i, "sessions": {}} for i in range(count)
-            ]
+            counts[study] = fields.get("experiment.simulations", config.experiment.simulations)
+            records[study] = {
+                simulation: {"simulation": simulation, "seed": seed, "sessions": {}}
+                for simulation, seed in config.experiment.seeds(counts[study]).items()
+            }
     sums: dict[str, str] = {}
     for point in sweep.points:
         name = str(dict(point.values)[CASE])
@@ -303,7 +308,12 @@ def compare_records(
         for record in read_records(out, sweep, point):
             records[study][record["simulation"]]["sessions"][name] = record["session"]
             sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
-    return records, sums
+    blocks: list[dict[str, list[dict[str, Any]]]] = [{} for _ in range(sweep.blocks)]
+    for study, by_number in records.items():
+        in_order, count = list(by_number.values()), counts[study]
+        for block in range(sweep.blocks):
+            blocks[block][study] = in_order[block * count : (block + 1) * count]
+    return blocks, sums
 
 
 def _compare_folder(
@@ -314,8 +324,9 @@ def _compare_folder(
     exact: FlatValueMaps | None,
 ) -> CompareResults:
     out = folder.path
-    records, sums = compare_records(out, sweep, config)
-    summary = summarise(config, records, skipped_studies(config))
+    blocks, sums = compare_records(out, sweep, config)
+    records = blocks[0]
+    summary = summarise(config, blocks, skipped_studies(config))
     timing = time_decisions(config, at_level(exact, EXACT)) if exact is not None else {}
     provenance = provenance_of("compare", config, invocation, sums, extra=_grid(sweep))
     provenance.layouts.update(inputs_of(layouts_of(sweep), ())[0])
@@ -350,6 +361,24 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
                 rows.append([rule, maps_label(summary, rule, level), *cells])
         title = f"{entry.title} ({plural(entry.simulations, 'simulation')})"
         print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
+    if summary.replicate is not None:
+        seeds = config.experiment.blocks()[1]
+        for entry in summary.replicate.values():
+            title = (
+                f"{entry.title} ({plural(entry.simulations, 'simulation')},"
+                f" seeds {seeds[0]} to {seeds[0] + entry.simulations - 1})"
+            )
+            rows = [
+                [rule, maps_label(summary, rule, level)]
+                + [number(measures.estimate(name).value, digits_of(name)) for name, _ in COLUMNS]
+                for rule, levels in entry.rules.items()
+                for level, measures in levels.items()
+            ]
+            headings = ["rule", "maps", *(label for _, label in COLUMNS)]
+            print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
+    for study, rows_of_study in summary.paired.items():
+        title = f"{summary.studies[study].title}: paired differences (same seeds)"
+        print_paired(console, rows_of_study, title, "rule", level_heading="maps")
     for study, why in summary.skipped.items():
         console.print(f"study {study} skipped: {why}")
     for study, entry in summary.studies.items():

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from attentional.engine.paired import PAIRED_CSV, paired_csv, paired_rows
 from attentional.experiments.compare_plan import (
     PPO,
     STUDIES,
@@ -45,7 +46,9 @@ from attentional.summaries.compare import (
     RuleMeasures,
     Study,
 )
-from attentional.viz.tables import number
+from attentional.summaries.paired import PairedRow
+from attentional.viz.paired import markdown as paired_markdown
+from attentional.viz.tables import number, plural
 from attentional.world.layout import load_layout
 
 STUDY_TITLES = {
@@ -70,6 +73,12 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 BOOTSTRAP_STREAM = 51
 """Spawn key of the comparison's bootstrap streams of the experiment seed."""
 
+PAIRED_STREAM = 151
+"""Spawn key of the paired differences' bootstrap streams (then the study's place)."""
+
+ATTENTION = "attention"
+"""The reference rule of the paired differences, when it is compared."""
+
 CSV_COLUMNS = (
     "study",
     "simulation",
@@ -91,16 +100,22 @@ def _rows(records: list[dict[str, Any]], study: str, rule: str, level: str) -> l
     return [record["sessions"][key] for record in records]
 
 
-def _stream(config: ExperimentConfig, study: str, rule: str, level: str, column: int) -> Any:
+def _stream(
+    config: ExperimentConfig, study: str, rule: str, level: str, column: int, block: int = 0
+) -> Any:
     # Each interval has its own stream: adding a rule, a study or a level changes no other one.
     key = (BOOTSTRAP_STREAM, STUDIES.index(study), zlib.crc32(rule.encode()), int(level == EXACT))
-    return np.random.default_rng(
-        np.random.SeedSequence(config.experiment.seed, spawn_key=(*key, column))
-    )
+    spawn = (*key, column) if block == 0 else (*key, column, block)
+    return np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=spawn))
 
 
 def _measure(
-    config: ExperimentConfig, rows: list[dict[str, Any]], study: str, rule: str, level: str
+    config: ExperimentConfig,
+    rows: list[dict[str, Any]],
+    study: str,
+    rule: str,
+    level: str,
+    block: int = 0,
 ) -> RuleMeasures:
     """Every measure of one study, rule and level, with its interval."""
     resamples = config.experiment.bootstrap_resamples
@@ -120,7 +135,7 @@ def _measure(
     }
     estimates: dict[str, Estimate] = {}
     for position, (name, _) in enumerate(COLUMNS):
-        rng = _stream(config, study, rule, level, position)
+        rng = _stream(config, study, rule, level, position, block)
         if name == "collisions_per_1000_steps":
             collisions = np.array([r["collisions_mobj"] for r in rows], dtype=np.float64)
             steps = np.array([r["steps"] for r in rows], dtype=np.float64)
@@ -141,9 +156,61 @@ def _measure(
 
 
 def summarise(
-    config: ExperimentConfig, records: dict[str, list[dict[str, Any]]], skipped: dict[str, str]
+    config: ExperimentConfig,
+    blocks: list[dict[str, list[dict[str, Any]]]],
+    skipped: dict[str, str],
 ) -> CompareSummary:
-    """The numbers of SPEC 5.1 from the simulation records of every study that ran."""
+    """The numbers of SPEC 5.1 from the simulation records of every study that ran.
+
+    Args:
+        config: The comparison.
+        blocks: Per block of seeds, per study, its simulations
+            (:func:`~attentional.experiments.compare.compare_records`).
+        skipped: The studies switched off, with why.
+    """
+    per_block = [_studies(config, records, block) for block, records in enumerate(blocks)]
+    rules = compared_rules(config)
+    studies = per_block[0]
+    return CompareSummary(
+        layout=config.experiment.layout,
+        rules=rules,
+        studies=studies,
+        skipped=skipped,
+        joint_updates=_joint_updates(config, studies) if JOINT in rules else {},
+        replicate=per_block[1] if len(per_block) > 1 else None,
+        paired=_paired(config, blocks),
+    )
+
+
+def reference_rule(config: ExperimentConfig) -> str:
+    """The rule every other is paired with: attention when compared, else the first."""
+    rules = compared_rules(config)
+    return ATTENTION if ATTENTION in rules else rules[0]
+
+
+def _paired(
+    config: ExperimentConfig, blocks: list[dict[str, list[dict[str, Any]]]]
+) -> dict[str, tuple[PairedRow, ...]]:
+    """Per study, each rule's paired differences from the reference rule at its level."""
+    paired = {}
+    run = config.experiment
+    for study in blocks[0]:
+        table = {
+            (rule, level): [_rows(records[study], study, rule, level) for records in blocks]
+            for rule, level in study_sessions(config, study)
+        }
+        stream = (PAIRED_STREAM, STUDIES.index(study))
+        rows = paired_rows(
+            table, reference_rule(config), run.seed, stream, run.bootstrap_resamples
+        )
+        if rows:
+            paired[study] = rows
+    return paired
+
+
+def _studies(
+    config: ExperimentConfig, records: dict[str, list[dict[str, Any]]], block: int
+) -> dict[str, Study]:
     studies: dict[str, Study] = {}
     for study in STUDIES:
         if study not in records:
@@ -152,17 +219,10 @@ def summarise(
             title=_title(config, study),
             simulations=len(records[study]),
             levels=tuple(study_levels(config, study)),
-            rules=_measures(config, records[study], study),
+            rules=_measures(config, records[study], study, block),
             skipped_rules=skipped_rules(config, study),
         )
-    rules = compared_rules(config)
-    return CompareSummary(
-        layout=config.experiment.layout,
-        rules=rules,
-        studies=studies,
-        skipped=skipped,
-        joint_updates=_joint_updates(config, studies) if JOINT in rules else {},
-    )
+    return studies
 
 
 def _joint_updates(config: ExperimentConfig, studies: dict[str, Study]) -> dict[str, int]:
@@ -175,13 +235,13 @@ def _joint_updates(config: ExperimentConfig, studies: dict[str, Study]) -> dict[
 
 
 def _measures(
-    config: ExperimentConfig, records: list[dict[str, Any]], study: str
+    config: ExperimentConfig, records: list[dict[str, Any]], study: str, block: int = 0
 ) -> dict[str, dict[str, RuleMeasures]]:
-    """``{rule: {level: measures}}`` of the sessions a study ran."""
+    """``{rule: {level: measures}}`` of the sessions a study ran on one block of seeds."""
     measures: dict[str, dict[str, RuleMeasures]] = {}
     for rule, level in study_sessions(config, study):
         rows = _rows(records, study, rule, level)
-        measures.setdefault(rule, {})[level] = _measure(config, rows, study, rule, level)
+        measures.setdefault(rule, {})[level] = _measure(config, rows, study, rule, level, block)
     return measures
 
 
@@ -221,6 +281,10 @@ def write_report(
     write_text_atomic(out / "simulations.csv", _csv(CSV_COLUMNS, rows))
     write_text_atomic(out / "compare.csv", _csv(*_table_rows(summary)))
     write_text_atomic(out / "compare.md", markdown(summary))
+    write_text_atomic(
+        out / PAIRED_CSV,
+        paired_csv([row for rows in summary.paired.values() for row in rows]),
+    )
     plot(summary, out / "compare.png")
 
 
@@ -265,9 +329,12 @@ def cell_text(cell: Estimate, name: str) -> str:
     return text
 
 
-def _in_order(summary: CompareSummary) -> list[tuple[str, Study]]:
+def _in_order(
+    summary: CompareSummary, studies: dict[str, Study] | None = None
+) -> list[tuple[str, Study]]:
     """The studies of a summary in table order (a summary read from JSON has sorted keys)."""
-    return [(study, summary.studies[study]) for study in STUDIES if study in summary.studies]
+    studies = summary.studies if studies is None else studies
+    return [(study, studies[study]) for study in STUDIES if study in studies]
 
 
 def _levels_of(entry: Study, rule: str) -> list[str]:
@@ -293,8 +360,39 @@ def maps_label(summary: CompareSummary, rule: str, level: str) -> str:
 def markdown(summary: CompareSummary) -> str:
     """The comparison as Markdown: one table per study, 95% intervals in brackets."""
     lines = [f"# Arbitration rules compared (layout {summary.layout} unless said)", ""]
-    for _, entry in _in_order(summary):
-        lines += [f"## {entry.title} ({entry.simulations} simulations)", ""]
+    lines += _study_tables(summary, summary.studies, "")
+    if summary.replicate is not None:
+        lines += _study_tables(summary, summary.replicate, ", the second block of seeds")
+    for study in (study for study in STUDIES if study in summary.paired):
+        title = f"## {summary.studies[study].title}: paired differences (same seeds)"
+        lines += [paired_markdown(summary.paired[study], title, "rule", level_heading="maps")]
+    for study, why in summary.skipped.items():
+        lines.append(f"Study {study} skipped: {why}.")
+    lines += [
+        "",
+        "Values are means over simulations (shares for full sessions and depleted;"
+        " collisions pooled over all steps); 95% bootstrap intervals in brackets;"
+        " recharge cycle: mean length over the n simulations that have one."
+        " Paired differences: a rule less the reference rule over the same seeds, with"
+        " a 95% bootstrap interval over seeds; shown: both blocks' intervals exclude 0"
+        " with the same sign.",
+        "",
+    ]
+    if JOINT in summary.rules:
+        lines += [
+            "joint at a learned level: its maps column gives the updates of its one table,"
+            " the separate maps' total number of updates (the level times the number of"
+            " value maps); exact: its exact table.",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def _study_tables(summary: CompareSummary, studies: dict[str, Study], block: str) -> list[str]:
+    """The Markdown lines of one block's tables, a table per study."""
+    lines = []
+    for _, entry in _in_order(summary, studies):
+        lines += [f"## {entry.title} ({plural(entry.simulations, 'simulation')}{block})", ""]
         heads = ["rule", "maps", *(label for _, label in COLUMNS)]
         lines.append("| " + " | ".join(heads) + " |")
         lines.append("|" + "---|" * len(heads))
@@ -310,23 +408,7 @@ def markdown(summary: CompareSummary) -> str:
                 label = maps_label(summary, rule, level)
                 lines.append("| " + " | ".join([rule, label, *cells]) + " |")
         lines.append("")
-    for study, why in summary.skipped.items():
-        lines.append(f"Study {study} skipped: {why}.")
-    lines += [
-        "",
-        "Values are means over simulations (shares for full sessions and depleted;"
-        " collisions pooled over all steps); 95% bootstrap intervals in brackets;"
-        " recharge cycle: mean length over the n simulations that have one.",
-        "",
-    ]
-    if JOINT in summary.rules:
-        lines += [
-            "joint at a learned level: its maps column gives the updates of its one table,"
-            " the separate maps' total number of updates (the level times the number of"
-            " value maps); exact: its exact table.",
-            "",
-        ]
-    return "\n".join(lines)
+    return lines
 
 
 def plot(summary: CompareSummary, path: Path) -> None:

@@ -34,6 +34,7 @@ from rich.table import Table
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import MAX_TASKS, Sweep, sweep_of
+from attentional.engine.paired import PAIRED_CSV, paired_csv, paired_rows
 from attentional.engine.provenance import (
     PROVENANCE,
     provenance_of,
@@ -45,10 +46,13 @@ from attentional.errors import InputError
 from attentional.experiments.registry import Experiment, register
 from attentional.io import write_text_atomic
 from attentional.sessions.config import ExperimentConfig
-from attentional.sessions.metrics import bootstrap_pooled_ratio
+from attentional.sessions.metrics import PAIRED_MEASURES, PairedMeasure, bootstrap_pooled_ratio
 from attentional.sessions.simulation import check_inputs
 from attentional.summaries.files import read_summary
 from attentional.summaries.forward_models import ForwardModelEntry, ForwardModelsSummary
+from attentional.summaries.paired import PairedRow
+from attentional.viz.paired import markdown as paired_markdown
+from attentional.viz.paired import print_paired
 from attentional.viz.tables import number, plural, print_table
 
 BOOTSTRAP_STREAM = 44
@@ -65,6 +69,18 @@ MODE = "agent.fm_learning"
 """The grid key of the learning mode."""
 EXPERIENCE = "experiment.experience_steps"
 """The grid key of the experience before the counted session (steps)."""
+
+REFERENCE_MODE = "attention"
+"""The mode every other is paired with, in its world and at its experience."""
+
+PAIRED_STREAM = 144
+"""Spawn key of the paired differences' bootstrap streams."""
+
+FM_MEASURES = (
+    PairedMeasure("one_step_error", "one-step error", "prediction_error_sum", "predictions"),
+    PAIRED_MEASURES[0],
+)
+"""What the modes are paired on: the pooled one-step error, then collisions."""
 
 
 def worlds(config: ExperimentConfig) -> dict[str, int]:
@@ -108,17 +124,17 @@ def fm_sweep(config: ExperimentConfig) -> Sweep:
 
 def fm_records(
     out: Path, config: ExperimentConfig, sweep: Sweep
-) -> tuple[list[dict[str, Any]], dict[str, str]]:
-    """Per simulation ``{"simulation", "seed", "sessions": {cell_key: row}}``; the maps' checksums.
+) -> tuple[list[list[dict[str, Any]]], dict[str, str]]:
+    """Per block, per simulation ``{"simulation", "seed", "sessions": {cell_key: row}}``.
 
-    Read from the one-session records of every grid point.
+    Read from the one-session records of every grid point; with the maps' checksums.
     """
     names = {changes: world for world, changes in worlds(config).items()}
-    records: list[dict[str, Any]] = [
-        {"simulation": task.simulation, "seed": task.seed, "sessions": {}}
+    records: dict[int, dict[str, Any]] = {
+        task.simulation: {"simulation": task.simulation, "seed": task.seed, "sessions": {}}
         for task in sweep.tasks()
         if task.point == 0
-    ]
+    }
     sums: dict[str, str] = {}
     for point in sweep.points:
         values = dict(point.values)
@@ -126,19 +142,48 @@ def fm_records(
         for record in read_records(out, sweep, point):
             records[record["simulation"]]["sessions"][key] = record["session"]
             sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
-    return records, sums
+    in_order = list(records.values())
+    count = sweep.simulations
+    return [in_order[start : start + count] for start in range(0, len(in_order), count)], sums
 
 
-def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> ForwardModelsSummary:
-    """Per world, mode and experience: pooled one-step error and collisions, with intervals."""
+def paired(config: ExperimentConfig, blocks: list[list[dict[str, Any]]]) -> tuple[PairedRow, ...]:
+    """Each mode's paired differences from attention's in the same world and experience."""
+    table = {
+        (f"{world} / {mode}", str(experience)): [
+            [r["sessions"][cell_key(world, mode, experience)] for r in block] for block in blocks
+        ]
+        for world in worlds(config)
+        for mode in config.experiment.fm_modes
+        for experience in sorted(config.experiment.experience_levels)
+    }
+    run = config.experiment
+
+    def reference(row: str) -> str:
+        return f"{row.rsplit(' / ', 1)[0]} / {REFERENCE_MODE}"
+
+    return paired_rows(
+        table, reference, run.seed, PAIRED_STREAM, run.bootstrap_resamples, FM_MEASURES
+    )
+
+
+def summarise(
+    config: ExperimentConfig, records: list[dict[str, Any]], block: int = 0
+) -> ForwardModelsSummary:
+    """Per world, mode and experience: pooled one-step error and collisions, with intervals.
+
+    Args:
+        config: The experiment.
+        records: One block's simulations (:func:`fm_records`).
+        block: Which block (0: the first; its intervals' streams are those of one block).
+    """
     resamples = config.experiment.bootstrap_resamples
     table: dict[str, dict[str, tuple[ForwardModelEntry, ...]]] = {}
     for position, (world, mode) in enumerate(
         (w, m) for w in worlds(config) for m in config.experiment.fm_modes
     ):
-        rng = np.random.default_rng(
-            np.random.SeedSequence(config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position))
-        )
+        key = (BOOTSTRAP_STREAM, position) if block == 0 else (BOOTSTRAP_STREAM, position, block)
+        rng = np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=key))
         entries = []
         for experience in sorted(config.experiment.experience_levels):
             rows = [r["sessions"][cell_key(world, mode, experience)] for r in records]
@@ -182,14 +227,33 @@ def _finite(value: float) -> float | None:
     return None if np.isnan(value) else float(value)
 
 
-def markdown_table(summary: ForwardModelsSummary) -> str:
-    """The summary as a Markdown table: a row per world, mode and experience."""
+def fm_markdown(summary: ForwardModelsSummary, config: ExperimentConfig) -> str:
+    """``forward_models.md``: the table of each block of seeds, then the paired differences."""
+    text = markdown_table(summary)
+    if summary.replicate is not None:
+        seeds = config.experiment.blocks()[1]
+        text += f"\nThe same on the second block of seeds ({seeds[0]} to {seeds[-1]}):\n\n"
+        text += markdown_table(summary, summary.replicate)
+    title = (
+        f"\nPaired differences from {REFERENCE_MODE} in the same world, at the same"
+        " experience (same seeds):"
+    )
+    return text + paired_markdown(
+        summary.paired, title, "world / learning", FM_MEASURES, "experience"
+    )
+
+
+def markdown_table(
+    summary: ForwardModelsSummary,
+    table: dict[str, dict[str, tuple[ForwardModelEntry, ...]]] | None = None,
+) -> str:
+    """A block's table as Markdown (the first's by default): a row per world, mode, experience."""
     lines = [
         "| world | learning | experience | one-step error | 95% CI | collisions / 1000 steps"
         " | 95% CI | P(collision) |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for world, modes in summary.forward_models.items():
+    for world, modes in (summary.forward_models if table is None else table).items():
         for mode, entries in modes.items():
             for e in entries:
                 low, high = e.error_ci
@@ -208,6 +272,7 @@ OUTPUTS = (
     "summary.json",
     "forward_models.md",
     "forward_models.png",
+    PAIRED_CSV,
     PROVENANCE,
     RECORDS,
 )
@@ -240,12 +305,17 @@ def run_forward_models(
         result = run.records("forward-models", config, sweep, folder, grid)
         if not result.finished:
             return None
-        records, sums = fm_records(folder.path, config, sweep)
-        summary = summarise(config, records)
+        blocks, sums = fm_records(folder.path, config, sweep)
+        summary = summarise(config, blocks[0])
+        replicate = summarise(config, blocks[1], 1).forward_models if len(blocks) > 1 else None
+        summary = summary.model_copy(
+            update={"replicate": replicate, "paired": paired(config, blocks)}
+        )
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
             provenance = provenance_of("forward-models", config, run.invocation, sums, extra=grid)
             write_provenance(folder.path, provenance)
-            write_text_atomic(folder.path / "forward_models.md", markdown_table(summary))
+            write_text_atomic(folder.path / "forward_models.md", fm_markdown(summary, config))
+            write_text_atomic(folder.path / PAIRED_CSV, paired_csv(summary.paired))
             from attentional.viz import plots
 
             plots.forward_models(summary, folder.path / "forward_models.png")
@@ -255,11 +325,36 @@ def run_forward_models(
 def print_forward_models(
     summary: ForwardModelsSummary, config: ExperimentConfig, console: Console
 ) -> None:
-    """The console's tables of a forward-models summary: one per world."""
-    for world, modes in summary.forward_models.items():
+    """The console's tables of a forward-models summary: one per world and block of seeds."""
+    blocks = [summary.forward_models]
+    if summary.replicate is not None:
+        blocks.append(summary.replicate)
+    for block, worlds_of_block in enumerate(blocks):
+        _print_block(summary, config, console, worlds_of_block, block if len(blocks) > 1 else None)
+    console.print(
+        "columns: steps of experience before the counted session; cells: mean one-step"
+        " prediction error of the objects in range (cells) / MObj collisions per 1000 steps."
+    )
+    title = f"Paired differences from {REFERENCE_MODE} (same world, experience and seeds)"
+    print_paired(console, summary.paired, title, "world / learning", FM_MEASURES, "experience")
+
+
+def _print_block(
+    summary: ForwardModelsSummary,
+    config: ExperimentConfig,
+    console: Console,
+    table_of_block: dict[str, dict[str, tuple[ForwardModelEntry, ...]]],
+    block: int | None,
+) -> None:
+    if block is None:
+        seeds = ""
+    else:
+        first = config.experiment.blocks()[block]
+        seeds = f", seeds {first[0]} to {first[-1]}"
+    for world, modes in table_of_block.items():
         table = Table(
             title=f"Forward models, {world}: {plural(summary.simulations, 'simulation')},"
-            f" value maps at {summary.value_maps_level:,} iterations"
+            f" value maps at {summary.value_maps_level:,} iterations{seeds}"
         )
         table.add_column("learning")
         for entry in next(iter(modes.values())):
@@ -273,10 +368,6 @@ def print_forward_models(
                 ),
             )
         print_table(console, table)
-    console.print(
-        "columns: steps of experience before the counted session; cells: mean one-step"
-        " prediction error of the objects in range (cells) / MObj collisions per 1000 steps."
-    )
 
 
 FORWARD_MODELS = register(

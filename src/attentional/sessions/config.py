@@ -104,6 +104,17 @@ class RunConfig(BaseModel):
         le=SEED_MAX,
         description="Simulation i uses seed `seed + i` for world and value maps; 0 to 2^32 - 1.",
     )
+    replicate_seed: int | None = Field(
+        None,
+        ge=0,
+        le=SEED_MAX,
+        description=(
+            "A second block of seeds in the same run: simulations `replicate_seed + i`, as"
+            " many as the first block, every row and its paired differences reported on"
+            " both blocks side by side; the blocks may not overlap (None: one block)"
+            " [ours]."
+        ),
+    )
     moving: int | None = Field(
         None,
         ge=0,
@@ -202,6 +213,44 @@ class RunConfig(BaseModel):
             " the goals' indices in the trace (unset: the attentional agent) [ours, SPEC 5]."
         ),
     )
+
+    def blocks(self, simulations: int | None = None) -> tuple[tuple[int, ...], ...]:
+        """The seeds of each block: ``seed + i``, then ``replicate_seed + i`` if set.
+
+        Args:
+            simulations: Simulations per block (default: :attr:`simulations`; a listed
+                case may run fewer, the first of each block).
+        """
+        count = self.simulations if simulations is None else simulations
+        starts = (self.seed,) if self.replicate_seed is None else (self.seed, self.replicate_seed)
+        return tuple(tuple(range(start, start + count)) for start in starts)
+
+    def seeds(self, simulations: int | None = None) -> dict[int, int]:
+        """Every simulation's seed by its number, block by block.
+
+        Simulation ``i`` of block ``b`` is number ``b * MAX_SIMULATIONS + i``: a block
+        keeps its numbers when ``simulations`` grows (a run resumed with more).
+        """
+        return {
+            number * MAX_SIMULATIONS + i: seed
+            for number, block in enumerate(self.blocks(simulations))
+            for i, seed in enumerate(block)
+        }
+
+    @model_validator(mode="after")
+    def _blocks_apart(self) -> RunConfig:
+        rep = self.replicate_seed
+        if rep is not None:
+            if self.seed < rep + self.simulations and rep < self.seed + self.simulations:
+                raise ValueError(
+                    f"experiment.replicate_seed: {rep} to {rep + self.simulations - 1} overlaps"
+                    f" the first block's seeds {self.seed} to {self.seed + self.simulations - 1}"
+                )
+            if rep + self.simulations - 1 > SEED_MAX:
+                raise ValueError(
+                    f"experiment.replicate_seed: its block ends above {SEED_MAX}"
+                )
+        return self
 
     @model_validator(mode="after")
     def _bootstrap_fits(self) -> RunConfig:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -266,3 +267,94 @@ def _percentiles(means: np.ndarray, level: float) -> tuple[float, float]:
     tail = (1.0 - level) / 2.0
     low, high = np.quantile(means, [tail, 1.0 - tail])
     return float(low), float(high)
+
+
+@dataclass(frozen=True)
+class PairedMeasure:
+    """A measure of a set of sessions that two rows compare pair by pair (same seeds).
+
+    The measure is ``scale * sum(numerator) / sum(denominator)`` over the sessions
+    (pooled, as collisions per 1000 steps), or the mean of ``numerator`` when there
+    is no denominator. A session whose value is None (no recharge cycle, say) leaves
+    its pair out.
+
+    Attributes:
+        name: Its key in summaries (``collisions_per_1000_steps``).
+        label: Its heading in tables.
+        numerator: The session row's field summed (or averaged).
+        denominator: The field it is divided by, summed (None: a mean).
+        scale: The factor on the ratio (1000 for "per 1000 steps").
+    """
+
+    name: str
+    label: str
+    numerator: str
+    denominator: str | None = None
+    scale: float = 1.0
+
+    def pairs(
+        self, reference: list[dict[str, Any]], rows: list[dict[str, Any]]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(2, n, parts)`` arrays of the pairs both of whose sessions have a value.
+
+        ``parts`` is 2 (numerator, denominator) for a pooled measure, else 1.
+        """
+        fields = [self.numerator] + ([] if self.denominator is None else [self.denominator])
+        kept = [
+            (ref, row)
+            for ref, row in zip(reference, rows, strict=True)
+            if all(ref[f] is not None and row[f] is not None for f in fields)
+        ]
+        shape = (len(kept), len(fields))
+        first = np.array([[ref[f] for f in fields] for ref, _ in kept], dtype=np.float64)
+        second = np.array([[row[f] for f in fields] for _, row in kept], dtype=np.float64)
+        return first.reshape(shape), second.reshape(shape)
+
+    def of(self, parts: np.ndarray) -> np.ndarray:
+        """The measure of ``parts`` (``(..., n, parts)``) over its sessions axis."""
+        if self.denominator is None:
+            return parts[..., 0].mean(axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):  # no steps: no ratio (NaN)
+            return self.scale * parts[..., 0].sum(axis=-1) / parts[..., 1].sum(axis=-1)
+
+
+PAIRED_MEASURES = (
+    PairedMeasure(
+        "collisions_per_1000_steps", "coll / 1000 steps", "collisions_mobj", "steps", 1000.0
+    ),
+    PairedMeasure("steps", "steps", "steps"),
+    PairedMeasure("deliveries", "deliveries", "deliveries"),
+)
+"""The measures every comparison table gives paired differences of, in table order."""
+
+
+def paired_difference(
+    measure: PairedMeasure,
+    reference: list[dict[str, Any]],
+    rows: list[dict[str, Any]],
+    rng: np.random.Generator,
+    resamples: int = 10_000,
+    level: float = 0.95,
+) -> tuple[float, float, float, int]:
+    """A row's measure less the reference row's over the same seeds, and its interval.
+
+    ``reference[i]`` and ``rows[i]`` are sessions of the same seed (the same world and
+    value maps); the percentile bootstrap resamples seeds, both rows' sessions of a
+    drawn seed together, so that what the seeds share cancels out.
+
+    Returns:
+        ``(difference, low, high, pairs)``; NaN for the three numbers with no pair.
+    """
+    first, second = measure.pairs(reference, rows)
+    n = len(first)
+    if n == 0:
+        return float("nan"), float("nan"), float("nan"), 0
+    with np.errstate(invalid="ignore"):
+        difference = float(measure.of(second) - measure.of(first))
+        picks = rng.integers(0, n, size=(resamples, n))
+        resampled = measure.of(second[picks]) - measure.of(first[picks])
+    resampled = resampled[~np.isnan(resampled)]
+    if resampled.size == 0:
+        return difference, float("nan"), float("nan"), n
+    low, high = _percentiles(resampled, level)
+    return difference, low, high, n

@@ -7,6 +7,7 @@ from typing import Any, ClassVar
 from pydantic import SerializationInfo, SerializerFunctionWrapHandler, model_serializer
 
 from attentional.summaries.files import SummaryModel
+from attentional.summaries.paired import PairedRow
 
 NOT_RUN = "not_run"
 """The key of a row that was not run, in ``summary.json``: why (absent from rows that ran)."""
@@ -70,11 +71,17 @@ class AblationsSummary(SummaryModel):
     """What ``summary.json`` of an ablations folder holds.
 
     Attributes:
-        simulations: Simulations per row.
+        simulations: Simulations per row (and block).
         ablations: The rows, in the table's order (variant by variant, learned level first).
+        replicate: The same rows on the second block of seeds
+            (``experiment.replicate_seed``; None: one block).
+        paired: Each variant's paired differences from the default at its level.
     """
 
     KIND: ClassVar[str] = "ablations"
+    LEFT_OUT_EMPTY: ClassVar[tuple[str, ...]] = ("replicate", "paired")
 
     simulations: int
     ablations: tuple[AblationRow, ...]
+    replicate: tuple[AblationRow, ...] | None = None
+    paired: tuple[PairedRow, ...] = ()

@@ -7,6 +7,7 @@ from typing import ClassVar
 from pydantic import Field
 
 from attentional.summaries.files import SummaryModel
+from attentional.summaries.paired import PairedRow
 
 
 class Estimate(SummaryModel):
@@ -92,15 +93,22 @@ class CompareSummary(SummaryModel):
         joint_updates: ``{level: updates}``: the updates the joint table is trained for
             at each learned level of the separate maps (their total: the level times
             their number); empty without the joint rule.
+        replicate: The studies on the second block of seeds
+            (``experiment.replicate_seed``; None: one block).
+        paired: Per study, each rule's paired differences from the reference rule
+            (attention, or the first rule compared) at its level.
     """
 
     KIND: ClassVar[str] = "compare"
+    LEFT_OUT_EMPTY: ClassVar[tuple[str, ...]] = ("replicate", "paired")
 
     layout: str
     rules: tuple[str, ...]
     studies: dict[str, Study]
     skipped: dict[str, str]
     joint_updates: dict[str, int] = Field(default_factory=dict)
+    replicate: dict[str, Study] | None = None
+    paired: dict[str, tuple[PairedRow, ...]] = Field(default_factory=dict)
 
 
 class DecisionTiming(SummaryModel):

@@ -29,9 +29,17 @@ class SummaryModel(BaseModel):
     KIND: ClassVar[str] = "a run"
     """The run whose summary it is, as the messages name it (``fig3``, ``compare``)."""
 
+    LEFT_OUT_EMPTY: ClassVar[tuple[str, ...]] = ()
+    """Fields not written while empty (None, ``()`` or ``{}``): a summary of one block
+    of seeds and no paired rows is the file written before those fields existed."""
+
     def document(self) -> dict[str, Any]:
         """The summary as the JSON document it is written as (floats kept, ``NaN`` too)."""
-        return self.model_dump()
+        document = self.model_dump()
+        for name in self.LEFT_OUT_EMPTY:
+            if document.get(name) in (None, (), [], {}):
+                document.pop(name, None)
+        return document
 
 
 SummaryT = TypeVar("SummaryT", bound=SummaryModel)

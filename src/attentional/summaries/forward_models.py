@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from attentional.summaries.files import SummaryModel
+from attentional.summaries.paired import PairedRow
 
 
 class ForwardModelEntry(SummaryModel):
@@ -41,12 +42,19 @@ class ForwardModelsSummary(SummaryModel):
         value_maps_level: Training iterations of the value maps every session uses.
         worlds: Each world's route changes per moving object, by world name.
         forward_models: ``{world: {mode: entries}}``, the entries by growing experience.
+        replicate: The same on the second block of seeds (``experiment.replicate_seed``;
+            None: one block).
+        paired: Each mode's paired differences from attention's in its world, at each
+            experience (its ``level``).
     """
 
     KIND: ClassVar[str] = "forward-models"
+    LEFT_OUT_EMPTY: ClassVar[tuple[str, ...]] = ("replicate", "paired")
 
     simulations: int
     layout: str
     value_maps_level: int
     worlds: dict[str, int]
     forward_models: dict[str, dict[str, tuple[ForwardModelEntry, ...]]]
+    replicate: dict[str, dict[str, tuple[ForwardModelEntry, ...]]] | None = None
+    paired: tuple[PairedRow, ...] = ()

@@ -1,0 +1,86 @@
+"""A second block of seeds in one run: each experiment reports both blocks and pairs rows.
+
+Tiny runs (one simulation per block, short sessions): what is checked is which
+seeds ran, where their records are and how the tables are laid out; the numbers
+of the paired differences are pinned by ``tests/summaries/test_paired.py``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from attentional.cli import main
+
+TINY = [
+    *("--simulations", "1", "--iterations", "400"),
+    *("--set", "world.max_steps=300", "--set", "experiment.replicate_seed=7"),
+]
+
+
+def _records(out: Path) -> list[dict[str, int]]:
+    return [
+        {key: json.loads(path.read_text("utf-8"))[key] for key in ("simulation", "seed")}
+        for path in sorted((out / "simulations").glob("sim-00000-*.json"))
+    ]
+
+
+def test_the_ablations_run_both_blocks_and_pair_every_variant(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "ablations"
+    assert main(["experiment", "ablations", *TINY, "--workers", "1", "--out", str(out)]) == 0
+    assert _records(out) == [{"simulation": 0, "seed": 0}, {"simulation": 10_000, "seed": 7}]
+    summary = json.loads((out / "summary.json").read_text("utf-8"))
+    assert len(summary["replicate"]) == len(summary["ablations"])
+    assert {row["level"] for row in summary["paired"]} == {"400", "exact"}
+    assert all(row["reference"] == "default" for row in summary["paired"])
+    assert all(
+        len(blocks) == 2 and all(block["pairs"] == 1 for block in blocks)
+        for row in summary["paired"]
+        for blocks in row["differences"].values()
+    )
+    md = (out / "ablations.md").read_text("utf-8")
+    assert "The same on the second block of seeds (seeds 7 to 7):" in md
+    assert "coll / 1000 steps: shown" in md
+    paired = (out / "paired.csv").read_text("utf-8").splitlines()
+    assert paired[0] == "row,level,reference,measure,block,difference,low,high,pairs"
+    # every variant but the default, at two levels, three measures, two blocks
+    assert len(paired) == 1 + 9 * 2 * 3 * 2
+    printed = capsys.readouterr().out
+    assert "Ablations: 1 simulation, seeds 7 to 7" in printed
+    assert "Paired differences from the default" in printed
+
+
+def test_the_blocks_of_a_comparison_are_paired_rule_by_rule(tmp_path: Path) -> None:
+    out = tmp_path / "compare"
+    argv = ["experiment", "compare", *TINY, "--rules", "attention,priority", "--out", str(out)]
+    argv += ["--set", "compare.generated_layouts=0", "--set", "compare.route_changes=0"]
+    argv += ["--set", "compare.timing_simulations=0", "--workers", "1"]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text("utf-8"))
+    assert set(summary["replicate"]) == set(summary["studies"])
+    rows = summary["paired"]["default"]
+    assert [(row["row"], row["reference"]) for row in rows] == [("priority", "attention")] * 2
+    md = (out / "compare.md").read_text("utf-8")
+    assert "(1 simulation, the second block of seeds)" in md
+    assert "paired differences (same seeds)" in md
+
+
+def test_a_resumed_run_with_a_second_block_keeps_the_first_blocks_records(tmp_path: Path) -> None:
+    out = tmp_path / "fm"
+    base = ["experiment", "forward-models", "--simulations", "1", "--iterations", "400"]
+    base += ["--set", "world.max_steps=300", "--set", "experiment.experience_levels=[0]"]
+    base += ["--set", 'experiment.fm_modes=["attention", "none"]', "--workers", "1"]
+    base += ["--set", "experiment.fm_route_changes=0", "--out", str(out)]
+    assert main(base) == 0
+    first = (out / "simulations" / "sim-00000-00000.json").read_bytes()
+    assert main([*base, "--set", "experiment.replicate_seed=100"]) == 0
+    assert (out / "simulations" / "sim-00000-00000.json").read_bytes() == first
+    assert _records(out) == [{"simulation": 0, "seed": 0}, {"simulation": 10_000, "seed": 100}]
+    summary = json.loads((out / "summary.json").read_text("utf-8"))
+    assert summary["replicate"] is not None
+    (row,) = summary["paired"]
+    assert (row["row"], row["reference"]) == ("stationary / none", "stationary / attention")
