@@ -192,3 +192,28 @@ def test_the_blocks_may_not_overlap_and_the_replicate_seed_is_not_swept() -> Non
     load_config(overrides=["experiment.simulations=10", "experiment.replicate_seed=10"])
     with pytest.raises(InputError, match="every point runs the same blocks of seeds"):
         sweep_of({}, {"experiment.replicate_seed": [100, 200]})
+
+
+def test_a_baseline_names_grid_values_and_pairs_each_point_with_its_own() -> None:
+    from attentional.engine.grid import baseline_of, sweep_of
+    from attentional.errors import InputError
+
+    document = {"compare": {"baseline": {"agent.rule": "attention"}}}
+    grid = {"agent.rule": ["attention", "priority"], "agent.decay": [0.1, 0.5]}
+    sweep = sweep_of(document, grid)
+    pairs = {
+        dict(p.values)["agent.rule"] + f"/{dict(p.values)['agent.decay']}": baseline_of(sweep, p)
+        for p in sweep.points
+    }
+    assert {name: dict(b.values)["agent.decay"] for name, b in pairs.items()} == {
+        "attention/0.1": 0.1,
+        "attention/0.5": 0.5,
+        "priority/0.1": 0.1,
+        "priority/0.5": 0.5,
+    }
+    assert {dict(b.values)["agent.rule"] for b in pairs.values()} == {"attention"}
+    unknown = r"'agent\.rul' is not a grid key \(did you mean agent\.rule"
+    with pytest.raises(InputError, match=unknown):
+        sweep_of({"compare": {"baseline": {"agent.rul": "attention"}}}, grid)
+    with pytest.raises(InputError, match=r"agent\.rule = 'top_q' is not one of its values"):
+        sweep_of({"compare": {"baseline": {"agent.rule": "top_q"}}}, grid)

@@ -84,3 +84,23 @@ def test_a_resumed_run_with_a_second_block_keeps_the_first_blocks_records(tmp_pa
     assert summary["replicate"] is not None
     (row,) = summary["paired"]
     assert (row["row"], row["reference"]) == ("stationary / none", "stationary / attention")
+
+
+def test_a_sweep_with_a_baseline_pairs_every_point_with_it(tmp_path: Path) -> None:
+    sweep_file = tmp_path / "sweep.toml"
+    sweep_file.write_text(
+        "[experiment]\nsimulations = 1\nreplicate_seed = 50\nmoving = 3\n"
+        "[training]\niterations = 400\nsnapshots = [200]\n[world]\nmax_steps = 300\n"
+        '[compare]\nbaseline = {"agent.rule" = "attention"}\n'
+        '[sweep]\n"agent.rule" = ["attention", "priority", "top_q"]\n',
+        encoding="utf-8",
+    )
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep_file), "--out", str(out), "--workers", "1"]) == 0
+    paired = (out / "paired.csv").read_text("utf-8").splitlines()
+    points = {line.split(",")[0] for line in paired[1:]}
+    assert points == {"agent.rule=priority", "agent.rule=top_q"}
+    assert len(paired) == 1 + 2 * 3 * 2  # two points, three measures, two blocks
+    summary = json.loads((out / "summary.json").read_text("utf-8"))
+    assert [row["reference"] for row in summary["paired"]] == ["agent.rule=attention"] * 2
+    assert "| agent.rule=top_q | agent.rule=attention |" in (out / "paired.md").read_text("utf-8")

@@ -83,6 +83,11 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
     print_table(console, table)
     if summary.points > MAX_SHOWN:
         console.print(f"(the first {MAX_SHOWN} points; all of them in points.csv)")
+    if summary.paired:
+        from attentional.viz.paired import print_paired
+
+        rows = summary.paired[:MAX_SHOWN]
+        print_paired(console, rows, "Paired differences from the baseline (same seeds)", "point")
     console.print(
         f"{plural(result.ran, 'simulation')} run, {result.reused} already there,"
         f" {plural(result.value_map_sets, 'set')} of value maps made;"

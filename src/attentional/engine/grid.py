@@ -256,6 +256,7 @@ def sweep_of(
             f"[{TABLE}]: {size} grid points x {per_point} simulations is"
             f" above {MAX_TASKS} simulations",
         )
+    _check_baseline(base, axes, source)
     points = []
     for index, combination in enumerate(itertools.product(*(values for _, values in axes))):
         values = tuple(zip((key for key, _ in axes), combination, strict=True))
@@ -317,6 +318,34 @@ def _grid_point(
         known = ", ".join([*(str(c) for c in config.training.checkpoints()), f'"{EXACT}"'])
         _Where(LEVEL, text, source).at(level).fail(f"not a level of the training ({known})")
     return GridPoint(index, values, config, level, config.experiment.simulations)
+
+
+def _check_baseline(
+    base: ExperimentConfig, axes: list[tuple[str, tuple[Any, ...]]], source: str
+) -> None:
+    """``compare.baseline`` names grid keys and one of each key's values."""
+    known = dict(axes)
+    for key, value in base.compare.baseline.items():
+        if key not in known:
+            match = close_match(key, known)
+            hint = f" (did you mean {match}?)" if match else f" (grid keys: {', '.join(known)})"
+            raise InputError(source, f"compare.baseline: {quoted(key)} is not a grid key{hint}")
+        if not any(_same(value, other) for other in known[key]):
+            values = ", ".join(quoted(v) for v in known[key])
+            raise InputError(
+                source,
+                f"compare.baseline: {key} = {quoted(value)} is not one of its values ({values})",
+            )
+
+
+def baseline_of(sweep: Sweep, point: GridPoint) -> GridPoint:
+    """The point ``point`` is paired with: its values, but ``compare.baseline``'s."""
+    wanted = dict(point.values)
+    wanted.update(sweep.base.compare.baseline)
+    for other in sweep.points:
+        if all(_same(value, wanted[key]) for key, value in other.values):
+            return other
+    raise AssertionError("every combination of the grid's values is a point")
 
 
 def _same(a: Any, b: Any) -> bool:

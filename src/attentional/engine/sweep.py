@@ -29,8 +29,9 @@ from pathlib import Path
 from typing import Any
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
-from attentional.engine.grid import LEVEL, GridPoint, SimulationTask, Sweep
+from attentional.engine.grid import LEVEL, GridPoint, SimulationTask, Sweep, baseline_of
 from attentional.engine.jobs import Backend, Job
+from attentional.engine.paired import PAIRED_CSV, paired_csv, paired_rows
 from attentional.engine.progress import RunProgress
 from attentional.engine.provenance import (
     PROVENANCE,
@@ -44,6 +45,7 @@ from attentional.engine.records import (
     check_same_sweep,
     fingerprints,
     has_record,
+    read_blocks,
     read_records,
     record_path,
 )
@@ -57,12 +59,20 @@ from attentional.engine.tasks import (
     value_map_set,
 )
 from attentional.errors import RunFailed
-from attentional.io import is_temporary_of, write_json_atomic
+from attentional.io import is_temporary_of, write_json_atomic, write_text_atomic
 from attentional.learning.files import EXACT
 from attentional.learning.joint import JOINT
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.simulation import at_seed, check_inputs, layout_at_seed
+from attentional.summaries.paired import PairedRow
 from attentional.summaries.sweep import SweepSummary
+from attentional.viz.paired import markdown as paired_markdown
+
+PAIRED_MD = "paired.md"
+"""A sweep's paired differences from its baseline points, as Markdown."""
+
+PAIRED_STREAM = 161
+"""Spawn key of a sweep's paired differences' bootstrap streams."""
 
 OUTPUTS = (
     "config.toml",
@@ -71,10 +81,13 @@ OUTPUTS = (
     "sweep.parquet",
     "points.csv",
     "sweep.png",
+    PAIRED_CSV,
+    PAIRED_MD,
     "summary.json",
     RECORDS,
 )
-"""What a sweep writes into its results folder (and ``value_maps/``, the local backend's)."""
+"""What a sweep writes into its results folder (and ``value_maps/``, the local backend's;
+the paired differences only with ``compare.baseline``)."""
 
 
 @dataclass(frozen=True)
@@ -345,8 +358,12 @@ def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> Swee
             yield record
 
     parquet = has_parquet()
-    outputs = tuple(name for name in OUTPUTS if parquet or name != "sweep.parquet")
+    left_out = set() if parquet else {"sweep.parquet"}
+    if not sweep.base.compare.baseline:
+        left_out |= {PAIRED_CSV, PAIRED_MD}
+    outputs = tuple(name for name in OUTPUTS if name not in left_out)
     tables: list[list[dict[str, Any]]] = []
+    pairs: list[PairedRow] = []
 
     def summary() -> SweepSummary:  # once the tables are written
         return SweepSummary(
@@ -354,11 +371,17 @@ def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> Swee
             points=len(sweep.points),
             grid=sweep.grid(),
             point_summaries=tables[0],
+            paired=tuple(pairs),
         )
 
     with final_writes(folder, outputs, sweep.to_toml(), summary) as written:
         table = write_tables(sweep, records, out, parquet)
         tables.append(table)
+        if sweep.base.compare.baseline:
+            pairs.extend(sweep_paired(sweep, out))
+            write_text_atomic(out / PAIRED_CSV, paired_csv(pairs))
+            title = "Paired differences of each grid point from its baseline (same seeds):"
+            write_text_atomic(out / PAIRED_MD, paired_markdown(pairs, title, "point"))
         from attentional.viz.sweep_plot import sweep as draw
 
         keys = [key for key in sweep.grid_keys() if key != LEVEL]
@@ -367,6 +390,26 @@ def _finish(sweep: Sweep, folder: ResultsFolder, provenance: Provenance) -> Swee
         write_provenance(out, provenance)
     assert isinstance(written.summary, SweepSummary)
     return written.summary
+
+
+def point_label(point: GridPoint) -> str:
+    """A grid point as its values: ``agent.rule=priority, level=exact``."""
+    return ", ".join(f"{key}={value}" for key, value in point.values)
+
+
+def sweep_paired(sweep: Sweep, out: Path) -> tuple[PairedRow, ...]:
+    """Each grid point's paired differences from its baseline point (``compare.baseline``)."""
+    table = {
+        (point_label(point), ""): [
+            [record["session"] for record in block] for block in read_blocks(out, sweep, point)
+        ]
+        for point in sweep.points
+    }
+    references = {point_label(p): point_label(baseline_of(sweep, p)) for p in sweep.points}
+    run = sweep.base.experiment
+    return paired_rows(
+        table, references.__getitem__, run.seed, PAIRED_STREAM, run.bootstrap_resamples
+    )
 
 
 def _provenance(sweep: Sweep, invocation: Invocation | None) -> Provenance:

@@ -207,8 +207,13 @@ def check_compare_inputs(config: ExperimentConfig) -> None:
 
     Raises:
         InputError: For an unknown rule, a missing scaled value map, a bad layout, tree
-            or policy.
+            or policy, or a sweep's baseline (``compare.baseline``).
     """
+    if config.compare.baseline:
+        raise InputError(
+            "compare.baseline",
+            "names a sweep's baseline point; the comparison pairs every rule with attention",
+        )
     for rule in config.compare.rules:
         check_rule(rule, "compare.rules")
     check_one_layout(config, "the comparison's layout is one (compare.generated_layouts: others)")

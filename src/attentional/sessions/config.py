@@ -325,6 +325,18 @@ class CompareConfig(BaseModel):
             " reference]."
         ),
     )
+    baseline: dict[
+        Annotated[str, Field(min_length=1, max_length=200)], str | int | float | bool
+    ] = Field(
+        default_factory=dict,
+        max_length=64,
+        description=(
+            "A sweep's baseline row, by grid values (`{\"agent.rule\" = \"priority\"}`):"
+            " every grid point is paired with the point of the same values but these, and"
+            " its paired differences over the same seeds go to paired.csv and paired.md"
+            " (empty: no pairs) [ours]."
+        ),
+    )
     timing_simulations: int = Field(
         3,
         ge=0,

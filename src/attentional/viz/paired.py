@@ -77,10 +77,12 @@ def markdown(
     """The paired differences as a Markdown section: a title line, then the table."""
     if not rows:
         return ""
-    heads = [row_heading, level_heading, "against", *headings(rows, measures)]
+    levels = [[_level(row.level)] if _has_levels(rows) else [] for row in rows]
+    heads = [row_heading, *([level_heading] if _has_levels(rows) else []), "against"]
+    heads += headings(rows, measures)
     lines = [f"{title}\n", "| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
-    for row in rows:
-        line = [row.row, _level(row.level), row.reference, *cells(row, measures)]
+    for row, level in zip(rows, levels, strict=True):
+        line = [row.row, *level, row.reference, *cells(row, measures)]
         lines.append("| " + " | ".join(line) + " |")
     return "\n".join(lines) + "\n"
 
@@ -96,21 +98,25 @@ def print_paired(
     """The paired differences on the console, in parts that fit its width."""
     if not rows:
         return
-    columns = [
-        Column(row_heading, justify="left"),
-        Column(level_heading),
-        *(Column(heading) for heading in headings(rows, measures)),
-    ]
+    keys = [Column(row_heading, justify="left")]
+    if _has_levels(rows):
+        keys.append(Column(level_heading))
+    columns = [*keys, *(Column(heading) for heading in headings(rows, measures))]
     table = [
-        [row.row, _level(row.level), *cells(row, measures)]
+        [row.row, *([_level(row.level)] if _has_levels(rows) else []), *cells(row, measures)]
         for row in rows
     ]
-    print_rows(console, title, columns, table, keys=2)
+    print_rows(console, title, columns, table, keys=len(keys))
 
 
 def _level(level: str) -> str:
     """A level as tables print it (``1,000,000``, ``exact``), or the row's own word."""
     return level_text(level) if level.isdigit() or level == "exact" else level or "-"
+
+
+def _has_levels(rows: Sequence[PairedRow]) -> bool:
+    """Whether the rows have levels (a sweep's points carry theirs in their names)."""
+    return any(row.level for row in rows)
 
 
 def _blocks(rows: Sequence[PairedRow]) -> int:
