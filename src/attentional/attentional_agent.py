@@ -85,7 +85,7 @@ class AttentionalAgent:
         self.tree = GoalsTree.build(self.tree_spec)
         required = self.rule.required_value_maps(self.tree, layout, self.config, self.world)
         check_value_maps(required, value_maps)
-        self.rule.bind(value_maps)
+        self.rule.bind(self.tree, value_maps, self.world)
         self._hazards: HazardCache = {}
         self.forward_models = ForwardModelBank(rule=LearningRule.of(self.config))
         # fm_learning = "random" draws from a stream of its own, so that its draws do not

@@ -22,7 +22,7 @@ from tests.agent.conftest import (
 from tests.arbitration.conftest import constant_map, decide, percept
 
 
-def _agent(text: str = LANE, low: int = 580, **maps: object) -> AttentionalAgent:
+def _agent(text: str = LANE, low: float = 0.58, **maps: object) -> AttentionalAgent:
     layout = layout_of(text)
     value_maps = {**value_maps_of(layout), **maps}
     config = AgentConfig(rule="priority", priority_low_energy=low)
@@ -31,11 +31,11 @@ def _agent(text: str = LANE, low: int = 580, **maps: object) -> AttentionalAgent
 
 @pytest.mark.parametrize(
     ("low", "energy", "winner"),
-    [(580, 580, "transport"), (580, 579, "power_monitor"), (700, 700, "transport"),
-     (700, 699, "power_monitor"), (0, 1, "transport")],
+    [(0.58, 580, "transport"), (0.58, 579, "power_monitor"), (0.7, 700, "transport"),
+     (0.7, 699, "power_monitor"), (0.0, 1, "transport")],
 )
 def test_power_monitor_takes_the_motor_exactly_below_the_threshold(
-    low: int, energy: int, winner: str
+    low: float, energy: int, winner: str
 ) -> None:
     decision, _, _ = decide(_agent(low=low), percept((2, 7), energy=energy, carrying=True))
     assert decision.motor_goal == winner
@@ -107,3 +107,25 @@ def test_an_mobj_comes_before_a_static_hazard() -> None:
     decision, _, _ = decide(agent, percept((2, 3), carrying=True, moving=[_mobj((1, 4))]))
     assert decision.intended == (2, 4)
     assert decision.motor_leaf == "avoid_mobj"
+
+
+def test_the_threshold_is_a_share_of_the_capacity_so_it_means_the_same_in_every_world() -> None:
+    from attentional.world.config import WorldConfig
+
+    layout = layout_of(LANE)
+    config = AgentConfig(rule="priority")  # 0.58
+    for max_energy, below, at in ((1000, 579, 580), (250, 144, 145)):
+        world = WorldConfig(max_energy=max_energy)
+        agent = AttentionalAgent(layout, value_maps_of(layout, world), config=config, world=world)
+        for energy, winner in ((below, "power_monitor"), (at, "transport")):
+            agent.reset()
+            decision, _, _ = decide(agent, percept((2, 7), energy=energy, carrying=True))
+            assert decision.motor_goal == winner, (max_energy, energy)
+
+
+def test_a_threshold_in_energy_units_is_refused_with_its_share() -> None:
+    from attentional.errors import InputError
+    from attentional.sessions.config import load_config
+
+    with pytest.raises(InputError, match=r"is now a share of the need's capacity.*is 0\.58"):
+        load_config(overrides=["agent.priority_low_energy=580"])

@@ -104,3 +104,52 @@ def test_a_sweep_with_a_baseline_pairs_every_point_with_it(tmp_path: Path) -> No
     summary = json.loads((out / "summary.json").read_text("utf-8"))
     assert [row["reference"] for row in summary["paired"]] == ["agent.rule=attention"] * 2
     assert "| agent.rule=top_q | agent.rule=attention |" in (out / "paired.md").read_text("utf-8")
+
+
+def test_priority_is_tuned_on_the_first_block_and_paired_with_attention_as_tuned(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "compare"
+    argv = ["experiment", "compare", *TINY, "--rules", "attention,priority", "--out", str(out)]
+    argv += ["--set", "compare.generated_layouts=0", "--set", "compare.route_changes=0"]
+    argv += ["--set", "compare.timing_simulations=0", "--workers", "1"]
+    argv += ["--set", "compare.tune_priority=[0.3, 0.8]"]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text("utf-8"))
+    default = summary["studies"]["default"]["rules"]
+    assert {"priority@0.3", "priority@0.8"} <= set(default)
+    for level, chosen in summary["tuned"].items():
+        best = max(
+            ("priority@0.3", "priority@0.8"),
+            key=lambda row: (
+                default[row][level]["full_sessions"]["value"],
+                -default[row][level]["steps"]["value"],
+            ),
+        )
+        assert chosen == best
+    rows = [(row["row"], row["level"]) for row in summary["paired"]["default"]]
+    assert rows == [
+        ("priority", "400"),
+        ("priority", "exact"),
+        ("priority (tuned)", "400"),
+        ("priority (tuned)", "exact"),
+    ]
+    md = (out / "compare.md").read_text("utf-8")
+    assert "## Tuning the baseline on the first block of seeds" in md
+    assert "Tuning priority on the first block" in capsys.readouterr().out
+
+
+def test_tuning_needs_a_second_block_and_the_rule_it_tunes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.hostile import refused
+
+    base = ["experiment", "compare", "--simulations", "1", "--out", str(tmp_path / "c")]
+    line = refused([*base, "--set", "compare.tune_priority=[0.3]"], capsys)
+    assert "compare.tune_priority: needs experiment.replicate_seed" in line
+    argv = [*base, "--rules", "attention", "--set", "experiment.replicate_seed=9"]
+    line = refused([*argv, "--set", "compare.tune_priority=[0.3]"], capsys)
+    assert "compare.tune_priority: tunes priority, which compare.rules leaves out" in line
+    line = refused([*base, "--set", "compare.tune_priority=[0.3, 0.3]"], capsys)
+    assert "0.3 listed more than once" in line
+    assert not (tmp_path / "c").exists()

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from attentional.learning.policy import TIE_TOLERANCE
@@ -143,15 +150,16 @@ class AgentConfig(BaseModel):
             " attentional.arbitration.RULES [ours]."
         ),
     )
-    priority_low_energy: int = Field(
-        580,
-        ge=0,
-        le=1_000_000,
+    priority_low_energy: float = Field(
+        0.58,
+        ge=0.0,
+        le=1.0,
         description=(
-            "Energy units: the 'priority' rule hands the motor to Power Monitor when the"
-            " energy is below this, and keeps it there until docked and full (SPEC 5;"
-            " default 580, where the attention agent's Power Monitor overtakes Transport,"
-            " SPEC 3.4) [ours]."
+            "A share of each need's capacity (world.max_energy for the energy), 0 to 1: the"
+            " 'priority' rule hands the motor to a homeostatic goal when its level is below"
+            " this share, and keeps it there until docked and full (SPEC 5; default 0.58,"
+            " 580 of 1000, where the attention agent's Power Monitor overtakes Transport,"
+            " SPEC 3.4), so that the rule means the same in every world [ours]."
         ),
     )
     forward_model_pretrain_steps: int = Field(
@@ -163,6 +171,18 @@ class AgentConfig(BaseModel):
             " transition learned by the same rule [ours: the robot could not see that]."
         ),
     )
+
+    @field_validator("priority_low_energy", mode="before")
+    @classmethod
+    def _a_share(cls, value: Any) -> Any:
+        """A threshold in energy units (580) is refused with its share (0.58 of 1000)."""
+        if type(value) in (int, float) and value > 1:
+            raise PydanticCustomError(
+                "energy_units",
+                f"is now a share of the need's capacity, 0 to 1 ({value:g} energy units of"
+                f" the default world.max_energy, 1000, is {value / 1000:g})",
+            )
+        return value
 
     @model_validator(mode="before")
     @classmethod

@@ -27,6 +27,7 @@ class InternalVariable:
         name: Its name in the goals tree (``boundary_variable``).
         level: Its level in a percept (a row of the boundary map).
         num_levels: Its number of levels in a world (the boundary map's rows).
+        capacity: Its largest level in a world (a rule's thresholds are shares of it).
         station: The condition that holds where it is restored (``at_C``).
         satisfied: The condition that holds once it is restored (``full``).
         restoring: What restoring it is, in a few words (decision reasons).
@@ -35,6 +36,7 @@ class InternalVariable:
     name: str
     level: Callable[[Percept], int]
     num_levels: Callable[[WorldConfig], int]
+    capacity: Callable[[WorldConfig], int]
     station: str
     satisfied: str
     restoring: str
@@ -44,6 +46,7 @@ ENERGY = InternalVariable(
     name="energy",
     level=attrgetter("energy"),
     num_levels=lambda world: world.max_energy + 1,
+    capacity=lambda world: world.max_energy,
     station="at_C",
     satisfied="full",
     restoring="recharging until docked full",

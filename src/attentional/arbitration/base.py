@@ -159,11 +159,14 @@ class ArbitrationRule(ABC):
         """
         return tree.required_value_maps(layout, config, world)
 
-    def bind(self, value_maps: Mapping[str, np.ndarray]) -> None:  # noqa: B027  (a hook)
-        """Take what the rule needs of the agent's value maps, once, after they are checked.
+    def bind(  # noqa: B027  (a hook: most rules need nothing of these)
+        self, tree: GoalsTree, value_maps: Mapping[str, np.ndarray], world: WorldConfig
+    ) -> None:
+        """Take what the rule needs of the agent's goals, value maps and world, once.
 
-        The agent calls it when it is built; its value maps do not change after
-        that. Nothing by default.
+        The agent calls it when it is built, after the value maps are checked; none
+        of these changes after that (a new session builds the same goals again).
+        Nothing by default.
         """
 
     @abstractmethod

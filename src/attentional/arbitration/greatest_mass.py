@@ -22,8 +22,10 @@ from collections.abc import Mapping
 import numpy as np
 
 from attentional.agent.context import StepContext
+from attentional.agent.goals import GoalsTree
 from attentional.agent.route_planning import STAY, best_action
 from attentional.arbitration.candidates import Candidate, CandidateRule, Choice
+from attentional.world.config import WorldConfig
 
 
 class GreatestMassRule(CandidateRule):
@@ -62,7 +64,9 @@ class GreatestMassNormRule(GreatestMassRule):
         self._largest: dict[str, float] = {}
         """``max |Q|`` of each of the agent's value maps (:meth:`bind`)."""
 
-    def bind(self, value_maps: Mapping[str, np.ndarray]) -> None:
+    def bind(
+        self, tree: GoalsTree, value_maps: Mapping[str, np.ndarray], world: WorldConfig
+    ) -> None:
         """Keep each value map's largest ``|Q|``: the agent's maps do not change."""
         self._largest = {name: float(np.abs(table).max()) for name, table in value_maps.items()}
 

@@ -6,8 +6,8 @@ when it has something to do; the same as a behaviour tree's fallback selector
 (py_trees ``composites.Selector``); SPEC 5. In order: an avoid leaf when the
 cell the next goal intends is predicted unsafe; else a homeostatic goal (Power
 Monitor) when the level of the variable it watches (the energy) is below
-``agent.priority_low_energy``, and then until that goal is satisfied at its
-station (docked full); else Transport.
+``agent.priority_low_energy`` of its capacity (0.58 of ``world.max_energy``), and
+then until that goal is satisfied at its station (docked full); else Transport.
 
 *Unsafe* (checked in this order, each handled by the first avoid leaf of its
 kind in the tree): an MObj predicted within 1 cell of ``c'`` (never at a
@@ -16,6 +16,10 @@ leaf acts with its own map, ties broken by the next goal's values (SPEC 3.4).
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
 
 from attentional.agent.behaviours import AvoidMinus, AvoidMobj, AvoidSobj, Behaviour
 from attentional.agent.context import StepContext
@@ -30,6 +34,7 @@ from attentional.arbitration.base import (
     motor_action_of,
     motor_values_of,
 )
+from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell, distance
 from attentional.world.objects import CellKind
 
@@ -46,6 +51,18 @@ class PriorityRule(ArbitrationRule):
         self.restoring: str | None = None
         """The homeostatic goal that holds the motor until it is satisfied at its station."""
         self.episodes = PowerEpisodes()
+        self.capacity: dict[str, int] = {}
+        """Each homeostatic goal's capacity in a world (:meth:`bind`)."""
+
+    def bind(
+        self, tree: GoalsTree, value_maps: Mapping[str, np.ndarray], world: WorldConfig
+    ) -> None:
+        """Each homeostatic goal's capacity: its threshold is ``priority_low_energy`` of it."""
+        self.capacity = {
+            goal.id: goal.internal_variable.capacity(world)
+            for goal in tree.homeostatic
+            if goal.internal_variable is not None
+        }
 
     def reset(self) -> None:
         """Nothing being restored, no episode open."""
@@ -61,11 +78,12 @@ class PriorityRule(ArbitrationRule):
             held_by = tree[self.restoring]
             if held_by.is_at_its_station(situation) and held_by.is_satisfied(situation):
                 self.restoring = None
+        share = ctx.config.priority_low_energy
         for goal in tree.homeostatic:
             if (
                 self.restoring is None
                 and not goal.is_finished
-                and goal.level(ctx.percept) < ctx.config.priority_low_energy
+                and goal.level(ctx.percept) < share * self.capacity[goal.id]
             ):
                 self.restoring = goal.id
         restoring = tree[self.restoring] if self.restoring is not None else None

@@ -72,8 +72,10 @@ from attentional.errors import InputError, quoted
 from attentional.experiments.compare_plan import (
     PPO,
     STUDIES,
+    TUNED_RULE,
     session_key,
     study_sessions,
+    tuning_candidates,
     with_rule,
 )
 from attentional.experiments.compare_report import (
@@ -179,6 +181,7 @@ def compare_cases(config: ExperimentConfig) -> list[tuple[str, dict[str, Any]]]:
     sets ``experiment.ppo_policy`` and the exact maps (which feed its goals).
     """
     skipped = skipped_studies(config)
+    candidates = tuning_candidates(config)
     cases: list[tuple[str, dict[str, Any]]] = []
     for study in STUDIES:
         if study in skipped:
@@ -189,6 +192,10 @@ def compare_cases(config: ExperimentConfig) -> list[tuple[str, dict[str, Any]]]:
             if rule == PPO:
                 case["experiment.ppo_policy"] = config.compare.ppo_model
                 case[LEVEL] = EXACT
+            elif rule in candidates:
+                case["agent.rule"] = TUNED_RULE
+                case["agent.priority_low_energy"] = candidates[rule]
+                case[LEVEL] = EXACT if level == EXACT else int(level)
             else:
                 case["agent.rule"] = rule
                 case[LEVEL] = EXACT if level == EXACT else int(level)
@@ -214,6 +221,17 @@ def check_compare_inputs(config: ExperimentConfig) -> None:
             "compare.baseline",
             "names a sweep's baseline point; the comparison pairs every rule with attention",
         )
+    if config.compare.tune_priority:
+        if config.experiment.replicate_seed is None:
+            raise InputError(
+                "compare.tune_priority",
+                "needs experiment.replicate_seed: the threshold is chosen on the first block"
+                " of seeds and reported on the second",
+            )
+        if TUNED_RULE not in config.compare.rules:
+            raise InputError(
+                "compare.tune_priority", f"tunes {TUNED_RULE}, which compare.rules leaves out"
+            )
     for rule in config.compare.rules:
         check_rule(rule, "compare.rules")
     check_one_layout(config, "the comparison's layout is one (compare.generated_layouts: others)")
@@ -356,6 +374,8 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
             headings.append("us/step")
         rows = []
         for rule, levels in entry.rules.items():
+            if rule not in summary.rules:
+                continue  # a tuned rule's candidates: their table follows
             for level, measures in levels.items():
                 cells = [
                     number(measures.estimate(name).value, digits_of(name)) for name, _ in COLUMNS
@@ -366,6 +386,8 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
                 rows.append([rule, maps_label(summary, rule, level), *cells])
         title = f"{entry.title} ({plural(entry.simulations, 'simulation')})"
         print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
+    if summary.tuned:
+        print_tuning(summary, console)
     if summary.replicate is not None:
         seeds = config.experiment.blocks()[1]
         for entry in summary.replicate.values():
@@ -393,6 +415,26 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
         "means over simulations (95% bootstrap intervals in compare.md); full sessions: 10"
         " deliveries without depletion; us/step: wall-clock decision time (timing.md)."
     )
+
+
+def print_tuning(summary: CompareSummary, console: Console) -> None:
+    """The tuned rule's candidates on the first block, the chosen one at each level marked."""
+    entry = summary.studies["default"]
+    rows = []
+    for rule, levels in entry.rules.items():
+        if rule not in summary.rules and "@" in rule:
+            for level, measures in levels.items():
+                chosen = "chosen" if summary.tuned.get(level) == rule else ""
+                cells = [
+                    number(measures.estimate(name).value, digits_of(name)) for name, _ in COLUMNS
+                ]
+                rows.append([rule, maps_label(summary, rule, level), *cells, chosen])
+    headings = ["row", "maps", *(label for _, label in COLUMNS), "tuned"]
+    title = (
+        f"Tuning {TUNED_RULE} on the first block of seeds"
+        " (most full sessions, then fewest steps)"
+    )
+    print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
 
 
 def read_compare(out: Path) -> CompareResults:

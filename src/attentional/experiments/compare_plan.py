@@ -40,6 +40,20 @@ PPO_NOT_SCALED = "a network trained on the env's reward: no value map to scale"
 PPO_NOT_GENERATED = "a network trained on experiment.layout only (none per generated layout)"
 
 
+TUNED_RULE = "priority"
+"""The baseline ``compare.tune_priority`` tunes."""
+
+TUNED_ROW = "priority (tuned)"
+"""The tuned baseline's row in the paired differences."""
+
+
+def tuning_candidates(config: ExperimentConfig) -> dict[str, float]:
+    """The tuned rule's candidate rows of the default study, by row name: ``priority@0.45``."""
+    if TUNED_RULE not in config.compare.rules:
+        return {}
+    return {f"{TUNED_RULE}@{share:g}": share for share in config.compare.tune_priority}
+
+
 def compared_rules(config: ExperimentConfig) -> tuple[str, ...]:
     """The rows of the comparison: ``compare.rules``, then ``ppo`` when a policy is named."""
     return (*config.compare.rules, *((PPO,) if config.compare.ppo_model else ()))
@@ -86,12 +100,19 @@ def study_levels(config: ExperimentConfig, study: str) -> list[str]:
 
 
 def study_sessions(config: ExperimentConfig, study: str) -> list[tuple[str, str]]:
-    """``(rule, level)`` of every session a study runs per simulation, in table order."""
-    return [
+    """``(rule, level)`` of every session a study runs per simulation, in table order.
+
+    The default study's last rows are the tuned rule's candidates (:func:`tuning_candidates`).
+    """
+    sessions = [
         (rule, level)
         for rule in study_rules(config, study)
         for level in rule_levels(config, study, rule)
     ]
+    if study == "default":
+        levels = map_levels(config, study)
+        sessions += [(row, level) for row in tuning_candidates(config) for level in levels]
+    return sessions
 
 
 def session_key(study: str, rule: str, level: str) -> str:

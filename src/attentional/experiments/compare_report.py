@@ -23,11 +23,14 @@ from attentional.experiments.compare_plan import (
     PPO,
     STUDIES,
     TRAINED,
+    TUNED_ROW,
     compared_rules,
+    map_levels,
     session_key,
     skipped_rules,
     study_levels,
     study_sessions,
+    tuning_candidates,
 )
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
@@ -171,6 +174,7 @@ def summarise(
     per_block = [_studies(config, records, block) for block, records in enumerate(blocks)]
     rules = compared_rules(config)
     studies = per_block[0]
+    tuned = _tuned(config, studies)
     return CompareSummary(
         layout=config.experiment.layout,
         rules=rules,
@@ -178,8 +182,31 @@ def summarise(
         skipped=skipped,
         joint_updates=_joint_updates(config, studies) if JOINT in rules else {},
         replicate=per_block[1] if len(per_block) > 1 else None,
-        paired=_paired(config, blocks),
+        paired=_paired(config, blocks, tuned),
+        tuned=tuned,
     )
+
+
+def _tuned(config: ExperimentConfig, studies: dict[str, Study]) -> dict[str, str]:
+    """At each level of the default study, the tuned rule's best candidate on the first block.
+
+    Best: the most full sessions, then the fewest steps (then the first listed).
+    """
+    candidates = tuning_candidates(config)
+    if not candidates or "default" not in studies:
+        return {}
+    rules = studies["default"].rules
+
+    def score(row: str, level: str) -> tuple[float, float]:
+        measures = rules[row][level]
+        full = measures.full_sessions.value
+        steps = measures.steps.value
+        return (full if full is not None else -1.0, -(steps if steps is not None else math.inf))
+
+    return {
+        level: max(candidates, key=lambda row: score(row, level))
+        for level in map_levels(config, "default")
+    }
 
 
 def reference_rule(config: ExperimentConfig) -> str:
@@ -189,16 +216,29 @@ def reference_rule(config: ExperimentConfig) -> str:
 
 
 def _paired(
-    config: ExperimentConfig, blocks: list[dict[str, list[dict[str, Any]]]]
+    config: ExperimentConfig,
+    blocks: list[dict[str, list[dict[str, Any]]]],
+    tuned: dict[str, str],
 ) -> dict[str, tuple[PairedRow, ...]]:
-    """Per study, each rule's paired differences from the reference rule at its level."""
+    """Per study, each rule's paired differences from the reference rule at its level.
+
+    The tuned rule's candidates are left out; the one chosen at a level is the row
+    :data:`TUNED_ROW` (chosen on the first block: that block favours it).
+    """
     paired = {}
     run = config.experiment
+    candidates = tuning_candidates(config)
     for study in blocks[0]:
         table = {
             (rule, level): [_rows(records[study], study, rule, level) for records in blocks]
             for rule, level in study_sessions(config, study)
+            if rule not in candidates
         }
+        if study == "default":
+            for level, row in tuned.items():
+                table[(TUNED_ROW, level)] = [
+                    _rows(records[study], study, row, level) for records in blocks
+                ]
         stream = (PAIRED_STREAM, STUDIES.index(study))
         rows = paired_rows(
             table, reference_rule(config), run.seed, stream, run.bootstrap_resamples
@@ -361,6 +401,8 @@ def markdown(summary: CompareSummary) -> str:
     """The comparison as Markdown: one table per study, 95% intervals in brackets."""
     lines = [f"# Arbitration rules compared (layout {summary.layout} unless said)", ""]
     lines += _study_tables(summary, summary.studies, "")
+    if summary.tuned:
+        lines += _tuning_table(summary)
     if summary.replicate is not None:
         lines += _study_tables(summary, summary.replicate, ", the second block of seeds")
     for study in (study for study in STUDIES if study in summary.paired):
@@ -386,6 +428,29 @@ def markdown(summary: CompareSummary) -> str:
             "",
         ]
     return "\n".join(lines)
+
+
+def _tuning_table(summary: CompareSummary) -> list[str]:
+    """The tuned rule's candidates on the first block, each level's choice marked."""
+    entry = summary.studies["default"]
+    lines = [
+        "## Tuning the baseline on the first block of seeds",
+        "",
+        "Chosen at each level: the most full sessions, then the fewest steps; the"
+        f" paired differences call it '{TUNED_ROW}'.",
+        "",
+    ]
+    heads = ["row", "maps", *(label for _, label in COLUMNS), "tuned"]
+    lines += ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    for rule, levels in entry.rules.items():
+        if rule in summary.rules:
+            continue
+        for level, measures in levels.items():
+            cells = [cell_text(measures.estimate(name), name) for name, _ in COLUMNS]
+            chosen = "chosen" if summary.tuned.get(level) == rule else ""
+            label = maps_label(summary, rule, level)
+            lines.append("| " + " | ".join([rule, label, *cells, chosen]) + " |")
+    return [*lines, ""]
 
 
 def _study_tables(summary: CompareSummary, studies: dict[str, Study], block: str) -> list[str]:

@@ -325,6 +325,17 @@ class CompareConfig(BaseModel):
             " reference]."
         ),
     )
+    tune_priority: tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...] = Field(
+        (),
+        max_length=20,
+        description=(
+            "Thresholds (agent.priority_low_energy, shares of the capacity) that the default"
+            " study tries for the priority rule, each a row of its own: the best at each level"
+            " on the first block of seeds (most full sessions, then fewest steps) is the"
+            " tuned baseline, reported on both blocks and paired with attention; needs"
+            " experiment.replicate_seed (empty: no tuning) [ours]."
+        ),
+    )
     baseline: dict[
         Annotated[str, Field(min_length=1, max_length=200)], str | int | float | bool
     ] = Field(
@@ -348,13 +359,13 @@ class CompareConfig(BaseModel):
         ),
     )
 
-    @field_validator("rules")
+    @field_validator("rules", "tune_priority")
     @classmethod
-    def _check_rules(cls, rules: tuple[str, ...]) -> tuple[str, ...]:
-        repeated = sorted({rule for rule in rules if rules.count(rule) > 1})
+    def _check_rules(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
+        repeated = sorted({str(value) for value in values if values.count(value) > 1})
         if repeated:
             raise ValueError(f"{', '.join(repeated)} listed more than once")
-        return rules
+        return values
 
 
 class ExperimentConfig(BaseModel):

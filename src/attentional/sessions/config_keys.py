@@ -159,6 +159,9 @@ def _type_name(annotation: Any) -> str:
         return f"table of {_type_name(get_args(annotation)[1])}"
     if annotation in _TOML_TYPES:
         return _TOML_TYPES[annotation]
+    if origin in (Union, types.UnionType):
+        names = [_type_name(arg) for arg in get_args(annotation)]
+        return ", ".join(names[:-1]) + f" or {names[-1]}"
     raise TypeError(f"no TOML name for the type {annotation!r}")
 
 

@@ -97,10 +97,12 @@ class CompareSummary(SummaryModel):
             (``experiment.replicate_seed``; None: one block).
         paired: Per study, each rule's paired differences from the reference rule
             (attention, or the first rule compared) at its level.
+        tuned: ``{level: row}``: the tuned rule's candidate chosen on the first block at
+            each level of the default study (``compare.tune_priority``; empty: no tuning).
     """
 
     KIND: ClassVar[str] = "compare"
-    LEFT_OUT_EMPTY: ClassVar[tuple[str, ...]] = ("replicate", "paired")
+    LEFT_OUT_EMPTY: ClassVar[tuple[str, ...]] = ("replicate", "paired", "tuned")
 
     layout: str
     rules: tuple[str, ...]
@@ -109,6 +111,7 @@ class CompareSummary(SummaryModel):
     joint_updates: dict[str, int] = Field(default_factory=dict)
     replicate: dict[str, Study] | None = None
     paired: dict[str, tuple[PairedRow, ...]] = Field(default_factory=dict)
+    tuned: dict[str, str] = Field(default_factory=dict)
 
 
 class DecisionTiming(SummaryModel):
