@@ -87,3 +87,24 @@ def test_show_prints_a_finished_experiment_s_tables_from_its_summary(
     err = capsys.readouterr().err
     assert err.startswith(f"{copy}/summary.json: ") and err.count("\n") == 1
     assert "fig3[0].ratio" in err
+
+
+def test_an_experiment_refuses_a_set_of_another_experiments_settings(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from attentional.experiments.registry import owner_of
+    from tests.hostile import refused
+
+    assert owner_of("compare.rules").name == "compare"  # type: ignore[union-attr]
+    assert owner_of("experiment.fm_modes").name == "forward-models"  # type: ignore[union-attr]
+    assert owner_of("experiment.seed") is None
+    out = tmp_path / "a"
+    line = refused(
+        ["experiment", "ablations", "--out", str(out), "--set", "experiment.fm_modes=['none']"],
+        capsys,
+    )
+    assert line.endswith(
+        "experiment.fm_modes is read only by `attentional experiment forward-models`;"
+        " ablations would ignore it"
+    )
+    assert not out.exists()

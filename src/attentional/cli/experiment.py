@@ -159,6 +159,7 @@ def run_experiment(name: str, ctx: typer.Context, out: Path, options: dict[str, 
         for override in flag.overrides(options[flag.parameter])
     ]
     overrides = [*(options["set_"] or []), *own]
+    _check_owned(definition, options["set_"] or [])
     resolved = _config(
         options["config"], overrides, options["simulations"], options["iterations"], options["seed"]
     )
@@ -173,6 +174,22 @@ def run_experiment(name: str, ctx: typer.Context, out: Path, options: dict[str, 
     console = Console(width=max(100, Console().width))
     definition.report(summary, resolved, console)
     console.print(f"results in {out}/ ({elapsed:.1f} s)")
+
+
+def _check_owned(definition: Any, overrides: list[str]) -> None:
+    """Refuse a ``--set`` of another experiment's settings: this one would ignore it."""
+    from attentional.errors import InputError, shortened
+    from attentional.experiments.registry import owner_of
+
+    for override in overrides:
+        dotted = override.split("=", 1)[0].strip()
+        owner = owner_of(dotted)
+        if owner is not None and owner.name != definition.name:
+            raise InputError(
+                f"--set {shortened(override)}",
+                f"{dotted} is read only by `attentional experiment {owner.name}`;"
+                f" {definition.name} would ignore it",
+            )
 
 
 def _command(
@@ -214,6 +231,11 @@ def add_registered() -> None:
     for name, definition in registered().items():
         if name in _ADDED:
             continue
-        command = _command(name, definition.help, definition.out, definition.flags)
+        help_text = definition.help
+        if definition.settings:
+            named = ", ".join(f"{setting}.*" if "." not in setting else setting
+                              for setting in definition.settings)
+            help_text += f"\n\nIts own settings (--set, a config file): {named}."
+        command = _command(name, help_text, definition.out, definition.flags)
         experiment_app.command(name, short_help=definition.short_help)(command)
         _ADDED.add(name)

@@ -469,5 +469,6 @@ COMPARE = register(
                 rules_overrides,
             ),
         ),
+        settings=("compare",),
     )
 )

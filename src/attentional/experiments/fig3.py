@@ -407,5 +407,6 @@ FIG3 = register(
         run=run_fig3,
         report=print_fig3,
         read=lambda out: read_summary(out / "summary.json", Fig3Summary),
+        settings=("experiment.trace_simulation",),
     )
 )

@@ -378,5 +378,10 @@ FORWARD_MODELS = register(
         run=run_forward_models,
         report=print_forward_models,
         read=lambda out: read_summary(out / "summary.json", ForwardModelsSummary),
+        settings=(
+            "experiment.experience_levels",
+            "experiment.fm_modes",
+            "experiment.fm_route_changes",
+        ),
     )
 )

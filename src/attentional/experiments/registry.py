@@ -64,6 +64,9 @@ class Experiment:
         default_out: The results folder when ``--out`` is not given.
         read: ``read(out)``: what ``report`` takes, read back from a finished folder
             (checked: a bad file is one line), for ``attentional show``; None: not shown.
+        settings: Its own part of the config: whole sections (``compare``) or fields
+            (``experiment.fm_modes``) that no other experiment reads. Its help lists
+            them, and another experiment refuses a ``--set`` of one (it would ignore it).
     """
 
     name: str
@@ -74,6 +77,11 @@ class Experiment:
     flags: tuple[Flag, ...] = field(default=())
     default_out: Path | None = None
     read: Callable[[Path], Any] | None = None
+    settings: tuple[str, ...] = field(default=())
+
+    def owns(self, dotted: str) -> bool:
+        """Whether ``section.field`` is one of its :attr:`settings`."""
+        return any(dotted == name or dotted.startswith(f"{name}.") for name in self.settings)
 
     @property
     def out(self) -> Path:
@@ -96,6 +104,11 @@ def registered() -> dict[str, Experiment]:
     for module in SHIPPED:
         importlib.import_module(f"attentional.experiments.{module}")
     return EXPERIMENTS
+
+
+def owner_of(dotted: str) -> Experiment | None:
+    """The experiment whose :attr:`~Experiment.settings` hold ``section.field``, if any."""
+    return next((e for e in registered().values() if e.owns(dotted)), None)
 
 
 def experiment(name: str) -> Experiment:
