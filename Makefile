@@ -8,10 +8,10 @@ STAMP := $(VENV)/.installed
 LOCK := requirements/dev.txt
 # What `make test-latest` builds: the newest releases that pyproject.toml's ranges allow.
 LATEST := .venv-latest
-EXTRAS := test,bench,ray,viewer
+EXTRAS := test,bench,ray,viewer,docs
 # The lock's exports: what make installs (dev) and the optional 5 GB extra (baselines).
 EXPORT := $(BIN)/uv export --quiet --frozen --no-emit-project
-DEV_SETS := --extra test --extra bench --extra ray --extra viewer --group build --group lock
+DEV_SETS := --extra test --extra bench --extra ray --extra viewer --extra docs --group build --group lock
 
 # What test-latest prints first: each package whose newest release is not the locked one.
 define NEWER
