@@ -1,4 +1,4 @@
-"""The README's and docs/extending.md's recipes write under runs/, which git ignores."""
+"""The recipes of the README and of docs/ write under runs/, which git ignores."""
 
 from __future__ import annotations
 
@@ -14,18 +14,28 @@ WRITES = re.compile(r"--(?:out|png|html|screenshot|gif|mp4) +([^\s\]`;)]+)")
 PLACEHOLDER = re.compile(r"^[A-Z][A-Z.]*$|^[A-Z]+\.[a-z]+$")
 """``DIR``, ``FILE``, ``OUT.html``: what the synopsis names, not a path to write."""
 
+DOCUMENTS = ["README.md", *sorted(f"docs/{page.name}" for page in (ROOT / "docs").glob("*.md"))]
+
 
 def _written(document: str) -> list[str]:
     text = (ROOT / document).read_text(encoding="utf-8").replace("\\\n", " ")
     return [path for path in WRITES.findall(text) if not PLACEHOLDER.match(path)]
 
 
-@pytest.mark.parametrize("document", ["README.md", "docs/extending.md"])
+def _ignored() -> list[str]:
+    return (ROOT / ".gitignore").read_text(encoding="utf-8").splitlines()
+
+
+@pytest.mark.parametrize("document", DOCUMENTS)
 def test_every_recipe_writes_under_runs(document: str) -> None:
-    written = _written(document)
-    assert len(written) >= 4
-    assert [path for path in written if not path.startswith("runs/")] == []
+    assert [path for path in _written(document) if not path.startswith("runs/")] == []
+
+
+@pytest.mark.parametrize("document", ["README.md", "docs/extending.md", "docs/cli.md"])
+def test_the_recipes_are_found(document: str) -> None:
+    assert len(_written(document)) >= 4
 
 
 def test_runs_is_ignored_by_git() -> None:
-    assert "runs/" in (ROOT / ".gitignore").read_text(encoding="utf-8").splitlines()
+    assert "runs/" in _ignored()
+
