@@ -32,7 +32,7 @@ print("releases that differ from the lock:", *(newer or ["  none"]), sep="\n")
 endef
 export NEWER
 
-.PHONY: demo test lint bench lock test-latest baselines clean
+.PHONY: demo test lint bench docs lock test-latest baselines clean
 
 # A venv made anew from the lock: pip, setuptools and wheel first (the editable install is
 # built with them, not with whatever the registry serves that day), then everything else.
@@ -59,6 +59,11 @@ test: $(STAMP)
 bench: $(STAMP)
 	@for f in benchmarks/*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
+# The documentation site (mkdocs.yml): docs/ with the README as its home page, into site/.
+# --strict: a broken link, a missing page or a page outside the navigation fails the build.
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict --site-dir site
+
 # The lock made again from pyproject.toml's ranges, every package at its newest release
 # there; then its exports. Review the diff of uv.lock and run `make test` before committing.
 lock: $(STAMP)
@@ -82,5 +87,5 @@ test-latest:
 	$(call checks,$(LATEST)/bin)
 
 clean:
-	rm -rf $(VENV) $(LATEST) build *.egg-info src/*.egg-info .pytest_cache .mypy_cache \
+	rm -rf $(VENV) $(LATEST) build site *.egg-info src/*.egg-info .pytest_cache .mypy_cache \
 		.ruff_cache

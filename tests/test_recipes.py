@@ -1,4 +1,4 @@
-"""The recipes of the README and of docs/ write under runs/, which git ignores."""
+"""The recipes of the README and of docs/ write under runs/, and make under folders git ignores."""
 
 from __future__ import annotations
 
@@ -39,3 +39,10 @@ def test_the_recipes_are_found(document: str) -> None:
 def test_runs_is_ignored_by_git() -> None:
     assert "runs/" in _ignored()
 
+
+def test_what_make_writes_is_ignored_by_git() -> None:
+    makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
+    written = re.findall(r"--(?:out|site-dir) +(\S+)", makefile)
+    assert "site" in written  # make docs
+    for path in written:
+        assert f"{path.split('/')[0]}/" in _ignored(), path

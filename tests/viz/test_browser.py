@@ -8,7 +8,6 @@ missing.
 from __future__ import annotations
 
 import io
-import shutil
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ import pytest
 
 from attentional.viz.palette import AGENT_RGB
 from attentional.viz.replay import write_replay_html
+from tests.browser import launch
 from tests.viz.conftest import (
     COLLISION_STEP,
     DELIVERY_STEP,
@@ -27,33 +27,10 @@ from tests.viz.conftest import (
     make_trace,
 )
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-
-sync_api = pytest.importorskip(
-    "playwright.sync_api", reason="playwright is not installed (pip install -e '.[viewer]')"
-)
-if shutil.which(CHROMIUM) is None:
-    pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install -y chromium)", allow_module_level=True)
-
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
-    with sync_api.sync_playwright() as playwright:
-        try:
-            launched = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        except sync_api.Error as error:  # pragma: no cover - depends on the machine
-            pytest.skip(f"Chromium at {CHROMIUM} does not start: {error.message.splitlines()[0]}")
-        yield launched
-        launched.close()
+    yield from launch()
 
 
 @pytest.fixture(scope="module")
