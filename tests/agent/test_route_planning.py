@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from attentional.agent.observer import Percept, TrackedObject
-from attentional.agent.route_planning import allowed_moves, best_action
+from attentional.agent.route_planning import allowed_moves, best_action, open_moves
 from attentional.world.grid import moves
 from attentional.world.objects import CellKind
 from tests.agent.conftest import NE, NW, SE, STAY, SW, E, N, S, W, layout_of
@@ -60,6 +60,37 @@ def test_avoid_leaves_also_refuse_sobj_border_and_obj_minus() -> None:
     assert allowed == [STAY, N, NE, E, SE, S, SW]
     corner = allowed_moves(_percept((0, 6)), moves(8), layout, refuse_hazards=True)
     assert corner == [STAY, S, SW, W]  # the border
+
+
+def test_open_moves_are_those_allowed_at_the_strictest_stay_apart() -> None:
+    layout = layout_of(ROOM)
+    assert open_moves(_percept((2, 3)), moves(8), layout) == 6  # not NW (SObj), not W (Obj-)
+    # An MObj predicted onto (2, 4), east of the agent: E is closed too.
+    mobj = TrackedObject(1, (1, 5), (1, -1), (2, 4), 0.0, True)
+    assert open_moves(_percept((2, 3), mobj), moves(8), layout) == 5
+    # Predicted onto the agent's own cell: STAY is refused, and was never counted.
+    swap = TrackedObject(1, (2, 4), (0, -1), (2, 3), 0.0, True)
+    assert open_moves(_percept((2, 3), swap), moves(8), layout) == 5
+    assert open_moves(_percept((0, 6)), moves(8), layout) == 3  # S, SW, W: the border
+    assert open_moves(_percept((0, 6)), moves(4), layout) == 2  # rook moves: S, W
+
+
+BOX = """\
+..#.#
+A.#.#
+..#.#
+.....
+B...C
+"""
+"""The cell (0, 3) has one way out, south (1, 3)."""
+
+
+def test_boxed_in_when_the_one_way_out_is_predicted_occupied() -> None:
+    layout = layout_of(BOX)
+    coming = TrackedObject(1, (2, 3), (-1, 0), (1, 3), 0.0, True)
+    leaving = TrackedObject(1, (2, 3), (1, 0), (3, 3), 0.0, True)
+    assert open_moves(_percept((0, 3), leaving), moves(8), layout) == 1
+    assert open_moves(_percept((0, 3), coming), moves(8), layout) == 0
 
 
 def test_best_action_among_the_allowed_and_stay_when_none_is() -> None:

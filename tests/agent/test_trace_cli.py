@@ -56,8 +56,14 @@ def test_the_trace_holds_every_goal_and_every_step(session: tuple) -> None:
     assert goals == 14
     for name in GOAL_FIELDS:
         assert trace[name].shape == (steps, goals)
-    for name in ("motor_goal", "motor_leaf", "gripper_leaf", "energy", *EVENT_KEYS):
+    for name in ("motor_goal", "motor_leaf", "gripper_leaf", "energy", *EVENT_KEYS, "open_moves"):
         assert trace[name].shape == (steps,)
+    # The PICK at A (3, 0), a stay; the object far off: N, NE, E, SE and S are open.
+    assert trace["action"][0, 0] == 0 and trace["open_moves"][0] == 5
+    # Worked out on every stay (0 to 8 open), and on no other step (-1).
+    stayed = trace["action"][:, 0] == 0
+    assert set(trace["open_moves"][stayed].tolist()) <= set(range(9))
+    assert set(trace["open_moves"][~stayed].tolist()) == {-1}
     assert trace["action"].shape == trace["position"].shape == (steps, 2)
     ids = list(trace["goal_ids"])
     assert tuple(trace["position"][0]) == (3, 0)  # A

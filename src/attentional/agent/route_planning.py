@@ -95,6 +95,24 @@ def allowed_moves(
     return allowed
 
 
+def open_moves(
+    percept: Percept, moves: Sequence[Cell], layout: Layout, cache: HazardCache | None = None
+) -> int:
+    """How many moves other than STAY are *open*: allowed by the Move primitive at its strictest.
+
+    Open is what an avoid leaf is allowed under ``agent.move_filter = "all"``: a
+    target inside the grid, not an SObj or an Obj-, not predicted occupied by a
+    moving object at t+1 and not a predicted swap with one (the percept's own
+    predictions). It depends neither on the arbitration rule nor on
+    ``agent.move_filter``, so that the measures that read it (a stay with a move
+    open, SPEC 4.2) compare across them. None open: the robot is boxed in.
+    """
+    allowed = allowed_moves(
+        percept, moves, layout, refuse_hazards=True, cache=cache, refuse_predicted=True
+    )
+    return sum(moves[action] != (0, 0) for action in allowed)
+
+
 def _is_any_near(here: Cell, percept: Percept) -> bool:
     """Whether a moving object is, or is predicted, within one cell of ``here``.
 

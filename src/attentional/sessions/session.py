@@ -8,8 +8,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from attentional.agent.route_planning import STAY, HazardCache, open_moves
 from attentional.attentional_agent import WATCH_STREAM, AttentionalAgent
-from attentional.sessions.trace import Trace
+from attentional.sessions.trace import NONE, Trace
 from attentional.world.dynamics import World
 from attentional.world.env import GridWorldEnv
 from attentional.world.grid import Cell
@@ -147,6 +148,7 @@ def run_session(
     totals["min_energy"] = energy
     previous_motor_goal: str | None = None
     avoidance_ids = {goal.id for goal in agent.tree.avoiding}
+    hazards: HazardCache = {}
     terminated = truncated = False
     while not (terminated or truncated):
         row, col = np.asarray(observation["position"]).tolist()
@@ -171,7 +173,12 @@ def run_session(
             totals["predictions"] += len(errors)
             totals["prediction_error_sum"] += sum(errors)
         if trace is not None:
-            trace.record(agent.tree, decision, state, info, mobj_cells)
+            # On a stay, the moves that were open to it by its own predictions: a wait it
+            # chose, or one it was boxed into. Not worked out on the other steps (cheaper).
+            opened = NONE
+            if decision.motor_action == STAY and decision.percept is not None:
+                opened = open_moves(decision.percept, agent.moves, agent.layout, hazards)
+            trace.record(agent.tree, decision, state, info, mobj_cells, opened)
         if on_step is not None:
             on_step(base, agent, decision, info)
     totals["deliveries"] = int(info["deliveries"])

@@ -11,7 +11,11 @@ Saved compactly as one ``.npz`` of plain arrays (loaded with
   ``motor_attention``, ``boundary_attention`` (only in a detailed trace);
 - per step: ``motor_goal``, ``motor_leaf``, ``gripper_goal``, ``gripper_leaf``
   (goal index, -1 for none), ``energy``, ``carrying``, ``switched``,
-  ``suspended`` and the events of :data:`EVENT_KEYS`; ``(steps, 2)``:
+  ``suspended``, the events of :data:`EVENT_KEYS` and ``open_moves`` (on a
+  step whose motor action is STAY, the moves other than STAY that were open,
+  :func:`~attentional.agent.route_planning.open_moves`; -1 on the other steps,
+  where it is not worked out; a trace written before it was added lacks it);
+  ``(steps, 2)``:
   ``action``, ``position`` and ``intended`` (``c'``);
 - moving objects (only in a detailed trace): ``mobj_ids`` ``(n,)``,
   ``mobj_cells`` ``(steps, n, 2)`` (true cells at the start of each step) and
@@ -64,7 +68,7 @@ _WINNERS = ("motor_goal", "motor_leaf", "gripper_goal", "gripper_leaf")
 _FLAGS = ("carrying", "switched", "suspended")
 _PAIRS = ("action", "position", "intended")
 _REQUIRED = ("goal_ids", "position", "energy", "action", *_WINNERS, *EVENT_KEYS)
-_STEP_FIELDS = (*_WINNERS, "energy", *_FLAGS, *_PAIRS, *EVENT_KEYS)
+_STEP_FIELDS = (*_WINNERS, "energy", *_FLAGS, *_PAIRS, *EVENT_KEYS, "open_moves")
 """The fields of a row of :meth:`Trace.record`, in order."""
 
 
@@ -100,6 +104,7 @@ class Trace:
         state: tuple[Cell, int, bool],
         events: dict[str, Any],
         mobj_cells: list[Cell] | None = None,
+        open_moves: int = NONE,
     ) -> None:
         """Append one step.
 
@@ -109,6 +114,8 @@ class Trace:
             state: ``(position, energy, carrying)`` before the action.
             events: The env's ``info`` of the step.
             mobj_cells: The moving objects' true cells before the step (detailed traces).
+            open_moves: On a stay, the moves other than STAY that were open (-1: not
+                worked out).
         """
         # One row per step, in the order of _STEP_FIELDS; arrays() turns rows into columns.
         index = tree.index
@@ -127,6 +134,7 @@ class Trace:
                 position,
                 decision.intended,
                 *[int(events.get(key, 0)) for key in EVENT_KEYS],
+                open_moves,
             )
         )
         if self.detailed:
@@ -166,7 +174,7 @@ class Trace:
                 [self.tree.index(g.parent.id if g.parent else None) for g in goals], dtype=np.int64
             ),
         }
-        for name in (*_WINNERS, "energy", *EVENT_KEYS):
+        for name in (*_WINNERS, "energy", *EVENT_KEYS, "open_moves"):
             out[name] = np.array(columns[name], dtype=np.int64)
         for name in _FLAGS:
             out[name] = np.array(columns[name], dtype=np.bool_)
