@@ -13,11 +13,15 @@ from attentional.sessions.metrics import (
     bootstrap_interval,
     bootstrap_pooled_ratio,
     cycles_of,
+    dodging_steps,
     handovers,
     mean_recharge_cycle_length,
+    mean_recharge_cycle_steps,
     pooled_ratio,
     power_episodes,
     shortest_totals,
+    stays,
+    steps_per_delivery,
     switching_measures,
     terminal_legs,
 )
@@ -110,6 +114,58 @@ def test_mean_recharge_cycle_length_averages_recharge_cycles_only() -> None:
     assert mean_recharge_cycle_length(cycles) == pytest.approx(12.5)
     assert mean_recharge_cycle_length(cycles[1:2]) is None
     assert mean_recharge_cycle_length([]) is None
+
+
+def test_a_cycle_s_steps_count_every_step_its_length_only_the_moves() -> None:
+    # Steps 0..9: the PICK at 0, a bump at 3 and two docked steps at 6, 7 stay in place.
+    trace = trace_of(12, picked=[0, 10], delivered=[4], charged=[6, 7], still=[0, 3, 6, 7])
+    (cycle,) = cycles_of(trace)
+    assert (cycle.length, cycle.steps) == (10 - 4, 10)
+
+
+def _recharge_session(waits: int) -> dict[str, np.ndarray]:
+    """One recharge cycle of 20 steps and ``waits`` more in place; then the next PICK.
+
+    PICK at 0, DROP at 8, docked at 12 and 13: four steps that stay, so 16 moves.
+    The waits come after step 4 (the robot stays where it is, then goes on).
+    """
+    still = [0, 8, 12, 13]
+    shifted = [at + waits if at > 4 else at for at in still]
+    return trace_of(
+        20 + waits + 1,
+        picked=[0, 20 + waits],
+        delivered=[8 + waits],
+        charged=[12 + waits, 13 + waits],
+        still=[*shifted, *range(5, 5 + waits)],
+    )
+
+
+def test_waiting_in_a_recharge_cycle_lowers_the_ratio_in_steps_only() -> None:
+    best, waiting = cycles_of(_recharge_session(0)), cycles_of(_recharge_session(3))
+    assert [(c.length, c.steps, c.has_recharge) for c in best] == [(16, 20, True)]
+    assert [(c.length, c.steps, c.has_recharge) for c in waiting] == [(16, 23, True)]
+    in_moves, in_steps = (
+        pooled_ratio(np.array([mean(best)]), np.array([mean(waiting)]))
+        for mean in (mean_recharge_cycle_length, mean_recharge_cycle_steps)
+    )
+    assert in_moves == 1.0  # the waits are not moves: the paper's ratio cannot see them
+    assert in_steps == pytest.approx(20 / 23)  # 0.870
+
+
+def test_mean_recharge_cycle_steps_averages_recharge_cycles_only() -> None:
+    cycles = [
+        Cycle(0, 12, 10, True, ("A", "B", "C", "A")),
+        Cycle(12, 16, 4, False, ("A", "B", "A")),
+        Cycle(16, 35, 15, True, ("A", "C", "B", "A")),
+    ]
+    assert mean_recharge_cycle_steps(cycles) == pytest.approx((12 + 19) / 2)
+    assert mean_recharge_cycle_steps(cycles[1:2]) is None
+    assert mean_recharge_cycle_steps([]) is None
+
+
+def test_steps_per_delivery() -> None:
+    assert steps_per_delivery(1012, 10) == pytest.approx(101.2)
+    assert steps_per_delivery(5000, 0) is None
 
 
 def test_shortest_totals_sum_the_bfs_tours_of_recharge_cycles() -> None:
@@ -232,6 +288,33 @@ def test_handovers_count_passes_between_transport_and_power_either_way() -> None
     assert handovers(motor_trace("TAPAAT"), TRANSPORT, POWER) == 2  # avoid steps skipped
     assert handovers(motor_trace("TTAATT"), TRANSPORT, POWER) == 0
     assert handovers(motor_trace("TPTPTP"), TRANSPORT, POWER) == 5
+
+
+def test_dodging_steps_are_the_steps_an_avoid_goal_holds_the_motor() -> None:
+    assert dodging_steps(motor_trace("TTAAPAT"), [AVOID]) == 3
+    assert dodging_steps(motor_trace("TTAAPAT"), [AVOID, POWER]) == 4  # two avoid goals
+    assert dodging_steps(motor_trace("TTPPT"), [AVOID]) == 0
+    assert dodging_steps(motor_trace("TTAAT"), []) == 0  # a tree without avoid goals
+
+
+MOVE, WAIT = 3, 0
+"""A motor action that moves (E) and STAY."""
+
+
+def test_a_stay_with_a_move_open_is_a_wait_and_one_boxed_in_is_not() -> None:
+    # Step:        0     1     2     3     4     5     6     7
+    motor = [WAIT, MOVE, WAIT, WAIT, WAIT, WAIT, WAIT, MOVE]
+    opened = [5, 3, 2, 0, 0, -1, 4, 0]
+    # 0: the PICK at A; 4: docked on C; 6: the DROP at B: the task's work, no wait.
+    # 2: stayed with 2 moves open; 3: stayed boxed in; 5: open moves not known; 7: moved.
+    trace = trace_of(8, picked=[0], charged=[4], delivered=[6], still=[0, 2, 3, 4, 5, 6])
+    trace["action"] = np.array([[m, 0] for m in motor], dtype=np.int64)
+    trace["open_moves"] = np.array(opened, dtype=np.int64)
+    assert stays(trace) == (1, 1)
+    trace["open_moves"][3] = 1  # a move open at 3 too
+    assert stays(trace) == (2, 0)
+    trace["action"][3, 0] = MOVE  # it took it: no stay
+    assert stays(trace) == (1, 0)
 
 
 def test_the_pooled_ratio_is_a_ratio_of_means_not_a_mean_of_ratios() -> None:

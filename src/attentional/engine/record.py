@@ -48,6 +48,11 @@ class SessionRow(BaseModel):
     mean_recharge_cycle_length: Annotated[float, Field(ge=0.0)] | None
     shortest_length_sum: Count
     recharge_cycle_length_sum: Count
+    mean_recharge_cycle_steps: Annotated[float, Field(ge=0.0)] | None
+    steps_per_delivery: Annotated[float, Field(ge=0.0)] | None
+    dodging_steps: Count
+    stays_with_move: Count
+    stays_boxed_in: Count
     switch_success: bool
     power_episodes: Count
     episodes_succeeded: Count

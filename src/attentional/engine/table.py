@@ -36,7 +36,12 @@ MEASURES = (
 )
 """A session's measures, the columns after the grid's in ``sweep.csv``."""
 
-FLOAT_MEASURES = ("mean_recharge_cycle_length", "prediction_error_sum")
+FLOAT_MEASURES = (
+    "mean_recharge_cycle_length",
+    "mean_recharge_cycle_steps",
+    "steps_per_delivery",
+    "prediction_error_sum",
+)
 BOOL_MEASURES = ("depleted", "switch_success")
 
 POINT_MEASURES = (

@@ -2,16 +2,19 @@
 
 A *cycle* runs from one PICK at A to the next; the last, unfinished one is
 dropped. A *recharge cycle* contains a docking at C (a step that charged).
-A cycle's *length* is the number of steps in which the agent's cell changed.
+A cycle's *length* is the number of steps in which the agent's cell changed
+(its moves); its *steps* count every step of it, waiting and docking included.
 """
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
 
+from attentional.agent.route_planning import STAY
 from attentional.world.layout import Layout
 from attentional.world.shortest import UNREACHABLE, distances_from
 
@@ -34,6 +37,11 @@ class Cycle:
     length: int
     has_recharge: bool
     waypoints: tuple[str, ...]
+
+    @property
+    def steps(self) -> int:
+        """Steps in it, every one counted: moves, waits, bumps and docked steps (SPEC 4.1 v2)."""
+        return self.end - self.start
 
 
 def cycles_of(trace: dict[str, np.ndarray]) -> list[Cycle]:
@@ -70,9 +78,47 @@ def _first(flags: np.ndarray) -> float:
 
 
 def mean_recharge_cycle_length(cycles: list[Cycle]) -> float | None:
-    """Mean length of the recharge cycles; None when there are none."""
+    """Mean length of the recharge cycles, in moves; None when there are none."""
     lengths = [c.length for c in cycles if c.has_recharge]
     return float(np.mean(lengths)) if lengths else None
+
+
+def mean_recharge_cycle_steps(cycles: list[Cycle]) -> float | None:
+    """Mean steps of the recharge cycles, waiting included (SPEC 4.1 v2); None when none."""
+    steps = [c.steps for c in cycles if c.has_recharge]
+    return float(np.mean(steps)) if steps else None
+
+
+def steps_per_delivery(steps: int, deliveries: int) -> float | None:
+    """A session's steps over its deliveries (SPEC 4.2 v2); None when it delivered nothing."""
+    return steps / deliveries if deliveries else None
+
+
+def dodging_steps(trace: dict[str, np.ndarray], avoiding: Collection[int]) -> int:
+    """Steps whose motor is held by an avoid goal (SPEC 4.2 v2).
+
+    Args:
+        trace: A session's trace (light or detailed).
+        avoiding: Indices of the trace's avoid goals (the tree's ``avoiding``).
+    """
+    return int(np.count_nonzero(np.isin(trace["motor_goal"], list(avoiding))))
+
+
+def stays(trace: dict[str, np.ndarray]) -> tuple[int, int]:
+    """The robot's waits (SPEC 4.2 v2): ``(with a move open, boxed in)``.
+
+    A wait is a step whose motor action is STAY and which did none of the task's
+    work in place (no PICK, no delivery, no charging). It had a move open when the
+    trace's ``open_moves`` is above 0 (a move the Move primitive allows at its
+    strictest, :func:`~attentional.agent.route_planning.open_moves`), and was boxed
+    in when it is 0; a stay whose open moves were not worked out (-1) is neither.
+    """
+    working = (trace["picked"] > 0) | (trace["delivered"] > 0) | (trace["charged"] > 0)
+    waiting = (trace["action"][:, 0] == STAY) & ~working
+    opened = trace["open_moves"]
+    return int(np.count_nonzero(waiting & (opened > 0))), int(
+        np.count_nonzero(waiting & (opened == 0))
+    )
 
 
 _LEGS: dict[tuple[str, int], dict[tuple[str, str], int]] = {}

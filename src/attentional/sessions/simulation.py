@@ -36,8 +36,12 @@ from attentional.learning.training import (
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import (
     cycles_of,
+    dodging_steps,
     mean_recharge_cycle_length,
+    mean_recharge_cycle_steps,
     shortest_totals,
+    stays,
+    steps_per_delivery,
     switching_measures,
 )
 from attentional.sessions.session import ExperienceChain, run_session
@@ -67,8 +71,14 @@ ROW_MEASURES = (
     "mean_recharge_cycle_length",
     "shortest_length_sum",
     "recharge_cycle_length_sum",
+    "mean_recharge_cycle_steps",
+    "steps_per_delivery",
+    "dodging_steps",
+    "stays_with_move",
+    "stays_boxed_in",
 )
-"""What :func:`run_level` adds to a session's summary: switching (SPEC 4.2), then the cycles."""
+"""What :func:`run_level` adds to a session's summary: switching (SPEC 4.2), the cycles,
+then the measures that see time (waiting counts: SPEC 4.1, 4.2 v2)."""
 
 
 Stamp = tuple[int, int] | str | None
@@ -320,6 +330,8 @@ def run_level(
     cycles = cycles_of(trace)
     shortest, actual = shortest_totals(cycles, layout, config.world.connectivity)
     mean_length = mean_recharge_cycle_length(cycles)
+    with_move, boxed_in = stays(trace)
+    avoiding = [agent.tree.index(goal.id) for goal in agent.tree.avoiding]
     row = {
         **result.summary,
         "moving_objects": len(env.unwrapped.moving_objects),  # type: ignore[attr-defined]
@@ -328,6 +340,13 @@ def run_level(
         "mean_recharge_cycle_length": mean_length,
         "shortest_length_sum": shortest,
         "recharge_cycle_length_sum": actual,
+        "mean_recharge_cycle_steps": mean_recharge_cycle_steps(cycles),
+        "steps_per_delivery": steps_per_delivery(
+            result.summary["steps"], result.summary["deliveries"]
+        ),
+        "dodging_steps": dodging_steps(trace, avoiding),
+        "stays_with_move": with_move,
+        "stays_boxed_in": boxed_in,
         **switching_measures(
             trace,
             transport=agent.tree.index(commitment.suspends if commitment else None),
