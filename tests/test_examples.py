@@ -54,4 +54,4 @@ def test_the_quick_example_prints_a_number_in_every_cell(
     assert len(rows) == 4
     for row in rows:
         cells = [cell.strip() for cell in row.strip("│").split("│")]
-        assert len(cells) == 10 and "-" not in cells, row
+        assert len(cells) == 11 and "-" not in cells, row  # the ratio in steps too

@@ -290,9 +290,22 @@ def test_rows_are_those_of_sessions_run_on_their_own(two_workers: Path) -> None:
         if pairs:
             best, mine = np.array(pairs).T
             assert row["ratio"] == pooled_ratio(best, mine), variant
+            in_steps = [
+                (best["mean_recharge_cycle_steps"], mine["mean_recharge_cycle_steps"])
+                for best, mine in zip(reference, rows, strict=True)
+                if best["mean_recharge_cycle_length"] and mine["mean_recharge_cycle_length"]
+            ]
+            assert row["ratio_steps"] == pooled_ratio(*np.array(in_steps).T), variant
+        deliveries = sum(r["deliveries"] for r in rows)
+        assert row["steps_per_delivery"] == (steps / deliveries if deliveries else None), variant
+        for name in ("dodging_steps", "stays_with_move"):
+            assert row[name] == np.mean([r[name] for r in rows]), (variant, name)
     # Ratios other than the reference's were compared: a pairing or level mixed up shows.
     assert table["avoid_ties = random", "exact"]["ratio"] < 0.9
     assert table["without Collision-Avoidance", "exact"]["ratio"] != 1.0
+    # Dodging is the avoid goals' holding of the motor: none without them.
+    assert table["without Collision-Avoidance", "exact"]["dodging_steps"] == 0.0
+    assert table["default", "exact"]["dodging_steps"] > 0.0
 
 
 def test_one_and_two_workers_give_the_same_bytes(one_worker: Path, two_workers: Path) -> None:
@@ -370,8 +383,8 @@ def test_a_tree_without_collision_avoidance_runs_the_other_variants(
     summary = [r for r in _summary(out)["ablations"] if NOT_RUN in r]
     assert [(r["level"], r[NOT_RUN]) for r in summary] == [("400", why), ("exact", why)]
     md = (out / "ablations.md").read_text("utf-8").splitlines()
-    assert md[2 + 10] == f"| without Collision-Avoidance | 400 | not run: {why} |" + " |" * 10
-    assert all(line.count("|") == 14 for line in md)
+    assert md[2 + 10] == f"| without Collision-Avoidance | 400 | not run: {why} |" + " |" * 14
+    assert all(line.count("|") == 18 for line in md)
 
 
 @pytest.mark.parametrize(

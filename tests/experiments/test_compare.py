@@ -235,8 +235,29 @@ def test_the_summary_agrees_with_the_rows(compare_one: Path) -> None:
                 assert rate["value"] == pytest.approx(1000 * collisions / steps)
                 if rate["low"] is not None:
                     assert rate["low"] <= rate["value"] <= rate["high"]
+                _check_the_measures_that_see_time(measures, mine)
     exact = summary["studies"]["default"]["rules"]["attention"]["exact"]
     assert exact["full_sessions"]["value"] == 1.0  # exact maps on an open lane
+
+
+def _check_the_measures_that_see_time(measures: dict[str, Any], rows: list[dict[str, str]]) -> None:
+    """Steps per delivery pooled; dodging and stays: means; cycle steps: of sessions with one."""
+    steps = sum(int(r["steps"]) for r in rows)
+    deliveries = sum(int(r["deliveries"]) for r in rows)
+    per_delivery = pytest.approx(steps / deliveries) if deliveries else None
+    assert measures["steps_per_delivery"]["value"] == per_delivery
+    for name in ("dodging_steps", "stays_with_move"):
+        counts = [int(r[name]) for r in rows]
+        assert measures[name]["value"] == pytest.approx(np.mean(counts)), name
+        assert all(0 <= count <= int(r["steps"]) for count, r in zip(counts, rows, strict=True))
+    cycles = [
+        (float(r["mean_recharge_cycle_length"]), float(r["mean_recharge_cycle_steps"]))
+        for r in rows
+        if r["mean_recharge_cycle_steps"]
+    ]
+    assert all(moves <= steps for moves, steps in cycles)  # a move is a step
+    in_steps = pytest.approx(np.mean([steps for _, steps in cycles])) if cycles else None
+    assert measures["mean_recharge_cycle_steps"]["value"] == in_steps
 
 
 def test_the_scaled_study_multiplies_goto_b_only(compare_one: Path) -> None:
@@ -522,8 +543,10 @@ def test_the_console_tables_fit_100_columns_and_compare_md_has_them_whole(
     text = out.getvalue()
     tables = [line for line in text.splitlines() if line[:1] in "┏┃┡│└"]
     assert tables and max(len(line) for line in tables) <= 100  # notes wrap at the console's width
-    assert "part 2 of 2" in text and "us/step" in text and "steps" in text
-    assert "MObj coll./1000 steps" in (compare_one / "compare.md").read_text("utf-8")
+    assert "part 3 of 3" in text and "us/step" in text and "steps" in text
+    assert "dodging steps" in text
+    markdown = (compare_one / "compare.md").read_text("utf-8")
+    assert "MObj coll./1000 steps" in markdown and "| stays, move open |" in markdown
 
 
 def test_the_joint_row_says_the_updates_its_own_table_is_trained_for(compare_one: Path) -> None:

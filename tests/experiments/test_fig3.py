@@ -116,6 +116,7 @@ def test_summary_agrees_with_the_csv(fig3_one_worker: Path) -> None:
     for row in rows:
         by_level.setdefault(row["level"], []).append(row)
     exact_length = {r["simulation"]: r["mean_recharge_cycle_length"] for r in by_level["exact"]}
+    exact_steps = {r["simulation"]: r["mean_recharge_cycle_steps"] for r in by_level["exact"]}
     for entry in summary["fig3"]:
         key = str(entry["iterations"])
         level_rows = by_level[key]
@@ -132,6 +133,17 @@ def test_summary_agrees_with_the_csv(fig3_one_worker: Path) -> None:
             best, mine = np.array(pairs).T
             assert entry["ratio"] == pytest.approx(best.mean() / mine.mean())
             assert entry["mean_of_ratios"] == pytest.approx(np.mean(best / mine))
+            # The same in steps, over the same simulations: waiting and docking count.
+            best_steps, steps_of = np.array(
+                [
+                    (float(exact_steps[r["simulation"]]), float(r["mean_recharge_cycle_steps"]))
+                    for r in level_rows
+                    if r["mean_recharge_cycle_length"] and exact_length[r["simulation"]]
+                ]
+            ).T
+            assert entry["ratio_steps"] == pytest.approx(best_steps.mean() / steps_of.mean())
+            low, high = entry["ratio_steps_ci_low"], entry["ratio_steps_ci_high"]
+            assert low <= entry["ratio_steps"] <= high
         shortest = [
             int(r["shortest_length_sum"]) / int(r["recharge_cycle_length_sum"])
             for r in level_rows
@@ -144,6 +156,12 @@ def test_summary_agrees_with_the_csv(fig3_one_worker: Path) -> None:
         assert summary["collisions_per_1000_steps"][key] == pytest.approx(
             1000.0 * collisions / steps
         )
+        sessions = summary["sessions"][key]
+        per_delivery = pytest.approx(steps / sum(deliveries)) if sum(deliveries) else None
+        assert sessions["steps_per_delivery"] == per_delivery
+        for name in ("dodging_steps", "stays_with_move"):
+            mean = np.mean([int(r[name]) for r in level_rows])
+            assert sessions[f"mean_{name}"] == pytest.approx(mean), name
 
 
 def test_simulations_csv_has_a_row_per_simulation_and_level(fig3_one_worker: Path) -> None:
@@ -164,8 +182,18 @@ def test_simulations_csv_has_a_row_per_simulation_and_level(fig3_one_worker: Pat
         if int(row["recharge_cycles"]):
             assert float(row["mean_recharge_cycle_length"]) > 0
             assert 0 < int(row["shortest_length_sum"]) <= int(row["recharge_cycle_length_sum"])
+            # Every move is a step; the docked steps at C are steps, not moves.
+            in_moves = float(row["mean_recharge_cycle_length"])
+            assert float(row["mean_recharge_cycle_steps"]) > in_moves
         else:
-            assert row["mean_recharge_cycle_length"] == ""
+            assert row["mean_recharge_cycle_length"] == row["mean_recharge_cycle_steps"] == ""
+        steps, deliveries = int(row["steps"]), int(row["deliveries"])
+        if deliveries:
+            assert float(row["steps_per_delivery"]) == pytest.approx(steps / deliveries)
+        else:
+            assert row["steps_per_delivery"] == ""
+        for name in ("dodging_steps", "stays_with_move", "stays_boxed_in"):
+            assert 0 <= int(row[name]) <= steps, name
 
 
 def test_trace_is_the_traced_simulation(fig3_one_worker: Path) -> None:

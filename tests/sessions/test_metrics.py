@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable
 
 import numpy as np
@@ -328,6 +329,15 @@ def test_the_pooled_ratio_interval_resamples_simulations() -> None:
     low, high = bootstrap_pooled_ratio(best, current, np.random.default_rng(0), resamples=2_000)
     assert low <= pooled_ratio(best, current) <= high
     assert min(best / current) <= low < high <= max(best / current)
+
+
+def test_a_pooled_ratio_over_no_deliveries_has_no_interval_and_no_warning() -> None:
+    # Steps per delivery of sessions that delivered nothing: every resample divides by 0.
+    steps, deliveries = np.array([5000.0, 5000.0]), np.zeros(2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        low, high = bootstrap_pooled_ratio(steps, deliveries, np.random.default_rng(0), 200)
+    assert np.isnan(low) and np.isnan(high)
 
 
 def test_bootstrap_interval_contains_the_mean_and_is_seeded() -> None:

@@ -36,6 +36,9 @@ def _fig3() -> Fig3Summary:
         mean_ratio_shortest=None,
         simulations_with_recharge=3,
         mean_deliveries=9.5,
+        ratio_steps=0.75,
+        ratio_steps_ci_low=0.5,
+        ratio_steps_ci_high=None,
     )
     exact = row.model_copy(update={"iterations": "exact", "ratio": 1.0})
     switching = Switching(
@@ -56,6 +59,9 @@ def _fig3() -> Fig3Summary:
         mean_switches_to_power=2.0,
         mean_bumps_sobj=0.0,
         mean_touches_minus=None,
+        steps_per_delivery=85.5,
+        mean_dodging_steps=120.0,
+        mean_stays_with_move=0.5,
     )
     return Fig3Summary(
         simulations=3,
@@ -84,9 +90,15 @@ def _ablations() -> AblationsSummary:
         bumps_sobj=0.0,
         touches_minus=1.5,
         steps=900.0,
+        ratio_steps=1.0,
+        ratio_steps_ci_low=0.85,
+        ratio_steps_ci_high=1.2,
+        steps_per_delivery=90.0,
+        dodging_steps=210.5,
+        stays_with_move=0.0,
     )
     numbers = dict.fromkeys(
-        ("ratio", "ratio_ci_low", "ratio_ci_high", "deliveries", "depleted", "steps")
+        ("ratio", "ratio_ci_low", "ratio_ci_high", "deliveries", "depleted", "steps", "ratio_steps")
     )
     skipped = ran.model_copy(
         update={**numbers, "variant": "without Collision-Avoidance", "n": 0, "not_run": "why"}
@@ -107,6 +119,10 @@ def _compare() -> CompareSummary:
         touches_minus=estimate,
         mean_recharge_cycle_length=Estimate(value=None, low=None, high=None),
         steps=estimate,
+        mean_recharge_cycle_steps=Estimate(value=None, low=None, high=None),
+        steps_per_delivery=Estimate(value=95.0, low=90.0, high=None),
+        dodging_steps=estimate,
+        stays_with_move=Estimate(value=0.0, low=0.0, high=0.0),
     )
     study = Study(
         title="default simulations",

@@ -182,6 +182,12 @@ COLUMNS = (
     "bumps_sobj",
     "touches_minus",
     "steps",
+    "ratio_steps",
+    "ratio_steps_ci_low",
+    "ratio_steps_ci_high",
+    "steps_per_delivery",
+    "dodging_steps",
+    "stays_with_move",
 )
 """The columns of the ablation table (means per simulation where not said otherwise)."""
 
@@ -200,42 +206,30 @@ def summarise(
             have no numbers, ``n`` 0 and the reason under ``not_run``.
     """
     skipped = skipped or {}
-    resamples = config.experiment.bootstrap_resamples
-    references = [
-        row["mean_recharge_cycle_length"] for row in sessions[case_name(VARIANTS[0], EXACT)]
-    ]
+    reference = sessions[case_name(VARIANTS[0], EXACT)]
     table = []
     for position, (variant, level) in enumerate((v, lv) for v in VARIANTS for lv in levels(config)):
-        # Each row has its own stream: a row not run changes no other row's interval.
-        rng = np.random.default_rng(
-            np.random.SeedSequence(config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position))
-        )
         if variant.name in skipped:
             row: dict[str, Any] = dict.fromkeys(COLUMNS)
             row.update(variant=variant.name, level=str(level), n=0)
             table.append(AblationRow(**row, not_run=skipped[variant.name]))
             continue
         rows = sessions[case_name(variant, level)]
-        lengths = np.array(
-            [
-                (best, row["mean_recharge_cycle_length"])
-                for best, row in zip(references, rows, strict=True)
-                if best is not None and row["mean_recharge_cycle_length"] is not None
-            ],
-            dtype=np.float64,
-        ).reshape(-1, 2)
-        best, mine = lengths[:, 0], lengths[:, 1]
-        low, high = bootstrap_pooled_ratio(best, mine, rng, resamples)
+        # Each row has its own streams: a row not run changes no other row's interval.
+        in_moves = _ratio(config, (position,), reference, rows, "mean_recharge_cycle_length")
+        in_steps = _ratio(config, (position, 1), reference, rows, "mean_recharge_cycle_steps")
+        (ratio, low, high, n), (ratio_steps, steps_low, steps_high, _) = in_moves, in_steps
         steps = sum(r["steps"] for r in rows)
+        deliveries = sum(r["deliveries"] for r in rows)
         recharges = sum(r["recharges"] for r in rows)
         table.append(
             AblationRow(
                 variant=variant.name,
                 level=str(level),
-                ratio=pooled_ratio(best, mine) if len(mine) else None,
-                ratio_ci_low=None if np.isnan(low) else low,
-                ratio_ci_high=None if np.isnan(high) else high,
-                n=len(mine),
+                ratio=ratio,
+                ratio_ci_low=low,
+                ratio_ci_high=high,
+                n=n,
                 deliveries=float(np.mean([r["deliveries"] for r in rows])),
                 depleted=float(np.mean([r["depleted"] for r in rows])),
                 switching_success=float(np.mean([r["switch_success"] for r in rows])),
@@ -246,9 +240,44 @@ def summarise(
                 bumps_sobj=float(np.mean([r["bumps_sobj"] for r in rows])),
                 touches_minus=float(np.mean([r["touches_minus"] for r in rows])),
                 steps=float(np.mean([r["steps"] for r in rows])),
+                ratio_steps=ratio_steps,
+                ratio_steps_ci_low=steps_low,
+                ratio_steps_ci_high=steps_high,
+                steps_per_delivery=steps / deliveries if deliveries else None,
+                dodging_steps=float(np.mean([r["dodging_steps"] for r in rows])),
+                stays_with_move=float(np.mean([r["stays_with_move"] for r in rows])),
             )
         )
     return table
+
+
+def _ratio(
+    config: ExperimentConfig,
+    stream: tuple[int, ...],
+    reference: list[dict[str, Any]],
+    rows: list[dict[str, Any]],
+    key: str,
+) -> tuple[float | None, float | None, float | None, int]:
+    """A row's pooled ratio of the sessions' ``key``, its interval and its ``n``.
+
+    Over the simulations with a recharge cycle in both runs: the default's exact one
+    (``reference``) and this row's; the interval drawn from the ``stream`` of this
+    experiment's :data:`BOOTSTRAP_STREAM` (the row's place, then 1 for the ratio in steps).
+    """
+    spawn_key = (BOOTSTRAP_STREAM, *stream)
+    rng = np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=spawn_key))
+    pairs = np.array(
+        [
+            (best[key], row[key])
+            for best, row in zip(reference, rows, strict=True)
+            if best[key] is not None and row[key] is not None
+        ],
+        dtype=np.float64,
+    ).reshape(-1, 2)
+    best, mine = pairs[:, 0], pairs[:, 1]
+    low, high = bootstrap_pooled_ratio(best, mine, rng, config.experiment.bootstrap_resamples)
+    ratio = pooled_ratio(best, mine) if len(mine) else None
+    return ratio, None if np.isnan(low) else low, None if np.isnan(high) else high, len(mine)
 
 
 def csv_table(table: Sequence[AblationRow]) -> str:
@@ -270,27 +299,31 @@ def markdown_table(table: Sequence[AblationRow]) -> str:
     """The ablation table as Markdown (a row not run says why)."""
     lines = [
         "| variant | level | ratio | 95% CI | n | deliveries | depleted | switching"
-        " | handovers / recharge | coll / 1000 steps | SObj bumps | Obj- touches | steps |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        " | handovers / recharge | coll / 1000 steps | SObj bumps | Obj- touches | steps"
+        " | ratio in steps (95% CI) | steps / delivery | dodging steps | stays, move open |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
         if r.not_run is not None:
             why = f"| {r.variant} | {r.level} | not run: {r.not_run} |"
-            lines.append(why + " |" * 10)  # the ten columns after the ratio, empty
+            lines.append(why + " |" * 14)  # the fourteen columns after the ratio, empty
             continue
-        interval = (
-            f"{r.ratio_ci_low:.3f}-{r.ratio_ci_high:.3f}"
-            if r.ratio_ci_low is not None and r.ratio_ci_high is not None
-            else "-"
-        )
+        interval = _interval(r.ratio_ci_low, r.ratio_ci_high)
+        steps_interval = _interval(r.ratio_steps_ci_low, r.ratio_steps_ci_high)
         lines.append(
             f"| {r.variant} | {r.level} | {number(r.ratio)} | {interval} | {r.n}"
             f" | {number(r.deliveries, 2)} | {number(r.depleted, 2)}"
             f" | {number(r.switching_success, 2)} | {number(r.handovers_per_recharge, 2)}"
             f" | {number(r.collisions_per_1000_steps, 2)} | {number(r.bumps_sobj, 2)}"
-            f" | {number(r.touches_minus, 2)} | {number(r.steps, 0)} |"
+            f" | {number(r.touches_minus, 2)} | {number(r.steps, 0)}"
+            f" | {number(r.ratio_steps)} ({steps_interval}) | {number(r.steps_per_delivery, 1)}"
+            f" | {number(r.dodging_steps, 1)} | {number(r.stays_with_move, 1)} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _interval(low: float | None, high: float | None) -> str:
+    return f"{low:.3f}-{high:.3f}" if low is not None and high is not None else "-"
 
 
 OUTPUTS = ("config.toml", "summary.json", "ablations.csv", "ablations.md", PROVENANCE, RECORDS)
@@ -349,6 +382,7 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
         "variant": "variant",
         "level": "level",
         "ratio": "ratio",
+        "ratio_steps": "in steps",
         "n": "n",
         "deliveries": "deliv.",
         "depleted": "depleted",
@@ -358,6 +392,17 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
         "bumps_sobj": "SObj",
         "touches_minus": "Obj-",
         "steps": "steps",
+        "steps_per_delivery": "steps/deliv.",
+        "dodging_steps": "dodging",
+        "stays_with_move": "stays",
+    }
+    digits = {  # decimals shown; 2 for the others
+        "ratio": 3,
+        "ratio_steps": 3,
+        "steps": 0,
+        "steps_per_delivery": 1,
+        "dodging_steps": 1,
+        "stays_with_move": 1,
     }
     columns = [
         Column(heading, justify="left" if key == "variant" else "right")
@@ -373,10 +418,8 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
                 cells.append(level_text(value) if key == "level" else str(value))
             elif not row.is_run:
                 cells.append("not run" if key == "ratio" else "-")
-            elif key == "steps":
-                cells.append(number(value, 0))
             else:
-                cells.append(number(value, 3 if key == "ratio" else 2))
+                cells.append(number(value, digits.get(key, 2)))
         rows.append(cells)
     title = f"Ablations: {plural(summary.simulations, 'simulation')}"
     print_rows(console, title, columns, rows, keys=2)
@@ -384,7 +427,9 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
     for variant, why in skipped.items():
         console.print(f"variant {variant} not run: {why}")
     console.print(
-        f"ratio: against the default's exact run; columns of {len(COLUMNS)} in ablations.csv."
+        "ratio: against the default's exact run, in moves; in steps: the same with every step"
+        " counted (waiting and docking too); dodging: steps an avoid goal held the motor;"
+        f" stays: with a move open; columns of {len(COLUMNS)} in ablations.csv."
     )
 
 

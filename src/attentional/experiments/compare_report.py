@@ -64,8 +64,19 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("touches_minus", "Obj- touches"),
     ("mean_recharge_cycle_length", "recharge cycle"),
     ("steps", "steps"),
+    ("mean_recharge_cycle_steps", "recharge cycle, steps"),
+    ("steps_per_delivery", "steps / delivery"),
+    ("dodging_steps", "dodging steps"),
+    ("stays_with_move", "stays, move open"),
 )
-"""The measures of SPEC 5.1 (decision time apart), with their table headings."""
+"""The measures of SPEC 5.1 (decision time apart) and those that see time, with their
+table headings."""
+
+POOLED = {
+    "collisions_per_1000_steps": ("collisions_mobj", "steps", 1000.0),
+    "steps_per_delivery": ("steps", "deliveries", 1.0),
+}
+"""The measures pooled over every session: ``(numerator, denominator, scale)``."""
 
 BOOTSTRAP_STREAM = 51
 """Spawn key of the comparison's bootstrap streams of the experiment seed."""
@@ -82,6 +93,11 @@ CSV_COLUMNS = (
     "cycles",
     "recharge_cycles",
     "mean_recharge_cycle_length",
+    "mean_recharge_cycle_steps",
+    "steps_per_delivery",
+    "dodging_steps",
+    "stays_with_move",
+    "stays_boxed_in",
 )
 """The columns of ``simulations.csv``."""
 
@@ -117,17 +133,25 @@ def _measure(
             if r["mean_recharge_cycle_length"] is not None
         ],
         "steps": [float(r["steps"]) for r in rows],
+        "mean_recharge_cycle_steps": [
+            float(r["mean_recharge_cycle_steps"])
+            for r in rows
+            if r["mean_recharge_cycle_steps"] is not None
+        ],
+        "dodging_steps": [float(r["dodging_steps"]) for r in rows],
+        "stays_with_move": [float(r["stays_with_move"]) for r in rows],
     }
     estimates: dict[str, Estimate] = {}
     for position, (name, _) in enumerate(COLUMNS):
         rng = _stream(config, study, rule, level, position)
-        if name == "collisions_per_1000_steps":
-            collisions = np.array([r["collisions_mobj"] for r in rows], dtype=np.float64)
-            steps = np.array([r["steps"] for r in rows], dtype=np.float64)
-            # Pooled over every step of the simulations (resampled whole).
-            value = 1000.0 * pooled_ratio(collisions, steps) if rows else None
-            low, high = bootstrap_pooled_ratio(collisions, steps, rng, resamples)
-            low, high = 1000.0 * low, 1000.0 * high
+        if name in POOLED:
+            numerator, denominator, scale = POOLED[name]
+            part = np.array([r[numerator] for r in rows], dtype=np.float64)
+            whole = np.array([r[denominator] for r in rows], dtype=np.float64)
+            # Pooled over every session (resampled whole).
+            value = scale * pooled_ratio(part, whole) if whole.sum() else None
+            low, high = bootstrap_pooled_ratio(part, whole, rng, resamples)
+            low, high = scale * low, scale * high
         else:
             values = np.array(per_simulation[name])
             value = float(values.mean()) if values.size else None
@@ -251,9 +275,9 @@ def _table_rows(summary: CompareSummary) -> tuple[tuple[str, ...], list[dict[str
 
 def digits_of(name: str) -> int:
     """Decimals shown for a measure."""
-    return {"full_sessions": 2, "depleted": 2, "mean_recharge_cycle_length": 1, "steps": 0}.get(
-        name, 2
-    )
+    ones = ("mean_recharge_cycle_steps", "steps_per_delivery", "dodging_steps", "stays_with_move")
+    digits = {"full_sessions": 2, "depleted": 2, "mean_recharge_cycle_length": 1, "steps": 0}
+    return digits.get(name, 1 if name in ones else 2)
 
 
 def cell_text(cell: Estimate, name: str) -> str:
@@ -290,6 +314,10 @@ def maps_label(summary: CompareSummary, rule: str, level: str) -> str:
     return level_label(level)
 
 
+_RECHARGE_CYCLE = [name for name, _ in COLUMNS].index("mean_recharge_cycle_length")
+"""The place of the recharge-cycle column, whose cells also say how many sessions had one."""
+
+
 def markdown(summary: CompareSummary) -> str:
     """The comparison as Markdown: one table per study, 95% intervals in brackets."""
     lines = [f"# Arbitration rules compared (layout {summary.layout} unless said)", ""]
@@ -306,7 +334,7 @@ def markdown(summary: CompareSummary) -> str:
             for level in _levels_of(entry, rule):
                 measures = entry.rules[rule][level]
                 cells = [cell_text(measures.estimate(name), name) for name, _ in COLUMNS]
-                cells[-2] += f" n={measures.with_recharge_cycle}"
+                cells[_RECHARGE_CYCLE] += f" n={measures.with_recharge_cycle}"
                 label = maps_label(summary, rule, level)
                 lines.append("| " + " | ".join([rule, label, *cells]) + " |")
         lines.append("")
@@ -315,8 +343,11 @@ def markdown(summary: CompareSummary) -> str:
     lines += [
         "",
         "Values are means over simulations (shares for full sessions and depleted;"
-        " collisions pooled over all steps); 95% bootstrap intervals in brackets;"
-        " recharge cycle: mean length over the n simulations that have one.",
+        " collisions and steps per delivery pooled over all sessions); 95% bootstrap"
+        " intervals in brackets; recharge cycle: mean length in moves over the n"
+        " simulations that have one, and in steps (waiting and docking included);"
+        " dodging steps: steps an avoid goal held the motor; stays, move open: steps the"
+        " robot stayed though a move was open.",
         "",
     ]
     if JOINT in summary.rules:

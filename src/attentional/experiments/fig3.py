@@ -257,8 +257,14 @@ def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> F
         rng = np.random.default_rng(
             np.random.SeedSequence(config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position))
         )
+        steps_rng = np.random.default_rng(
+            np.random.SeedSequence(
+                config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position, 1)
+            )
+        )
         key = str(level)
         best_lengths, lengths, ratios, shortest = [], [], [], []
+        best_steps, steps_of = [], []
         for record in records:
             row, best = record["levels"][key], record["levels"][EXACT]
             mine, theirs = row["mean_recharge_cycle_length"], best["mean_recharge_cycle_length"]
@@ -266,10 +272,16 @@ def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> F
                 best_lengths.append(theirs)
                 lengths.append(mine)
                 ratios.append(theirs / mine)
+                best_steps.append(best["mean_recharge_cycle_steps"])
+                steps_of.append(row["mean_recharge_cycle_steps"])
             if row["recharge_cycle_length_sum"] > 0:
                 shortest.append(row["shortest_length_sum"] / row["recharge_cycle_length_sum"])
         best_array, array = np.array(best_lengths), np.array(lengths)
         low, high = bootstrap_pooled_ratio(best_array, array, rng, resamples)
+        best_steps_array, steps_array = np.array(best_steps), np.array(steps_of)
+        steps_low, steps_high = bootstrap_pooled_ratio(
+            best_steps_array, steps_array, steps_rng, resamples
+        )
         level_rows = [record["levels"][key] for record in records]
         fig3_rows.append(
             Fig3Row(
@@ -281,12 +293,16 @@ def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> F
                 mean_ratio_shortest=_mean(shortest),
                 simulations_with_recharge=len(ratios),
                 mean_deliveries=_mean([r["deliveries"] for r in level_rows]),
+                ratio_steps=pooled_ratio(best_steps_array, steps_array) if steps_of else None,
+                ratio_steps_ci_low=_finite(steps_low),
+                ratio_steps_ci_high=_finite(steps_high),
             )
         )
         switching[key] = _switching(level_rows)
         probability[key] = _mean([float(r["collisions_mobj"] > 0) for r in level_rows])
         steps = sum(r["steps"] for r in level_rows)
         collisions = sum(r["collisions_mobj"] for r in level_rows)
+        deliveries = sum(r["deliveries"] for r in level_rows)
         per_1000[key] = 1000.0 * collisions / steps if steps else None
         health[key] = SessionOutcomes(
             success=sum(r["outcome"] == "success" for r in level_rows),
@@ -297,6 +313,9 @@ def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> F
             mean_switches_to_power=_mean([r["switches_to_power"] for r in level_rows]),
             mean_bumps_sobj=_mean([r["bumps_sobj"] for r in level_rows]),
             mean_touches_minus=_mean([r["touches_minus"] for r in level_rows]),
+            steps_per_delivery=_share(steps, deliveries),
+            mean_dodging_steps=_mean([r["dodging_steps"] for r in level_rows]),
+            mean_stays_with_move=_mean([r["stays_with_move"] for r in level_rows]),
         )
     return Fig3Summary(
         simulations=len(records),
@@ -364,6 +383,7 @@ def print_fig3(summary: Fig3Summary, config: ExperimentConfig, console: Console)
         "level",
         "ratio",
         "95% CI",
+        "in steps",
         "mean of ratios",
         "vs shortest",
         "n",
@@ -380,6 +400,7 @@ def print_fig3(summary: Fig3Summary, config: ExperimentConfig, console: Console)
             level_text(row.iterations),
             number(row.ratio),
             interval,
+            number(row.ratio_steps),
             number(row.mean_of_ratios),
             number(row.mean_ratio_shortest),
             str(row.simulations_with_recharge),
@@ -391,7 +412,8 @@ def print_fig3(summary: Fig3Summary, config: ExperimentConfig, console: Console)
     print_table(console, table)
     console.print(
         "ratio: mean over the n simulations of the exact maps' mean recharge-cycle length, over"
-        " the same at this level (the paper's Fig. 3, pooled); mean of ratios: of the"
+        " the same at this level (the paper's Fig. 3, pooled); in steps: the same ratio with"
+        " every step of a cycle counted (waiting and docking too); mean of ratios: of the"
         " per-simulation ratios;\nvs shortest: BFS shortest / actual; n: simulations with a"
         " recharge cycle in both runs; switching: share of simulations with at least one"
         " Power Monitor episode, every one closed by Transport after energy was gained, never"

@@ -303,8 +303,9 @@ def bootstrap_pooled_ratio(
     if best.size == 0:
         return float("nan"), float("nan")
     picks = rng.integers(0, best.size, size=(resamples, best.size))
-    with np.errstate(divide="ignore", invalid="ignore"):  # a resample of zeros: no ratio (NaN)
+    with np.errstate(divide="ignore", invalid="ignore"):
         ratios = best[picks].mean(axis=1) / current[picks].mean(axis=1)
+    ratios[np.isinf(ratios)] = np.nan  # a resample whose denominators are all 0: no ratio
     return _percentiles(ratios, level)
 
 

@@ -32,6 +32,13 @@ class AblationRow(SummaryModel):
         bumps_sobj: Mean bumps into static objects.
         touches_minus: Mean touches of Obj-.
         steps: Mean steps.
+        ratio_steps: The paper's ratio with every step of a cycle counted (waiting and
+            docking included, SPEC 4.1 v2), against the default's exact run, pooled.
+        ratio_steps_ci_low: Lower end of its 95% bootstrap interval.
+        ratio_steps_ci_high: Upper end of its 95% bootstrap interval.
+        steps_per_delivery: Steps per delivery, pooled (None: no delivery).
+        dodging_steps: Mean steps whose motor an avoid goal held (SPEC 4.2 v2).
+        stays_with_move: Mean steps the robot stayed with a move open (SPEC 4.2 v2).
         not_run: Why the variant was not run (None: it ran; then absent from the file).
     """
 
@@ -49,6 +56,12 @@ class AblationRow(SummaryModel):
     bumps_sobj: float | None
     touches_minus: float | None
     steps: float | None
+    ratio_steps: float | None
+    ratio_steps_ci_low: float | None
+    ratio_steps_ci_high: float | None
+    steps_per_delivery: float | None
+    dodging_steps: float | None
+    stays_with_move: float | None
     not_run: str | None = None
 
     @property

@@ -13,7 +13,8 @@ class Estimate(SummaryModel):
     """A measure over simulations with its 95% bootstrap interval (None: not defined).
 
     Attributes:
-        value: The mean over simulations (or the pooled ratio, for collisions).
+        value: The mean over simulations (or the pooled ratio, for collisions and steps
+            per delivery).
         low: Lower end of the interval.
         high: Upper end of the interval.
     """
@@ -35,9 +36,14 @@ class RuleMeasures(SummaryModel):
         collisions_per_1000_steps: MObj collisions per 1000 steps, pooled.
         bumps_sobj: Bumps into static objects per session.
         touches_minus: Touches of Obj- per session.
-        mean_recharge_cycle_length: Mean recharge-cycle length (steps), over the
+        mean_recharge_cycle_length: Mean recharge-cycle length (moves), over the
             sessions with one.
         steps: Steps per session.
+        mean_recharge_cycle_steps: Mean recharge-cycle steps (waiting and docking
+            included), over the sessions with one.
+        steps_per_delivery: Steps per delivery, pooled.
+        dodging_steps: Steps per session whose motor an avoid goal held.
+        stays_with_move: Steps per session the robot stayed with a move open.
     """
 
     simulations: int
@@ -50,6 +56,10 @@ class RuleMeasures(SummaryModel):
     touches_minus: Estimate
     mean_recharge_cycle_length: Estimate
     steps: Estimate
+    mean_recharge_cycle_steps: Estimate
+    steps_per_delivery: Estimate
+    dodging_steps: Estimate
+    stays_with_move: Estimate
 
     def estimate(self, name: str) -> Estimate:
         """The measure called ``name`` (one of the fields above holding an :class:`Estimate`).

@@ -24,6 +24,10 @@ class Fig3Row(SummaryModel):
         mean_ratio_shortest: Mean of BFS-shortest over actual cycle length.
         simulations_with_recharge: Simulations with a recharge cycle at both levels.
         mean_deliveries: Mean deliveries per session.
+        ratio_steps: The same ratio with every step of a cycle counted, waiting and
+            docking included (SPEC 4.1 v2), pooled over the same simulations.
+        ratio_steps_ci_low: Lower end of its 95% bootstrap interval (None: not defined).
+        ratio_steps_ci_high: Upper end of its 95% bootstrap interval (None: not defined).
     """
 
     iterations: int | str
@@ -34,6 +38,9 @@ class Fig3Row(SummaryModel):
     mean_ratio_shortest: float | None
     simulations_with_recharge: int
     mean_deliveries: float | None
+    ratio_steps: float | None
+    ratio_steps_ci_low: float | None
+    ratio_steps_ci_high: float | None
 
 
 class Switching(SummaryModel):
@@ -71,6 +78,9 @@ class SessionOutcomes(SummaryModel):
         mean_switches_to_power: Mean switches to Power Monitor per session.
         mean_bumps_sobj: Mean bumps into static objects per session.
         mean_touches_minus: Mean touches of Obj- per session.
+        steps_per_delivery: Steps per delivery, pooled over the sessions (None: no delivery).
+        mean_dodging_steps: Mean steps per session whose motor an avoid goal held.
+        mean_stays_with_move: Mean steps per session the robot stayed with a move open.
     """
 
     success: int
@@ -81,6 +91,9 @@ class SessionOutcomes(SummaryModel):
     mean_switches_to_power: float | None
     mean_bumps_sobj: float | None
     mean_touches_minus: float | None
+    steps_per_delivery: float | None
+    mean_dodging_steps: float | None
+    mean_stays_with_move: float | None
 
 
 class Fig3Summary(SummaryModel):
