@@ -86,7 +86,11 @@ SETS = [
 def test_a_bad_set_is_refused_not_converted(
     override: str, what: str, out: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    err = refused(["experiment", "fig3", "--out", str(out), "--set", override], capsys)
+    from attentional.experiments.registry import owner_of
+
+    owner = owner_of(override.split("=", 1)[0])  # a setting of its own: that experiment's
+    name = owner.name if owner is not None else "fig3"
+    err = refused(["experiment", name, "--out", str(out), "--set", override], capsys)
     assert err.startswith(f"--set {override[:QUOTE_LIMIT - 3]}"), err
     assert what in err, err
     assert not out.exists()
@@ -152,7 +156,11 @@ def test_a_flag_and_a_file_the_flag_wins(tmp_path: Path) -> None:
 def test_a_set_with_a_control_character_is_refused(
     override: str, out: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    err = refused(["experiment", "fig3", "--out", str(out), "--set", override], capsys)
+    from attentional.experiments.registry import owner_of
+
+    owner = owner_of(override.split("=", 1)[0])  # a setting of its own: that experiment's
+    name = owner.name if owner is not None else "fig3"
+    err = refused(["experiment", name, "--out", str(out), "--set", override], capsys)
     assert err.endswith(": holds a newline or another control character (one field per --set)")
     assert "\n" not in err and "\x00" not in err
 
