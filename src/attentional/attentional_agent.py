@@ -88,8 +88,9 @@ class AttentionalAgent:
         self.rule.bind(value_maps)
         self._hazards: HazardCache = {}
         self.forward_models = ForwardModelBank(rule=LearningRule.of(self.config))
-        # fm_learning = "random" draws from a stream of its own, so that its draws do not
-        # shift the tie-breaking of the agent's stream: the modes' routes stay paired.
+        # The learning modes that draw (random, uniform, far) draw from a stream of their own,
+        # so that their draws do not shift the tie-breaking of the agent's stream: the modes'
+        # routes stay paired.
         self._learning_rng = self.rng.spawn(1)[0]
         self.observer = self._new_observer()
 
@@ -159,4 +160,5 @@ class AttentionalAgent:
             self._learning_rng,
             attention_range=self.config.attention_range,
             learning=self.config.fm_learning,
+            novelty_threshold=self.config.fm_novelty_threshold,
         )

@@ -63,7 +63,8 @@ def test_the_committed_list_is_the_generated_one() -> None:
         ("compare.rules", "array of string", "[]", "each matches ^[A-Za-z_][A-Za-z0-9_]*$", ""),
         (
             "experiment.fm_modes",
-            'array, each one of "attention", "random", "everything", "none"',
+            'array, each one of "attention", "random", "uniform", "far", "novelty",'
+            ' "everything", "none"',
             '["attention", "random", "everything", "none"]',
             "1-4 items",
             "",

@@ -10,8 +10,9 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 from attentional.learning.policy import TIE_TOLERANCE
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, MAX_ATTENTION_RANGE
 
-FmLearning = Literal["attention", "random", "everything", "none"]
-"""What the forward models learn from (SPEC 3.5): see :attr:`AgentConfig.fm_learning`."""
+FmLearning = Literal["attention", "random", "uniform", "far", "novelty", "everything", "none"]
+"""What the forward models learn from (SPEC 3.5): see :attr:`AgentConfig.fm_learning`; each
+mode is a function of :mod:`attentional.agent.fm_learning`."""
 FmRate = Literal["associability", "fixed"]
 """How fast a forward model adapts (SPEC 3.5): see :attr:`AgentConfig.fm_rate`."""
 AvoidTies = Literal["guided", "random"]
@@ -94,8 +95,22 @@ class AgentConfig(BaseModel):
             "What the forward models learn (SPEC 3.5). 'attention' (default): the transitions"
             " of the objects in range, closer than R [paper: learning where attention is];"
             " 'random': as many transitions per step as 'attention' would learn, drawn from the"
-            " agent's generator among the objects in sensor range; 'everything': every"
-            " transition in sensor range; 'none': constant velocity forever [ours, controls]."
+            " agent's generator among the objects in sensor range; 'uniform': attention's"
+            " budget of the session so far, every transition in sensor range learned with the"
+            " same chance at every step; 'far': the same, of the objects out of range only;"
+            " 'novelty': every transition in sensor range whose novelty n_o (the S-AI's input)"
+            " is above fm_novelty_threshold; 'everything': every transition in sensor range;"
+            " 'none': constant velocity forever [ours, controls]."
+        ),
+    )
+    fm_novelty_threshold: float = Field(
+        0.0,
+        ge=0.0,
+        lt=1.0,
+        description=(
+            "fm_learning = 'novelty' learns a transition whose novelty n_o = min(1, error / 2)"
+            " is above this, 0 <= threshold < 1; n_o is 0, 0.5 or 1, so below 0.5 every wrong"
+            " prediction is learned, from 0.5 only those 2 cells off or more [ours]."
         ),
     )
     fm_rate: FmRate = Field(

@@ -18,6 +18,7 @@ import numpy as np
 
 from attentional.agent.attention import novelty_of_error, novelty_of_moving
 from attentional.agent.config import FmLearning
+from attentional.agent.fm_learning import LearningCounts, Transition, select
 from attentional.agent.forward_models import Displacement, ForwardModelBank
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout
@@ -106,9 +107,6 @@ class Percept:
 
 _STATIC_KINDS = (CellKind.SOBJ, CellKind.PLUS, CellKind.MINUS)
 
-_Transition = tuple[int, Cell, Displacement, Displacement]
-"""A transition to learn: object id, its cell and last displacement then, its next displacement."""
-
 
 @dataclass
 class Observer:
@@ -122,9 +120,13 @@ class Observer:
     Args:
         layout: The static map.
         models: The forward models it trains (the agent's, kept across sessions).
-        rng: The agent's generator: ``fm_learning = "random"`` draws from it.
+        rng: The agent's learning stream: the modes that draw (``random``, ``uniform``,
+            ``far``) draw from it.
         attention_range: R (objects at Chebyshev distance below R are in range).
-        learning: ``agent.fm_learning`` of SPEC 3.5.
+        learning: ``agent.fm_learning`` of SPEC 3.5 (:mod:`attentional.agent.fm_learning`).
+        novelty_threshold: ``agent.fm_novelty_threshold``.
+        counts: The transitions seen and learned this session (a new Observer, a new
+            session).
     """
 
     layout: Layout
@@ -132,6 +134,8 @@ class Observer:
     rng: np.random.Generator
     attention_range: int = 3
     learning: FmLearning = "attention"
+    novelty_threshold: float = 0.0
+    counts: LearningCounts = field(default_factory=LearningCounts)
     step: int = 0
     _tracked: dict[int, TrackedObject] = field(default_factory=dict)
     _seen_ids: set[int] = field(default_factory=set)
@@ -167,8 +171,8 @@ class Observer:
 
         # What each object did since the step before, and what it tells the models.
         now: list[tuple[int, Cell, Displacement | None, float, bool, int | None]] = []
-        near: list[_Transition] = []  # of objects in range
-        far: list[_Transition] = []  # of the others in sensor range
+        near: list[Transition] = []  # of objects in range
+        far: list[Transition] = []  # of the others in sensor range
         tracked, seen_ids = self._tracked, self._seen_ids
         for object_id, (r, c) in zip(ids, cells, strict=True):
             cell = (r, c)
@@ -183,15 +187,18 @@ class Observer:
                 before = previous.cell
                 last = (r - before[0], c - before[1])
                 if previous.last_displacement is not None:
-                    transition = (object_id, before, previous.last_displacement, last)
+                    transition = Transition(
+                        object_id, before, previous.last_displacement, last, novelty, in_range
+                    )
                     (near if in_range else far).append(transition)
             else:
                 novelty = novelty_of_moving(cell, None, seen_before=object_id in seen_ids)
                 seen_ids.add(object_id)
             now.append((object_id, cell, last, novelty, in_range, error))
         # Each object makes at most one transition per step: the order of learning is free.
-        for transition in self._selected(near, far):
-            self.models.learn(*transition)
+        chosen = select(self.learning, near, far, self.counts, self.rng, self.novelty_threshold)
+        for t in chosen:
+            self.models.learn(t.object_id, t.cell, t.last, t.following)
 
         moving: list[TrackedObject] = []
         self._tracked = tracked = {}
@@ -240,23 +247,3 @@ class Observer:
         )
         self.step += 1
         return percept
-
-    def _selected(self, near: list[_Transition], far: list[_Transition]) -> list[_Transition]:
-        """The transitions ``fm_learning`` learns this step (SPEC 3.5).
-
-        Args:
-            near: This step's transitions of objects in range (what attention watches).
-            far: Those of the other objects in sensor range.
-        """
-        if self.learning == "attention":
-            return near
-        if self.learning == "everything":
-            return near + far
-        if self.learning == "random":
-            pool = near + far
-            budget = len(near)
-            if budget == 0 or budget == len(pool):
-                return pool[:budget]
-            drawn = self.rng.choice(len(pool), size=budget, replace=False)
-            return [pool[i] for i in sorted(drawn.tolist())]
-        return []

@@ -103,7 +103,14 @@ def forward_models(summary: ForwardModelsSummary, path: Path) -> None:
     figure, axes = plt.subplots(
         2, len(world_names), figsize=(5.5 * len(world_names), 6.5), squeeze=False, sharex=True
     )
-    colours = {"attention": "tab:blue", "random": "tab:orange", "everything": "tab:green"}
+    colours = {
+        "attention": "tab:blue",
+        "random": "tab:orange",
+        "uniform": "tab:brown",
+        "far": "tab:purple",
+        "novelty": "tab:red",
+        "everything": "tab:green",
+    }
     for column, world in enumerate(world_names):
         for mode, entries in table[world].items():
             x = np.arange(len(entries))
