@@ -5,9 +5,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import get_args
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+from attentional import ENV_ID
 from attentional.agent.config import AgentConfig, FmLearning
 from attentional.agent.fm_learning import (
     MODES,
@@ -25,8 +27,9 @@ from attentional.agent.observer import Observer
 from attentional.attentional_agent import AttentionalAgent
 from attentional.errors import InputError
 from attentional.sessions.config import load_config
+from attentional.sessions.session import run_session
 from attentional.world.grid import Cell
-from attentional.world.moving import patrol_path
+from attentional.world.moving import MovingObject, patrol_path
 from tests.agent.conftest import CROSSING, layout_of, value_maps_of
 from tests.agent.test_forward_models import AT_THE_EDGE, _observation, _observer
 
@@ -223,6 +226,38 @@ def test_the_paced_modes_keep_to_attentions_count(learning: FmLearning) -> None:
             assert min(learned[1:]) > 0.2 * counts.learned
         else:  # every object in sight about as often: a quarter each
             assert all(0.15 * counts.learned < n < 0.35 * counts.learned for n in learned)
+
+
+# --- a session's record counts them --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("learning", get_args(FmLearning))
+def test_a_session_counts_its_learning(learning: FmLearning) -> None:
+    layout = layout_of(CROSSING, "crossing")
+    objects = [
+        MovingObject(1, patrol_path((1, 6), (5, 6))),  # across the lane at column 6
+        MovingObject(2, patrol_path((0, 1), (0, 10))),
+    ]
+    config = AgentConfig(fm_learning=learning)
+    agent = AttentionalAgent(layout, value_maps_of(layout), config=config, seed=3)
+    summary = run_session(gym.make(ENV_ID, layout=layout, moving=objects), agent, seed=3).summary
+    seen, learned, of_range = (
+        summary["fm_in_range"],
+        summary["fm_learned"],
+        summary["fm_learned_in_range"],
+    )
+    assert seen > 0 and learned == agent.observer.counts.learned
+    assert of_range <= min(learned, seen)
+    if learning in ("attention", "random"):  # attention's count, step by step
+        assert learned == seen
+    if learning == "attention" or learning == "everything":
+        assert of_range == seen
+    if learning == "far":
+        assert of_range == 0 < learned
+    if learning == "none":
+        assert learned == 0
+    agent.reset()  # a new session counts from 0
+    assert agent.observer.counts == LearningCounts()
 
 
 def test_the_novelty_threshold_is_checked() -> None:

@@ -158,11 +158,16 @@ def test_the_experiment_writes_its_folder(fm_one_worker: Path) -> None:
                 assert low is None or low <= e["one_step_error"] <= high
     assert load_config(out / "config.toml") == fm_config()
     assert (out / "forward_models.png").read_bytes()[:8] == PNG_MAGIC
-    table = (out / "forward_models.md").read_text("utf-8").splitlines()
-    assert table[0].startswith("| world | learning | experience |")
-    assert len(table) == 2 + FM_POINTS
-    assert table[2].startswith("| stationary | attention | 0 |")
-    assert table[-1].startswith("| route changes | none | 350 |")
+    table, budgets = (out / "forward_models.md").read_text("utf-8").split("\n\n")
+    table_lines, budget_lines = table.splitlines(), budgets.splitlines()
+    assert table_lines[0].startswith("| world | learning | experience | one-step error |")
+    assert len(table_lines) == len(budget_lines) == 2 + FM_POINTS
+    assert table_lines[2].startswith("| stationary | attention | 0 |")
+    assert table_lines[-1].startswith("| route changes | none | 350 |")
+    assert budget_lines[0] == (
+        "| world | learning | experience | learned | in range seen | learned in range |"
+    )
+    assert budget_lines[-1].startswith("| route changes | none | 350 | 0.0 |")
     records = sorted(p.name for p in (out / RECORDS).iterdir())
     assert records == RECORD_NAMES
     assert not (out / "value_maps").exists()  # each set removed after its last session
@@ -220,6 +225,15 @@ def test_the_summary_is_that_of_sessions_run_on_their_own(fm_one_worker: Path) -
                 )
                 assert entry["collision_probability"] == np.mean([c > 0 for c in collisions])
                 assert entry["mean_deliveries"] == np.mean([r["deliveries"] for r in rows])
+                assert entry["learned"] == np.mean([r["fm_learned"] for r in rows])
+                assert entry["in_range"] == np.mean([r["fm_in_range"] for r in rows])
+                assert entry["learned_in_range"] == np.mean(
+                    [r["fm_learned_in_range"] for r in rows]
+                )
+                if mode == "attention":  # its count is its budget
+                    assert entry["learned"] == entry["in_range"] == entry["learned_in_range"]
+                else:
+                    assert entry["learned"] == 0 < entry["in_range"]
 
 
 def test_one_and_two_workers_give_the_same_bytes(

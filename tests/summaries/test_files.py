@@ -130,6 +130,9 @@ def _forward_models() -> ForwardModelsSummary:
         collisions_ci=(0.0, 5.0),
         collision_probability=0.5,
         mean_deliveries=3.0,
+        learned=40.5,
+        in_range=41.0,
+        learned_in_range=12.5,
     )
     return ForwardModelsSummary(
         simulations=2,

@@ -126,6 +126,9 @@ def _fm_entry(experience, error, collisions):
         collisions_ci=(0.0, collisions + 1.0),
         collision_probability=0.5,
         mean_deliveries=1.0,
+        learned=20.0,
+        in_range=20.0,
+        learned_in_range=20.0,
     )
 
 

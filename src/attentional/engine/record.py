@@ -56,6 +56,9 @@ class SessionRow(BaseModel):
     handovers: Count
     predictions: Count
     prediction_error_sum: Annotated[float, Field(ge=0.0)] | Count
+    fm_in_range: Count
+    fm_learned: Count
+    fm_learned_in_range: Count
 
 
 class RecordError(ValueError):

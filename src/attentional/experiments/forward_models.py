@@ -19,7 +19,9 @@ and so on (SPEC 3.5).
 The primary measure is the one-step prediction error of the objects in range
 during the counted session (in cells, ``|p_o(t) - p̂_o(t)|_inf``); collisions per
 1000 steps are shown beside it; both pooled over the simulations with 95%
-bootstrap intervals that resample simulations.
+bootstrap intervals that resample simulations. Each mode's budget is shown too: the
+transitions its models learned per counted session, beside attention's count on the
+same robot's path (the transitions of objects in range it saw).
 """
 
 from __future__ import annotations
@@ -162,6 +164,7 @@ def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> Forwar
                     collisions_ci=(1000.0 * coll_low, 1000.0 * coll_high),
                     collision_probability=float(np.mean(collisions > 0)),
                     mean_deliveries=float(np.mean([r["deliveries"] for r in rows])),
+                    **_budget(rows),
                 )
             )
         table.setdefault(world, {})[mode] = tuple(entries)
@@ -172,6 +175,20 @@ def summarise(config: ExperimentConfig, records: list[dict[str, Any]]) -> Forwar
         worlds=worlds(config),
         forward_models=table,
     )
+
+
+def _budget(rows: list[dict[str, Any]]) -> dict[str, float]:
+    """The mean forward-model counts per counted session (SPEC 3.5): the mode's budget."""
+    return {
+        "learned": float(np.mean([r["fm_learned"] for r in rows])),
+        "in_range": float(np.mean([r["fm_in_range"] for r in rows])),
+        "learned_in_range": float(np.mean([r["fm_learned_in_range"] for r in rows])),
+    }
+
+
+def _share(part: float, whole: float) -> str:
+    """``part`` as a percentage of ``whole``; ``-`` when ``whole`` is 0."""
+    return f"{100.0 * part / whole:.0f}%" if whole else "-"
 
 
 def _ratio(part: float, whole: float) -> float:
@@ -200,6 +217,27 @@ def markdown_table(summary: ForwardModelsSummary) -> str:
                     f" | {interval} | {e.collisions_per_1000_steps:.2f}"
                     f" | {c_low:.2f}-{c_high:.2f} | {e.collision_probability:.2f} |"
                 )
+    return "\n".join(lines) + "\n\n" + budget_table(summary)
+
+
+def budget_table(summary: ForwardModelsSummary) -> str:
+    """Each mode's budget as a Markdown table: transitions per counted session, means.
+
+    ``learned``: what its models learned; ``in range seen``: what attention would have
+    learned on the same path (the budget of ``random``, ``uniform`` and ``far``);
+    ``learned in range``: what it learned that attention would have learned too.
+    """
+    lines = [
+        "| world | learning | experience | learned | in range seen | learned in range |",
+        "|---|---|---|---|---|---|",
+    ]
+    for world, modes in summary.forward_models.items():
+        for mode, entries in modes.items():
+            lines += [
+                f"| {world} | {mode} | {e.experience} | {e.learned:.1f} | {e.in_range:.1f}"
+                f" | {e.learned_in_range:.1f} |"
+                for e in entries
+            ]
     return "\n".join(lines) + "\n"
 
 
@@ -276,6 +314,29 @@ def print_forward_models(
     console.print(
         "columns: steps of experience before the counted session; cells: mean one-step"
         " prediction error of the objects in range (cells) / MObj collisions per 1000 steps."
+    )
+    print_budgets(summary, console)
+
+
+def print_budgets(summary: ForwardModelsSummary, console: Console) -> None:
+    """The console's tables of each mode's budget: one per world."""
+    for world, modes in summary.forward_models.items():
+        table = Table(title=f"Forward-model budget, {world}: transitions per counted session")
+        table.add_column("learning")
+        for entry in next(iter(modes.values())):
+            table.add_column(f"{entry.experience}", justify="right")
+        for mode, entries in modes.items():
+            table.add_row(
+                mode,
+                *(
+                    f"{e.learned:.0f} / {e.in_range:.0f} {_share(e.learned_in_range, e.learned)}"
+                    for e in entries
+                ),
+            )
+        print_table(console, table)
+    console.print(
+        "cells: transitions learned / transitions of objects in range seen (what attention"
+        " learns on that path), and the share of those learned that were in range."
     )
 
 

@@ -28,7 +28,13 @@ SUMMARY_KEYS = (
     "min_energy",
     "predictions",
     "prediction_error_sum",
+    "fm_in_range",
+    "fm_learned",
+    "fm_learned_in_range",
 )
+"""A session's counts. The last three are its forward-model learning (SPEC 3.5): the
+transitions of objects in range the robot saw (what ``attention`` learns: the budget),
+the transitions its models learned, and of those the ones of objects in range."""
 
 
 @dataclass
@@ -174,6 +180,10 @@ def run_session(
             trace.record(agent.tree, decision, state, info, mobj_cells)
         if on_step is not None:
             on_step(base, agent, decision, info)
+    learning = agent.observer.counts
+    totals["fm_in_range"] = learning.in_range
+    totals["fm_learned"] = learning.learned
+    totals["fm_learned_in_range"] = learning.learned_in_range
     totals["deliveries"] = int(info["deliveries"])
     totals["steps"] = int(info["steps"])
     totals["depleted"] = bool(info["depleted"])

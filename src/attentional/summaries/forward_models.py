@@ -20,6 +20,12 @@ class ForwardModelEntry(SummaryModel):
         collisions_ci: Its 95% bootstrap interval.
         collision_probability: Share of sessions with a collision.
         mean_deliveries: Mean deliveries per session.
+        learned: Mean transitions the forward models learned per counted session (the
+            mode's budget).
+        in_range: Mean transitions of objects in range seen per counted session: what
+            ``attention`` would have learned on the same path.
+        learned_in_range: Mean learned transitions of objects in range per counted
+            session (those attention would have learned too).
     """
 
     experience: int
@@ -30,6 +36,9 @@ class ForwardModelEntry(SummaryModel):
     collisions_ci: tuple[float, float]
     collision_probability: float
     mean_deliveries: float
+    learned: float
+    in_range: float
+    learned_in_range: float
 
 
 class ForwardModelsSummary(SummaryModel):
