@@ -65,7 +65,7 @@ def test_ray_gives_the_bytes_of_the_local_pool(
 FM_FLAGS = ["--simulations", "1", "--iterations", "400", "--set", "world.max_steps=200"]
 FM_FLAGS += ["--set", "experiment.experience_levels=[0, 30]"]
 FM_FLAGS += ["--set", 'experiment.fm_modes=["none", "attention"]']
-"""A forward-models run of 8 short sessions (2 worlds x 2 modes x 2 levels)."""
+"""A forward-models run of 12 short sessions (3 worlds x 2 modes x 2 levels)."""
 
 
 def test_forward_models_on_ray_give_the_bytes_of_the_local_pool(
@@ -83,7 +83,7 @@ def test_forward_models_on_ray_give_the_bytes_of_the_local_pool(
             found[record.name] = record.read_bytes()
         return found
 
-    assert len(files(local)) == 4 + 8
+    assert len(files(local)) == 4 + 12
     assert files(ray) == files(local)
     sums = [json.loads((out / "provenance.json").read_text("utf-8")) for out in (local, ray)]
     assert sums[0]["value_maps"] == sums[1]["value_maps"]  # the command names its --out

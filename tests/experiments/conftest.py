@@ -57,9 +57,9 @@ FM_SMALL = [
     "400",
     *(word for override in FM_OVERRIDES for word in ("--set", override)),
 ]
-"""2 simulations, maps of 400 updates; 2 worlds x 2 modes x 3 levels: 24 sessions."""
+"""2 simulations, maps of 400 updates; 3 worlds x 2 modes x 3 levels: 36 sessions."""
 
-FM_POINTS = 12
+FM_POINTS = 18
 """The grid points of ``FM_SMALL``."""
 
 

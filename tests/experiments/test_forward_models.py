@@ -16,7 +16,7 @@ from attentional.agent.config import AgentConfig
 from attentional.attentional_agent import AttentionalAgent
 from attentional.engine.folder import MANIFEST_FILE, RECORDS
 from attentional.engine.provenance import describe
-from attentional.experiments.forward_models import OUTPUTS, worlds
+from attentional.experiments.forward_models import OUTPUTS, world_fields
 from attentional.learning.training import exact_value_maps
 from attentional.sessions.config import ExperimentConfig, load_config
 from attentional.sessions.session import ExperienceChain, run_session
@@ -30,6 +30,9 @@ from tests.hostile import refused
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 LEVELS = [0, 40, 350]
 """The experience levels of ``FM_SMALL``, in increasing order."""
+
+WORLDS = ["stationary", "route changes", "unseen route changes"]
+"""The worlds of the experiment, in its order."""
 
 RECORD_NAMES = [f"sim-{p:05d}-{i:05d}.json" for p in range(FM_POINTS) for i in range(2)]
 """A record per grid point and simulation."""
@@ -107,7 +110,7 @@ def test_only_a_mode_that_learns_nothing_keeps_mispredicting_the_turns(mode: str
     assert np.isfinite(error)
 
 
-def _at(config: ExperimentConfig, **experiment: int) -> ExperimentConfig:
+def _at(config: ExperimentConfig, **experiment: int | str) -> ExperimentConfig:
     return config.model_copy(update={"experiment": config.experiment.model_copy(update=experiment)})
 
 
@@ -146,8 +149,8 @@ def test_the_experiment_writes_its_folder(fm_one_worker: Path) -> None:
     summary = json.loads((out / "summary.json").read_text("utf-8"))
     assert summary["simulations"] == 2
     assert summary["value_maps_level"] == 400
-    assert summary["worlds"] == {"stationary": 0, "route changes": 2}
-    assert sorted(summary["forward_models"]) == ["route changes", "stationary"]  # keys sorted
+    assert summary["worlds"] == {"stationary": 0, "route changes": 2, "unseen route changes": 2}
+    assert sorted(summary["forward_models"]) == sorted(WORLDS)  # keys sorted
     for modes in summary["forward_models"].values():
         assert sorted(modes) == ["attention", "none"]
         for entries in modes.values():
@@ -163,11 +166,11 @@ def test_the_experiment_writes_its_folder(fm_one_worker: Path) -> None:
     assert table_lines[0].startswith("| world | learning | experience | one-step error |")
     assert len(table_lines) == len(budget_lines) == 2 + FM_POINTS
     assert table_lines[2].startswith("| stationary | attention | 0 |")
-    assert table_lines[-1].startswith("| route changes | none | 350 |")
+    assert table_lines[-1].startswith("| unseen route changes | none | 350 |")
     assert budget_lines[0] == (
         "| world | learning | experience | learned | in range seen | learned in range |"
     )
-    assert budget_lines[-1].startswith("| route changes | none | 350 | 0.0 |")
+    assert budget_lines[-1].startswith("| unseen route changes | none | 350 | 0.0 |")
     records = sorted(p.name for p in (out / RECORDS).iterdir())
     assert records == RECORD_NAMES
     assert not (out / "value_maps").exists()  # each set removed after its last session
@@ -175,7 +178,7 @@ def test_the_experiment_writes_its_folder(fm_one_worker: Path) -> None:
     assert provenance["kind"] == "forward-models"
     assert provenance["overrides"] == FM_OVERRIDES
     assert provenance["sweep"] == {
-        "experiment.route_changes": [0, 2],
+        "world": WORLDS,
         "agent.fm_learning": ["attention", "none"],
         "experiment.experience_steps": LEVELS,
     }
@@ -187,7 +190,8 @@ def test_the_experiment_writes_its_folder(fm_one_worker: Path) -> None:
     assert lines[1] == f"status: finished; simulation records: {2 * FM_POINTS} of {2 * FM_POINTS}"
     assert lines[2] == (
         f'grid ({FM_POINTS} points): "agent.fm_learning" = ["attention", "none"];'
-        ' "experiment.experience_steps" = [0, 40, 350]; "experiment.route_changes" = [0, 2]'
+        ' "experiment.experience_steps" = [0, 40, 350];'
+        ' "world" = ["stationary", "route changes", "unseen route changes"]'
     )  # the keys as provenance.json holds them, sorted
     assert lines[-1].startswith("rerun: attentional experiment forward-models --out")
     assert "--workers" not in lines[-1]
@@ -203,11 +207,16 @@ def test_the_summary_is_that_of_sessions_run_on_their_own(fm_one_worker: Path) -
         seed: trained_value_maps(layout, config.training, config.world, seed)[400]
         for seed in (0, 1)
     }
-    for world, changes in worlds(config).items():
+    for world, fields in world_fields(config).items():
         for mode in ("attention", "none"):
             entries = summary["forward_models"][world][mode]
             for experience, entry in zip(LEVELS, entries, strict=True):
-                point = _at(config, route_changes=changes, experience_steps=experience)
+                point = _at(
+                    config,
+                    route_changes=fields["experiment.route_changes"],
+                    route_changes_in=fields["experiment.route_changes_in"],
+                    experience_steps=experience,
+                )
                 point = point.model_copy(
                     update={"agent": point.agent.model_copy(update={"fm_learning": mode})}
                 )
@@ -234,6 +243,24 @@ def test_the_summary_is_that_of_sessions_run_on_their_own(fm_one_worker: Path) -
                     assert entry["learned"] == entry["in_range"] == entry["learned_in_range"]
                 else:
                     assert entry["learned"] == 0 < entry["in_range"]
+
+
+def test_unseen_route_changes_differ_from_the_route_changes_only_by_the_experience(
+    fm_one_worker: Path,
+) -> None:
+    # Without experience the counted sessions of both worlds are the same sessions; with it,
+    # the robot of "unseen route changes" gained it in the stationary world.
+    config = fm_config()
+    summary = json.loads((fm_one_worker / "summary.json").read_text("utf-8"))
+    for mode in ("attention", "none"):
+        unseen = summary["forward_models"]["unseen route changes"][mode]
+        changed = summary["forward_models"]["route changes"][mode]
+        assert unseen[0] == changed[0]
+    fields = world_fields(config)["unseen route changes"]
+    assert fields == {
+        "experiment.route_changes": 2,
+        "experiment.route_changes_in": "counted_session",
+    }
 
 
 def test_one_and_two_workers_give_the_same_bytes(
@@ -289,8 +316,8 @@ def test_resuming_with_other_levels_is_refused_naming_them(
     argv = [a.replace("[350, 0, 40]", "[0, 40]") for a in _argv(folder)]
     err = refused(argv, capsys)
     assert err == (
-        f'{folder}: holds the records of another configuration ([sweep]'
-        ' "experiment.experience_steps": [0, 40, 350] there, [0, 40] here); use another --out'
+        f"{folder}: holds the records of another configuration (experiment.experience_levels:"
+        " [350, 0, 40] there, [0, 40] here); use another --out"
     )
     assert _bytes(folder) == before
 
@@ -316,7 +343,7 @@ def test_more_sessions_than_a_sweep_runs_are_refused_before_anything_runs(
     argv = ["experiment", "forward-models", "--out", str(out), "--simulations", "2500"]
     err = refused([*argv, "--set", "experiment.bootstrap_resamples=1000"], capsys)
     assert err == (
-        "experiment.simulations: 2500 simulations x 48 sessions each (worlds x fm_modes x"
+        "experiment.simulations: 2500 simulations x 126 sessions each (worlds x fm_modes x"
         " experience_levels) is above 100000 sessions"
     )
     assert not out.exists()

@@ -65,8 +65,8 @@ def test_the_committed_list_is_the_generated_one() -> None:
             "experiment.fm_modes",
             'array, each one of "attention", "random", "uniform", "far", "novelty",'
             ' "everything", "none"',
-            '["attention", "random", "everything", "none"]',
-            "1-4 items",
+            '["attention", "random", "uniform", "far", "novelty", "everything", "none"]',
+            "1-7 items",
             "",
         ),
     ],

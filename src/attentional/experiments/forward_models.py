@@ -3,12 +3,19 @@
 The paper: "with further training of the predictive models for the motion of
 moving objects, the collisions are decreased". Here the models learn from the
 robot's own senses (SPEC 3.5). The experiment is a sweep with a fixed grid, run on
-the sweep engine (:mod:`~attentional.engine`): world
-(``experiment.route_changes``: 0, the stationary world, then
-``experiment.fm_route_changes`` if above 0) x learning mode (``agent.fm_learning``
-in ``experiment.fm_modes``) x experience (``experiment.experience_steps`` in
-``experiment.experience_levels``), every point with the value maps of the last
-learned level, trained once per seed and shared. Each counted session is a job of
+the sweep engine (:mod:`~attentional.engine`): world x learning mode
+(``agent.fm_learning`` in ``experiment.fm_modes``) x experience
+(``experiment.experience_steps`` in ``experiment.experience_levels``), every point
+with the value maps of the last learned level, trained once per seed and shared.
+The worlds (:func:`world_fields`) are the stationary one and, when
+``experiment.fm_route_changes`` is above 0, two where every object changes its route
+that many times: ``route changes``, in every session (the experience meets the
+changes the counted session will meet), and ``unseen route changes``, in the counted
+session only (the experience acts in the stationary world), so that the changes fall
+in the middle of the counted session and are new to the models. A world sets two
+fields, so the grid's points are listed
+(:func:`~attentional.engine.grid.sweep_of_cases`), one case per world, mode and
+experience, named by :func:`cell_key`. Each counted session is a job of
 its own (:func:`~attentional.sessions.simulation.run_level`): a new robot acts
 that many steps in the world of its seed, a session after another, keeping what
 its forward models learn, then the counted session runs from the start state. The
@@ -35,7 +42,7 @@ from rich.console import Console
 from rich.table import Table
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
-from attentional.engine.grid import MAX_TASKS, Sweep, sweep_of
+from attentional.engine.grid import CASE, MAX_TASKS, Sweep, sweep_of_cases
 from attentional.engine.provenance import (
     PROVENANCE,
     provenance_of,
@@ -59,22 +66,33 @@ BOOTSTRAP_STREAM = 44
 STATIONARY = "stationary"
 """The world whose moving objects keep their routes (the paper's)."""
 ROUTE_CHANGES = "route changes"
-"""The world whose moving objects change their routes (SPEC 1.4 v2)."""
+"""The world whose moving objects change their routes in every session (SPEC 1.4 v2)."""
+UNSEEN_ROUTE_CHANGES = "unseen route changes"
+"""The world whose moving objects change their routes in the counted session only."""
 
 WORLD = "experiment.route_changes"
-"""The grid key of the world: its route changes per moving object."""
+"""The field of a world: its route changes per moving object."""
+WHEN = "experiment.route_changes_in"
+"""The field of a world: which sessions have its route changes."""
 MODE = "agent.fm_learning"
-"""The grid key of the learning mode."""
+"""The field of the learning mode."""
 EXPERIENCE = "experiment.experience_steps"
-"""The grid key of the experience before the counted session (steps)."""
+"""The field of the experience before the counted session (steps)."""
+
+
+def world_fields(config: ExperimentConfig) -> dict[str, dict[str, Any]]:
+    """The experiment's worlds, each the config fields that make it, by name."""
+    found: dict[str, dict[str, Any]] = {STATIONARY: {WORLD: 0, WHEN: "every_session"}}
+    changes = config.experiment.fm_route_changes
+    if changes:
+        found[ROUTE_CHANGES] = {WORLD: changes, WHEN: "every_session"}
+        found[UNSEEN_ROUTE_CHANGES] = {WORLD: changes, WHEN: "counted_session"}
+    return found
 
 
 def worlds(config: ExperimentConfig) -> dict[str, int]:
     """The experiment's worlds and their route changes per moving object."""
-    found = {STATIONARY: 0}
-    if config.experiment.fm_route_changes:
-        found[ROUTE_CHANGES] = config.experiment.fm_route_changes
-    return found
+    return {world: fields[WORLD] for world, fields in world_fields(config).items()}
 
 
 def cell_key(world: str, mode: str, experience: int) -> str:
@@ -82,21 +100,27 @@ def cell_key(world: str, mode: str, experience: int) -> str:
     return f"{world}/{mode}/{experience}"
 
 
+def fm_grid(config: ExperimentConfig) -> dict[str, list[Any]]:
+    """The grid as ``provenance.json`` shows it: world names, modes, experience levels."""
+    return {
+        "world": list(world_fields(config)),
+        MODE: list(config.experiment.fm_modes),
+        EXPERIENCE: sorted(set(config.experiment.experience_levels)),
+    }
+
+
 def fm_sweep(config: ExperimentConfig) -> Sweep:
     """The experiment as a sweep: world x learning mode x experience, in that order.
 
-    The level is the default, the last learned one (``training.iterations``).
-    Simulation ``i`` at every point has seed ``experiment.seed + i``: its value maps
-    are trained once and shared by every point.
+    One case per point, named by :func:`cell_key`, setting its world's fields, the
+    mode and the experience. The level is the default, the last learned one
+    (``training.iterations``). Simulation ``i`` at every point has seed
+    ``experiment.seed + i``: its value maps are trained once and shared by every point.
 
     Raises:
         InputError: If the sessions are more than a sweep runs (:data:`~.grid.MAX_TASKS`).
     """
-    grid: dict[str, list[Any]] = {
-        WORLD: list(worlds(config).values()),
-        MODE: list(dict.fromkeys(config.experiment.fm_modes)),
-        EXPERIENCE: sorted(set(config.experiment.experience_levels)),
-    }
+    grid = fm_grid(config)
     points = math.prod(len(values) for values in grid.values())
     simulations = config.experiment.simulations
     if points * simulations > MAX_TASKS:
@@ -105,7 +129,14 @@ def fm_sweep(config: ExperimentConfig) -> Sweep:
             f"{simulations} simulations x {points} sessions each (worlds x fm_modes x"
             f" experience_levels) is above {MAX_TASKS} sessions",
         )
-    return sweep_of(config.model_dump(mode="json", exclude_none=True), grid)
+    cases = [
+        (cell_key(world, mode, experience), {**fields, MODE: mode, EXPERIENCE: experience})
+        for world, fields in world_fields(config).items()
+        for mode in grid[MODE]
+        for experience in grid[EXPERIENCE]
+    ]
+    document = config.model_dump(mode="json", exclude_none=True)
+    return sweep_of_cases(document, cases, "forward-models")
 
 
 def fm_records(
@@ -115,7 +146,6 @@ def fm_records(
 
     Read from the one-session records of every grid point.
     """
-    names = {changes: world for world, changes in worlds(config).items()}
     records: list[dict[str, Any]] = [
         {"simulation": task.simulation, "seed": task.seed, "sessions": {}}
         for task in sweep.tasks()
@@ -123,8 +153,7 @@ def fm_records(
     ]
     sums: dict[str, str] = {}
     for point in sweep.points:
-        values = dict(point.values)
-        key = cell_key(names[values[WORLD]], values[MODE], values[EXPERIENCE])
+        key = dict(point.values)[CASE]
         for record in read_records(out, sweep, point):
             records[record["simulation"]]["sessions"][key] = record["session"]
             sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
@@ -273,7 +302,7 @@ def run_forward_models(
     """
     check_inputs(config)
     sweep = fm_sweep(config)
-    grid = {"sweep": sweep.grid()}  # for show
+    grid = {"sweep": fm_grid(config)}  # for show
     with ResultsFolder(out, "forward-models", OUTPUTS) as folder:
         result = run.records("forward-models", config, sweep, folder, grid)
         if not result.finished:

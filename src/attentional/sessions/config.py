@@ -23,7 +23,7 @@ from __future__ import annotations
 import re
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal, get_args
 
 import tomli_w
 from pydantic import (
@@ -65,6 +65,9 @@ MAX_EXPERIENCE_STEPS = 100_000
 
 MAX_BOOTSTRAP_DRAWS = 10_000_000
 """The most bootstrap draws (resamples x simulations; about 160 MB at the most)."""
+
+RouteChangesIn = Literal["every_session", "counted_session"]
+"""Which sessions have the route changes: see :attr:`RunConfig.route_changes_in`."""
 
 MAX_PATH_LENGTH = 4096
 """The longest file name accepted in a config (PATH_MAX on Linux)."""
@@ -119,6 +122,17 @@ class RunConfig(BaseModel):
             " [200, 800] (SPEC 1.4 v2; 0: the paper's stationary world) [ours]."
         ),
     )
+    route_changes_in: RouteChangesIn = Field(
+        "every_session",
+        description=(
+            "Which sessions have the route changes of experiment.route_changes, each at its"
+            " own steps in [200, 800] from its start: 'every_session' (default), the"
+            " experience's sessions and the counted one alike; 'counted_session', the"
+            " counted one only, the experience before it acting in the same world without"
+            " them, so that the changes it meets are new to its forward models [ours,"
+            " SPEC 4.3]."
+        ),
+    )
     experience_steps: int = Field(
         0,
         ge=0,
@@ -141,18 +155,22 @@ class RunConfig(BaseModel):
         ),
     )
     fm_modes: tuple[FmLearning, ...] = Field(
-        ("attention", "random", "everything", "none"),
+        get_args(FmLearning),
         min_length=1,
-        max_length=4,
-        description="Forward-model learning modes the forward-models experiment compares (1-4).",
+        max_length=len(get_args(FmLearning)),
+        description=(
+            "Forward-model learning modes the forward-models experiment compares, each"
+            f" once (1-{len(get_args(FmLearning))}; default: every mode)."
+        ),
     )
     fm_route_changes: int = Field(
         2,
         ge=0,
         le=MAX_ROUTE_CHANGES,
         description=(
-            "Route changes per moving object in the forward-models experiment's second world"
-            " (0: only the stationary world) [ours, SPEC 4.3]."
+            "Route changes per moving object in the forward-models experiment's worlds that"
+            " change: 'route changes', in every session, and 'unseen route changes', in the"
+            " counted session only (0: only the stationary world) [ours, SPEC 4.3]."
         ),
     )
     trace_simulation: int = Field(
@@ -202,6 +220,14 @@ class RunConfig(BaseModel):
             " the goals' indices in the trace (unset: the attentional agent) [ours, SPEC 5]."
         ),
     )
+
+    @field_validator("fm_modes")
+    @classmethod
+    def _check_fm_modes(cls, modes: tuple[FmLearning, ...]) -> tuple[FmLearning, ...]:
+        repeated = sorted({mode for mode in modes if modes.count(mode) > 1})
+        if repeated:
+            raise ValueError(f"{', '.join(repeated)} listed more than once")
+        return modes
 
     @model_validator(mode="after")
     def _bootstrap_fits(self) -> RunConfig:

@@ -268,14 +268,24 @@ def level_value_maps(
     return value_maps
 
 
-def session_env(config: ExperimentConfig) -> gym.Env[Any, Any]:
-    """The world of a session: the layout, moving objects and route changes of ``config``."""
+def session_env(config: ExperimentConfig, experience: bool = False) -> gym.Env[Any, Any]:
+    """The world of a session: the layout, moving objects and route changes of ``config``.
+
+    Args:
+        config: The experiment.
+        experience: The world of the experience before a counted session: without the
+            route changes when ``experiment.route_changes_in`` is ``"counted_session"``
+            (the same objects: their changes are drawn from a stream of their own).
+    """
+    changes = config.experiment.route_changes
+    if experience and config.experiment.route_changes_in == "counted_session":
+        changes = 0
     return gym.make(
         ENV_ID,
         layout=_layout(config.experiment.layout),
         moving=config.experiment.moving,
         config=config.world,
-        route_changes=config.experiment.route_changes,
+        route_changes=changes,
     )
 
 
@@ -292,7 +302,8 @@ def run_level(
     The cycle measures always need a light trace (steps and events); ``keep_trace``
     records the detailed one (every goal's indices, the moving objects) and returns it.
     Without an ``agent``, a new one is made, which first gains
-    ``experiment.experience_steps`` steps of experience in the same world (SPEC 3.5).
+    ``experiment.experience_steps`` steps of experience in the same world (SPEC 3.5), with
+    or without its route changes (``experiment.route_changes_in``).
     The layout is the seed's (:func:`at_seed`); the maps of ``experiment.value_map_factors``
     are scaled first; with ``experiment.ppo_policy``, the agent is that policy's.
     """
@@ -304,7 +315,7 @@ def run_level(
         value_maps = scaled_value_maps(config, value_maps)
         agent = _agent(config, layout, value_maps, tree, seed)
         if config.experiment.experience_steps:
-            chain = ExperienceChain(session_env(config), agent, seed)
+            chain = ExperienceChain(session_env(config, experience=True), agent, seed)
             chain.advance(config.experiment.experience_steps)
     result = run_session(
         env,
