@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import io
 import json
 import shutil
 from pathlib import Path
@@ -261,6 +262,30 @@ def test_unseen_route_changes_differ_from_the_route_changes_only_by_the_experien
         "experiment.route_changes": 2,
         "experiment.route_changes_in": "counted_session",
     }
+
+
+def test_the_console_prints_each_modes_budget(fm_one_worker: Path) -> None:
+    from rich.console import Console
+
+    from attentional.experiments.forward_models import print_budgets
+    from attentional.summaries.files import read_summary
+    from attentional.summaries.forward_models import ForwardModelsSummary
+
+    summary = read_summary(fm_one_worker / "summary.json", ForwardModelsSummary)
+    buffer = io.StringIO()
+    print_budgets(summary, Console(file=buffer, width=100))
+    lines = buffer.getvalue().splitlines()
+    assert max(len(line) for line in lines) <= 100
+    rows = [
+        [cell.strip() for cell in line.split("│")[1:-1]] for line in lines if line.startswith("│")
+    ]
+    assert len(rows) == 2 * len(summary.forward_models)  # attention and none, per world
+    for world, modes in summary.forward_models.items():
+        assert any(f"Forward-model budget, {world}:" in line for line in lines)
+        # Attention learns its own count, all of it in range; none learns nothing.
+        cells = [f"{e.learned:.0f} (100%)" for e in modes["attention"]]
+        assert ["attention", *cells] in rows
+        assert ["none", *["0 (-)"] * len(cells)] in rows
 
 
 def test_one_and_two_workers_give_the_same_bytes(

@@ -58,7 +58,7 @@ from attentional.sessions.metrics import bootstrap_pooled_ratio
 from attentional.sessions.simulation import check_inputs
 from attentional.summaries.files import read_summary
 from attentional.summaries.forward_models import ForwardModelEntry, ForwardModelsSummary
-from attentional.viz.tables import number, plural, print_table
+from attentional.viz.tables import Column, number, plural, print_rows, print_table
 
 BOOTSTRAP_STREAM = 44
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
@@ -348,24 +348,25 @@ def print_forward_models(
 
 
 def print_budgets(summary: ForwardModelsSummary, console: Console) -> None:
-    """The console's tables of each mode's budget: one per world."""
+    """The console's tables of each mode's budget: one per world, in parts of 100 columns."""
     for world, modes in summary.forward_models.items():
-        table = Table(title=f"Forward-model budget, {world}: transitions per counted session")
-        table.add_column("learning")
-        for entry in next(iter(modes.values())):
-            table.add_column(f"{entry.experience}", justify="right")
-        for mode, entries in modes.items():
-            table.add_row(
+        columns = [
+            Column("learning", "left"),
+            *(Column(str(e.experience)) for e in next(iter(modes.values()))),
+        ]
+        rows = [
+            [
                 mode,
-                *(
-                    f"{e.learned:.0f} / {e.in_range:.0f} {_share(e.learned_in_range, e.learned)}"
-                    for e in entries
-                ),
-            )
-        print_table(console, table)
+                *(f"{e.learned:.0f} ({_share(e.learned_in_range, e.learned)})" for e in entries),
+            ]
+            for mode, entries in modes.items()
+        ]
+        title = f"Forward-model budget, {world}: transitions per counted session"
+        print_rows(console, title, columns, rows)
     console.print(
-        "cells: transitions learned / transitions of objects in range seen (what attention"
-        " learns on that path), and the share of those learned that were in range."
+        "cells: transitions learned per counted session (the share of them of objects in"
+        " range); forward_models.md has beside them the transitions of objects in range each"
+        " mode saw, attention's count on its own path."
     )
 
 
