@@ -17,6 +17,14 @@ MIN_PATROL_LENGTH = 2
 """The shortest generated patrol segment, in moves (route changes keep to it too)."""
 MAX_PATROL_LENGTH = 11
 """The longest generated patrol segment, in moves (route changes keep to it too)."""
+PATROL_SHARE = 0.6
+"""Share of generated paths that are patrols; the others are loops."""
+PATROL_DIRECTIONS: tuple[Cell, ...] = ((0, 1), (1, 0), (1, 1), (1, -1))
+"""The directions of a generated patrol's first leg (each walked back and forth)."""
+MIN_LOOP_SIDE = 1
+"""The shortest side of a generated loop's rectangle, in moves."""
+MAX_LOOP_SIDE = 5
+"""The longest side of a generated loop's rectangle, in moves."""
 
 PathKind = Literal["patrol", "loop", "cells"]
 
@@ -251,15 +259,15 @@ def _corridor_cells(dist_from_src: np.ndarray, dist_from_dst: np.ndarray) -> lis
 def _random_path_through(
     anchor: Cell, rng: np.random.Generator
 ) -> tuple[tuple[Cell, ...], PathKind]:
-    if rng.random() < 0.6:
-        directions = ((0, 1), (1, 0), (1, 1), (1, -1))
-        d_row, d_col = directions[int(rng.integers(len(directions)))]
+    if rng.random() < PATROL_SHARE:
+        d_row, d_col = PATROL_DIRECTIONS[int(rng.integers(len(PATROL_DIRECTIONS)))]
         length = int(rng.integers(MIN_PATROL_LENGTH, MAX_PATROL_LENGTH + 1))
         before = int(rng.integers(length + 1))
         start = (anchor[0] - before * d_row, anchor[1] - before * d_col)
         end = (start[0] + length * d_row, start[1] + length * d_col)
         return patrol_path(start, end), "patrol"
-    height, width = int(rng.integers(1, 6)), int(rng.integers(1, 6))
+    height = int(rng.integers(MIN_LOOP_SIDE, MAX_LOOP_SIDE + 1))
+    width = int(rng.integers(MIN_LOOP_SIDE, MAX_LOOP_SIDE + 1))
     # The anchor lies on the top or left side of the rectangle.
     if rng.random() < 0.5:
         shift = int(rng.integers(width + 1))
