@@ -24,13 +24,19 @@ def test_train_writes_every_map_and_quality(layout_file, tmp_path, capsys):
             loaded = load_value_map(out / f"{goal}-{level}.npz", layout=layout)
             assert loaded.iterations == int(level) and loaded.seed == 4
     quality = json.loads((out / "quality.json").read_text())
-    assert sorted(quality) == ["goto_A", "goto_B", "goto_C"]  # tiny has no Obj+
-    for levels in quality.values():
+    assert sorted(quality) == ["avoid_mobj", "goto_A", "goto_B", "goto_C"]  # tiny has no Obj+
+    for goal, levels in quality.items():
         assert sorted(levels) == ["1000", "2000", "3000"]
         for figures in levels.values():
-            assert sorted(figures) == ["greedy_success", "path_ratio"]
-            assert 0.0 <= figures["greedy_success"] <= 1.0
-    assert "goto_B" in capsys.readouterr().out
+            if goal == "avoid_mobj":
+                assert sorted(figures) == ["collision_free", "collisions_per_episode"]
+                assert 0.0 <= figures["collision_free"] <= 1.0
+                assert figures["collisions_per_episode"] >= 1.0 - figures["collision_free"]
+            else:
+                assert sorted(figures) == ["greedy_success", "path_ratio"]
+                assert 0.0 <= figures["greedy_success"] <= 1.0
+    printed = capsys.readouterr().out
+    assert "goto_B" in printed and "collisions / episode" in printed
     # Same seed, same bytes.
     again = tmp_path / "again"
     assert train(layout_file, again) == 0

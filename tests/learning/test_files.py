@@ -308,6 +308,63 @@ def test_load_level_checks_r(tmp_path, tiny):
         load_level(tmp_path, tiny, "exact", attention_range=2)
 
 
+# --- the horizon of the avoid_mobj maps ----------------------------------------------------
+
+
+@pytest.fixture
+def three_step_mobj(tmp_path, tiny) -> Path:
+    """The exact 3-step avoid_mobj map, saved."""
+    config = TrainingConfig(avoid_mobj_horizon=3)
+    problem = build_subproblem("avoid_mobj", tiny, config)
+    return save_value_map(exact_value_map(problem, tiny, config), tmp_path)
+
+
+def test_the_sidecar_records_the_horizon_of_an_avoid_mobj_map(three_step_mobj, saved, tiny):
+    sidecar = json.loads(three_step_mobj.with_suffix(".json").read_text())
+    assert sidecar["avoid_mobj_horizon"] == sidecar["training"]["avoid_mobj_horizon"] == 3
+    assert load_value_map(three_step_mobj, avoid_mobj_horizon=3).avoid_mobj_horizon == 3
+    one_step = build_subproblem("avoid_mobj", tiny)
+    path = save_value_map(exact_value_map(one_step, tiny, TrainingConfig()), three_step_mobj.parent)
+    assert load_value_map(path, avoid_mobj_horizon=1).avoid_mobj_horizon == 1
+    # Maps of another encoding record none, and load for any horizon.
+    assert json.loads(saved[1].with_suffix(".json").read_text())["avoid_mobj_horizon"] is None
+    assert load_value_map(saved[1], avoid_mobj_horizon=3).avoid_mobj_horizon is None
+
+
+def test_a_map_of_another_horizon_is_refused_naming_both(three_step_mobj):
+    assert _error(three_step_mobj, avoid_mobj_horizon=1) == (
+        f"{three_step_mobj}: is a 3-step avoid_mobj map, but the agent acts with one-step maps"
+        " (agent.avoid_mobj_horizon = 1): train it with training.avoid_mobj_horizon = 1"
+    )
+    assert "is a 3-step avoid_mobj map, but the agent acts with 2-step maps" in _error(
+        three_step_mobj, avoid_mobj_horizon=2
+    )
+
+
+def test_an_older_sidecar_without_a_horizon_is_a_one_step_map(tmp_path, tiny):
+    problem = build_subproblem("avoid_mobj", tiny)
+    path = save_value_map(exact_value_map(problem, tiny, TrainingConfig()), tmp_path)
+    sidecar = json.loads(path.with_suffix(".json").read_text())
+    del sidecar["avoid_mobj_horizon"]
+    path.with_suffix(".json").write_text(json.dumps(sidecar))
+    assert load_value_map(path).avoid_mobj_horizon == 1
+    assert "is a one-step avoid_mobj map, but the agent acts with 4-step maps" in _error(
+        path, avoid_mobj_horizon=4
+    )
+    path.with_suffix(".json").write_text(json.dumps({**sidecar, "avoid_mobj_horizon": 9}))
+    assert "avoid_mobj_horizon: Input should be less than or equal to 8" in _error(path)
+
+
+def test_load_level_checks_the_horizon(tmp_path, tiny):
+    for goal in goal_names(tiny):
+        problem = build_subproblem(goal, tiny, TrainingConfig())
+        save_value_map(exact_value_map(problem, tiny, TrainingConfig()), tmp_path)
+    loaded = load_level(tmp_path, tiny, "exact", avoid_mobj_horizon=1)
+    assert loaded["avoid_mobj"].avoid_mobj_horizon == 1
+    with pytest.raises(InputError, match=r"avoid_mobj-exact\.npz: is a one-step avoid_mobj map"):
+        load_level(tmp_path, tiny, "exact", avoid_mobj_horizon=3)
+
+
 # --- hostile files: checked before anything is allocated from them ---------------------------
 
 

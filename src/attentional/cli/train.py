@@ -154,7 +154,8 @@ def train(
     """Train value maps (SPEC 2): {goal}-{iterations}.npz + .json per snapshot, and quality.json.
 
     quality.json gets greedy success and path ratio of the goto and collect
-    maps per level; entries already in it for other goals or levels are kept.
+    maps per level, and collision-free episodes and collisions per episode of
+    the avoid_mobj map; entries already in it for other goals or levels are kept.
     """
     console = Console(soft_wrap=True)
     if exact and (iterations is not None or snapshots is not None):
@@ -338,15 +339,30 @@ def _print_summary(
 ) -> None:
     what = "exact value maps" if exact else f"value maps after up to {iterations} iterations"
     console.print(f"wrote {len(goals)} {what} of {layout.name} to {out}")
-    if not rows:
-        return
-    table = Table("goal", "iterations", "greedy success", "path ratio")
-    for goal, level, figures in rows:
-        ratio = figures["path_ratio"]
-        table.add_row(
-            goal,
-            level,
-            f"{figures['greedy_success']:.4f}",
-            "-" if ratio is None else f"{ratio:.4f}",
+    routes = [row for row in rows if "greedy_success" in row[2]]
+    if routes:
+        table = Table("goal", "iterations", "greedy success", "path ratio")
+        for goal, level, figures in routes:
+            ratio = figures["path_ratio"]
+            table.add_row(
+                goal,
+                level,
+                f"{figures['greedy_success']:.4f}",
+                "-" if ratio is None else f"{ratio:.4f}",
+            )
+        print_table(console, table)
+    dodges = [row for row in rows if "collision_free" in row[2]]
+    if dodges:
+        table = Table("goal", "iterations", "collision-free episodes", "collisions / episode")
+        for goal, level, figures in dodges:
+            table.add_row(
+                goal,
+                level,
+                f"{figures['collision_free']:.4f}",
+                f"{figures['collisions_per_episode']:.4f}",
+            )
+        print_table(console, table)
+        console.print(
+            "avoid_mobj: judged with the objects moving as the world draws them and the map"
+            " read at each object's last move (SPEC 2)"
         )
-    print_table(console, table)

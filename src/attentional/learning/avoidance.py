@@ -50,7 +50,7 @@ def _add(a: Cell, b: Cell) -> Cell:
     return a[0] + b[0], a[1] + b[1]
 
 
-def _pack(
+def pack_outcomes(
     goal: str,
     encoding: str,
     outcomes: list[list[list[Outcome]]],
@@ -124,7 +124,9 @@ def avoid_sobj(config: TrainingConfig, world: WorldConfig) -> SubProblem:
         [sobj_outcomes(mask, move, config.sobj_clutter_density) for move in steps]
         for mask in range(NUM_SOBJ_STATES)
     ]
-    return _pack("avoid_sobj", "sobj_mask", outcomes, config.avoid_episode_cap, "immediate_reward")
+    return pack_outcomes(
+        "avoid_sobj", "sobj_mask", outcomes, config.avoid_episode_cap, "immediate_reward"
+    )
 
 
 def minus_outcomes(
@@ -181,22 +183,22 @@ def avoid_minus(config: TrainingConfig, world: WorldConfig) -> SubProblem:
         [minus_outcomes(state, move, config.minus_clutter_density, seen) for move in steps]
         for state in range(seen.num_minus_states)
     ]
-    return _pack(
+    return pack_outcomes(
         "avoid_minus", "minus_offset", outcomes, config.avoid_episode_cap, "immediate_reward"
     )
 
 
-def mobj_outcome(
-    offset: Cell, displacement: Cell, move: Cell, seen: Window = DEFAULT_WINDOW
-) -> Outcome:
-    """The one outcome of ``move`` with an object at ``offset`` moving by ``displacement``.
+def mobj_step(offset: Cell, displacement: Cell, move: Cell) -> tuple[Cell, bool]:
+    """Where the object is from the agent after ``move``, and whether they collided.
 
     SPEC 1.5 step 4, with the agent at the origin X: the object goes to
     ``N = offset + displacement``; a move onto ``N``, or a swap (``N = X``
     while the agent moves onto the object's old cell), is a collision and
     the agent stays; an agent that stays (for any reason) is hit when
-    ``N = X``; an agent that leaves X is not. One collision at most. An
-    object that leaves ``seen`` (the window of R) is "none".
+    ``N = X``; an agent that leaves X is not. One collision at most.
+
+    Returns:
+        ``(N - the agent's new cell, collided)``.
     """
     new_object = _add(offset, displacement)
     agent = _STAY
@@ -206,7 +208,19 @@ def mobj_outcome(
         collided = move == new_object or (new_object == _STAY and move == offset)
         if not collided:
             agent = move
-    relative = (new_object[0] - agent[0], new_object[1] - agent[1])
+    return (new_object[0] - agent[0], new_object[1] - agent[1]), collided
+
+
+def mobj_outcome(
+    offset: Cell, displacement: Cell, move: Cell, seen: Window = DEFAULT_WINDOW
+) -> Outcome:
+    """The one outcome of ``move`` with an object at ``offset`` moving by ``displacement``.
+
+    The object keeps its displacement (SPEC 2's one-step map: constant velocity);
+    the step is :func:`mobj_step`'s. An object that leaves ``seen`` (the window
+    of R) is "none".
+    """
+    relative, collided = mobj_step(offset, displacement, move)
     following = (
         seen.mobj_state_of(relative, displacement) if seen.contains(relative) else seen.no_mobj
     )
@@ -216,7 +230,9 @@ def mobj_outcome(
 def avoid_mobj(config: TrainingConfig, world: WorldConfig) -> SubProblem:
     """``avoid_mobj``: window offsets x 9 displacements (+ none) x motor moves; -10 on a collision.
 
-    The window is that of R = ``config.attention_range`` (25 offsets for R = 3).
+    SPEC 2's one-step map (``avoid_mobj_horizon = 1``): the object at constant
+    velocity. The window is that of R = ``config.attention_range`` (25 offsets
+    for R = 3). The k-step map is :func:`.avoid_ahead.avoid_mobj_ahead`.
     """
     steps = moves(world.connectivity)
     seen = window(config.attention_range)
@@ -227,7 +243,7 @@ def avoid_mobj(config: TrainingConfig, world: WorldConfig) -> SubProblem:
             offset, displacement = seen.index_offset(index), DISPLACEMENTS[d_index]
             outcomes[state] = [[mobj_outcome(offset, displacement, move, seen)] for move in steps]
     outcomes[seen.no_mobj] = [[(seen.no_mobj, 0.0, 1.0)] for _ in steps]
-    return _pack(
+    return pack_outcomes(
         "avoid_mobj",
         "mobj_offset_displacement",
         outcomes,

@@ -13,9 +13,18 @@ them from :mod:`attentional.world.objects` and
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    Strict,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 from attentional.learning.policy import TIE_TOLERANCE
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, MAX_ATTENTION_RANGE
@@ -29,6 +38,10 @@ MAX_SNAPSHOTS = 100
 """The most snapshot counts of a run (each is a copy of the Q table)."""
 MAX_EPISODE_CAP = 1_000_000
 """The longest episode of any sub-problem, steps."""
+ONE_STEP_HORIZON = 1
+"""``avoid_mobj_horizon`` of SPEC 2's one-step ``avoid_mobj`` map (the default)."""
+MAX_MOBJ_HORIZON = 8
+"""The longest look-ahead of a k-step ``avoid_mobj`` map, steps."""
 
 
 class TrainingConfig(BaseModel):
@@ -128,6 +141,19 @@ class TrainingConfig(BaseModel):
             " own agent.attention_range, 1 .. 10 [paper: R = 3]."
         ),
     )
+    avoid_mobj_horizon: int = Field(
+        ONE_STEP_HORIZON,
+        ge=ONE_STEP_HORIZON,
+        le=MAX_MOBJ_HORIZON,
+        description=(
+            "Steps the avoid_mobj map looks ahead, 1 .. 8. 1 (default): SPEC 2's one-step map,"
+            " the object at constant velocity, -10 on a collision [paper, read literally]; k"
+            " >= 2: the k-step map, the object's moves drawn as the world draws them (turns,"
+            " reversals, erratic pauses) and a move onto a cell the object reaches within k"
+            " steps costs -10 times that probability [ours]; an agent acts only with maps of"
+            " its own agent.avoid_mobj_horizon."
+        ),
+    )
     sobj_clutter_density: float = Field(
         0.15,
         ge=0.0,
@@ -173,6 +199,18 @@ class TrainingConfig(BaseModel):
     vi_max_sweeps: int = Field(
         100_000, gt=0, le=1_000_000, description="Value iteration gives up after this, 1 .. 10^6."
     )
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """Its fields, ``avoid_mobj_horizon`` left out at the one-step default.
+
+        Fingerprints, value-map set names and written configs hash or hold this
+        dump: runs at the default keep the ones they had before the option existed.
+        """
+        dumped: dict[str, Any] = handler(self)
+        if dumped.get("avoid_mobj_horizon") == ONE_STEP_HORIZON:
+            del dumped["avoid_mobj_horizon"]
+        return dumped
 
     @field_validator("snapshots")
     @classmethod

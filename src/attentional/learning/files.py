@@ -4,10 +4,13 @@ The ``.npz`` holds one array, ``q`` (float64, states x actions), and is
 read with ``allow_pickle=False``. The sidecar of the same stem records where
 the value map comes from: goal, layout name and layout hash, iterations, seed,
 alpha, gamma, epsilon, package version, the state encoding, the full
-training settings, and a SHA-256 of ``q`` that ties the two files together.
+training settings, the attention range R and the horizon of the maps whose
+states or values depend on them, and a SHA-256 of ``q`` that ties the two
+files together.
 Both are written atomically (the ``.npz`` first). Every way a pair can be
 wrong on loading (missing, truncated, corrupt, object arrays, another
-layout, a mixed-up pair) is one :class:`~attentional.errors.InputError`.
+layout, a mixed-up pair, another R or horizon than the agent's) is one
+:class:`~attentional.errors.InputError`.
 """
 
 from __future__ import annotations
@@ -25,7 +28,13 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from attentional.errors import InputError, quoted
 from attentional.inputs import NPZ_ERRORS, read_json, validation_error
 from attentional.io import atomic_path, write_json_atomic
-from attentional.learning.states import DEFAULT_ATTENTION_RANGE, WINDOW_ENCODINGS, window
+from attentional.learning.config import MAX_MOBJ_HORIZON, ONE_STEP_HORIZON
+from attentional.learning.states import (
+    DEFAULT_ATTENTION_RANGE,
+    MOBJ_ENCODING,
+    WINDOW_ENCODINGS,
+    window,
+)
 from attentional.world.layout import Layout
 
 FORMAT: Literal["attentional-value-map/1"] = "attentional-value-map/1"
@@ -60,6 +69,9 @@ class ValueMap:
         attention_range: R its states are built for (``avoid_minus``, ``avoid_mobj``:
             :data:`~attentional.learning.states.WINDOW_ENCODINGS`); None for the maps whose
             states do not depend on R.
+        avoid_mobj_horizon: Steps an ``avoid_mobj``-encoded map looks ahead
+            (``training.avoid_mobj_horizon``: 1, SPEC 2's one-step map, or k); None for
+            the other maps.
     """
 
     goal: str
@@ -77,6 +89,7 @@ class ValueMap:
     layout_source: str = ""
     training: dict[str, Any] = field(default_factory=dict)
     attention_range: int | None = None
+    avoid_mobj_horizon: int | None = None
 
     def __post_init__(self) -> None:
         q = np.array(self.q, dtype=np.float64)
@@ -128,6 +141,8 @@ class _Sidecar(BaseModel):
     training: dict[str, Any]
     attention_range: int | None = None
     """R of a window encoding; absent in files of older versions (all built for R = 3)."""
+    avoid_mobj_horizon: int | None = Field(None, ge=ONE_STEP_HORIZON, le=MAX_MOBJ_HORIZON)
+    """Horizon of an ``avoid_mobj`` map; absent in files of older versions (all one-step)."""
 
 
 def _q_digest(q: np.ndarray) -> str:
@@ -189,6 +204,7 @@ def save_value_map(value_map: ValueMap, directory: str | Path) -> Path:
         q_sha256=_q_digest(value_map.q),
         training=value_map.training,
         attention_range=value_map.attention_range,
+        avoid_mobj_horizon=value_map.avoid_mobj_horizon,
     )
     write_json_atomic(json_path, sidecar.model_dump(mode="json"))
     return npz_path
@@ -298,6 +314,7 @@ def load_value_map(
     layout: Layout | None = None,
     goal: str | None = None,
     attention_range: int | None = None,
+    avoid_mobj_horizon: int | None = None,
 ) -> ValueMap:
     """Load a map pair, checking it from end to end.
 
@@ -307,6 +324,8 @@ def load_value_map(
         goal: If given, the map must be this goal's.
         attention_range: If given, a map whose states depend on R must be built for this R
             (the agent's ``agent.attention_range``).
+        avoid_mobj_horizon: If given, an ``avoid_mobj``-encoded map must look this many
+            steps ahead (the agent's ``agent.avoid_mobj_horizon``).
 
     Raises:
         InputError: One line naming the file and what is wrong.
@@ -341,6 +360,15 @@ def load_value_map(
             f"built for attention range R = {built_for}, but the agent's R is {attention_range}"
             f" (agent.attention_range): train it with training.attention_range = {attention_range}",
         )
+    horizon = _mobj_horizon(sidecar)
+    if avoid_mobj_horizon is not None and horizon not in (None, avoid_mobj_horizon):
+        raise InputError(
+            npz_path,
+            f"is a {_horizon_words(horizon)} avoid_mobj map, but the agent acts with"
+            f" {_horizon_words(avoid_mobj_horizon)} maps (agent.avoid_mobj_horizon ="
+            f" {avoid_mobj_horizon}): train it with training.avoid_mobj_horizon ="
+            f" {avoid_mobj_horizon}",
+        )
     return ValueMap(
         goal=sidecar.goal,
         q=q,
@@ -357,7 +385,19 @@ def load_value_map(
         layout_source=sidecar.layout_source,
         training=sidecar.training,
         attention_range=built_for,
+        avoid_mobj_horizon=horizon,
     )
+
+
+def _mobj_horizon(sidecar: _Sidecar) -> int | None:
+    """The horizon of an ``avoid_mobj``-encoded map (1 when an older sidecar does not say)."""
+    if sidecar.encoding != MOBJ_ENCODING:
+        return None
+    return ONE_STEP_HORIZON if sidecar.avoid_mobj_horizon is None else sidecar.avoid_mobj_horizon
+
+
+def _horizon_words(horizon: int) -> str:
+    return "one-step" if horizon == ONE_STEP_HORIZON else f"{horizon}-step"
 
 
 def _attention_range(npz_path: Path, sidecar: _Sidecar) -> int | None:

@@ -60,6 +60,7 @@ def load_level(
     level: int | str,
     goals: list[str] | None = None,
     attention_range: int | None = None,
+    avoid_mobj_horizon: int | None = None,
 ) -> dict[str, ValueMap]:
     """Load every goal's map at one level (iterations or ``"exact"``) for ``layout``.
 
@@ -69,6 +70,7 @@ def load_level(
         level: An iteration count or ``"exact"``.
         goals: The goals to load; all of :func:`~.subproblems.goal_names` by default.
         attention_range: The R the maps whose states depend on it must be built for.
+        avoid_mobj_horizon: The horizon the ``avoid_mobj``-encoded maps must look ahead.
 
     Raises:
         InputError: If any of them is missing or wrong.
@@ -79,7 +81,9 @@ def load_level(
         npz_path, _ = value_map_paths(directory, goal, level)
         if str(level) == EXACT and not npz_path.exists():
             check_no_old_exact(npz_path.parent, npz_path)
-        value_maps[goal] = load_value_map(npz_path, layout, goal, attention_range)
+        value_maps[goal] = load_value_map(
+            npz_path, layout, goal, attention_range, avoid_mobj_horizon
+        )
     return value_maps
 
 

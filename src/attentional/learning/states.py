@@ -12,7 +12,8 @@ Evaluation modules to look up a value map at the current situation.
   ``(2R - 1) x (2R - 1)`` window, or the window's "none" state.
 - ``avoid_mobj``: the window offset of the nearest moving object closer than
   R, times 9, plus its displacement (an index of the king moves, 0 =
-  standing still), or the window's "none" state.
+  standing still), or the window's "none" state. A k-step map is read at
+  each object closer than R in the same numbering (:meth:`Window.mobj_states`).
 - ``energy``: the energy level itself, 0 .. max.
 
 The two window encodings depend on R: :class:`Window` lays them out for one
@@ -45,7 +46,9 @@ DISPLACEMENTS: tuple[Cell, ...] = moves(8)
 """A moving object's one-step displacement, indexed like the king moves (0 = still)."""
 NUM_DISPLACEMENTS = len(DISPLACEMENTS)
 
-WINDOW_ENCODINGS = ("minus_offset", "mobj_offset_displacement")
+MOBJ_ENCODING = "mobj_offset_displacement"
+"""The state encoding of ``avoid_mobj`` maps, one-step and k-step alike."""
+WINDOW_ENCODINGS = ("minus_offset", MOBJ_ENCODING)
 """The state encodings that depend on R (of ``avoid_minus`` and ``avoid_mobj``)."""
 
 
@@ -161,6 +164,19 @@ class Window:
         if nearest is None:
             return self.no_mobj
         return self.mobj_state_of(*nearest)
+
+    def mobj_states(self, agent: Cell, mobjs: Iterable[tuple[Cell, Cell]]) -> list[int]:
+        """The ``avoid_mobj`` state of each moving object closer than R, in the order given.
+
+        What a k-step map is read at, one object at a time (:meth:`mobj_state` is the
+        nearest one's).
+        """
+        states = []
+        for cell, move in mobjs:
+            offset = (cell[0] - agent[0], cell[1] - agent[1])
+            if offset in self._rank:
+                states.append(self.mobj_state_of(offset, move))
+        return states
 
     def mobj_state_of(self, offset: Cell, displacement: Cell) -> int:
         """``avoid_mobj`` state of an object at ``offset`` (in range) moving by ``displacement``."""

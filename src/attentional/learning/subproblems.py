@@ -7,7 +7,8 @@ same problem.
 
 This module builds the maps over the static layout (``goto_*``,
 ``collect_plus_R_C``) and the ``energy`` map; :mod:`.avoidance` builds the
-three avoidance maps. :func:`build_subproblem` dispatches by goal name.
+three avoidance maps, :mod:`.avoid_ahead` the k-step ``avoid_mobj`` map.
+:func:`build_subproblem` dispatches by goal name.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from attentional.learning import avoidance
-from attentional.learning.config import TrainingConfig
+from attentional.learning.avoid_ahead import avoid_mobj_ahead
+from attentional.learning.config import ONE_STEP_HORIZON, TrainingConfig
 from attentional.learning.mdp import SubProblem
 from attentional.learning.states import cell_state
 from attentional.world.config import WorldConfig
@@ -104,6 +106,8 @@ def build_subproblem(
     if goal == "avoid_minus":
         return avoidance.avoid_minus(config, world)
     if goal == "avoid_mobj":
+        if config.avoid_mobj_horizon > ONE_STEP_HORIZON:
+            return avoid_mobj_ahead(config, world)
         return avoidance.avoid_mobj(config, world)
     if goal == ENERGY_GOAL:
         return energy_subproblem(config, world)

@@ -20,12 +20,14 @@ from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT, Method, ValueMap, save_value_map
 from attentional.learning.levels import QualityFile
 from attentional.learning.mdp import SubProblem
+from attentional.learning.mobj_quality import MobjQuality, mobj_quality
 from attentional.learning.qlearning import ProgressCallback, q_learning
 from attentional.learning.quality import MapQuality, map_quality, optimal_lengths
-from attentional.learning.states import WINDOW_ENCODINGS
+from attentional.learning.states import MOBJ_ENCODING, WINDOW_ENCODINGS
 from attentional.learning.subproblems import build_subproblem, goal_names, is_cell_goal
 from attentional.learning.value_iteration import exact_q
 from attentional.world.config import WorldConfig
+from attentional.world.displacements import displacement_chain
 from attentional.world.layout import Layout
 
 
@@ -69,6 +71,7 @@ def make_value_map(
         layout_source=layout.source,
         training=config.model_dump(mode="json"),
         attention_range=config.attention_range if problem.encoding in WINDOW_ENCODINGS else None,
+        avoid_mobj_horizon=config.avoid_mobj_horizon if problem.encoding == MOBJ_ENCODING else None,
     )
 
 
@@ -172,6 +175,40 @@ def judge(
     )
 
 
+def judge_avoid_mobj(
+    value_map: ValueMap, config: TrainingConfig, world: WorldConfig
+) -> MobjQuality:
+    """An ``avoid_mobj`` map's collisions when the prediction is wrong (:mod:`.mobj_quality`).
+
+    The objects move as the world's generated ones do (its ``p_pause`` and
+    ``erratic_fraction``); every horizon is judged the same way.
+    """
+    return mobj_quality(
+        value_map.q,
+        displacement_chain(world.p_pause, world.erratic_fraction),
+        attention_range=config.attention_range,
+        episode_steps=config.avoid_episode_cap,
+        connectivity=world.connectivity,
+        tolerance=config.tie_tolerance,
+    )
+
+
+def _figures(
+    value_map: ValueMap,
+    problem: SubProblem,
+    layout: Layout,
+    config: TrainingConfig,
+    world: WorldConfig,
+    seed: int,
+) -> dict[str, float | None] | None:
+    """The quality figures of a map for ``quality.json`` (None for a map without any)."""
+    if is_cell_goal(problem.goal):
+        return judge(value_map, problem, layout, config, world, seed).as_json()
+    if problem.encoding == MOBJ_ENCODING:
+        return judge_avoid_mobj(value_map, config, world).as_json()
+    return None
+
+
 QualityRow = tuple[str, str, dict[str, float | None]]
 """``(goal, level, figures)`` of one judged map."""
 GoalProgress = Callable[[str, int, int], None]
@@ -192,9 +229,9 @@ def save_value_maps(
     """Train (or solve exactly) each goal's value map and save it, with its quality (SPEC 2).
 
     A learned goal gets one pair of files per checkpoint of ``training``, an
-    exact one a single pair; the goto and collect maps are judged and their
-    figures merged into ``quality`` (saved after each goal, so that a run
-    stopped half-way keeps what it finished).
+    exact one a single pair; the goto, collect and ``avoid_mobj`` maps are judged
+    and their figures merged into ``quality`` (saved after each goal, so that a
+    run stopped half-way keeps what it finished).
 
     Args:
         out: The folder (see :func:`~.levels.prepare_folder`).
@@ -230,13 +267,15 @@ def save_value_maps(
                     on_progress(goal, done, training.iterations)
 
             made = learned_value_maps(problem, layout, training, seed, on_progress=advance)
+        judged = False
         for value_map in made:
             save_value_map(value_map, out)
-            if is_cell_goal(goal):
-                figures = judge(value_map, problem, layout, training, world, seed).as_json()
+            figures = _figures(value_map, problem, layout, training, world, seed)
+            if figures is not None:
                 quality.record(goal, value_map.level, figures)
                 rows.append((goal, value_map.level, figures))
-        if is_cell_goal(goal):
+                judged = True
+        if judged:
             quality.save()
     return rows
 
@@ -248,6 +287,7 @@ __all__ = [
     "exact_value_map",
     "exact_value_maps",
     "judge",
+    "judge_avoid_mobj",
     "learned_value_maps",
     "learner_rng",
     "make_value_map",
