@@ -1,4 +1,5 @@
-"""``attentional simulate`` with value maps of one attention range R or another."""
+"""``attentional simulate`` with value maps of one attention range R or another, one horizon
+of the avoid_mobj map or another."""
 
 from __future__ import annotations
 
@@ -17,7 +18,12 @@ def lane(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("lane")
     (folder / "lane.txt").write_text(LANE, encoding="utf-8")
     (folder / "r4.toml").write_text("[agent]\nattention_range = 4\n", encoding="utf-8")
-    for name, extra in (("r3", []), ("r4", ["--config", str(folder / "r4.toml")])):
+    (folder / "k3.toml").write_text("[agent]\navoid_mobj_horizon = 3\n", encoding="utf-8")
+    for name, extra in (
+        ("r3", []),
+        ("r4", ["--config", str(folder / "r4.toml")]),
+        ("k3", ["--config", str(folder / "k3.toml")]),
+    ):
         args = ["train", "--exact", "--layout", str(folder / "lane.txt")]
         assert main([*args, "--out", str(folder / name), *extra]) == 0
     return folder
@@ -58,3 +64,30 @@ def test_maps_of_another_r_are_refused_in_one_line(
     assert err.count("\n") == 1
     assert f"avoid_mobj-exact.npz: built for attention range R = {built}" in err
     assert f"but the agent's R is {wanted} (agent.attention_range)" in err
+
+
+def test_an_agent_of_horizon_3_runs_with_3_step_maps(lane, tmp_path):
+    assert load_value_map(lane / "k3" / "avoid_mobj-exact.npz").avoid_mobj_horizon == 3
+    out = tmp_path / "run"
+    assert _simulate(lane, "k3", out, "--set", "agent.avoid_mobj_horizon=3") == 0
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["deliveries"] == 10 and not summary["depleted"]
+
+
+@pytest.mark.parametrize(
+    ("maps", "flags", "built", "wanted"),
+    [
+        ("r3", ["--set", "agent.avoid_mobj_horizon=3"], "one-step", "3-step"),
+        ("k3", [], "3-step", "one-step"),
+    ],
+)
+def test_maps_of_another_horizon_are_refused_in_one_line(
+    lane, tmp_path, capsys, maps, flags, built, wanted
+):
+    capsys.readouterr()
+    out = tmp_path / "refused"
+    assert _simulate(lane, maps, out, *flags) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert f"avoid_mobj-exact.npz: is a {built} avoid_mobj map" in err
+    assert f"but the agent acts with {wanted} maps (agent.avoid_mobj_horizon" in err

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 
 import pytest
 
+from attentional.engine.record import fingerprint
 from attentional.errors import InputError
 from attentional.sessions.config import load_config, load_training_config
 
@@ -71,6 +73,44 @@ def test_two_attention_ranges_are_refused_naming_both(tmp_path):
         f"{path}:5:19: agent.attention_range: is 4, but the avoid maps are built for"
         " training.attention_range = 3 (give one of them, or both the same)"
     )
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["agent.avoid_mobj_horizon=3"],
+        ["training.avoid_mobj_horizon=3"],
+        ["agent.avoid_mobj_horizon=3", "training.avoid_mobj_horizon=3", "agent.attention_range=4"],
+    ],
+    ids=["agent", "training", "both"],
+)
+def test_the_avoid_mobj_horizon_is_one_setting(overrides):
+    config = load_config(None, overrides)
+    assert config.agent.avoid_mobj_horizon == config.training.avoid_mobj_horizon == 3
+    written = tomllib.loads(config.to_toml())
+    assert written["agent"]["avoid_mobj_horizon"] == written["training"]["avoid_mobj_horizon"] == 3
+
+
+def test_a_one_step_horizon_is_left_out_of_what_is_written_and_hashed():
+    """Runs at the default keep the configs and fingerprints they had before the option."""
+    default, given = load_config(None, []), load_config(None, ["agent.avoid_mobj_horizon=1"])
+    assert given == default and given.to_toml() == default.to_toml()
+    assert "avoid_mobj_horizon" not in default.model_dump_json()
+    assert fingerprint(given, "sweep/exact") == fingerprint(default, "sweep/exact")
+
+
+def test_two_horizons_are_refused_naming_both(tmp_path):
+    path = _write(
+        tmp_path, "[training]\navoid_mobj_horizon = 2\n\n[agent]\navoid_mobj_horizon = 3\n"
+    )
+    with pytest.raises(InputError) as caught:
+        load_config(path)
+    assert caught.value.one_line() == (
+        f"{path}:5:22: agent.avoid_mobj_horizon: is 3, but the avoid_mobj map is trained for"
+        " training.avoid_mobj_horizon = 2 (give one of them, or both the same)"
+    )
+    with pytest.raises(InputError, match=r"training.avoid_mobj_horizon: Input should be less"):
+        load_config(None, ["training.avoid_mobj_horizon=9"])
 
 
 def test_an_attention_range_outside_1_to_10_is_refused():

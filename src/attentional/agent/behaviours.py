@@ -25,6 +25,7 @@ import numpy as np
 from attentional.agent.attention import danger_of_moving, novelty_of_static, opportunity_of_plus
 from attentional.agent.context import StepContext
 from attentional.agent.route_planning import STAY, allowed_moves, best_action
+from attentional.learning.config import ONE_STEP_HORIZON
 from attentional.learning.states import (
     NUM_SOBJ_STATES,
     cell_state,
@@ -33,6 +34,7 @@ from attentional.learning.states import (
     num_minus_states,
     num_mobj_states,
     sobj_mask_state,
+    window,
 )
 from attentional.learning.subproblems import collect_goal_name
 from attentional.world.grid import Cell, Gripper, distance
@@ -266,7 +268,12 @@ class CollectPlus(Behaviour):
 
 
 class AvoidMobj(Behaviour):
-    """Avoid moving objects: state = nearest MObj in range and its predicted displacement."""
+    """Avoid moving objects: state = nearest MObj in range and its predicted displacement.
+
+    With a k-step map (``agent.avoid_mobj_horizon`` >= 2) its values are the map's
+    values at each MObj in range, added up (SPEC 3.4): the map is one object's, and
+    every object in range costs what it costs alone.
+    """
 
     is_avoidance = True
 
@@ -276,11 +283,18 @@ class AvoidMobj(Behaviour):
 
     def map_state(self, ctx: StepContext) -> int:
         """``avoid_mobj`` state from the forward models' predictions."""
-        pairs = [
-            (obj.cell, (obj.predicted_next[0] - obj.cell[0], obj.predicted_next[1] - obj.cell[1]))
-            for obj in ctx.percept.moving
-        ]
-        return mobj_state(ctx.percept.cell, pairs, ctx.config.attention_range)
+        return mobj_state(ctx.percept.cell, _predicted_moves(ctx), ctx.config.attention_range)
+
+    def values(self, ctx: StepContext) -> np.ndarray | None:
+        """The one-step map at the nearest MObj; a k-step map summed over the MObjs in range."""
+        if self.value_map is None or ctx.config.avoid_mobj_horizon == ONE_STEP_HORIZON:
+            return super().values(ctx)
+        table = ctx.value_maps[self.value_map]
+        seen = window(ctx.config.attention_range)
+        states = seen.mobj_states(ctx.percept.cell, _predicted_moves(ctx))
+        if len(states) <= 1:
+            return table[states[0] if states else seen.no_mobj]
+        return table[states].sum(axis=0)
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
         """S-AI: surprise at MObjs in range; M-AI: predicted closeness to ``c'``."""
@@ -359,3 +373,11 @@ BEHAVIOURS: dict[str, type[Behaviour]] = {
 
 def _is_terminal(ctx: StepContext, cell: Cell) -> bool:
     return cell in ctx.layout.terminals
+
+
+def _predicted_moves(ctx: StepContext) -> list[tuple[Cell, Cell]]:
+    """``(cell, predicted displacement)`` of each MObj in sensor range (the forward models')."""
+    return [
+        (obj.cell, (obj.predicted_next[0] - obj.cell[0], obj.predicted_next[1] - obj.cell[1]))
+        for obj in ctx.percept.moving
+    ]

@@ -4,9 +4,18 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    ValidationError,
+    model_serializer,
+    model_validator,
+)
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from attentional.learning.config import MAX_MOBJ_HORIZON, ONE_STEP_HORIZON
 from attentional.learning.policy import TIE_TOLERANCE
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, MAX_ATTENTION_RANGE
 
@@ -45,6 +54,17 @@ class AgentConfig(BaseModel):
             "R: objects closer than R cells are in range, 1 .. 10; the avoid_minus and"
             " avoid_mobj maps must be built for the same R (training.attention_range)"
             " [paper: R = 3]."
+        ),
+    )
+    avoid_mobj_horizon: int = Field(
+        ONE_STEP_HORIZON,
+        ge=ONE_STEP_HORIZON,
+        le=MAX_MOBJ_HORIZON,
+        description=(
+            "Steps the Avoid MObj leaf's map looks ahead, 1 .. 8; its avoid_mobj maps must be"
+            " trained for the same (training.avoid_mobj_horizon). 1 (default): SPEC 2's"
+            " one-step map read at the nearest MObj in range [paper, read literally]; k >= 2:"
+            " the k-step map, its values added over every MObj in range [ours]."
         ),
     )
     decay: float = Field(
@@ -163,6 +183,18 @@ class AgentConfig(BaseModel):
             " transition learned by the same rule [ours: the robot could not see that]."
         ),
     )
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """Its fields, ``avoid_mobj_horizon`` left out at the one-step default.
+
+        Fingerprints and written configs hash or hold this dump: runs at the
+        default keep the ones they had before the option existed.
+        """
+        dumped: dict[str, Any] = handler(self)
+        if dumped.get("avoid_mobj_horizon") == ONE_STEP_HORIZON:
+            del dumped["avoid_mobj_horizon"]
+        return dumped
 
     @model_validator(mode="before")
     @classmethod

@@ -210,7 +210,11 @@ def _session(
     layout = loaded.layout if loaded is not None else load_layout(layout_ref)
     chosen = choose_level(value_maps_dir, parse_level(level) if level is not None else None)
     loaded_maps = load_level(
-        value_maps_dir, layout, chosen, attention_range=settings.agent.attention_range
+        value_maps_dir,
+        layout,
+        chosen,
+        attention_range=settings.agent.attention_range,
+        avoid_mobj_horizon=settings.agent.avoid_mobj_horizon,
     )
     value_maps = {goal: value_map.q for goal, value_map in loaded_maps.items()}
     if settings.agent.rule == JOINT:

@@ -46,7 +46,7 @@ from attentional.inputs import (
     locate_toml_key,
     read_text,
 )
-from attentional.learning.config import TrainingConfig
+from attentional.learning.config import MAX_MOBJ_HORIZON, ONE_STEP_HORIZON, TrainingConfig
 from attentional.learning.states import MAX_ATTENTION_RANGE
 from attentional.world.config import MAX_MOVING_OBJECTS, WorldConfig
 from attentional.world.routes import MAX_ROUTE_CHANGES
@@ -301,7 +301,8 @@ class ExperimentConfig(BaseModel):
 
     The attention range R is one setting: given as ``agent.attention_range`` or
     ``training.attention_range``, it is both (the avoid maps are built for the
-    agent's R); both given must agree.
+    agent's R); both given must agree. So is the Avoid MObj map's horizon,
+    ``agent.avoid_mobj_horizon`` and ``training.avoid_mobj_horizon``.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -314,20 +315,24 @@ class ExperimentConfig(BaseModel):
 
     @model_validator(mode="before")
     @classmethod
-    def _one_attention_range(cls, data: Any) -> Any:
-        """R given in one of agent and training is R of both: the maps are built for the agent."""
+    def _one_setting_for_agent_and_maps(cls, data: Any) -> Any:
+        """R (or the horizon) given in one of agent and training is that of both.
+
+        The maps are built for the agent.
+        """
         if not isinstance(data, dict):
             return data
         agent, training = data.get("agent", {}), data.get("training", {})
         if not isinstance(agent, dict) or not isinstance(training, dict):
             return data
-        key = "attention_range"
-        # Only a valid R is copied: a bad one is reported where the user gave it.
-        if key in agent and key not in training and _is_attention_range(agent[key]):
-            return {**data, "training": {**training, key: agent[key]}}
-        if key in training and key not in agent and _is_attention_range(training[key]):
-            return {**data, "agent": {**agent, key: training[key]}}
-        return data
+        copied = dict(data)
+        for key, is_valid in _SHARED_SETTINGS.items():
+            # Only a valid value is copied: a bad one is reported where the user gave it.
+            if key in agent and key not in training and is_valid(agent[key]):
+                copied["training"] = training = {**training, key: agent[key]}
+            elif key in training and key not in agent and is_valid(training[key]):
+                copied["agent"] = agent = {**agent, key: training[key]}
+        return copied
 
     @model_validator(mode="after")
     def _maps_for_the_agents_range(self) -> ExperimentConfig:
@@ -336,6 +341,12 @@ class ExperimentConfig(BaseModel):
                 f"agent.attention_range: is {self.agent.attention_range}, but the avoid maps"
                 f" are built for training.attention_range = {self.training.attention_range}"
                 " (give one of them, or both the same)"
+            )
+        if self.agent.avoid_mobj_horizon != self.training.avoid_mobj_horizon:
+            raise ValueError(
+                f"agent.avoid_mobj_horizon: is {self.agent.avoid_mobj_horizon}, but the"
+                " avoid_mobj map is trained for training.avoid_mobj_horizon ="
+                f" {self.training.avoid_mobj_horizon} (give one of them, or both the same)"
             )
         return self
 
@@ -354,6 +365,17 @@ class ExperimentConfig(BaseModel):
 
 def _is_attention_range(value: Any) -> bool:
     return type(value) is int and 1 <= value <= MAX_ATTENTION_RANGE
+
+
+def _is_mobj_horizon(value: Any) -> bool:
+    return type(value) is int and ONE_STEP_HORIZON <= value <= MAX_MOBJ_HORIZON
+
+
+_SHARED_SETTINGS = {
+    "attention_range": _is_attention_range,
+    "avoid_mobj_horizon": _is_mobj_horizon,
+}
+"""The settings of both the agent and the maps it acts with: given in one, they are both's."""
 
 
 Flags = dict[str, tuple[str, Any]]
