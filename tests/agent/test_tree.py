@@ -370,3 +370,19 @@ def test_collision_avoidance_descends_to_its_best_avoid_goal(text: str, leaf: st
         assert step.priority(leaf) == max(
             step.priority("avoid_mobj"), step.priority("avoid_mobj_2")
         )
+
+
+def test_a_selector_s_child_can_be_left_out_the_other_weights_unchanged() -> None:
+    tree = load_tree()
+    less = tree.without("avoid_mobj")
+    assert [g.id for g in less.goal] == [g.id for g in tree.goal if g.id != "avoid_mobj"]
+    kept = less.intrinsic_weights()
+    assert kept == {g: w for g, w in tree.intrinsic_weights().items() if g != "avoid_mobj"}
+    assert kept["avoid_sobj"] == 5 / 52
+    without_sobj = less.without("avoid_sobj")  # Collision-Avoidance keeps Avoid Obj-
+    with pytest.raises(ValueError, match="'avoid_minus' is the only child of the selector"):
+        without_sobj.without("avoid_minus")
+    with pytest.raises(ValueError, match="'dock' is a step of the sequence 'recharge'"):
+        tree.without("dock")
+    with pytest.raises(ValueError, match=r"'nobody' is not a goal of the tree \(top-level"):
+        tree.without("nobody")

@@ -182,9 +182,10 @@ def test_a_variant_the_tree_cannot_carry_out_is_not_run_and_says_why(tmp_path: P
     goals = _tree_without_collision_avoidance(tmp_path)
     config = _config(f"experiment.goals={str(goals)!r}")
     sweep, skipped = ablations_sweep(config)
+    top = "(top-level goals: transport, power_monitor)"
     assert skipped == {
         "without Collision-Avoidance": f"not possible with the goals tree {goals}:"
-        " 'collision_avoidance' is not a top-level goal"
+        f" 'collision_avoidance' is not a goal of the tree {top}"
     }
     assert len(sweep.points) == CASES - 2
     assert all("without" not in name for name, _ in sweep.cases)
@@ -354,7 +355,11 @@ def test_a_tree_without_collision_avoidance_runs_the_other_variants(
     argv = ["experiment", "ablations", "--out", str(out), *TINY, "--workers", "1"]
     capsys.readouterr()
     assert main([*argv, "--set", f"experiment.goals={str(goals)!r}"]) == 0
-    why = f"not possible with the goals tree {goals}: 'collision_avoidance' is not a top-level goal"
+    top = "(top-level goals: transport, power_monitor)"
+    why = (
+        f"not possible with the goals tree {goals}: 'collision_avoidance' is not a goal of the"
+        f" tree {top}"
+    )
     printed = " ".join(capsys.readouterr().out.split())  # the console wraps long lines
     assert f"variant without Collision-Avoidance not run: {why}" in printed
     assert len(list((out / "simulations").glob("sim-*.json"))) == CASES - 2

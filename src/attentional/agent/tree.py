@@ -279,14 +279,28 @@ class TreeSpec(BaseModel):
         return weights
 
     def without(self, goal_id: str) -> TreeSpec:
-        """The tree without a top-level goal and its sub-tree, the others' weights unchanged.
+        """The tree without a goal and its sub-tree, the others' weights unchanged.
+
+        The goal is a top-level one, or a selector's child (Avoid MObj under
+        Collision-Avoidance) that is not its only one; a sequence's steps stay.
 
         Raises:
-            ValueError: If ``goal_id`` is not a top-level goal, or commitment names it.
+            ValueError: If ``goal_id`` is no goal of the tree, a sequence's step, its
+                selector's only child, or commitment names it.
         """
-        spec = next((g for g in self.goal if g.id == goal_id and g.parent is None), None)
+        by_id = {g.id: g for g in self.goal}
+        spec = by_id.get(goal_id)
         if spec is None:
-            raise ValueError(f"{goal_id!r} is not a top-level goal")
+            known = ", ".join(g.id for g in self.goal if g.parent is None)
+            raise ValueError(f"{goal_id!r} is not a goal of the tree (top-level goals: {known})")
+        if spec.parent is not None:
+            if by_id[spec.parent].kind != "selector":
+                raise ValueError(
+                    f"{goal_id!r} is a step of the sequence {spec.parent!r} (a top-level goal"
+                    " or a selector's child can be left out)"
+                )
+            if not any(g.parent == spec.parent and g.id != goal_id for g in self.goal):
+                raise ValueError(f"{goal_id!r} is the only child of the selector {spec.parent!r}")
         if any(goal_id in (c.goal, c.suspends) for c in self.commitments().values()):
             raise ValueError(f"commitment names {goal_id!r}")
         removed = {goal_id}

@@ -177,8 +177,9 @@ class RunConfig(BaseModel):
         (),
         max_length=64,
         description=(
-            "Top-level goals left out of the goals tree, with their sub-trees; the other"
-            " goals' weights unchanged (an ablation) [ours, SPEC 4.5]."
+            "Goals left out of the goals tree, with their sub-trees: top-level goals, or a"
+            " selector's children (avoid_mobj); the other goals' weights unchanged (an"
+            " ablation) [ours, SPEC 4.5]."
         ),
     )
 

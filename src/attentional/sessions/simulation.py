@@ -155,8 +155,7 @@ def session_tree(config: ExperimentConfig) -> TreeSpec:
     """The goals tree a session acts with: ``experiment.goals`` less ``experiment.without_goals``.
 
     Raises:
-        InputError: If a goal left out is not a top-level goal of the tree, or commitment
-            names it.
+        InputError: If a goal left out cannot be (:meth:`~attentional.agent.tree.TreeSpec.without`).
     """
     goals = config.experiment.goals
     return _cached_session_tree(goals, _stamp(goals), config.experiment.without_goals)
