@@ -129,8 +129,19 @@ def _summary(folder: Path) -> dict[str, Any]:
 
 def test_the_rows_are_the_default_and_one_change_each() -> None:
     names = [v.name for v in VARIANTS]
-    assert names[0] == "default" and len(set(names)) == len(names) == 10
-    assert [len(v.fields) for v in VARIANTS] == [0] + [1] * 9
+    assert names[0] == "default" and len(set(names)) == len(names) == 14
+    # The horizon is one setting of the agent and its maps: given to both.
+    assert [len(v.fields) for v in VARIANTS] == [0] + [1] * 10 + [2, 2, 3]
+    assert [v.fields for v in VARIANTS[-4:]] == [
+        {"experiment.without_goals": ["avoid_mobj"]},
+        {"agent.move_filter": "goto", "experiment.without_goals": ["avoid_mobj"]},
+        {"training.avoid_mobj_horizon": 3, "agent.avoid_mobj_horizon": 3},
+        {
+            "training.avoid_mobj_horizon": 3,
+            "agent.avoid_mobj_horizon": 3,
+            "agent.move_filter": "none",
+        },
+    ]
 
 
 def test_the_cases_are_the_table_in_order_each_one_change_from_the_config() -> None:
@@ -147,7 +158,7 @@ def test_the_cases_are_the_table_in_order_each_one_change_from_the_config() -> N
             f"{section}.{key}"
             for section, values in point.config.model_dump().items()
             for key, value in values.items()
-            if base[section][key] != value
+            if base[section].get(key) != value  # a one-step horizon is left out of a dump
         }
         assert changed == set(variant.fields), variant.name
         assert point.config.agent.decay == 0.3  # the config's own settings in every row
@@ -185,14 +196,24 @@ def test_a_variant_the_tree_cannot_carry_out_is_not_run_and_says_why(tmp_path: P
     top = "(top-level goals: transport, power_monitor)"
     assert skipped == {
         "without Collision-Avoidance": f"not possible with the goals tree {goals}:"
-        f" 'collision_avoidance' is not a goal of the tree {top}"
+        f" 'collision_avoidance' is not a goal of the tree {top}",
+        "without Avoid MObj": f"not possible with the goals tree {goals}:"
+        f" 'avoid_mobj' is not a goal of the tree {top}",
+        "move_filter = goto, without Avoid MObj": f"not possible with the goals tree {goals}:"
+        f" 'avoid_mobj' is not a goal of the tree {top}",
     }
-    assert len(sweep.points) == CASES - 2
+    assert len(sweep.points) == CASES - 6
     assert all("without" not in name for name, _ in sweep.cases)
     already = _config('experiment.without_goals=["collision_avoidance"]')
+    gone = (
+        "not possible with the shipped goals tree less experiment.without_goals:"
+        f" 'avoid_mobj' is not a goal of the tree {top}"
+    )
     assert not_run(already) == {
         "without Collision-Avoidance": "experiment.without_goals leaves 'collision_avoidance'"
-        " out of every row"
+        " out of every row",
+        "without Avoid MObj": gone,
+        "move_filter = goto, without Avoid MObj": gone,
     }
 
 
@@ -209,7 +230,8 @@ def test_the_goals_the_config_leaves_out_stay_out_in_every_row(tmp_path: Path) -
     for (name, _), point in zip(sweep.cases, sweep.points, strict=True):
         ids = {g.id for g in session_tree(point.config).goal}
         assert "spare" not in ids, name
-        assert ("collision_avoidance" in ids) == ("without" not in name), name
+        assert ("collision_avoidance" in ids) == ("without Collision" not in name), name
+        assert ("avoid_mobj" in ids) == ("without" not in name), name
 
 
 # --- end to end ----------------------------------------------------------------------------
@@ -237,9 +259,13 @@ def test_the_experiment_writes_its_table(two_workers: Path) -> None:
     assert not (out / "value_maps").exists()  # the shared sets are gone once used
     provenance = json.loads((out / "provenance.json").read_text("utf-8"))
     assert provenance["kind"] == "ablations"
+    # The k-step rows' maps are a training of their own.
     assert sorted(name.split("-")[0] for name in provenance["value_maps"]) == [
         "exact",
+        "exact",
         "seed0",
+        "seed0",
+        "seed1",
         "seed1",
     ]
     for name in records:
@@ -362,18 +388,23 @@ def test_a_tree_without_collision_avoidance_runs_the_other_variants(
     )
     printed = " ".join(capsys.readouterr().out.split())  # the console wraps long lines
     assert f"variant without Collision-Avoidance not run: {why}" in printed
-    assert len(list((out / "simulations").glob("sim-*.json"))) == CASES - 2
+    assert len(list((out / "simulations").glob("sim-*.json"))) == CASES - 6
     rows = _rows(out)
     assert [(r["variant"], r["level"]) for r in rows] == [
         (v.name, level) for v in VARIANTS for level in ("400", "exact")
     ]
     for row in rows:
-        if row["variant"] == "without Collision-Avoidance":
+        if "without" in row["variant"]:
             assert row["n"] == "0" and {row[k] for k in COLUMNS[2:] if k != "n"} == {""}
         else:
             assert row["steps"] != ""
     summary = [r for r in _summary(out)["ablations"] if NOT_RUN in r]
-    assert [(r["level"], r[NOT_RUN]) for r in summary] == [("400", why), ("exact", why)]
+    assert [(r["level"], r[NOT_RUN]) for r in summary][:2] == [("400", why), ("exact", why)]
+    assert [r["variant"] for r in summary[2:]] == [
+        name
+        for name in ("without Avoid MObj", "move_filter = goto, without Avoid MObj")
+        for _ in LEVELS
+    ]
     md = (out / "ablations.md").read_text("utf-8").splitlines()
     assert md[2 + 10] == f"| without Collision-Avoidance | 400 | not run: {why} |" + " |" * 10
     assert all(line.count("|") == 14 for line in md)

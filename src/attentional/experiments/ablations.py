@@ -5,7 +5,10 @@ the exact value maps; each changes one thing: the two paper-literal switches
 (random ties in avoid maps, the prediction filter on the Goto leaves only or on
 none), commitment, the goals tree without Collision-Avoidance (the other goals'
 weights unchanged), forward models that never learn or learn at random, a fixed
-forward-model rate, and no pause before a Collect Obj+ retries. The paper's
+forward-model rate, and no pause before a Collect Obj+ retries. Four more
+separate the Move primitive's filter from the Avoid MObj goal: the goal left
+out (with the filter on every leaf, then on the Goto leaves only) and the
+k-step ``avoid_mobj`` map (with the filter, then without it). The paper's
 ratio of each row is against the default's exact run.
 
 The experiment is a sweep of listed cases
@@ -72,6 +75,8 @@ class Variant:
 
 
 DEFAULT = "default"
+AHEAD = 3
+"""The horizon of the ablations' k-step ``avoid_mobj`` map (``training.avoid_mobj_horizon``)."""
 VARIANTS = (
     Variant(DEFAULT),
     Variant("avoid_ties = random", {"agent.avoid_ties": "random"}),
@@ -83,8 +88,27 @@ VARIANTS = (
     Variant("fm_learning = random", {"agent.fm_learning": "random"}),
     Variant("fm_rate = fixed", {"agent.fm_rate": "fixed"}),
     Variant("collect_retry_steps = 0", {"agent.collect_retry_steps": 0}),
+    Variant("without Avoid MObj", {WITHOUT_GOALS: ["avoid_mobj"]}),
+    Variant(
+        "move_filter = goto, without Avoid MObj",
+        {"agent.move_filter": "goto", WITHOUT_GOALS: ["avoid_mobj"]},
+    ),
+    Variant(
+        f"avoid_mobj_horizon = {AHEAD}",
+        {"training.avoid_mobj_horizon": AHEAD, "agent.avoid_mobj_horizon": AHEAD},
+    ),
+    Variant(
+        f"avoid_mobj_horizon = {AHEAD}, move_filter = none",
+        {
+            "training.avoid_mobj_horizon": AHEAD,
+            "agent.avoid_mobj_horizon": AHEAD,
+            "agent.move_filter": "none",
+        },
+    ),
 )
-"""The rows of SPEC 4.5, the default first."""
+"""The rows of SPEC 4.5, the default first; the last four separate the Move primitive's
+filter from the Avoid MObj goal (the filter on the Goto leaves alone, or on none, with the
+goal gone or with its k-step map)."""
 
 
 def levels(config: ExperimentConfig) -> list[int | str]:
@@ -110,6 +134,8 @@ def not_run(config: ExperimentConfig) -> dict[str, str]:
     tree = session_tree(config)
     goals = config.experiment.goals
     name = f"the goals tree {goals}" if goals else "the shipped goals tree"
+    if config.experiment.without_goals:
+        name += " less experiment.without_goals"
     reasons: dict[str, str] = {}
     for variant in VARIANTS:
         kept = tree
