@@ -83,6 +83,11 @@ def test_the_world_s_k_step_map_is_an_mdp_that_learning_and_value_iteration_solv
     problem = build_subproblem("avoid_mobj", layout, config)
     assert problem.num_states == 226 and problem.num_actions == len(moves(8))
     np.testing.assert_allclose(problem.probability.sum(axis=2), 1.0)
+    # A move's cost is its expectation over the object's next moves: one reward per state
+    # and move, whatever the outcome.
+    possible = problem.probability > 0
+    first = np.broadcast_to(problem.reward[:, :, :1], problem.reward.shape)
+    assert np.array_equal(problem.reward[possible], first[possible])
     # Moves onto cells the object reaches cost more the longer the look-ahead.
     exact = exact_q(problem, config)
     two = TrainingConfig(avoid_mobj_horizon=2)

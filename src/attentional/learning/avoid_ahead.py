@@ -16,7 +16,10 @@ knows more:
   step's reward adds ``-10`` (the moving-collision reward) times the
   probability that the object, moving on as the world draws it, enters the
   robot's new cell in the next ``k - 1`` steps should the robot stay there
-  (:func:`reach_probability`). A collision itself costs -10 as before.
+  (:func:`reach_probability`, averaged over the object's next move, so that
+  the reward is one of the state and the move alone, as in every other map,
+  and Q-learning does not chase the noise of a drawn outcome). A collision
+  itself costs -10 as before.
 
 The state is the one-step map's (the nearest object's offset and next
 displacement, or "none"), so the agent reads it the same way; the agent adds
@@ -111,16 +114,22 @@ def avoid_mobj_ahead(
             row: list[list[Outcome]] = []
             for move in steps:
                 relative, collided = mobj_step(offset, displacement, move)
-                hit = MOVING_COLLISION_REWARD if collided else 0.0
+                nexts = chain.following(displacement)
+                # The move's cost is its expectation over the object's next moves, the same
+                # in every outcome: a reward of the state and move alone, as in every map.
+                threat = sum(p * reach(relative, following, horizon - 1) for following, p in nexts)
+                reward = (MOVING_COLLISION_REWARD if collided else 0.0) + (
+                    MOVING_COLLISION_REWARD * threat
+                )
                 is_seen = seen.contains(relative)
                 row.append(
                     [
                         (
                             seen.mobj_state_of(relative, following) if is_seen else seen.no_mobj,
-                            hit + MOVING_COLLISION_REWARD * reach(relative, following, horizon - 1),
+                            reward,
                             p,
                         )
-                        for following, p in chain.following(displacement)
+                        for following, p in nexts
                     ]
                 )
             outcomes[index * NUM_DISPLACEMENTS + d_index] = row
