@@ -48,7 +48,10 @@ def test_the_ablations_run_both_blocks_and_pair_every_variant(
     paired = (out / "paired.csv").read_text("utf-8").splitlines()
     assert paired[0] == "row,level,reference,measure,block,difference,low,high,pairs"
     # every variant but the default, at two levels, three measures, two blocks
-    assert len(paired) == 1 + 9 * 2 * 3 * 2
+    from attentional.experiments.ablations import VARIANTS
+
+    assert len(summary["paired"]) == (len(VARIANTS) - 1) * 2
+    assert len(paired) == 1 + (len(VARIANTS) - 1) * 2 * 3 * 2
     printed = capsys.readouterr().out
     assert "Ablations: 1 simulation, seeds 7 to 7" in printed
     assert "Paired differences from the default" in printed
