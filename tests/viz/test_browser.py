@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from attentional.viz.palette import AGENT_RGB
+from attentional.viz.palette import AGENT_RGB, TOP_GOAL_RGB
 from attentional.viz.replay import write_replay_html
 from tests.viz.conftest import (
     COLLISION_STEP,
@@ -113,6 +113,18 @@ def test_page_loads_without_errors_or_requests(viewer: Viewer, page_url: str):
     assert viewer.data("steps") == str(STEPS)
     assert viewer.page.is_hidden("#error")
     assert viewer.page.locator("#goals tbody tr").count() == 11
+
+
+def test_the_header_names_the_layout_columns_by_rows(viewer: Viewer):
+    assert viewer.page.inner_text("#title") == "replay: hand10x8 (8x10)"
+    assert viewer.page.inner_text("#subtitle").startswith(f"{STEPS} steps, 2 moving objects, ")
+
+
+def test_the_timeline_legend_has_the_pictures_goal_colours(viewer: Viewer):
+    swatches = viewer.page.eval_on_selector_all(
+        "#timeline-legend .swatch", "nodes => nodes.map(n => n.style.background)"
+    )
+    assert swatches == [f"rgb({r}, {g}, {b})" for r, g, b in TOP_GOAL_RGB[:3]]
 
 
 def test_stepping_follows_the_trace(viewer: Viewer, trace):

@@ -13,6 +13,7 @@ import pytest
 
 from attentional.cli import main
 from attentional.errors import InputError
+from attentional.viz.palette import TOP_GOAL_RGB
 from attentional.viz.replay import (
     GOAL_VALUE_KEYS,
     MOBJ_KEYS,
@@ -91,6 +92,17 @@ def test_page_holds_its_parts_and_asks_for_nothing(trace):
     assert meta["motor_names"][:3] == ["STAY", "N", "NE"]
 
 
+def test_the_page_colours_goals_as_the_pictures_do(trace):
+    page = replay_html(trace)
+    data = re.search(r'<script id="trace-data" type="application/json">(.*?)</script>', page, re.S)
+    assert data is not None
+    goals = json.loads(data.group(1))["meta"]["colours"]["goals"]
+    # Transport, Power Monitor and Collision-Avoidance are the three top-level goals.
+    transport, power, avoidance = (list(rgb) for rgb in TOP_GOAL_RGB[:3])
+    assert goals == [transport] * 5 + [power] * 4 + [avoidance] * 2
+    assert "<title>replay: hand10x8, 30 steps</title>" in page
+
+
 def test_a_goal_name_cannot_close_the_script(trace):
     trace["goal_names"] = trace["goal_names"].astype("<U40")
     trace["goal_names"][0] = "</script><script>alert(1)</script>"
@@ -113,7 +125,7 @@ def test_a_light_trace_still_makes_a_page():
         (lambda t: t.pop("mobj_predicted"), "missing mobj_predicted"),
         (lambda t: t.pop("intended"), "missing intended"),
         (lambda t: t.update(energy=t["energy"][:-1]), "has shape"),
-        (lambda t: t["position"].__setitem__((3, 0), 10), "position leaves the 10 x 8 layout"),
+        (lambda t: t["position"].__setitem__((3, 0), 10), "position leaves the 8x10 layout"),
         (lambda t: t["motor_goal"].__setitem__(2, 11), "motor_goal holds a goal index"),
         (lambda t: t["goal_parents"].__setitem__(1, 4), "goal_parents must name an earlier"),
         (lambda t: t["priority"].__setitem__((0, 0), np.nan), "not finite"),

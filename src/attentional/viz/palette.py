@@ -1,6 +1,8 @@
-"""Colours and glyphs shared by the ANSI and RGB renderers."""
+"""Colours and glyphs shared by the renderers, the pictures and the replay page."""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 from attentional.world.objects import ObservedClass
 
@@ -18,6 +20,37 @@ RGB: dict[int, tuple[int, int, int]] = {
 AGENT_RGB = (20, 20, 20)
 ITEM_RGB = (255, 200, 40)
 SPENT_PLUS_RGB = (190, 225, 190)
+
+TOP_GOAL_RGB: tuple[tuple[int, int, int], ...] = (
+    (47, 125, 225),
+    (142, 68, 173),
+    (224, 84, 46),
+    (60, 180, 75),
+    (120, 120, 120),
+    (200, 160, 0),
+)
+"""The colours of the top-level goals, in the tree's order (cycled when there are more)."""
+
+
+def goal_rgb(parents: Sequence[int]) -> list[tuple[int, int, int]]:
+    """Each goal's colour: its top-level goal's (:data:`TOP_GOAL_RGB` in tree order).
+
+    The one colouring of "the goal that holds the motor": the replay page's
+    timeline and the trajectory picture both read it.
+
+    Args:
+        parents: Each goal's parent index, -1 for a top-level goal (parents first).
+    """
+    colours: list[tuple[int, int, int]] = []
+    tops = 0
+    for parent in parents:
+        if parent < 0:
+            colours.append(TOP_GOAL_RGB[tops % len(TOP_GOAL_RGB)])
+            tops += 1
+        else:
+            colours.append(colours[parent])
+    return colours
+
 
 GLYPH: dict[int, str] = {
     ObservedClass.FREE: "·",

@@ -28,7 +28,8 @@ import numpy as np
 from attentional.errors import InputError
 from attentional.inputs import read_npz
 from attentional.io import atomic_path, write_text_atomic
-from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB
+from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB, goal_rgb
+from attentional.viz.tables import plural
 from attentional.world.objects import CELL_OBJECTS, ObservedClass
 
 TRACE_FORMAT = 2
@@ -156,7 +157,7 @@ def check_trace(trace: dict[str, np.ndarray], source: str = "<trace>") -> None:
     if steps and (
         position.min() < 0 or position[:, 0].max() >= rows or position[:, 1].max() >= cols
     ):
-        fail(f"position leaves the {rows} x {cols} layout")
+        fail(f"position leaves the {cols}x{rows} layout")
     for key in GOAL_VALUE_KEYS:
         if key in trace and not np.all(np.isfinite(trace[key])):
             fail(f"{key} holds values that are not finite")
@@ -265,6 +266,7 @@ def _meta(trace: dict[str, np.ndarray]) -> dict[str, Any]:
             "robot": AGENT_RGB,
             "item": ITEM_RGB,
             "mobj": RGB[ObservedClass.MOBJ],
+            "goals": goal_rgb([int(p) for p in trace["goal_parents"]]),
         },
     }
 
@@ -309,7 +311,7 @@ def replay_html(trace: dict[str, np.ndarray], title: str | None = None) -> str:
     payload = encode_trace(trace)
     if title is None:
         meta = payload["meta"]
-        title = f"replay: {meta['layout_name'] or 'layout'}, {meta['steps']} steps"
+        title = f"replay: {meta['layout_name'] or 'layout'}, {plural(meta['steps'], 'step')}"
     # "<" escaped so that no goal name can close the script element.
     data = json.dumps(payload, separators=(",", ":")).replace("<", "\\u003c")
     parts = {

@@ -58,6 +58,8 @@
 
   // ---- helpers -----------------------------------------------------------------
 
+  // A count and its word, plural unless the count is 1 (viz.tables.plural).
+  const plural = (count, word) => `${count} ${count === 1 ? word : word + "s"}`;
   const rgb = (c, alpha) => alpha === undefined ? `rgb(${c[0]},${c[1]},${c[2]})`
     : `rgba(${c[0]},${c[1]},${c[2]},${alpha})`;
 
@@ -96,25 +98,21 @@
     const goalName = (g) => g >= 0 ? meta.goal_names[g] : "none";
     const goalId = (g) => g >= 0 ? meta.goal_ids[g] : "";
 
-    $("title").textContent = `replay: ${meta.layout_name || "layout"} (${rows} x ${cols})`;
-    $("subtitle").textContent = `${steps} steps, ` +
-      (meta.has_mobjs ? `${objects} moving objects` : "moving objects not saved in this trace") +
-      `, ${goals} goals` +
+    $("title").textContent = `replay: ${meta.layout_name || "layout"} (${cols}x${rows})`;
+    $("subtitle").textContent = `${plural(steps, "step")}, ` +
+      (meta.has_mobjs ? plural(objects, "moving object") : "moving objects not saved in this trace") +
+      `, ${plural(goals, "goal")}` +
       (meta.rule ? `, arbitration rule "${meta.rule}"` : "");
 
-    // Goals: depth and ancestors from goal_parents (parents come first).
+    // Goals: depth from goal_parents (parents come first).
     const depth = new Int32Array(goals);
-    const topOf = new Int32Array(goals);
     for (let g = 0; g < goals; g++) {
       const p = meta.goal_parents[g];
       depth[g] = p < 0 ? 0 : depth[p] + 1;
-      topOf[g] = p < 0 ? g : topOf[p];
     }
     const tops = [];
     for (let g = 0; g < goals; g++) if (meta.goal_parents[g] < 0) tops.push(g);
-    const TOP_COLOURS = [[47, 125, 225], [142, 68, 173], [224, 84, 46], [60, 180, 75], [120, 120, 120], [200, 160, 0]];
-    const topColour = {};
-    tops.forEach((g, i) => { topColour[g] = TOP_COLOURS[i % TOP_COLOURS.length]; });
+    const goalColour = colours.goals;  // palette.goal_rgb: a goal's is its top-level goal's
 
     // ---- the grid canvas ------------------------------------------------------------
     const autoPx = Math.max(4, Math.min(36, Math.floor(Math.min(680 / cols, 560 / rows))));
@@ -489,7 +487,7 @@
             if (t === steps || A.motor_goal[t] !== A.motor_goal[runStart]) {
               const g = A.motor_goal[runStart];
               if (g >= 0) {
-                b.fillStyle = rgb(topColour[topOf[g]] || [120, 120, 120]);
+                b.fillStyle = rgb(goalColour[g]);
                 b.fillRect(xOf(runStart), y, Math.max(1, xOf(t) - xOf(runStart)), h);
               }
               runStart = t;
@@ -539,7 +537,7 @@
     for (const g of tops) {
       const item = element("span");
       const swatch = element("span", "swatch");
-      swatch.style.background = rgb(topColour[g]);
+      swatch.style.background = rgb(goalColour[g]);
       item.append(swatch, document.createTextNode(`${meta.goal_names[g]} holds the motor`));
       timelineLegend.append(item);
     }
