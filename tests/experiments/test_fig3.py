@@ -269,3 +269,28 @@ def test_editing_the_goals_file_is_not_mistaken_for_the_same_run(
     capsys.readouterr()
     assert main(args) == 2
     assert "another configuration" in capsys.readouterr().err
+
+
+def test_the_path_is_drawn_at_every_level(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import attentional.viz.trajectory as pictures
+
+    drawn: dict[str, Any] = {}
+    real = pictures.trajectory
+
+    def recorded(layout: Any, sessions: Any, path: Path, **kwargs: Any) -> None:
+        drawn.update(sessions)
+        real(layout, sessions, path, **kwargs)
+
+    monkeypatch.setattr(pictures, "trajectory", recorded)
+    out = tmp_path / "out"
+    tiny = ["--simulations", "1", "--set", "training.iterations=400"]
+    tiny += ["--set", "training.snapshots=[200]", "--set", "world.max_steps=150"]
+    assert main(["experiment", "fig3", "--out", str(out), *tiny]) == 0
+    assert list(drawn) == [
+        "value maps after 200 iterations",
+        "value maps after 400 iterations",
+        "exact value maps",
+    ]
+    trace = load_trace(out / "trace.npz")  # the last learned level's session
+    assert np.array_equal(trace["position"], drawn["value maps after 400 iterations"]["position"])
+    assert (out / "trajectory.png").read_bytes().startswith(PNG_MAGIC)

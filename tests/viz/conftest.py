@@ -23,10 +23,14 @@ down column 7; the agent sees object 7 only (object 9's prediction is -1).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
+from attentional.viz import plots, session_plots, trajectory
 from attentional.world.grid import moves
+from attentional.world.layout import Layout
 
 LAYOUT_TEXT = (
     "........",
@@ -57,6 +61,11 @@ GOALS = (
     ("avoid_mobj", "Avoid MObj", 9),
 )
 GOAL_INDEX = {goal_id: index for index, (goal_id, _, _) in enumerate(GOALS)}
+
+
+def make_layout() -> Layout:
+    """The 10 x 8 layout above."""
+    return Layout("hand10x8", np.array([[_KIND[c] for c in line] for line in LAYOUT_TEXT]))
 
 DELIVERY_STEP = 6
 COLLISION_STEP = 9
@@ -231,3 +240,62 @@ def make_trace(detailed: bool = True) -> dict[str, np.ndarray]:
 def trace() -> dict[str, np.ndarray]:
     """The hand-made session (fresh arrays for each test)."""
     return make_trace()
+
+
+def assert_inside(figure: Any) -> None:
+    """Every title, label, tick label and legend of ``figure`` lies whole inside its bounds.
+
+    A clipped picture (a title cut at the top, a legend's last row at the bottom)
+    has a text or a legend whose drawn extent crosses the figure's edge.
+    """
+    from matplotlib.legend import Legend
+    from matplotlib.text import Text
+
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    bounds = figure.bbox
+    drawn = [
+        artist
+        for artist in figure.findobj(lambda a: isinstance(a, Text | Legend))
+        if artist.get_visible() and (not isinstance(artist, Text) or artist.get_text())
+    ]
+    assert drawn
+    for artist in drawn:
+        box = artist.get_window_extent(renderer)
+        inside = (
+            box.x0 >= bounds.x0 - 1
+            and box.y0 >= bounds.y0 - 1
+            and box.x1 <= bounds.x1 + 1
+            and box.y1 <= bounds.y1 + 1
+        )
+        assert inside, f"{artist} at {box} crosses the figure's {bounds}"
+    tight = figure.get_tightbbox(renderer)
+    whole = figure.bbox_inches
+    assert tight.x0 >= whole.x0 and tight.y0 >= whole.y0, (tight, whole)
+    assert tight.x1 <= whole.x1 + 0.01 and tight.y1 <= whole.y1 + 0.01, (tight, whole)
+
+
+def read_png(path: Any) -> np.ndarray:
+    """A PNG read back as ``(height, width, channels)`` floats of 0 to 1."""
+    import matplotlib.image
+
+    return np.asarray(matplotlib.image.imread(path))
+
+
+def assert_white_border(image: np.ndarray) -> None:
+    """Nothing drawn touches the image's edge: its outermost pixels are all white."""
+    edges = np.concatenate([image[0], image[-1], image[:, 0], image[:, -1]])
+    assert np.all(edges[:, :3] == 1.0), "something is drawn across the picture's edge"
+
+
+@pytest.fixture
+def figures(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
+    """The figures the plots would save, kept open to be read."""
+    kept: list[Any] = []
+    for module in (plots, session_plots, trajectory):
+        monkeypatch.setattr(module, "save", lambda figure, path: kept.append(figure))
+    yield kept
+    import matplotlib.pyplot as plt
+
+    for figure in kept:
+        plt.close(figure)

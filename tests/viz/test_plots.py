@@ -11,30 +11,17 @@ import pytest
 from attentional.summaries.fig3 import Fig3Summary
 from attentional.summaries.forward_models import ForwardModelEntry, ForwardModelsSummary
 from attentional.viz import plots, session_plots
+from attentional.viz.figures import level_label
 from attentional.viz.valuemap import flat_map_note
-from attentional.world.layout import Layout
 from tests.viz.conftest import (
     COLLISION_STEP,
     GOAL_INDEX,
     GOALS,
-    LAYOUT_TEXT,
     STEPS,
     SWITCH_STEP,
+    make_layout,
     make_trace,
 )
-
-
-@pytest.fixture
-def figures(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
-    """The figures the plots would save, kept open to be read."""
-    kept: list[Any] = []
-    for module in (plots, session_plots):
-        monkeypatch.setattr(module, "save", lambda figure, path: kept.append(figure))
-    yield kept
-    import matplotlib.pyplot as plt
-
-    for figure in kept:
-        plt.close(figure)
 
 
 def _legend_texts(owner: Any) -> list[str]:
@@ -153,23 +140,8 @@ def test_forward_models_has_a_panel_per_world_a_legend_and_units(figures):
     ]
 
 
-def _layout() -> Layout:
-    kinds = {".": 0, "#": 1, "+": 2, "-": 3, "A": 4, "B": 5, "C": 6}
-    return Layout("hand10x8", np.array([[kinds[c] for c in line] for line in LAYOUT_TEXT]))
-
-
-def test_trajectory_has_row_and_column_numbers_and_a_legend_of_symbols(figures):
-    session_plots.trajectory(_layout(), make_trace(), Path("unused.png"))
-    (axes,) = figures[0].axes
-    assert list(axes.get_xticks()) == list(range(8))
-    assert list(axes.get_yticks()) == list(range(10))
-    assert (axes.get_xlabel(), axes.get_ylabel()) == ("column", "row")
-    legend = _legend_texts(axes)
-    assert {"A pick-up", "B drop-off", "C charger", "# SObj", "MObj collisions (1)"} <= set(legend)
-
-
 def test_value_maps_say_when_a_map_has_no_value_at_all(figures):
-    layout = _layout()
+    layout = make_layout()
     states = layout.cells.size
     trained = np.zeros((states, 9))
     trained[:, 0] = np.linspace(0.1, 1.0, states)
@@ -185,3 +157,20 @@ def test_flat_map_note():
     assert "learned nothing yet" in flat_map_note(np.zeros((4, 9)))
     assert flat_map_note(np.full((4, 9), 2.0)).startswith("Every Q value is 2: all moves tie")
     assert flat_map_note(np.eye(3)) == ""
+
+
+@pytest.mark.parametrize(
+    ("level", "label"),
+    [
+        (400, "400"),
+        (5_000, "5K"),
+        (1_500, "1.5K"),
+        (250_000, "250K"),
+        (1_000_000, "1M"),
+        (11_000_000, "11M"),
+        ("750000", "750K"),
+        ("exact", "exact"),
+    ],
+)
+def test_levels_are_named_in_thousands_and_millions(level, label):
+    assert level_label(level) == label

@@ -103,13 +103,11 @@ def write_session_folder(
                 _remove(out / name)
         save_trace(trace, out / "trace.npz")
         if plots:
-            from attentional.viz import session_plots as figures
+            from attentional.viz.session_plots import attention
+            from attentional.viz.trajectory import trajectory
 
-            paths = [tuple(path) for path in moving_paths]
-            figures.trajectory(
-                layout, trace, out / "trajectory.png", title=title, moving_paths=paths
-            )
-            figures.attention(trace, out / "attention.png")
+            trajectory(layout, {"": trace}, out / "trajectory.png", title, moving_paths)
+            attention(trace, out / "attention.png")
         if html:
             from attentional.viz.replay import write_replay_html
 

@@ -217,14 +217,19 @@ def _write_fig3(
     write_text_atomic(out / "simulations.csv", _csv(rows))
 
     # One simulation's trace and pictures, run here (deterministic) so that a resumed
-    # run draws the same as an uninterrupted one.
+    # run draws the same as an uninterrupted one: its path at every level, the trace
+    # and the attention plot of the last learned level.
     index = _traced(config)
     seed = config.experiment.seed + index
-    level = config.training.iterations  # the last learned level is traced and drawn
-    _, trace = run_level(config, seed, value_maps[level], keep_trace=True)
+    level = config.training.iterations
+    traces = {}
+    for each in config.levels():
+        _, traces[each] = run_level(config, seed, value_maps[each], keep_trace=True)
+    trace = traces[level]
     assert trace is not None
     save_trace(trace, out / "trace.npz")
     from attentional.viz import plots, session_plots
+    from attentional.viz.trajectory import trajectory
 
     layout = _layout(config.experiment.layout)
     plots.fig3(summary, out / "fig3.png")
@@ -232,15 +237,22 @@ def _write_fig3(
     env = gym.make(ENV_ID, layout=layout, moving=config.experiment.moving, config=config.world)
     env.reset(seed=seed)
     moving = [obj.path for obj in env.unwrapped.moving_objects]  # type: ignore[attr-defined]
-    session_plots.trajectory(
+    trajectory(
         layout,
-        trace,
+        {_level_heading(each): drawn for each, drawn in traces.items() if drawn is not None},
         out / "trajectory.png",
-        title=f"simulation {index} (seed {seed}), value maps after {level:,} iterations",
+        title=f"simulation {index} (seed {seed}) at every level of training",
         moving_paths=moving,
     )
     session_plots.attention(trace, out / "attention.png")
     session_plots.value_maps(layout, value_maps, out / "value_maps.png")
+
+
+def _level_heading(level: Level) -> str:
+    """A panel's heading: ``value maps after 250,000 iterations``, ``exact value maps``."""
+    if level == EXACT:
+        return "exact value maps"
+    return f"value maps after {level_text(level)} iterations"
 
 
 def summarise_fig3(config: ExperimentConfig, records: list[dict[str, Any]]) -> Fig3Summary:

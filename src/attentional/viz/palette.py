@@ -30,6 +30,8 @@ TOP_GOAL_RGB: tuple[tuple[int, int, int], ...] = (
     (200, 160, 0),
 )
 """The colours of the top-level goals, in the tree's order (cycled when there are more)."""
+NO_GOAL_RGB = (170, 170, 170)
+"""A step that no goal's action won (the motor idle)."""
 
 
 def goal_rgb(parents: Sequence[int]) -> list[tuple[int, int, int]]:

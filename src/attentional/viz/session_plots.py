@@ -1,4 +1,7 @@
-"""The figures of one session, from its trace: where it went, what it attended, its value maps."""
+"""The figures of one session, from its trace: what it attended, its value maps.
+
+Where it went is :mod:`attentional.viz.trajectory`.
+"""
 
 from __future__ import annotations
 
@@ -7,94 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from attentional.viz.figures import cell_ticks, level_label, pyplot, save
-from attentional.viz.palette import RGB
+from attentional.viz.figures import level_label, pyplot, save
 from attentional.world.layout import Layout
-from attentional.world.objects import ObservedClass
-
-
-def _layout_image(layout: Layout) -> np.ndarray:
-    palette = np.array([RGB[k] for k in range(len(ObservedClass))], dtype=np.uint8)
-    return palette[layout.cells]
-
-
-def trajectory(
-    layout: Layout,
-    trace: dict[str, np.ndarray],
-    path: Path,
-    title: str = "",
-    moving_paths: list[tuple[tuple[int, int], ...]] | None = None,
-) -> None:
-    """One session's path over the layout, with where collisions, recharges and Obj+ happened.
-
-    ``moving_paths`` (the cycles of the session's moving objects) are drawn too.
-    """
-    import matplotlib.patches as mpatches
-
-    plt = pyplot()
-    figure, axes = plt.subplots(figsize=(9, 6.4))
-    axes.imshow(_layout_image(layout), interpolation="nearest")
-    for letter, cell in (
-        ("A", layout.terminal_a),
-        ("B", layout.terminal_b),
-        ("C", layout.terminal_c),
-    ):
-        axes.text(
-            cell[1], cell[0], letter, ha="center", va="center", color="white", fontweight="bold"
-        )
-    for cycle in moving_paths or []:
-        cells = np.array([*cycle, cycle[0]])
-        axes.plot(
-            cells[:, 1], cells[:, 0], "-", color=_rgb_float(ObservedClass.MOBJ), lw=2.5, alpha=0.45
-        )
-    before = trace["position"]
-    # An event of step i happened where the agent stood after it: the cell recorded at i + 1.
-    after = np.vstack([before[1:], before[-1:]]) if len(before) else before
-    axes.plot(before[:, 1], before[:, 0], "-", color="tab:blue", lw=0.8, alpha=0.7)
-    events = (
-        (trace["collisions_mobj"] > 0, "X", "red", "MObj collisions"),
-        (trace["recharge"] > 0, "*", "gold", "recharges at C"),
-        (trace["touched_plus"] > 0, "P", "green", "Obj+ collected"),
-    )
-    handles = [
-        mpatches.Patch(color="tab:blue", label=f"the robot's path ({len(before)} steps)"),
-        mpatches.Patch(color=_rgb_float(ObservedClass.MOBJ), alpha=0.45, label="MObj paths"),
-    ]
-    for flags, marker, colour, label in events:
-        steps = np.flatnonzero(flags)
-        (line,) = axes.plot(
-            after[steps, 1],
-            after[steps, 0],
-            marker,
-            color=colour,
-            ms=9,
-            mec="k",
-            label=f"{label} ({len(steps)})",
-            linestyle="none",
-        )
-        handles.append(line)
-    for kind, label in (
-        (ObservedClass.SOBJ, "# SObj"),
-        (ObservedClass.PLUS, "+ Obj+"),
-        (ObservedClass.MINUS, "- Obj-"),
-        (ObservedClass.TERMINAL_A, "A pick-up"),
-        (ObservedClass.TERMINAL_B, "B drop-off"),
-        (ObservedClass.TERMINAL_C, "C charger"),
-    ):
-        handles.append(mpatches.Patch(color=_rgb_float(kind), label=label))
-    axes.set_title(title or "trajectory")
-    axes.legend(
-        handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=4, fontsize=8
-    )
-    cell_ticks(axes, layout.shape)
-    figure.tight_layout()
-    save(figure, path)
-
-
-def _rgb_float(kind: int) -> tuple[float, float, float]:
-    """A palette colour as matplotlib's floats."""
-    red, green, blue = RGB[kind]
-    return red / 255, green / 255, blue / 255
 
 
 def _motor_holders(trace: dict[str, np.ndarray], goals: int) -> np.ndarray:

@@ -25,9 +25,7 @@ MAX_POINTS = 60
 def point_label(entry: dict[str, Any], keys: list[str]) -> str:
     """A grid point's values, one per line: ``decay 0.1`` (the last word of each key)."""
     lines = [f"{key.rsplit('.', 1)[-1]} {entry[key]}" for key in keys]
-    level = entry["level"]
-    shown = level if level == "exact" or int(level) < 1000 else level_label(level)
-    return "\n".join([*lines, f"level {shown}"])
+    return "\n".join([*lines, f"level {level_label(entry['level'])}"])
 
 
 def sweep(points: list[dict[str, Any]], keys: list[str], path: Path, simulations: int) -> None:
