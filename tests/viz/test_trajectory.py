@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from attentional.viz.figures import save
+from attentional.viz.figures import DPI, save
 from attentional.viz.palette import NO_GOAL_RGB, TOP_GOAL_RGB
 from attentional.viz.trajectory import arrow_step, arrow_steps, trajectory
 from tests.viz.conftest import (
@@ -110,7 +110,7 @@ def test_one_panel_per_level_and_one_legend_for_all(figures, panels):
     trajectory(make_layout(), sessions, Path("unused.png"), title="simulation 0")
     (figure,) = figures
     grids = [axes for axes in figure.axes if axes.get_title(loc="left")]
-    assert [axes.get_title(loc="left").split(":")[0] for axes in grids] == levels[:panels]
+    assert [axes.get_title(loc="left").split("\n")[0] for axes in grids] == levels[:panels]
     legends = [*figure.legends, *(a.get_legend() for a in figure.axes if a.get_legend())]
     assert len(legends) == 1  # below the grids, or in the free slot beside the last one
     assert_inside(figure)
@@ -125,5 +125,5 @@ def test_the_saved_picture_is_whole(tmp_path: Path, monkeypatch: pytest.MonkeyPa
     trajectory(make_layout(), {"a": make_trace(), "b": make_trace()}, path, title="two levels")
     image = read_png(path)
     width, height = kept[0]
-    assert image.shape[:2] == (round(height * 110), round(width * 110))
+    assert np.allclose(image.shape[:2], (height * DPI, width * DPI), atol=1)
     assert_white_border(image)

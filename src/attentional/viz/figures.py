@@ -1,8 +1,4 @@
-"""What every figure shares: matplotlib without a display, atomic PNGs, level names, grid ticks.
-
-And the layout under a picture of the grid (:func:`draw_layout`): its cells in
-the palette's colours, A, B and C lettered above whatever is drawn on them.
-"""
+"""What every figure shares: matplotlib without a display, atomic PNGs, level names, grid ticks."""
 
 from __future__ import annotations
 
@@ -10,25 +6,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from attentional.io import atomic_path
-from attentional.viz.palette import RGB
-from attentional.world.layout import Layout
-from attentional.world.objects import CellKind, ObservedClass
 
-SYMBOLS: tuple[tuple[CellKind, str], ...] = (
-    (CellKind.SOBJ, "# SObj (static obstacle)"),
-    (CellKind.PLUS, "+ Obj+ (+10 energy)"),
-    (CellKind.MINUS, "- Obj- (-10 energy)"),
-    (CellKind.TERMINAL_A, "A: pick-up, the start"),
-    (CellKind.TERMINAL_B, "B: drop-off"),
-    (CellKind.TERMINAL_C, "C: charger"),
-)
-"""The legend of each kind of cell a layout may have (free cells are the background)."""
-
-LETTER_ZORDER = 10
-"""A, B and C are drawn above the path, the robot and every marker."""
+DPI = 110
+"""Pixels per inch of every saved picture."""
 
 
 def pyplot() -> Any:
@@ -44,7 +25,7 @@ def pyplot() -> Any:
 def save(figure: Any, path: Path) -> None:
     """Write ``figure`` to ``path`` atomically (no software tag: same bytes each run), close it."""
     with atomic_path(path, suffix=".png") as tmp:
-        figure.savefig(tmp, dpi=110, metadata={"Software": None})
+        figure.savefig(tmp, dpi=DPI, metadata={"Software": None})
     pyplot().close(figure)
 
 
@@ -74,37 +55,3 @@ def rgb_float(rgb: Sequence[int]) -> tuple[float, float, float]:
     """An RGB colour of 0-255 as matplotlib's floats."""
     red, green, blue = rgb
     return red / 255, green / 255, blue / 255
-
-
-def draw_layout(axes: Any, layout: Layout) -> None:
-    """The layout's cells on ``axes``, A, B and C lettered above everything else."""
-    import matplotlib.patheffects as patheffects
-
-    palette = np.array([RGB[k] for k in range(len(ObservedClass))], dtype=np.uint8)
-    axes.imshow(palette[layout.cells], interpolation="nearest")
-    outline = [patheffects.withStroke(linewidth=2, foreground="black")]
-    for letter, (row, col) in zip("ABC", layout.terminals, strict=True):
-        axes.text(
-            col,
-            row,
-            letter,
-            ha="center",
-            va="center",
-            color="white",
-            fontweight="bold",
-            fontsize=9,
-            path_effects=outline,
-            zorder=LETTER_ZORDER,
-        )
-
-
-def layout_legend(layout: Layout) -> list[Any]:
-    """Legend handles of the kinds of cell ``layout`` has, in :data:`SYMBOLS` order."""
-    import matplotlib.patches as mpatches
-
-    present = set(np.unique(layout.cells).tolist())
-    return [
-        mpatches.Patch(color=rgb_float(RGB[kind]), label=label)
-        for kind, label in SYMBOLS
-        if kind in present
-    ]

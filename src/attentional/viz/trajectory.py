@@ -19,14 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from attentional.viz.figures import (
-    cell_ticks,
-    draw_layout,
-    layout_legend,
-    pyplot,
-    rgb_float,
-    save,
-)
+from attentional.viz.figures import cell_ticks, rgb_float, save
+from attentional.viz.grid_figure import GridSize, arrange, draw_layout, grid_figure, layout_legend
 from attentional.viz.palette import NO_GOAL_RGB, RGB, goal_rgb
 from attentional.viz.tables import plural
 from attentional.world.grid import Cell
@@ -43,6 +37,10 @@ NUMBERED = 5
 
 SPACING = 4
 """Cells between two arrows of the same direction."""
+
+GRID_WIDTH = 8.2
+PANEL_WIDTH = 5.4
+"""Inches of the grid's width: one session's picture, and each of several side by side."""
 
 EVENTS = (
     ("collisions_mobj", "X", "red", "MObj collision"),
@@ -99,37 +97,20 @@ def trajectory(
         title: The figure's title.
         moving_paths: The cycles of the sessions' moving objects, drawn under the path.
     """
-    plt = pyplot()
     traces = list(sessions.values())
-    panels = len(traces)
-    columns = 1 if panels == 1 else 2
-    panel_rows = math.ceil(panels / columns)
-    spare = panels % columns != 0  # the free slot beside the last panel holds the legend
-    rows, cols = layout.shape
-    width = 9.0 if columns == 1 else 12.0  # inches
-    grid_height = min((width - 0.8) / columns * rows / cols, 9.0)
     every = arrow_step(max(len(trace["position"]) for trace in traces))
-    handles = _legend_handles(layout, traces, every, bool(moving_paths))
-    legend_columns = 3 if columns == 1 else 4
-    legend_height = 0.0 if spare else 0.2 * math.ceil(len(handles) / legend_columns) + 0.2
-    height = panel_rows * (grid_height + 0.6) + legend_height + 0.4
-    figure = plt.figure(figsize=(width, height), layout="constrained")
-    grid = figure.subplots(panel_rows, columns, squeeze=False)
-    for (heading, trace), axes in zip(sessions.items(), grid.flat, strict=False):
+    figure, grids = grid_figure(len(traces))
+    for (heading, trace), axes in zip(sessions.items(), grids, strict=True):
         _panel(axes, layout, trace, heading, every, moving_paths)
-    if spare:
-        legend_axes = grid.flat[panels]
-        legend_axes.set_axis_off()
-        legend_axes.legend(handles=handles, loc="center", ncol=2, fontsize=8, frameon=False)
-    else:
-        figure.legend(
-            handles=handles,
-            loc="outside lower center",
-            ncol=legend_columns,
-            fontsize=8,
-            frameon=False,
-        )
-    figure.suptitle(title or "the robot's path", fontsize=11)
+    width = GRID_WIDTH if len(traces) == 1 else PANEL_WIDTH
+    arrange(
+        figure,
+        grids,
+        GridSize.of(layout.shape, width),
+        _legend_handles(layout, traces, every, bool(moving_paths)),
+        legend_columns=3 if len(traces) == 1 else 4,
+        title=title or "the robot's path",
+    )
     save(figure, path)
 
 
@@ -184,7 +165,7 @@ def _panel(
     axes.plot(*xy[0], "o", ms=11, mfc="white", mec="black", mew=1.5, zorder=8)
     axes.plot(*xy[-1], "s", ms=10, mfc="black", mec="white", mew=1.5, zorder=8)
     cell_ticks(axes, layout.shape)
-    axes.set_title((f"{heading}: " if heading else "") + _counts(trace), fontsize=9, loc="left")
+    axes.set_title((f"{heading}\n" if heading else "") + _counts(trace), fontsize=9, loc="left")
 
 
 def _step_colours(trace: Trace) -> np.ndarray:
