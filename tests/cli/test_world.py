@@ -158,7 +158,7 @@ def test_show_a_map_file_and_png(
 def test_show_a_scenario(capsys: pytest.CaptureFixture[str], files: dict[str, Path]) -> None:
     status, out, _ = run(capsys, "world", "show", "--scenario", files["good.toml"])
     assert status == 0
-    assert "1 moving objects" in out
+    assert "1 moving object;" in out
 
 
 def test_show_a_bad_map_is_one_line(

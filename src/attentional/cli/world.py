@@ -13,6 +13,7 @@ from rich.console import Console
 from attentional.errors import AttentionalError, InputError
 from attentional.inputs import printable_path
 from attentional.sessions.config import SEED_MAX
+from attentional.viz.tables import plural
 from attentional.world.generated import DEFAULT_COLS, DEFAULT_ROWS, MAX_SEED, MIN_SIDE
 
 world_app = typer.Typer(
@@ -39,7 +40,9 @@ def show(
 ) -> None:
     """Draw a layout (and its moving objects) in the terminal, and optionally as a PNG.
 
-    The PNG tints every moving object's path, so a scenario can be checked by eye.
+    The PNG has the layout's name and size, row and column numbers, a legend of
+    its symbols, and tints every moving object's path, so a scenario can be
+    checked by eye.
     """
     from attentional.viz.ansi import render_ansi
     from attentional.world.env import GridWorldEnv
@@ -56,16 +59,15 @@ def show(
     console.print(
         f"[bold]{layout.name}[/]: {layout.num_cols}x{layout.num_rows}, "
         f"{len(layout.plus_cells)} Obj+, {len(layout.minus_cells)} Obj-, "
-        f"{len(world.moving_objects)} moving objects; "
+        f"{plural(len(world.moving_objects), 'moving object')}; "
         f"shortest A->B {shortest_length(layout, a, b)}, "
         f"B->C {shortest_length(layout, b, c)}, C->A {shortest_length(layout, c, a)}, "
         f"round trip A->B->C->A {tour_length(layout, [a, b, c, a])}"
     )
     if png is not None:
-        from attentional.viz.images import save_png
-        from attentional.viz.rgb import render_rgb_with_paths
+        from attentional.viz.world_plot import world_picture
 
-        save_png(render_rgb_with_paths(world, cell_px=16), png)
+        world_picture(world, png)
         console.print(f"wrote {png}")
 
 
