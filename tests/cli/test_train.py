@@ -120,7 +120,7 @@ def test_a_training_config_file(layout_file, tmp_path):
 
 BAD = [
     (["--value-maps", "goto_B,goto_Z"], "--value-maps: unknown value map 'goto_Z'"),
-    (["--snapshots", "1000,9000"], "--snapshots: 9000 above the run's 3000 iterations"),
+    (["--snapshots", "1000,9000"], "--snapshots: 9000 above the run's iteration count, 3000"),
     (["--snapshots", "10k"], "--snapshots: '10k' is not a whole number"),
     (["--snapshots", "0"], "--snapshots: 0 is not a positive iteration count"),
     (["--iterations", "0"], "Invalid value for '--iterations'"),
@@ -237,3 +237,12 @@ def test_train_takes_the_world_section_of_a_config(tmp_path):
     assert main([*args, "--out", str(out)]) == 0
     assert load_value_map(out / "goto_A-exact.npz").q.shape == (1500, 5)
     assert load_value_map(out / "avoid_sobj-exact.npz").q.shape == (256, 5)
+
+
+def test_the_summary_counts_in_words(layout_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    argv = ["train", "--layout", str(layout_file), "--out", str(out)]
+    assert main([*argv, "--iterations", "1", "--value-maps", "goto_A"]) == 0
+    assert "wrote 1 value map after up to 1 iteration of tiny to" in capsys.readouterr().out
+    assert main([*argv, "--value-maps", "goto_A,goto_B", "--exact"]) == 0
+    assert "wrote 2 exact value maps of tiny to" in capsys.readouterr().out

@@ -46,6 +46,19 @@ def test_a_sweep_folder_says_what_it_is(straight: Path, capsys: pytest.CaptureFi
     assert rerun[rerun.index("--out") + 1] == str(straight)
 
 
+def test_a_grid_of_one_point_says_point(straight: Path, tmp_path: Path) -> None:
+    import shutil
+
+    from attentional.engine.provenance import describe
+
+    folder = tmp_path / "one"
+    shutil.copytree(straight, folder)
+    provenance = json.loads((folder / "provenance.json").read_text("utf-8"))
+    provenance["sweep"] = {"agent.decay": [0.1]}
+    (folder / "provenance.json").write_text(json.dumps(provenance), "utf-8")
+    assert describe(folder)[2] == 'grid (1 point): "agent.decay" = [0.1]'
+
+
 def test_an_unfinished_sweep_says_so(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from attentional.engine.backends import LocalBackend
     from attentional.engine.grid import load_sweep

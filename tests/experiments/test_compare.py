@@ -332,6 +332,8 @@ def test_the_generated_study_runs_on_its_layouts(
     assert summary["skipped"] == {"route_changes": "compare.route_changes is 0"}
     generated = summary["studies"]["generated"]
     assert generated["simulations"] == 1
+    report = (out / "compare.md").read_text("utf-8")
+    assert "(1 simulation)" in report and "(1 simulations)" not in report
     assert generated["rules"]["priority"]["exact"]["deliveries"]["value"] == 10.0
     provenance = json.loads((out / "provenance.json").read_text("utf-8"))
     assert "generated:0" in provenance["layouts"] and "generated:1" not in provenance["layouts"]

@@ -21,7 +21,7 @@ def test_snapshots_given_to_a_run_replace_the_configured_ones():
 
 
 def test_a_snapshot_given_above_the_run_is_refused():
-    with pytest.raises(ValueError, match="9000 above the run's 3000 iterations"):
+    with pytest.raises(ValueError, match="9000 above the run's iteration count, 3000"):
         TrainingConfig().for_run(3_000, [1_000, 9_000])
 
 

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from attentional.errors import InputError, quoted
+from attentional.viz.tables import plural
 
 
 def _check_suffix(path: Path | None, option: str, suffix: str) -> None:
@@ -73,7 +74,8 @@ def replay(
     if html is not None:
         write_replay_html(arrays, html)
         size = html.stat().st_size
-        console.print(f"wrote {html} ({size / 1e6:.2f} MB, {len(arrays['energy'])} steps)")
+        steps = plural(len(arrays["energy"]), "step")
+        console.print(f"wrote {html} ({size / 1e6:.2f} MB, {steps})")
         if screenshot is not None:
             from attentional.viz.replay import screenshot as take_screenshot
 
@@ -91,6 +93,6 @@ def replay(
                 arrays, out, fps=fps, stride=stride, start=start, stop=stop, on_frame=on_frame
             )
         console.print(
-            f"wrote {out} ({frames} frames, {out.stat().st_size / 1e6:.2f} MB, "
+            f"wrote {out} ({plural(frames, 'frame')}, {out.stat().st_size / 1e6:.2f} MB, "
             f"{time.perf_counter() - began:.1f} s)"
         )

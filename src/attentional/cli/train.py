@@ -34,7 +34,7 @@ from attentional.inputs import validation_error
 from attentional.learning.levels import prepare_folder
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import SEED_MAX, load_training_config
-from attentional.viz.tables import print_table
+from attentional.viz.tables import plural, print_table
 from attentional.world.layout import Layout, load_layout
 
 if TYPE_CHECKING:
@@ -170,7 +170,7 @@ def train(
     if dropped:
         console.print(
             f"note: default snapshots {', '.join(map(str, dropped))} are above"
-            f" {training.iterations} iterations; dropped"
+            f" {plural(training.iterations, 'iteration')}; dropped"
         )
     layout = load_layout(layout_ref)
     if joint and value_maps is not None:
@@ -336,8 +336,9 @@ def _print_summary(
     exact: bool,
     iterations: int,
 ) -> None:
-    what = "exact value maps" if exact else f"value maps after up to {iterations} iterations"
-    console.print(f"wrote {len(goals)} {what} of {layout.name} to {out}")
+    maps = "exact value map" if exact else "value map"
+    after = "" if exact else f" after up to {plural(iterations, 'iteration')}"
+    console.print(f"wrote {plural(len(goals), maps)}{after} of {layout.name} to {out}")
     if not rows:
         return
     table = Table("goal", "iterations", "greedy success", "path ratio")

@@ -12,6 +12,7 @@ from rich.console import Console
 from attentional.errors import InputError
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import ValueMap, load_value_map
+from attentional.viz.tables import plural
 from attentional.world.layout import Layout, load_layout
 
 value_maps_app = typer.Typer(help="Show value-map files.", no_args_is_help=True)
@@ -51,7 +52,7 @@ def show(
     if layout is not None:
         value_map = load_value_map(file, layout=layout)
     console = Console(soft_wrap=True)
-    level = "exact" if value_map.iterations is None else f"{value_map.iterations} iterations"
+    level = "exact" if value_map.iterations is None else plural(value_map.iterations, "iteration")
     values = value_map.q.max(axis=1)
     console.print(
         f"[bold]{value_map.goal}[/] on {value_map.layout_name}: {level}, {value_map.method}, "

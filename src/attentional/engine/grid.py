@@ -39,6 +39,7 @@ from attentional.inputs import load_toml, read_text
 from attentional.learning.files import EXACT
 from attentional.sessions.config import ExperimentConfig, validate_document
 from attentional.sessions.simulation import check_inputs
+from attentional.viz.tables import plural
 
 TABLE = "sweep"
 """The name of the grid's table in a sweep file."""
@@ -240,8 +241,9 @@ def sweep_of(
     if size * base.experiment.simulations > MAX_TASKS:
         raise InputError(
             source,
-            f"[{TABLE}]: {size} grid points x {base.experiment.simulations} simulations is"
-            f" above {MAX_TASKS} simulations",
+            f"[{TABLE}]: {plural(size, 'grid point')} x"
+            f" {plural(base.experiment.simulations, 'simulation')} is above"
+            f" {MAX_TASKS} simulations",
         )
     points = []
     for index, combination in enumerate(itertools.product(*(values for _, values in axes))):

@@ -21,6 +21,7 @@ from typing import Any
 
 from attentional.errors import InputError
 from attentional.io import write_json_atomic
+from attentional.viz.tables import plural
 
 PROVENANCE = "provenance.json"
 """The provenance file's name inside a results folder."""
@@ -255,7 +256,7 @@ def describe(out: Path) -> list[str]:
         axes = "; ".join(
             f"{json.dumps(key)} = {json.dumps(values)}" for key, values in grid.items()
         )
-        lines.append(f"grid ({points} points): {axes}")
+        lines.append(f"grid ({plural(points, 'point')}): {axes}")
     changed = differing_settings(provenance.get("config", {}))
     lines.append("settings that differ from the defaults:" if changed else "default settings")
     lines += [f"  {name} = {json.dumps(value)}" for name, value in changed]

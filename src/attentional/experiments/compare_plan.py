@@ -34,7 +34,7 @@ JOINT_NOT_SCALED = (
 )
 JOINT_NOT_GENERATED = (
     "compare.joint_on_generated is false: its exact table is solved on each layout"
-    " (about 25 s of CPU on 30 x 50)"
+    " (about 25 s of CPU on 50x30)"
 )
 PPO_NOT_SCALED = "a network trained on the env's reward: no value map to scale"
 PPO_NOT_GENERATED = "a network trained on experiment.layout only (none per generated layout)"

@@ -45,7 +45,7 @@ from attentional.summaries.compare import (
     RuleMeasures,
     Study,
 )
-from attentional.viz.tables import number
+from attentional.viz.tables import number, plural
 from attentional.world.layout import load_layout
 
 STUDY_TITLES = {
@@ -294,7 +294,7 @@ def markdown(summary: CompareSummary) -> str:
     """The comparison as Markdown: one table per study, 95% intervals in brackets."""
     lines = [f"# Arbitration rules compared (layout {summary.layout} unless said)", ""]
     for _, entry in _in_order(summary):
-        lines += [f"## {entry.title} ({entry.simulations} simulations)", ""]
+        lines += [f"## {entry.title} ({plural(entry.simulations, 'simulation')})", ""]
         heads = ["rule", "maps", *(label for _, label in COLUMNS)]
         lines.append("| " + " | ".join(heads) + " |")
         lines.append("|" + "---|" * len(heads))

@@ -100,7 +100,8 @@ def fm_sweep(config: ExperimentConfig) -> Sweep:
     if points * simulations > MAX_TASKS:
         raise InputError(
             "experiment.simulations",
-            f"{simulations} simulations x {points} sessions each (worlds x fm_modes x"
+            f"{plural(simulations, 'simulation')} x {plural(points, 'session')} each"
+            " (worlds x fm_modes x"
             f" experience_levels) is above {MAX_TASKS} sessions",
         )
     return sweep_of(config.model_dump(mode="json", exclude_none=True), grid)

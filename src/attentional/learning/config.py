@@ -208,7 +208,7 @@ class TrainingConfig(BaseModel):
             above = sorted({count for count in snapshots if count > total})
             if above:
                 raise ValueError(
-                    f"{', '.join(map(str, above))} above the run's {total} iterations"
+                    f"{', '.join(map(str, above))} above the run's iteration count, {total}"
                     " (snapshots must not exceed the run)"
                 )
             counts = tuple(snapshots)

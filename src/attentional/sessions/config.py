@@ -260,7 +260,7 @@ class CompareConfig(BaseModel):
         False,
         description=(
             "Run the joint rule in the generated-layouts study too: its exact table is solved"
-            " by value iteration on each layout, about 25 s of CPU per 30 x 50 layout (20"
+            " by value iteration on each layout, about 25 s of CPU per 50x30 layout (20"
             " layouts: some 4 minutes on 2 cores); false: joint sits that study out, the"
             " reason in the table [ours]."
         ),

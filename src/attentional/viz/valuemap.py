@@ -33,6 +33,7 @@ from attentional.learning.states import (
     WINDOW_SIDE,
     index_offset,
 )
+from attentional.viz.tables import plural
 from attentional.world.grid import MOVE_NAMES, moves
 from attentional.world.layout import Layout
 from attentional.world.objects import CELL_OBJECTS, CellKind
@@ -335,7 +336,7 @@ def draw_value_map(
         _mobj_figure(figure, value_map, tolerance)
     else:
         _table_figure(figure, value_map)
-    level = "exact" if value_map.iterations is None else f"{value_map.iterations} iterations"
+    level = "exact" if value_map.iterations is None else plural(value_map.iterations, "iteration")
     figure.suptitle(f"{value_map.goal} on {value_map.layout_name}: {level} ({value_map.method})")
     note = flat_map_note(value_map.q)
     if note:
