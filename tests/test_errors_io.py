@@ -6,7 +6,7 @@ import stat
 
 import pytest
 
-from attentional.errors import InputError
+from attentional.errors import InputError, known_names
 from attentional.io import atomic_path, write_text_atomic
 
 
@@ -29,3 +29,17 @@ def test_atomic_writes_give_the_usual_mode_and_leave_nothing_on_failure(tmp_path
         raise RuntimeError("interrupted")
     assert target.read_text(encoding="utf-8") == "first\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
+
+
+def test_known_names_guess_the_closest_first():
+    rules = ["attention", "priority", "top_q"]
+    assert (
+        known_names("atention", rules)
+        == " (did you mean attention? known: attention, priority, top_q)"
+    )
+    assert known_names("zzzz", rules) == " (known: attention, priority, top_q)"
+    gotos = ["goto_A", "goto_B", "goto_C"]
+    assert known_names("goto_b", gotos).startswith(" (did you mean goto_B?")  # case aside
+    assert known_names("agnt", ["agent", "world"], "sections") == (
+        " (did you mean agent? sections: agent, world)"
+    )

@@ -185,7 +185,8 @@ def test_a_misspelt_behaviour_is_refused_with_the_known_ones(registries: None) -
     from attentional.agent.tree import load_tree
 
     with pytest.raises(
-        ValueError, match=r"unknown behaviour 'wait_for_gaps' \(known: .*wait_for_gap"
+        ValueError,
+        match=r"unknown behaviour 'wait_for_gaps' \(did you mean wait_for_gap\? known: .*dock",
     ):
         module["with_behaviour"](load_tree(), "avoid_mobj", "wait_for_gaps")
 

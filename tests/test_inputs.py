@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Annotated, Literal
 
 import pytest
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from attentional.errors import InputError
-from attentional.inputs import read_bytes, validation_error
+from attentional.inputs import field_hint, read_bytes, validation_error
 
 
 class Inner(BaseModel):
@@ -77,6 +78,63 @@ def test_a_prefix_places_a_table_validated_alone():
 def test_a_fault_in_an_overridden_field_names_the_override():
     fault = _fault({"inner": {"rate": 2.0}}, text="", overrides=["inner.rate=2.0"])
     assert fault == "--set inner.rate=2.0: inner.rate: Input should be less than or equal to 1"
+
+
+class Patrol(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    kind: Literal["patrol"]
+    erratic: bool = False
+
+
+class Loop(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    kind: Literal["loop"]
+    clockwise: bool = True
+
+
+class Scene(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    moving: list[Annotated[Patrol | Loop, Field(discriminator="kind")]] = []
+    mode: Literal["sequence", "selector", "leaf"] = "leaf"
+    inner: Inner | None = None
+
+
+def _scene_fault(data: dict) -> str:
+    with pytest.raises(ValidationError) as caught:
+        Scene.model_validate(data)
+    return validation_error(caught.value, "s.toml", model=Scene).one_line()
+
+
+def test_an_unknown_key_says_the_closest_field_at_its_place():
+    # Through an optional model, and through a list of a union (any member's fields).
+    assert _scene_fault({"inner": {"rat": 1}}) == (
+        "s.toml: inner.rat: unknown field (did you mean inner.rate?)"
+    )
+    assert _scene_fault({"moving": [{"kind": "patrol"}, {"kind": "loop", "clockwize": 1}]}) == (
+        "s.toml: moving.1.loop.clockwize: unknown field (did you mean moving.1.clockwise?)"
+    )
+    assert _scene_fault({"moving": [{"kind": "patrol", "clock": 1}]}) == (
+        "s.toml: moving.0.patrol.clock: unknown field"  # a loop's field, not a patrol's
+    )
+    assert field_hint(Scene, ("moving", 0, "eratic")) == " (did you mean moving.0.erratic?)"
+    assert _scene_fault({"mood": "leaf"}) == "s.toml: mood: unknown field (did you mean mode?)"
+    assert _scene_fault({"zzzz": 1}) == "s.toml: zzzz: unknown field"  # nothing close
+    assert field_hint(Scene, ("inner", "rat"), prefix=("scene",)) == (
+        " (did you mean scene.inner.rate?)"
+    )
+
+
+def test_a_mistyped_choice_says_the_closest():
+    assert _scene_fault({"mode": "sequense"}) == (
+        "s.toml: mode: Input should be 'sequence', 'selector' or 'leaf' (did you mean 'sequence'?)"
+    )
+    assert _scene_fault({"moving": [{"kind": "patrl"}]}).endswith(
+        "expected tags: 'patrol', 'loop' (did you mean 'patrol'?)"
+    )
+    assert _scene_fault({"mode": "zzzz"}).endswith("'selector' or 'leaf'")
 
 
 def test_read_bytes_reads_a_regular_file_whole_and_refuses_the_rest(tmp_path: Path) -> None:

@@ -23,9 +23,27 @@ def shortened(text: str) -> str:
 
 
 def close_match(word: str, choices: Iterable[str]) -> str | None:
-    """The one of ``choices`` closest to a mistyped ``word`` (difflib); None if none is close."""
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return close[0] if close else None
+    """The one of ``choices`` closest to a mistyped ``word`` (difflib); None if none is close.
+
+    Letters' case counts for nothing: ``goto_b`` is ``goto_B``'s, not ``goto_C``'s.
+    """
+    by_lower: dict[str, str] = {}
+    for choice in choices:
+        by_lower.setdefault(choice.lower(), choice)
+    close = difflib.get_close_matches(word.lower(), list(by_lower), n=1)
+    return by_lower[close[0]] if close else None
+
+
+def known_names(word: str, choices: Iterable[str], label: str = "known") -> str:
+    """`` (did you mean top_q? known: attention, priority, top_q)``, for a name not among them.
+
+    The closest of ``choices`` (:func:`close_match`) is named first when one is
+    close; the list follows, after ``label``.
+    """
+    listed = list(choices)
+    match = close_match(word, listed)
+    guess = f"did you mean {match}? " if match is not None else ""
+    return f" ({guess}{label}: {', '.join(listed)})"
 
 
 class AttentionalError(Exception):

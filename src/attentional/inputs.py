@@ -23,12 +23,12 @@ import zipfile
 import zlib
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
-from attentional.errors import InputError, shortened
+from attentional.errors import InputError, close_match, shortened
 
 MAX_INPUT_BYTES = 8 * 1024 * 1024
 """The largest input file read (8 MiB; a 200x200 layout is 40 KB): larger ones are refused."""
@@ -317,15 +317,73 @@ def _toml_error_position(error: str, text: str) -> tuple[str, int | None, int | 
 _FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\.\w+)*")
 
 
+_QUOTED = re.compile(r"'([^']*)'")
+"""A choice as pydantic quotes it in ``ctx``: ``'sequence', 'selector' or 'leaf'``."""
+
+
 def fault_message(fault: Any) -> str:
     """What a pydantic fault (an item of ``errors()``) says, in this project's words.
 
     A validator's message without pydantic's "Value error, "; a key the model does not
-    have is an "unknown field" (pydantic: "Extra inputs are not permitted").
+    have is an "unknown field" (pydantic: "Extra inputs are not permitted"; the
+    closest field is :func:`field_hint`'s, which knows the model); a mistyped
+    choice (a literal, a tagged union's tag) says the closest choice.
     """
-    if fault["type"] == "extra_forbidden":
+    kind, context = fault["type"], fault.get("ctx") or {}
+    if kind == "extra_forbidden":
         return "unknown field"
-    return str(fault["msg"]).removeprefix("Value error, ")
+    message = str(fault["msg"]).removeprefix("Value error, ")
+    if kind == "literal_error" and isinstance(fault.get("input"), str):
+        return message + _choice_hint(fault["input"], context.get("expected", ""))
+    if kind == "union_tag_invalid":
+        return message + _choice_hint(str(context.get("tag", "")), context.get("expected_tags", ""))
+    return message
+
+
+def _choice_hint(word: str, quoted_choices: str) -> str:
+    """`` (did you mean 'leaf'?)`` for ``word`` among pydantic's quoted choices; "" if none."""
+    match = close_match(word, _QUOTED.findall(quoted_choices))
+    return f" (did you mean {match!r}?)" if match is not None else ""
+
+
+def field_hint(model: Any, loc: Sequence[str | int], prefix: Sequence[str | int] = ()) -> str:
+    """`` (did you mean goal.0.label?)`` for an unknown field at ``loc`` of ``model``.
+
+    ``loc`` is walked through the models' fields: a list's items, and a tagged
+    union's member named by its tag (pydantic puts the tag in ``loc``; the hint
+    leaves it out), or every member when the tag is not there. "" when the place
+    is not a model's or no field is close. ``prefix``: where the model's data
+    stands in the document (named in the hint).
+    """
+    models = _models_in(model)
+    shown: list[str | int] = [*prefix]
+    for part in loc[:-1]:
+        if isinstance(part, int):  # an item of a list: the same models
+            shown.append(part)
+            continue
+        fields = [m.model_fields[part] for m in models if part in m.model_fields]
+        if fields:
+            models = [inner for field in fields for inner in _models_in(field.annotation)]
+            shown.append(part)
+        else:  # a union's tag: its member
+            models = [m for m in models if _has_tag(m, part)]
+    names = sorted({name for m in models for name in m.model_fields})
+    match = close_match(str(loc[-1]), names) if loc else None
+    if match is None:
+        return ""
+    return f" (did you mean {'.'.join(str(part) for part in (*shown, match))}?)"
+
+
+def _has_tag(model: Any, tag: str) -> bool:
+    """Whether one of ``model``'s fields is the literal ``tag`` (a tagged union's member)."""
+    return any(tag in get_args(field.annotation) for field in model.model_fields.values())
+
+
+def _models_in(annotation: Any) -> list[Any]:
+    """The pydantic models an annotation names: itself, or in ``list[...]``, ``X | None``..."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [model for arg in get_args(annotation) for model in _models_in(arg)]
 
 
 def validation_error(
@@ -334,6 +392,7 @@ def validation_error(
     text: str = "",
     prefix: tuple[str | int, ...] = (),
     overrides: Sequence[str] = (),
+    model: Any = None,
 ) -> InputError:
     """The first fault of a pydantic validation as one line: ``FILE:LINE:COL: where: what``.
 
@@ -350,10 +409,13 @@ def validation_error(
             the ``[world]`` table validated alone.
         overrides: ``section.key=value`` strings applied over the file: a fault in a field
             that one of them set is reported as that override, not as the file.
+        model: The model validated, to name the field closest to an unknown one.
     """
     first = error.errors()[0]
     loc: tuple[str | int, ...] = (*prefix, *first["loc"])
     message = fault_message(first)
+    if first["type"] == "extra_forbidden" and model is not None:
+        message += field_hint(model, first["loc"], prefix)
     named, found, rest = message.partition(": ")
     if not first["loc"] and found and _FIELD_PATH.fullmatch(named):
         loc = (*prefix, *(int(part) if part.isdigit() else part for part in named.split(".")))

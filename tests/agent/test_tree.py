@@ -118,6 +118,30 @@ def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
         ),
         ('when = ["at_C"]', 'when = ["docked"]', "unknown condition 'docked'", "dock", 1, "when"),
         (
+            'when = ["at_C"]',
+            'when = ["not at_c"]',
+            r"unknown condition 'not at_c' \(did you mean at_C\? known: ",
+            "dock",
+            1,
+            "when",
+        ),
+        (
+            'behaviour = "avoid_minus"',
+            'behaviour = "avoid_minsu"',
+            r"unknown behaviour 'avoid_minsu' \(did you mean avoid_minus\? known: ",
+            "avoid_minus",
+            1,
+            "behaviour",
+        ),
+        (
+            'label = "Dock"',
+            'labl = "Dock"',
+            r"labl: unknown field \(did you mean goal\.8\.label\?\)",
+            "dock",
+            1,
+            "labl",
+        ),
+        (
             'value_map = "goto_C"\n',
             "",
             "behaviour 'goto' needs a value_map",
@@ -134,7 +158,17 @@ def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
             "boundary_variable",
         ),
     ],
-    ids=["behaviour", "duplicate", "parent", "condition", "map", "internal variable"],
+    ids=[
+        "behaviour",
+        "duplicate",
+        "parent",
+        "condition",
+        "condition guessed",
+        "behaviour guessed",
+        "field guessed",
+        "map",
+        "internal variable",
+    ],
 )
 def test_a_bad_tree_is_one_error_at_its_goal(
     old: str, new: str, message: str, goal_id: str, occurrence: int, key: str

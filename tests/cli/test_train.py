@@ -120,6 +120,7 @@ def test_a_training_config_file(layout_file, tmp_path):
 
 BAD = [
     (["--value-maps", "goto_B,goto_Z"], "--value-maps: unknown value map 'goto_Z'"),
+    (["--value-maps", "goto_b"], "'goto_b' (did you mean goto_B? value maps of tiny: goto_A, "),
     (["--snapshots", "1000,9000"], "--snapshots: 9000 above the run's iteration count, 3000"),
     (["--snapshots", "10k"], "--snapshots: '10k' is not a whole number"),
     (["--snapshots", "0"], "--snapshots: 0 is not a positive iteration count"),

@@ -123,6 +123,10 @@ def test_a_bad_combination_names_the_point(tmp_path: Path) -> None:
     ("flags", "message"),
     [
         (["--backend", "spark"], "--backend: unknown backend 'spark' (known: local, ray)\n"),
+        (
+            ["--backend", "rey"],
+            "--backend: unknown backend 'rey' (did you mean ray? known: local, ray)\n",
+        ),
         (["--address", "auto"], "--address: is for --backend ray\n"),
     ],
 )

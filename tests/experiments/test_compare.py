@@ -396,6 +396,8 @@ def test_the_exact_joint_table_is_solved_once_per_run(
     ("flags", "expected"),
     [
         (["--rules", "nope"], "--rules: unknown rule 'nope' (known: attention, "),
+        (["--rules", "top-q"], "--rules: unknown rule 'top-q' (did you mean top_q? known: "),
+        (["--set", 'compare.scaled_value_map="goto_b"'], "(did you mean goto_B? known: goto_A"),
         (["--rules", "attention,,top_q"], "--rules: expected rule names separated by commas"),
         (["--set", 'compare.rules=["top_q", "top_q"]'], "top_q listed more than once"),
         (["--set", "compare.value_map_scale=0"], "compare.value_map_scale: "),

@@ -31,7 +31,8 @@ def test_the_shipped_experiments_are_registered_once_each() -> None:
     assert [name for name in names if name in shipped] == shipped
     assert len(SHIPPED) == len(shipped) and len(names) == len(set(names))
     assert experiment("compare").flags[0].name == "rules"
-    with pytest.raises(InputError, match="unknown experiment 'fig4' \\(known: fig3, "):
+    guess = r"unknown experiment 'fig4' \(did you mean fig3\? known: fig3, "
+    with pytest.raises(InputError, match=guess):
         experiment("fig4")
 
 

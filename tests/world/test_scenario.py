@@ -151,7 +151,9 @@ def test_unknown_key_in_the_second_moving_object() -> None:
         '\n[[moving]]\nkind = "loop"\ntop_left = [1, 1]\nbottom_right = [3, 3]\nclock = 1\n'
     )
     error = error_of(text)
-    assert str(error) == "s.toml:12:9: moving.1.clock: unknown field"
+    assert str(error) == (
+        "s.toml:12:9: moving.1.clock: unknown field (did you mean moving.1.clockwise?)"
+    )
 
 
 def test_bad_kind() -> None:

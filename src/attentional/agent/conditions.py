@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from attentional.agent.observer import Percept
+from attentional.errors import known_names
 from attentional.world.layout import Layout
 
 
@@ -53,7 +54,7 @@ def check_condition(name: str) -> str | None:
     """What is wrong with a condition's name, or None if it is known."""
     base = name.removeprefix("not ").strip()
     if base not in CONDITIONS:
-        return f"unknown condition {name!r} (known: {', '.join(sorted(CONDITIONS))})"
+        return f"unknown condition {name!r}{known_names(base, sorted(CONDITIONS))}"
     return None
 
 

@@ -21,7 +21,7 @@ from pydantic import (
 )
 
 from attentional.agent.conditions import check_condition
-from attentional.errors import InputError
+from attentional.errors import InputError, known_names
 from attentional.inputs import (
     NotFinite,
     for_strict_validation,
@@ -158,19 +158,19 @@ class TreeSpec(BaseModel):
                 if parent.kind == "leaf":
                     raise ValueError(f"{where}.parent: parent {spec.parent!r} is a leaf")
             if spec.boundary_variable not in INTERNAL_VARIABLES:
-                known = ", ".join(sorted(INTERNAL_VARIABLES))
+                known = known_names(spec.boundary_variable, sorted(INTERNAL_VARIABLES))
                 raise ValueError(
                     f"{where}.boundary_variable: unknown internal variable"
-                    f" {spec.boundary_variable!r} (known: {known})"
+                    f" {spec.boundary_variable!r}{known}"
                 )
             if spec.kind == "leaf":
                 if spec.behaviour is None:
                     raise ValueError(f"{where}.id: a leaf needs a behaviour")
                 factory = BEHAVIOURS.get(spec.behaviour)
                 if factory is None:
-                    known = ", ".join(sorted(BEHAVIOURS))
+                    known = known_names(spec.behaviour, sorted(BEHAVIOURS))
                     raise ValueError(
-                        f"{where}.behaviour: unknown behaviour {spec.behaviour!r} (known: {known})"
+                        f"{where}.behaviour: unknown behaviour {spec.behaviour!r}{known}"
                     )
                 if factory.needs_value_map and spec.value_map is None:
                     raise ValueError(
@@ -289,4 +289,4 @@ def parse_tree(text: str, source: str = "<string>") -> TreeSpec:
     except RecursionError:
         raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
-        raise validation_error(error, source, text) from None
+        raise validation_error(error, source, text, model=TreeSpec) from None

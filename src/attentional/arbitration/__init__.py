@@ -16,7 +16,7 @@ from attentional.arbitration.joint import JointRule
 from attentional.arbitration.negotiated_w import NegotiatedWRule
 from attentional.arbitration.priority import PriorityRule
 from attentional.arbitration.top_q import TopQRule
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, known_names, quoted
 
 RULES: dict[str, type[ArbitrationRule]] = {}
 """The known rules, by name."""
@@ -32,10 +32,10 @@ def check_rule(name: str, where: str = "rule") -> None:
     """Refuse a rule name that is not registered.
 
     Raises:
-        InputError: ``WHERE: unknown rule 'NAME' (known: ...)``.
+        InputError: ``WHERE: unknown rule 'NAME' (did you mean ...? known: ...)``.
     """
     if name not in RULES:
-        raise InputError(where, f"unknown rule {quoted(name)} (known: {', '.join(sorted(RULES))})")
+        raise InputError(where, f"unknown rule {quoted(name)}{known_names(name, sorted(RULES))}")
 
 
 def make_rule(name: str) -> ArbitrationRule:

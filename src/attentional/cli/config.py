@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, known_names, quoted
 
 config_app = typer.Typer(help="The config file: every key, its type, default and range.")
 
@@ -25,6 +25,6 @@ def keys(
     from attentional.sessions.config_keys import FORMATS, render
 
     if format_ not in FORMATS:
-        known = ", ".join(FORMATS)
-        raise InputError("--format", f"unknown format {quoted(format_)} (known: {known})")
+        known = known_names(format_, FORMATS)
+        raise InputError("--format", f"unknown format {quoted(format_)}{known}")
     sys.stdout.write(render(format_))

@@ -90,10 +90,11 @@ _COMMON: tuple[tuple[str, Any, Any], ...] = (
 
 def check_backend(backend: str, address: str | None) -> Any:
     """``--backend`` and ``--address`` checked together."""
-    from attentional.errors import InputError
+    from attentional.errors import InputError, known_names
 
     if backend not in ("local", "ray"):
-        raise InputError("--backend", f"unknown backend {backend!r} (known: local, ray)")
+        known = known_names(backend, ("local", "ray"))
+        raise InputError("--backend", f"unknown backend {backend!r}{known}")
     if address is not None and backend != "ray":
         raise InputError("--address", "is for --backend ray")
     if address is not None:  # its token and listener, before a folder is made

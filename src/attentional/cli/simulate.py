@@ -14,7 +14,7 @@ from rich.table import Table
 
 from attentional.cli.options import MAX_DELAY, finite_seconds
 from attentional.engine.session_folder import SESSION_OUTPUTS
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, known_names, quoted
 from attentional.learning.levels import choose_level, parse_level
 from attentional.sessions.config import MAX_PRETRAIN_STEPS, SEED_MAX
 from attentional.viz.tables import print_table
@@ -124,7 +124,8 @@ def simulate(
     from attentional.sessions.session import run_session
 
     if render not in (None, "ansi"):
-        raise InputError("--render", f"unknown mode {quoted(render)} (known: ansi)")
+        known = known_names(render, ["ansi"])
+        raise InputError("--render", f"unknown mode {quoted(render)}{known}")
     if out.exists() and not out.is_dir():
         raise InputError(out, "--out is not a folder")
     flags: dict[str, tuple[str, Any]] = {}

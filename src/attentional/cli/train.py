@@ -29,7 +29,7 @@ from rich.table import Table
 
 from attentional.cli.experiment import MAX_ITERATIONS
 from attentional.engine.lock import FolderLock
-from attentional.errors import InputError, quoted, shortened
+from attentional.errors import InputError, known_names, quoted, shortened
 from attentional.inputs import validation_error
 from attentional.learning.levels import prepare_folder
 from attentional.learning.subproblems import goal_names
@@ -78,8 +78,8 @@ def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
         if goal not in known:
             raise InputError(
                 "--value-maps",
-                f"unknown value map {quoted(goal)} (value maps of {layout.name}:"
-                f" {', '.join(known)})",
+                f"unknown value map {quoted(goal)}"
+                + known_names(goal, known, f"value maps of {layout.name}"),
             )
         if goal not in chosen:
             chosen.append(goal)

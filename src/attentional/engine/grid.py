@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from attentional.arbitration import check_rule
-from attentional.errors import InputError, close_match, quoted
+from attentional.errors import InputError, close_match, known_names, quoted
 from attentional.inputs import load_toml, read_text
 from attentional.learning.files import EXACT
 from attentional.sessions.config import ExperimentConfig, validate_document
@@ -320,7 +320,7 @@ def _check_key(key: str, where: _Where, overridden: set[str]) -> None:
     section, name = key.split(".")
     fields = ExperimentConfig.model_fields
     if section not in fields:
-        where.fail(f"unknown section {quoted(section)} (sections: {', '.join(fields)})")
+        where.fail(f"unknown section {quoted(section)}{known_names(section, fields, 'sections')}")
     model = fields[section].annotation
     known = getattr(model, "model_fields", {})
     if name not in known:

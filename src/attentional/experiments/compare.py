@@ -67,7 +67,7 @@ from attentional.engine.records import read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.engine.sweep import ValueMapSets, layouts_of
 from attentional.engine.tasks import FlatValueMaps, ValueMapSet, at_level
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, known_names, quoted
 from attentional.experiments.compare_plan import (
     PPO,
     STUDIES,
@@ -213,7 +213,7 @@ def check_compare_inputs(config: ExperimentConfig) -> None:
     names = goal_names(_layout(config.experiment.layout))
     if name not in names:
         raise InputError(
-            "compare.scaled_value_map", f"no value map {name!r} (known: {', '.join(names)})"
+            "compare.scaled_value_map", f"no value map {name!r}{known_names(name, names)}"
         )
     check_inputs(config)
     if config.compare.ppo_model is not None:

@@ -21,7 +21,7 @@ from typing import Any
 from rich.console import Console
 
 from attentional.engine.run import EngineRun
-from attentional.errors import InputError
+from attentional.errors import InputError, known_names
 from attentional.sessions.config import ExperimentConfig
 
 SHIPPED = ("fig3", "forward_models", "ablations", "compare")
@@ -106,5 +106,5 @@ def experiment(name: str) -> Experiment:
     """
     known = registered()
     if name not in known:
-        raise InputError("experiment", f"unknown experiment {name!r} (known: {', '.join(known)})")
+        raise InputError("experiment", f"unknown experiment {name!r}{known_names(name, known)}")
     return known[name]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from attentional.errors import known_names
 from attentional.learning import avoidance
 from attentional.learning.config import TrainingConfig
 from attentional.learning.mdp import SubProblem
@@ -108,7 +109,8 @@ def build_subproblem(
     if goal == ENERGY_GOAL:
         return energy_subproblem(config, world)
     raise ValueError(
-        f"unknown value map {goal!r} (maps of {layout.name}: {', '.join(goal_names(layout))})"
+        f"unknown value map {goal!r}"
+        + known_names(goal, goal_names(layout), f"maps of {layout.name}")
     )
 
 

@@ -37,10 +37,11 @@ from pydantic import (
 )
 
 from attentional.agent.config import AgentConfig, FmLearning
-from attentional.errors import InputError, close_match, quoted, shortened
+from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import (
     NotFinite,
     fault_message,
+    field_hint,
     for_strict_validation,
     load_toml,
     locate_toml_key,
@@ -519,22 +520,8 @@ def _validation_fault(
     if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
         message = "'map' is now 'layout'"
     elif first["type"] == "extra_forbidden" and loc:
-        message += _did_you_mean(loc)
+        message += field_hint(ExperimentConfig, loc)
     return _located(loc, message, given, text, source)
-
-
-def _did_you_mean(loc: tuple[Any, ...]) -> str:
-    """`` (did you mean agent.decay?)`` for an unknown field at ``loc``; "" when none is close."""
-    model: Any = ExperimentConfig
-    for part in loc[:-1]:
-        field = getattr(model, "model_fields", {}).get(part)
-        model = field.annotation if field is not None else None
-    fields = getattr(model, "model_fields", None)
-    if not isinstance(fields, dict):
-        return ""
-    match = close_match(str(loc[-1]), fields)
-    where = ".".join(str(part) for part in (*loc[:-1], match))
-    return f" (did you mean {where}?)" if match is not None else ""
 
 
 def _located(

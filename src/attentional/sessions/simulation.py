@@ -21,7 +21,7 @@ from attentional import ENV_ID
 from attentional.agent.tree import TreeSpec, load_tree, parse_tree
 from attentional.attentional_agent import AttentionalAgent
 from attentional.baselines.policy import PolicyFiles, load_policy, policy_digest, read_policy_files
-from attentional.errors import InputError
+from attentional.errors import InputError, known_names
 from attentional.inputs import read_text
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT
@@ -393,7 +393,7 @@ def check_inputs(config: ExperimentConfig) -> None:
     for name in config.experiment.value_map_factors:
         if name not in names:
             raise InputError(
-                "experiment.value_map_factors", f"no value map {name!r} (known: {', '.join(names)})"
+                "experiment.value_map_factors", f"no value map {name!r}{known_names(name, names)}"
             )
     if config.experiment.ppo_policy is not None:
         load_policy(config.experiment.ppo_policy, layout, config.world)

@@ -52,7 +52,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.errors import InputError, quoted
-from attentional.inputs import fault_message, load_toml, locate_toml_key, read_text
+from attentional.inputs import fault_message, field_hint, load_toml, locate_toml_key, read_text
 from attentional.world.config import MAX_MOVING_OBJECTS
 from attentional.world.grid import Cell
 from attentional.world.layout import (
@@ -210,6 +210,8 @@ def parse_scenario(text: str, source: str | Path = "<string>") -> Scenario:
         message = fault_message(first)
         if first["type"] == "extra_forbidden" and len(loc) == 3 and loc[2] == "changes":
             message = "route changes are for patrols and loops"
+        elif first["type"] == "extra_forbidden":
+            message += field_hint(ScenarioSpec, first["loc"])
         if first["type"] == "union_tag_invalid":
             loc = (*loc, "kind")  # point at the bad kind, not at the table header
         line, col = locate_toml_key(text, loc)
