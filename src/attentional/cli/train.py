@@ -9,26 +9,17 @@ written atomically, and one run at a time holds the folder (its
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
 from pydantic import ValidationError
 from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TaskID,
-    TextColumn,
-    TimeRemainingColumn,
-)
 from rich.table import Table
 
 from attentional.cli.experiment import MAX_ITERATIONS
 from attentional.engine.lock import FolderLock
+from attentional.engine.progress import training_progress
 from attentional.errors import InputError, known_names, quoted, shortened
 from attentional.inputs import validation_error
 from attentional.learning.levels import prepare_folder
@@ -39,7 +30,7 @@ from attentional.world.layout import Layout, load_layout
 
 if TYPE_CHECKING:
     from attentional.learning.config import TrainingConfig
-    from attentional.learning.training import GoalProgress, QualityRow
+    from attentional.learning.training import QualityRow
     from attentional.world.config import WorldConfig
 
 
@@ -190,7 +181,7 @@ def train(
             _train_joint(console, out, layout, training, world, seed, exact)
             return
         try:
-            with _progress_bars(exact) as on_progress:
+            with training_progress(exact) as on_progress:
                 rows = save_value_maps(
                     out, quality, layout, chosen, training, world, seed, exact, on_progress
                 )
@@ -285,7 +276,7 @@ def _train_joint(
 
     total = int(joint_level(layout, training.iterations))
     try:
-        with _progress_bars(exact) as on_progress:
+        with training_progress(exact) as on_progress:
             made = save_joint_tables(
                 out,
                 layout,
@@ -301,30 +292,6 @@ def _train_joint(
         raise InputError("--exact", str(error)) from None
     levels = ", ".join(value_map.level for value_map in made)
     console.print(f"wrote the joint table of {layout.name} ({levels}) to {out}")
-
-
-@contextmanager
-def _progress_bars(exact: bool) -> Iterator[GoalProgress]:
-    """A bar per goal, on a terminal only, and transient: stderr ends with an error line, if any."""
-    errors = Console(stderr=True)
-    columns = (
-        TextColumn("{task.description:<20}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeRemainingColumn(),
-    )
-    with Progress(
-        *columns, console=errors, transient=True, disable=not errors.is_terminal
-    ) as progress:
-        tasks: dict[str, TaskID] = {}
-
-        def show(goal: str, done: int, total: int) -> None:
-            if goal not in tasks:
-                label = f"{goal} (exact)" if exact else goal
-                tasks[goal] = progress.add_task(label, total=total)
-            progress.update(tasks[goal], completed=done)
-
-        yield show
 
 
 def _print_summary(

@@ -5,7 +5,11 @@ One row per stage, each ``KIND  STAGE  bar  DONE/TOTAL  elapsed  left``:
 - ``value maps``: the sets of value maps made (``making value maps`` while one is
   being made, so that the first, often the longest wait, does not look stuck);
 - ``sessions``: the records there, of all the run's;
-- ``files``: the tables, pictures and summary written after the sessions.
+- ``tables, pictures``: the tables, pictures and summary written after the sessions.
+
+``attentional train`` shows a row per value map (:func:`training_progress`),
+``replay --gif``/``--mp4`` one of frames (:func:`frames_progress`), in the same
+columns.
 
 Drawn on a terminal only: a run inside tests, or with its output sent to a file,
 shows nothing (rich would print the last state of the bars there). Display only:
@@ -39,8 +43,8 @@ MADE = "value maps"
 SESSIONS = "sessions"
 """The sessions' row."""
 
-FILES = "files"
-"""The row of the files written after the sessions."""
+FILES = "tables, pictures"
+"""The row of the files written after the sessions: tables, pictures, the summary."""
 
 
 def is_shown(show: bool, console: Console) -> bool:
@@ -48,11 +52,15 @@ def is_shown(show: bool, console: Console) -> bool:
     return show and console.is_terminal and not console.is_dumb_terminal
 
 
-def progress_columns(kind: str) -> tuple[ProgressColumn, ...]:
+STAGE_WIDTH = 18
+"""Characters of a row's stage: the bars of one display line up."""
+
+
+def progress_columns(kind: str, stage_width: int = STAGE_WIDTH) -> tuple[ProgressColumn, ...]:
     """The columns of a run's rows: its name, the stage, the bar, counts, elapsed, left."""
     return (
         TextColumn(f"[bold]{kind}[/]"),
-        TextColumn("{task.description:<18}"),
+        TextColumn(f"{{task.description:<{stage_width}}}"),
         BarColumn(),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
@@ -135,6 +143,24 @@ class RunProgress:
         self.progress.update(row, completed=1)
 
 
+class CountedRows:
+    """Rows of one rich ``Progress``, told how far each is: ``rows(name, done, total)``.
+
+    A row is added, headed ``suffix`` after its name, the first time it is told.
+    """
+
+    def __init__(self, progress: Progress, suffix: str = "") -> None:
+        self.progress = progress
+        self.suffix = suffix
+        self._rows: dict[str, TaskID] = {}
+
+    def __call__(self, name: str, done: int, total: int) -> None:
+        """Row ``name`` is at ``done`` of ``total``."""
+        if name not in self._rows:
+            self._rows[name] = self.progress.add_task(name + self.suffix, total=total)
+        self.progress.update(self._rows[name], completed=done)
+
+
 FRAMES = "frames"
 """The row of an animation's frames (``replay --gif``/``--mp4``)."""
 
@@ -152,12 +178,35 @@ def frames_progress(
     progress = Progress(
         *progress_columns("replay"), console=shown_on, disable=not is_shown(show, shown_on)
     )
-    rows: list[TaskID] = []
-
-    def on_frame(written: int, total: int) -> None:
-        if not rows:
-            rows.append(progress.add_task(f"{FRAMES} ({what})", total=total))
-        progress.update(rows[0], completed=written)
-
+    rows = CountedRows(progress)
     with progress:
-        yield on_frame
+        yield lambda written, total: rows(f"{FRAMES} ({what})", written, total)
+
+
+@contextlib.contextmanager
+def training_progress(
+    exact: bool = False, show: bool = True, console: Console | None = None
+) -> Iterator[CountedRows]:
+    """A row per value map, ``train  GOAL  bar  DONE/TOTAL  elapsed  left``, on standard error.
+
+    Transient: the rows go when training ends, so that standard error ends with
+    the error line of a failed run, if any.
+
+    Args:
+        exact: The maps are solved exactly (``GOAL (exact)``, counted in sweeps).
+        show: Draw (still only on a terminal: :func:`is_shown`).
+        console: Where to draw (default: standard error).
+
+    Yields:
+        ``on_progress(goal, done, total)``, as ``save_value_maps`` and the joint training
+        call it (a :class:`CountedRows`).
+    """
+    shown_on = console if console is not None else Console(stderr=True)
+    progress = Progress(
+        *progress_columns("train", stage_width=28),  # collect_plus_13_44 (exact)
+        console=shown_on,
+        transient=True,
+        disable=not is_shown(show, shown_on),
+    )
+    with progress:
+        yield CountedRows(progress, " (exact)" if exact else "")
