@@ -43,11 +43,16 @@ PANEL_WIDTH = 5.4
 """Inches of the grid's width: one session's picture, and each of several side by side."""
 
 EVENTS = (
-    ("collisions_mobj", "X", "red", "MObj collision"),
-    ("recharge", "*", "gold", "recharge at C"),
-    ("touched_plus", "P", "green", "Obj+ collected"),
+    ("collisions_mobj", "X", "red", 9, "MObj collision"),
+    ("recharge", "*", "gold", 17, "recharge at C"),  # large: its points show around the C
+    ("touched_plus", "P", "green", 9, "Obj+ collected"),
 )
-"""Per-step counters marked where they happened: trace key, marker, colour, legend word."""
+"""Per-step counters marked where they happened: trace key, marker, colour, size, legend word."""
+
+_RING: dict[str, Any] = {"ms": 12, "mfc": "none", "mec": "black", "mew": 2, "ls": "none"}
+START: dict[str, Any] = {"marker": "o", **_RING}
+END: dict[str, Any] = {"marker": "s", **_RING}
+"""The start's and the end's marks: rings, so that A, C and an event there still show."""
 
 
 def arrow_step(steps: int) -> int:
@@ -156,14 +161,14 @@ def _panel(
             )  # fmt: skip
     # An event of step i happened where the robot stood after it: the cell recorded at i + 1.
     after = np.vstack([position[1:], position[-1:]])
-    for key, marker, colour, _ in EVENTS:
+    for key, marker, colour, size, _ in EVENTS:
         steps = np.flatnonzero(trace[key] > 0)
         axes.plot(
-            after[steps, 1], after[steps, 0], marker, color=colour, ms=9, mec="k",
+            after[steps, 1], after[steps, 0], marker, color=colour, ms=size, mec="k",
             linestyle="none", zorder=7,
         )  # fmt: skip
-    axes.plot(*xy[0], "o", ms=11, mfc="white", mec="black", mew=1.5, zorder=8)
-    axes.plot(*xy[-1], "s", ms=10, mfc="black", mec="white", mew=1.5, zorder=8)
+    axes.plot(*xy[0], **START, zorder=6)
+    axes.plot(*xy[-1], **END, zorder=6)
     cell_ticks(axes, layout.shape)
     axes.set_title((f"{heading}\n" if heading else "") + _counts(trace), fontsize=9, loc="left")
 
@@ -208,12 +213,10 @@ def _legend_handles(
     handles += [
         Line2D([], [], color="0.25", marker=r"$\rightarrow$", ms=12, linestyle="none",
                label=f"direction (arrows {every:,}+ steps apart; numbers: the step)"),
-        Line2D([], [], marker="o", ms=9, mfc="white", mec="black", mew=1.5, linestyle="none",
-               label="start"),
-        Line2D([], [], marker="s", ms=8, mfc="black", mec="white", mew=1.5, linestyle="none",
-               label="end"),
+        Line2D([], [], **START, label="start"),
+        Line2D([], [], **END, label="end"),
     ]  # fmt: skip
-    for key, marker, colour, word in EVENTS:
+    for key, marker, colour, _, word in EVENTS:
         if any(np.any(trace[key] > 0) for trace in traces):
             handles.append(
                 Line2D([], [], marker=marker, color=colour, ms=8, mec="k", linestyle="none",
