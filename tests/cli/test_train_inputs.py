@@ -148,3 +148,24 @@ def test_a_hostile_sidecar_in_the_folder_is_left_to_the_loader(name, layout_file
     text = QUALITY_FILES[name]
     (out / "goto_B-1000.json").write_bytes(text if isinstance(text, bytes) else text.encode())
     assert train(layout_file, out, "--value-maps", "goto_B") == 0  # rewritten by the new run
+
+
+@pytest.mark.parametrize(
+    ("config_text", "said"),
+    [
+        (
+            "iteratons = 100\n",
+            "settings.toml:1:13: iteratons: unknown field (did you mean iterations?)",
+        ),
+        (
+            "[training]\nepsilom = 0.2\n",
+            "settings.toml:2:11: training.epsilom: unknown field (did you mean training.epsilon?)",
+        ),
+        (
+            "[world]\nmax_step = 100\n",
+            "settings.toml:2:12: world.max_step: unknown field (did you mean world.max_steps?)",
+        ),
+    ],
+)
+def test_an_unknown_training_field_says_the_closest(tmp_path, capsys, config_text, said):
+    assert _refused(tmp_path, capsys, config_text) == f"{tmp_path / said}\n"

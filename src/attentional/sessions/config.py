@@ -425,7 +425,7 @@ def load_training_config(path: str | Path | None) -> tuple[TrainingConfig, World
     except RecursionError:
         raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
-        raise _validation_fault(error, {}, text, source) from None
+        raise _validation_fault(error, {}, text, source, TrainingConfig) from None
 
 
 def validate_document(
@@ -505,9 +505,17 @@ _FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\.\w+)*")
 
 
 def _validation_fault(
-    error: ValidationError, given: dict[str, str], text: str, source: str
+    error: ValidationError,
+    given: dict[str, str],
+    text: str,
+    source: str,
+    model: type[BaseModel] | None = None,
 ) -> InputError:
-    """Pydantic's first fault as one line, named where its value came from."""
+    """Pydantic's first fault as one line, named where its value came from.
+
+    ``model``: the one validated, for the field closest to an unknown one
+    (default :class:`ExperimentConfig`).
+    """
     first = error.errors()[0]
     loc = tuple(first["loc"])
     message = fault_message(first)
@@ -520,7 +528,7 @@ def _validation_fault(
     if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
         message = "'map' is now 'layout'"
     elif first["type"] == "extra_forbidden" and loc:
-        message += field_hint(ExperimentConfig, loc)
+        message += field_hint(model or ExperimentConfig, loc)
     return _located(loc, message, given, text, source)
 
 
