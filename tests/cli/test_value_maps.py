@@ -75,7 +75,11 @@ def test_show_errors(layout_file, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "truncated or corrupt" in err and err.count("\n") == 1
     assert main(["value-maps", "show", str(tmp_path / "nothing.npz")]) == 2
-    assert "no such value-map file" in capsys.readouterr().err
+    assert capsys.readouterr().err == f"{tmp_path / 'nothing.npz'}: no such value-map file\n"
+    assert main(["value-maps", "show", str(out / "goto_b-exact.json")]) == 2
+    assert capsys.readouterr().err == (
+        f"{out / 'goto_b-exact.npz'}: no such value-map file (did you mean goto_B-exact.npz?)\n"
+    )
     exact = ["train", "--exact", "--value-maps", "energy", "--layout", str(layout_file)]
     assert main([*exact, "--out", str(out)]) == 0
     capsys.readouterr()

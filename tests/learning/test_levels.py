@@ -82,6 +82,13 @@ def test_a_bad_level_is_refused_naming_the_flag(text):
     assert len(caught.value.one_line()) < 140
 
 
+@pytest.mark.parametrize(("text", "guessed"), [("exat", True), ("Exact", True), ("optimal", False)])
+def test_a_mistyped_exact_is_named(text, guessed):
+    with pytest.raises(InputError) as caught:
+        parse_level(text)
+    assert caught.value.message.endswith(" (did you mean exact?)") == guessed
+
+
 def test_quality_merges_into_what_is_there(tmp_path):
     folder = _folder(tmp_path)
     (folder / QUALITY_FILE).write_text(json.dumps({"goto_A": {"exact": {"path_ratio": 1.0}}}))

@@ -9,7 +9,7 @@ import typer
 from pydantic import ValidationError
 from rich.console import Console
 
-from attentional.errors import InputError
+from attentional.errors import InputError, close_match
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import ValueMap, load_value_map
 from attentional.viz.tables import plural
@@ -32,6 +32,25 @@ def _layout_of(value_map: ValueMap, path: Path, layout_option: str | None) -> La
         ) from None
 
 
+def _check_exists(file: Path) -> None:
+    """Refuse a value-map file that is not there, naming the closest one beside it.
+
+    Raises:
+        InputError: ``maps/goto_b-1000000.npz: no such value-map file (did you mean ...?)``.
+    """
+    stem = file.with_suffix("") if file.suffix in (".npz", ".json") else file  # as the loader
+    npz = stem.with_name(stem.name + ".npz")
+    if npz.exists():
+        return
+    try:
+        names = sorted(path.name for path in npz.parent.glob("*.npz"))
+    except OSError:
+        names = []
+    match = close_match(npz.name, names)
+    guess = f" (did you mean {match}?)" if match is not None else ""
+    raise InputError(npz, f"no such value-map file{guess}")
+
+
 @value_maps_app.command("show")
 def show(
     file: Annotated[Path, typer.Argument(help="A value-map file (.npz, with its .json).")],
@@ -47,6 +66,7 @@ def show(
     from attentional.learning.subproblems import build_subproblem
     from attentional.learning.training import judge
 
+    _check_exists(file)
     value_map = load_value_map(file)
     layout = _layout_of(value_map, file, layout_ref)
     if layout is not None:

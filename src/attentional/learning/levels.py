@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, close_match, quoted
 from attentional.inputs import read_json
 from attentional.io import write_json_atomic
 from attentional.learning.files import (
@@ -128,7 +128,8 @@ def parse_level(text: str, source: str = "--level") -> Level:
         return text
     if text.isascii() and text.isdigit() and int(text) > 0:
         return int(text)
-    raise InputError(source, f"expected an iteration count or 'exact', not {text[:80]!r}")
+    guess = " (did you mean exact?)" if close_match(text, [EXACT]) is not None else ""
+    raise InputError(source, f"expected an iteration count or 'exact', not {text[:80]!r}{guess}")
 
 
 def choose_level(directory: str | Path, wanted: Level | None = None) -> Level:
