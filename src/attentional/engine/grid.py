@@ -34,11 +34,12 @@ from pathlib import Path
 from typing import Any
 
 from attentional.arbitration import check_rule
-from attentional.errors import InputError, close_match, quoted
+from attentional.errors import InputError, close_match, known_names, quoted
 from attentional.inputs import load_toml, read_text
 from attentional.learning.files import EXACT
 from attentional.sessions.config import ExperimentConfig, validate_document
 from attentional.sessions.simulation import check_inputs
+from attentional.viz.tables import plural
 
 TABLE = "sweep"
 """The name of the grid's table in a sweep file."""
@@ -253,8 +254,9 @@ def sweep_of(
     if size * per_point > MAX_TASKS:
         raise InputError(
             source,
-            f"[{TABLE}]: {size} grid points x {per_point} simulations is"
-            f" above {MAX_TASKS} simulations",
+            f"[{TABLE}]: {plural(size, 'grid point')} x"
+            f" {plural(per_point, 'simulation')} is above"
+            f" {MAX_TASKS} simulations",
         )
     _check_baseline(base, axes, source)
     points = []
@@ -360,7 +362,7 @@ def _check_key(key: str, where: _Where, overridden: set[str]) -> None:
     section, name = key.split(".")
     fields = ExperimentConfig.model_fields
     if section not in fields:
-        where.fail(f"unknown section {quoted(section)} (sections: {', '.join(fields)})")
+        where.fail(f"unknown section {quoted(section)}{known_names(section, fields, 'sections')}")
     model = fields[section].annotation
     known = getattr(model, "model_fields", {})
     if name not in known:

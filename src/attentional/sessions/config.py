@@ -37,10 +37,11 @@ from pydantic import (
 )
 
 from attentional.agent.config import AgentConfig, FmLearning
-from attentional.errors import InputError, close_match, quoted, shortened
+from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import (
     NotFinite,
     fault_message,
+    field_hint,
     for_strict_validation,
     load_toml,
     locate_toml_key,
@@ -336,7 +337,7 @@ class CompareConfig(BaseModel):
         False,
         description=(
             "Run the joint rule in the generated-layouts study too: its exact table is solved"
-            " by value iteration on each layout, about 25 s of CPU per 30 x 50 layout (20"
+            " by value iteration on each layout, about 25 s of CPU per 50x30 layout (20"
             " layouts: some 4 minutes on 2 cores); false: joint sits that study out, the"
             " reason in the table [ours]."
         ),
@@ -545,7 +546,7 @@ def load_training_config(path: str | Path | None) -> tuple[TrainingConfig, World
     except RecursionError:
         raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
-        raise _validation_fault(error, {}, text, source) from None
+        raise _validation_fault(error, {}, text, source, TrainingConfig) from None
 
 
 def validate_document(
@@ -625,9 +626,17 @@ _FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\.\w+)*")
 
 
 def _validation_fault(
-    error: ValidationError, given: dict[str, str], text: str, source: str
+    error: ValidationError,
+    given: dict[str, str],
+    text: str,
+    source: str,
+    model: type[BaseModel] | None = None,
 ) -> InputError:
-    """Pydantic's first fault as one line, named where its value came from."""
+    """Pydantic's first fault as one line, named where its value came from.
+
+    ``model``: the one validated, for the field closest to an unknown one
+    (default :class:`ExperimentConfig`).
+    """
     first = error.errors()[0]
     loc = tuple(first["loc"])
     message = fault_message(first)
@@ -640,22 +649,8 @@ def _validation_fault(
     if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
         message = "'map' is now 'layout'"
     elif first["type"] == "extra_forbidden" and loc:
-        message += _did_you_mean(loc)
+        message += field_hint(model or ExperimentConfig, loc)
     return _located(loc, message, given, text, source)
-
-
-def _did_you_mean(loc: tuple[Any, ...]) -> str:
-    """`` (did you mean agent.decay?)`` for an unknown field at ``loc``; "" when none is close."""
-    model: Any = ExperimentConfig
-    for part in loc[:-1]:
-        field = getattr(model, "model_fields", {}).get(part)
-        model = field.annotation if field is not None else None
-    fields = getattr(model, "model_fields", None)
-    if not isinstance(fields, dict):
-        return ""
-    match = close_match(str(loc[-1]), fields)
-    where = ".".join(str(part) for part in (*loc[:-1], match))
-    return f" (did you mean {where}?)" if match is not None else ""
 
 
 def _located(

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from attentional.io import atomic_path
+
+DPI = 110
+"""Pixels per inch of every saved picture."""
 
 
 def pyplot() -> Any:
@@ -21,16 +25,18 @@ def pyplot() -> Any:
 def save(figure: Any, path: Path) -> None:
     """Write ``figure`` to ``path`` atomically (no software tag: same bytes each run), close it."""
     with atomic_path(path, suffix=".png") as tmp:
-        figure.savefig(tmp, dpi=110, metadata={"Software": None})
+        figure.savefig(tmp, dpi=DPI, metadata={"Software": None})
     pyplot().close(figure)
 
 
 def level_label(level: Any) -> str:
-    """A level as a figure names it: ``250K``, ``1M``, ``exact``."""
+    """A level as a figure names it: ``400``, ``250K``, ``1.5K``, ``1M``, ``11M``, ``exact``."""
     if level == "exact":
         return "exact"
     count = int(level)
-    return f"{count // 1000}K" if count < 1_000_000 else f"{count / 1e6:g}M"
+    if count < 1000:
+        return str(count)
+    return f"{count / 1e3:g}K" if count < 1_000_000 else f"{count / 1e6:g}M"
 
 
 def cell_ticks(axes: Any, shape: tuple[int, int]) -> None:
@@ -43,3 +49,9 @@ def cell_ticks(axes: Any, shape: tuple[int, int]) -> None:
     axes.xaxis.set_label_position("top")
     axes.set_xlabel("column", fontsize=8)
     axes.set_ylabel("row", fontsize=8)
+
+
+def rgb_float(rgb: Sequence[int]) -> tuple[float, float, float]:
+    """An RGB colour of 0-255 as matplotlib's floats."""
+    red, green, blue = rgb
+    return red / 255, green / 255, blue / 255
