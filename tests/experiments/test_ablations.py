@@ -451,3 +451,26 @@ def test_the_console_table_fits_100_columns(two_workers: Path, width: int) -> No
     tables = [line for line in text.splitlines() if line[:1] in "┏┃┡│└"]
     assert tables and max(len(line) for line in tables) <= 100  # notes wrap at the console's width
     assert "handovers/rech." in text and "steps" in text and "switching" in text
+
+
+def test_the_filter_on_the_goto_leaves_acts_once_avoid_mobj_no_longer_holds_the_motor() -> None:
+    """``move_filter = goto`` was ``none`` while Avoid MObj held the steps it would act on.
+
+    With Avoid MObj left out, the Goto leaves hold those steps and their filter removes
+    the moves into predicted objects: fewer collisions than with no filter, seed by seed
+    never more, on the same worlds and exact maps.
+    """
+    config = _config()
+    layout = _layout(config.experiment.layout)
+    exact = exact_value_maps(layout, config.training, config.world)
+    without = 'experiment.without_goals=["avoid_mobj"]'
+    rows = {
+        name: [
+            run_level(_config(without, f'agent.move_filter="{name}"'), seed, exact)[0]
+            for seed in range(6)
+        ]
+        for name in ("goto", "none")
+    }
+    goto, none = ([r["collisions_mobj"] for r in rows[name]] for name in ("goto", "none"))
+    assert all(g <= n for g, n in zip(goto, none, strict=True)), (goto, none)
+    assert sum(goto) < sum(none), (goto, none)  # 11 against 105 on these seeds
