@@ -17,18 +17,17 @@ import math
 import os
 import re
 import stat
-import tokenize
 import tomllib
-import zipfile
-import zlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from pydantic import ValidationError
 
-from attentional.errors import InputError, shortened
+from attentional.errors import InputError
+from attentional.npz import MAX_NPZ_ARRAY_BYTES, NPZ_ERRORS, read_npz
+
+__all__ = ["MAX_NPZ_ARRAY_BYTES", "NPZ_ERRORS", "read_npz"]
 
 MAX_INPUT_BYTES = 8 * 1024 * 1024
 """The largest input file read (8 MiB; a 200x200 layout is 40 KB): larger ones are refused."""
@@ -87,108 +86,6 @@ def parse_json(raw: bytes, path: str | Path, what: str, max_bytes: int = MAX_JSO
 
 def _refuse_constant(name: str) -> Any:
     raise ValueError(f"{name} is not a number JSON allows (refused)")
-
-
-MAX_NPZ_ARRAY_BYTES = 16 << 30
-"""The most bytes the arrays of one ``.npz`` may hold in all, as its archive declares them."""
-
-NPZ_ERRORS = (
-    ValueError,
-    zipfile.BadZipFile,
-    zlib.error,
-    EOFError,
-    OSError,
-    KeyError,
-    RecursionError,
-    MemoryError,
-    SyntaxError,
-    tokenize.TokenError,
-)
-"""What reading a damaged archive raises (numpy parses an ``.npy`` header with ``ast``)."""
-
-
-def read_npz(path: str | Path, what: str) -> dict[str, np.ndarray]:
-    """Every array of a user's ``.npz`` file, each one's size checked before it is read.
-
-    Refuses what is not a regular file (a pipe would block the read, a device never
-    end), not a zip archive, an array of objects (pickles are never loaded), and an
-    array whose ``.npy`` header claims another size than its archive member holds,
-    or a total above :data:`MAX_NPZ_ARRAY_BYTES`: nothing is allocated from a size
-    the file claims before the claim is checked.
-
-    Raises:
-        FileNotFoundError: If it does not exist (the caller says what is missing).
-        InputError: For anything else: ``FILE: not a readable WHAT (...)``.
-    """
-    path = Path(path)
-    name = str(path)
-    if "\0" in name:
-        raise InputError(printable_path(path), f"the {what} file's path holds a NUL byte")
-    try:
-        status = os.stat(name)
-    except FileNotFoundError:
-        raise
-    except OSError as error:
-        loop = error.errno == errno.ELOOP
-        why = "a symbolic link loop" if loop else (error.strerror or str(error))
-        raise InputError(path, f"cannot read the {what}: {why}") from None
-    if not stat.S_ISREG(status.st_mode):
-        kind = "a folder, " if stat.S_ISDIR(status.st_mode) else ""
-        raise InputError(path, f"cannot read the {what}: {kind}not a regular file")
-    try:
-        with open(name, "rb") as handle:
-            if handle.read(4) != b"PK\x03\x04":
-                raise InputError(path, f"not a readable {what}: not an .npz archive")
-            handle.seek(0)
-            with zipfile.ZipFile(handle) as archive:
-                members = archive.infolist()
-                if sum(member.file_size for member in members) > MAX_NPZ_ARRAY_BYTES:
-                    raise InputError(
-                        path, f"not a readable {what}: its arrays claim more than 16 GiB"
-                    )
-                arrays = {}
-                for member in members:
-                    with archive.open(member) as stream:
-                        arrays[member.filename.removesuffix(".npy")] = _npy_of(
-                            path, what, stream, member
-                        )
-                return arrays
-    except InputError:
-        raise
-    except NPZ_ERRORS as error:
-        reason = shortened(str(error).splitlines()[0] if str(error) else type(error).__name__)
-        raise InputError(path, f"not a readable {what}: {reason}") from None
-
-
-def _npy_of(path: Path, what: str, stream: Any, member: zipfile.ZipInfo) -> np.ndarray:
-    """One array of an archive, its header checked against the member's size first."""
-    version = np.lib.format.read_magic(stream)
-    if version == (1, 0):
-        shape, fortran_order, dtype = np.lib.format.read_array_header_1_0(stream)
-    elif version in ((2, 0), (3, 0)):
-        shape, fortran_order, dtype = np.lib.format.read_array_header_2_0(stream)
-    else:
-        raise InputError(path, f"not a readable {what}: .npy format version {version}")
-    if dtype.hasobject:
-        raise InputError(
-            path, f"not a readable {what}: {member.filename} holds objects (pickles are refused)"
-        )
-    count = math.prod(shape)
-    header = stream.tell()
-    if count * dtype.itemsize != member.file_size - header:
-        raise InputError(
-            path,
-            f"not a readable {what}: {member.filename} claims shape {shortened(str(shape))},"
-            f" but holds {member.file_size - header} bytes",
-        )
-    array = np.empty(count, dtype=dtype)
-    buffer, done = array.view(np.uint8).data, 0
-    while done < len(buffer):
-        got = stream.readinto(buffer[done:])
-        if not got:
-            raise InputError(path, f"not a readable {what}: {member.filename} is cut short")
-        done += got
-    return array.reshape(shape, order="F" if fortran_order else "C")
 
 
 def read_text(

@@ -98,7 +98,7 @@ def test_bad_trace_files_are_input_errors(tmp_path: Path) -> None:
         load_trace(text)
     partial = tmp_path / "partial.npz"
     np.savez(partial, format=np.array(2), energy=np.arange(3))
-    with pytest.raises(InputError, match="missing goal_ids, position, action"):
+    with pytest.raises(InputError, match="missing rule, layout_name, layout_cells and 22 more"):
         load_trace(partial)
     pickled = tmp_path / "pickled.npz"
     np.savez(pickled, goal_ids=np.array([{"a": 1}], dtype=object))

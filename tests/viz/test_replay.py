@@ -109,12 +109,15 @@ def test_a_light_trace_still_makes_a_page():
     ("change", "message"),
     [
         (lambda t: t.pop("format"), "no 'format' array"),
-        (lambda t: t.update(format=np.array(1)), "format 1; this viewer reads format 2"),
+        (lambda t: t.update(format=np.array(1)), "format 1; this version reads format 2"),
         (lambda t: t.pop("mobj_predicted"), "missing mobj_predicted"),
         (lambda t: t.pop("intended"), "missing intended"),
         (lambda t: t.update(energy=t["energy"][:-1]), "has shape"),
-        (lambda t: t["position"].__setitem__((3, 0), 10), "position leaves the 10 x 8 layout"),
-        (lambda t: t["motor_goal"].__setitem__(2, 11), "motor_goal holds a goal index"),
+        (
+            lambda t: t["position"].__setitem__((3, 0), 10),
+            "position[..., 0] holds 10, outside 0 .. 9 (rows = 10)",
+        ),
+        (lambda t: t["motor_goal"].__setitem__(2, 11), "motor_goal holds 11, outside -1 .. "),
         (lambda t: t["goal_parents"].__setitem__(1, 4), "goal_parents must name an earlier"),
         (lambda t: t["priority"].__setitem__((0, 0), np.nan), "not finite"),
     ],

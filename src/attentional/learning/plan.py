@@ -10,9 +10,7 @@ layout, its energy bins and actions, without building anything.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
-from pathlib import Path
 
 from attentional.learning.config import TrainingConfig
 from attentional.learning.joint import (
@@ -24,9 +22,12 @@ from attentional.learning.joint import (
 )
 from attentional.learning.joint_files import joint_level
 from attentional.learning.subproblems import build_subproblem
+from attentional.npz import available_memory
 from attentional.world.config import WorldConfig
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import Layout
+
+__all__ = ["available_memory"]
 
 FLOAT_BYTES = 8
 """Bytes of one float64 entry of a Q table or a value array."""
@@ -177,33 +178,6 @@ def joint_plan(
     build = num_states * num_actions * num_outcomes * JOINT_BUILD_BYTES_PER_ENTRY
     table = TablePlan(JOINT, num_states, num_actions, num_outcomes, num_q, build, work)
     return TrainingPlan((table,))
-
-
-def available_memory() -> int:
-    """Bytes of memory this process may still take.
-
-    ``MemAvailable`` of ``/proc/meminfo`` (what the kernel can give without
-    swapping), less if a cgroup (v2) limit leaves less; the physical memory
-    where neither is readable.
-    """
-    available = None
-    try:
-        for line in Path("/proc/meminfo").read_text(encoding="ascii").splitlines():
-            if line.startswith("MemAvailable:"):
-                available = int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        available = None
-    if available is None:
-        available = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    cgroup = Path("/sys/fs/cgroup")
-    try:
-        limit = (cgroup / "memory.max").read_text(encoding="ascii").strip()
-        used = (cgroup / "memory.current").read_text(encoding="ascii").strip()
-        if limit != "max":
-            available = min(available, max(0, int(limit) - int(used)))
-    except (OSError, ValueError):
-        pass
-    return available
 
 
 _UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}

@@ -32,38 +32,26 @@ import numpy as np
 
 from attentional.agent.goals import GoalsTree
 from attentional.arbitration import Decision
-from attentional.errors import InputError
-from attentional.inputs import read_npz
 from attentional.io import atomic_path
+from attentional.trace_file import (
+    EVENT_KEYS,
+    FORMAT,
+    GOAL_FIELDS,
+    STEP_FLAGS,
+    STEP_WINNERS,
+    read_trace_file,
+)
+
+__all__ = ["EVENT_KEYS", "FORMAT", "GOAL_FIELDS", "NONE", "Trace", "load_trace", "save_trace"]
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout
-
-FORMAT = 2
-"""The trace format written by this version."""
-
-EVENT_KEYS = (
-    "collisions_mobj",
-    "collisions_sobj",
-    "picked",
-    "delivered",
-    "touched_plus",
-    "touched_minus",
-    "charged",
-    "recharge",
-    "moved",
-)
-"""The per-step events of the env's ``info`` that the trace keeps."""
-
-GOAL_FIELDS = ("priority", "sensory_attention", "motor_attention", "boundary_attention")
-"""The per-goal columns of a detailed trace (the goals' attributes of the same names)."""
 
 NONE = -1
 """Index stored when no goal won a sub-space, and coordinate of an unseen prediction."""
 
-_WINNERS = ("motor_goal", "motor_leaf", "gripper_goal", "gripper_leaf")
-_FLAGS = ("carrying", "switched", "suspended")
+_WINNERS = STEP_WINNERS
+_FLAGS = STEP_FLAGS
 _PAIRS = ("action", "position", "intended")
-_REQUIRED = ("goal_ids", "position", "energy", "action", *_WINNERS, *EVENT_KEYS)
 _STEP_FIELDS = (*_WINNERS, "energy", *_FLAGS, *_PAIRS, *EVENT_KEYS)
 """The fields of a row of :meth:`Trace.record`, in order."""
 
@@ -202,20 +190,6 @@ def load_trace(path: str | Path) -> dict[str, np.ndarray]:
 
     Raises:
         InputError: If the file is missing, not an npz of plain arrays, of another
-            format, or lacks a field.
+            format, or an array is missing or wrong (:data:`~attentional.trace_file.TRACE`).
     """
-    path = Path(path)
-    try:
-        arrays = read_npz(path, "trace")
-    except FileNotFoundError:
-        raise InputError(path, "no such trace file") from None
-    version = arrays.get("format")
-    if version is None or version.shape != () or int(version) != FORMAT:
-        found = "none" if version is None else str(version.tolist())[:20]
-        raise InputError(
-            path, f"trace format {found}, but this version reads format {FORMAT}: simulate again"
-        )
-    missing = [key for key in _REQUIRED if key not in arrays]
-    if missing:
-        raise InputError(path, f"not a trace: missing {', '.join(missing)}")
-    return arrays
+    return read_trace_file(path)

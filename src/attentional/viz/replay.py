@@ -26,12 +26,14 @@ from typing import Any
 import numpy as np
 
 from attentional.errors import InputError
-from attentional.inputs import read_npz
 from attentional.io import atomic_path, write_text_atomic
+from attentional.trace_file import FORMAT, check_trace, read_trace_file
+
+__all__ = ["check_trace", "read_trace", "replay_html", "write_replay_html"]
 from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB
 from attentional.world.objects import CELL_OBJECTS, ObservedClass
 
-TRACE_FORMAT = 2
+TRACE_FORMAT = FORMAT
 """The version of the session trace this viewer reads."""
 
 STEP_KEYS = (
@@ -72,94 +74,16 @@ _QUANTA = 65535
 
 
 def read_trace(path: str | Path) -> dict[str, np.ndarray]:
-    """Read a session trace (``.npz`` of plain arrays) and check what the viewer needs.
+    """Read a session trace (``.npz`` of plain arrays), checked as the trace file is declared.
 
-    The viewer reads the file itself rather than through ``experiments.trace``,
-    which imports the agent: viz depends on the trace's arrays, not on who wrote them.
+    The viewer reads the file through :mod:`attentional.trace_file`, not through
+    ``sessions.trace``, which imports the agent: viz depends on the trace's arrays,
+    not on who wrote them.
 
     Raises:
         InputError: If the file is missing, unreadable, or not a version-2 trace.
     """
-    path = Path(path)
-    try:
-        trace = read_npz(path, "trace")
-    except FileNotFoundError:
-        raise InputError(path, "no such trace file") from None
-    check_trace(trace, str(path))
-    return trace
-
-
-def check_trace(trace: dict[str, np.ndarray], source: str = "<trace>") -> None:
-    """Check that ``trace`` is a consistent version-2 session trace.
-
-    Raises:
-        InputError: Naming the first missing or inconsistent array.
-    """
-
-    def fail(message: str) -> None:
-        raise InputError(source, message)
-
-    if "format" not in trace:
-        fail(
-            f"not a session trace of format {TRACE_FORMAT}: no 'format' array "
-            "(an older trace? simulate again)"
-        )
-    if np.asarray(trace["format"]).shape != () or int(trace["format"]) != TRACE_FORMAT:
-        fail(
-            f"a session trace of format {str(np.asarray(trace['format']).tolist())[:20]}; "
-            f"this viewer reads format {TRACE_FORMAT} (simulate again)"
-        )
-    required = (
-        "layout_cells",
-        "goal_ids",
-        "goal_names",
-        "goal_parents",
-        *STEP_KEYS,
-        *PAIR_KEYS,
-    )
-    missing = [key for key in required if key not in trace]
-    # A light trace has no moving objects; a detailed one has all three arrays.
-    present = [key for key in ("mobj_ids", *MOBJ_KEYS) if key in trace]
-    if present and len(present) < 3:
-        missing += [key for key in ("mobj_ids", *MOBJ_KEYS) if key not in trace]
-    if missing:
-        fail(f"not a session trace: missing {', '.join(missing)}")
-    cells = trace["layout_cells"]
-    if cells.ndim != 2 or cells.size == 0:
-        fail(f"layout_cells has shape {cells.shape}, not (rows, cols)")
-    if cells.min() < 0 or cells.max() >= len(CELL_OBJECTS):
-        fail("layout_cells holds codes that are no cell kind")
-    steps = len(trace["energy"])
-    if steps == 0:
-        fail("the trace has no steps")
-    goals = len(trace["goal_ids"])
-    objects = len(trace["mobj_ids"]) if "mobj_ids" in trace else 0
-    expected: dict[str, tuple[int, ...]] = {
-        "goal_names": (goals,),
-        "goal_parents": (goals,),
-        **{key: (steps,) for key in STEP_KEYS},
-        **{key: (steps, 2) for key in PAIR_KEYS},
-        **{key: (steps, objects, 2) for key in MOBJ_KEYS if key in trace},
-        **{key: (steps, goals) for key in GOAL_VALUE_KEYS if key in trace},
-    }
-    for key, shape in expected.items():
-        if trace[key].shape != shape:
-            fail(f"{key} has shape {trace[key].shape}, expected {shape}")
-    parents = trace["goal_parents"]
-    if np.any((parents < -1) | (parents >= np.arange(goals))):
-        fail("goal_parents must name an earlier goal (parents first) or -1")
-    for key in ("motor_goal", "motor_leaf", "gripper_goal", "gripper_leaf"):
-        if steps and (trace[key].min() < -1 or trace[key].max() >= goals):
-            fail(f"{key} holds a goal index outside -1..{goals - 1}")
-    position = trace["position"]
-    rows, cols = cells.shape
-    if steps and (
-        position.min() < 0 or position[:, 0].max() >= rows or position[:, 1].max() >= cols
-    ):
-        fail(f"position leaves the {rows} x {cols} layout")
-    for key in GOAL_VALUE_KEYS:
-        if key in trace and not np.all(np.isfinite(trace[key])):
-            fail(f"{key} holds values that are not finite")
+    return read_trace_file(path)
 
 
 def _pack(name: str, values: np.ndarray) -> tuple[dict[str, Any], bytes]:
