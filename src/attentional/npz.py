@@ -472,8 +472,8 @@ def _checked_values(
                 path, f"not a readable {kind.what}: {name} holds values beyond 64 bits"
             )
         values = array
-        if array.dtype.kind == "u" or array.dtype.kind == "f" or not array.dtype.isnative:
-            values = array.astype(_STORED[spec.number])  # the range is checked on int64, float64
+        if array.dtype.kind == "u" or not array.dtype.isnative:
+            values = array.astype(_STORED[spec.number])  # the range is checked on int64
         _check_range(path, kind.what, name, values, spec, dims)
         out[name] = values
     return out

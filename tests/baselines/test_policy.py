@@ -87,7 +87,7 @@ def test_a_policy_of_another_layout_or_a_bad_file_is_refused(lane, tmp_path):
     (pickled / "ppo.json").write_bytes((tmp_path / "ppo.json").read_bytes())
     np.save(pickled / "ppo.npz", np.array([{"a": 1}], dtype=object), allow_pickle=True)
     (pickled / "ppo.npz.npy").rename(pickled / "ppo.npz")
-    with pytest.raises(InputError, match=r"ppo\.npz: not a readable \.npz of arrays"):
+    with pytest.raises(InputError, match=r"ppo\.npz: not a readable PPO policy"):
         load_policy(pickled, lane)
     sidecar = json.loads((tmp_path / "ppo.json").read_text("utf-8"))
     sidecar["action_counts"] = [9, 4]
@@ -115,5 +115,5 @@ def test_a_policy_given_as_bytes_is_checked_as_its_files_are(lane, tmp_path):
     broken = dataclasses.replace(given, sidecar=b'{"format": 1, "steps": NaN}')
     with pytest.raises(InputError, match=r"driver/ppo\.json: NaN is not a number JSON allows"):
         load_policy(path, lane, given=broken)
-    with pytest.raises(InputError, match=r"driver/ppo\.npz: not a readable \.npz of arrays"):
+    with pytest.raises(InputError, match=r"driver/ppo\.npz: not a readable PPO policy"):
         load_policy(path, lane, given=dataclasses.replace(given, npz=b"PK\x03\x04 cut short"))

@@ -27,19 +27,19 @@ inside and is never written or read here.
 from __future__ import annotations
 
 import hashlib
-import io
 import re
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 from gymnasium import spaces
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from attentional.errors import InputError
-from attentional.inputs import parse_json, read_bytes, read_json
+from attentional.inputs import parse_json, read_bytes, read_json, validation_error
 from attentional.io import atomic_path, write_json_atomic
+from attentional.npz import ArraySpec, Free, NpzKind, read_npz
 from attentional.world.config import WorldConfig
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import Layout
@@ -56,6 +56,43 @@ INPUT_KEYS = ("carrying", "deliveries", "energy", "position", "window")
 """The network's inputs, in the order they are concatenated (sorted, as ``Dict`` keeps them)."""
 
 _HIDDEN = re.compile(r"^mlp_extractor\.policy_net\.(\d+)\.(weight|bias)$")
+
+MAX_LAYER_WIDTH = 1 << 16
+"""The widest layer read (the input of the largest window, sensor range 20, is 15,134)."""
+
+_LAYER = r"(mlp_extractor\.(policy|value)_net\.\d+|action_net|value_net)"
+POLICY_ARRAYS = NpzKind(
+    "PPO policy",
+    patterns=(
+        (_LAYER + r"\.weight", ArraySpec("float", (Free(MAX_LAYER_WIDTH), Free(MAX_LAYER_WIDTH)))),
+        (_LAYER + r"\.bias", ArraySpec("float", (Free(MAX_LAYER_WIDTH),))),
+    ),
+    max_bytes=MAX_POLICY_BYTES,
+    stored=True,
+)
+"""``ppo.npz``: SB3's policy and value layers by their ``state_dict`` names, float32, stored
+uncompressed (so that its arrays cannot declare more than the file holds)."""
+
+
+class PolicySidecar(BaseModel):
+    """``ppo.json``: what a policy was trained on and with; written and read through this model."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+    format: int = Field(FORMAT, ge=FORMAT, le=FORMAT, description="The sidecar's format (1).")
+    layout: str = Field(max_length=4096, description="The layout's name.")
+    layout_hash: str = Field(max_length=128, description="Its content hash.")
+    sensor_range: int = Field(ge=1, le=20, description="The world's sensor range, cells.")
+    action_counts: list[Annotated[int, Field(gt=0, le=1000)]] = Field(
+        min_length=2, max_length=2, description="Motor and gripper actions."
+    )
+    steps: int = Field(ge=0, description="Environment steps trained.")
+    world: dict[str, Any] | None = Field(None, description="The world's settings.")
+    settings: dict[str, Any] | None = Field(None, description="PPO's settings.")
+    wall_seconds: float | None = Field(None, ge=0.0, description="Training time, s.")
+    cpu_seconds: float | None = Field(None, ge=0.0, description="Its CPU time, s.")
+    stable_baselines3: str | None = Field(None, description="SB3's version.")
+    torch: str | None = Field(None, description="torch's version.")
 
 
 def input_space(layout: Layout, world: WorldConfig) -> spaces.Dict:
@@ -144,7 +181,8 @@ def save_policy(out: str | Path, arrays: dict[str, np.ndarray], info: dict[str, 
     savez: Any = np.savez  # its stubs read a ``**`` of arrays as its allow_pickle flag
     with atomic_path(path, suffix=".npz") as tmp, tmp.open("wb") as handle:
         savez(handle, **stored)
-    write_json_atomic(folder / SIDECAR_FILE, {"format": FORMAT, **info})
+    sidecar = PolicySidecar.model_validate({"format": FORMAT, **info})
+    write_json_atomic(folder / SIDECAR_FILE, sidecar.model_dump(mode="json", exclude_none=True))
     return path
 
 
@@ -216,20 +254,26 @@ def load_policy(
             raise InputError(sidecar, "no such file (written beside ppo.npz)") from None
     if not isinstance(info, dict) or info.get("format") != FORMAT:
         raise InputError(sidecar, f"not a PPO policy sidecar of format {FORMAT}")
+    try:
+        checked = PolicySidecar.model_validate(info)
+    except ValidationError as error:
+        raise validation_error(error, sidecar) from None
+    info = checked.model_dump(mode="json", exclude_none=True)
     if layout is not None and info.get("layout_hash") != layout.content_hash():
         raise InputError(
             npz, f"was trained on layout {info.get('layout')!r}, not on {layout.name!r}"
         )
-    arrays = _read_arrays(npz) if given is None else _arrays_of(given.npz, npz)
+    arrays = _read_arrays(npz, None if given is None else given.npz)
     hidden = []
     for index in sorted({int(m.group(1)) for m in map(_HIDDEN.match, arrays) if m}):
         prefix = f"mlp_extractor.policy_net.{index}"
-        hidden.append((arrays[f"{prefix}.weight"], arrays[f"{prefix}.bias"]))
+        layer = [arrays.get(f"{prefix}.{part}") for part in ("weight", "bias")]
+        if layer[0] is None or layer[1] is None:
+            raise InputError(npz, f"holds half of layer {prefix} (its weight and bias go together)")
+        hidden.append((layer[0], layer[1]))
     if "action_net.weight" not in arrays or "action_net.bias" not in arrays:
         raise InputError(npz, "holds no action_net arrays (not a PPO policy)")
-    counts = tuple(info.get("action_counts", ()))
-    if len(counts) != 2 or not all(isinstance(c, int) and c > 0 for c in counts):
-        raise InputError(sidecar, "action_counts is not two positive counts")
+    counts = (checked.action_counts[0], checked.action_counts[1])
     policy = PpoPolicy(
         tuple(hidden), (arrays["action_net.weight"], arrays["action_net.bias"]), counts, info
     )
@@ -252,32 +296,27 @@ def policy_digest(path: str | Path) -> str:
     return digest.hexdigest()[:16]
 
 
-def _read_arrays(npz: Path) -> dict[str, np.ndarray]:
-    try:
-        size = npz.stat().st_size
-    except OSError:
-        raise InputError(npz, "no such PPO policy file") from None
+def _read_arrays(npz: Path, data: bytes | None) -> dict[str, np.ndarray]:
+    """The finite arrays of a ``ppo.npz`` (a file, or its bytes), as float32.
+
+    Read through :data:`POLICY_ARRAYS`: every header is checked before anything is read.
+    """
+    if data is None:
+        try:
+            size = npz.stat().st_size
+        except OSError:
+            raise InputError(npz, "no such PPO policy file") from None
+    else:
+        size = len(data)
     if size > MAX_POLICY_BYTES:
         raise InputError(npz, f"is {size} bytes, more than a PPO policy's {MAX_POLICY_BYTES}")
-    return _arrays_from(npz, npz)
-
-
-def _arrays_of(data: bytes, npz: Path) -> dict[str, np.ndarray]:
-    if len(data) > MAX_POLICY_BYTES:
-        raise InputError(npz, f"is {len(data)} bytes, more than a PPO policy's {MAX_POLICY_BYTES}")
-    return _arrays_from(io.BytesIO(data), npz)
-
-
-def _arrays_from(source: Path | io.BytesIO, npz: Path) -> dict[str, np.ndarray]:
-    """The finite float32 arrays of an ``.npz`` (a file or its bytes), ``npz`` named in errors."""
     try:
-        with np.load(source, allow_pickle=False) as data:
-            arrays = {name: np.asarray(data[name]) for name in data.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as error:
-        raise InputError(npz, f"not a readable .npz of arrays ({error})") from None
+        arrays = read_npz(npz, "PPO policy", POLICY_ARRAYS, data=data)
+    except FileNotFoundError:
+        raise InputError(npz, "no such PPO policy file") from None
     for name, array in arrays.items():
-        if array.dtype != np.float32 or not np.all(np.isfinite(array)):
-            raise InputError(npz, f"array {name!r} is not finite float32")
+        if array.dtype != np.float32:
+            raise InputError(npz, f"array {name!r} is {array.dtype}, not float32")
     return arrays
 
 
