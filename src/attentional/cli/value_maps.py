@@ -9,7 +9,7 @@ import typer
 from pydantic import ValidationError
 from rich.console import Console
 
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import ValueMap, load_value_map
 from attentional.world.layout import Layout, load_layout
@@ -23,8 +23,14 @@ def _layout_of(value_map: ValueMap, path: Path, layout_option: str | None) -> La
         return load_layout(layout_option)
     if value_map.encoding != "cell":
         return None
+    source = value_map.layout_source or value_map.layout_name
+    if ("/" in source or "\\" in source) and not source.endswith(".txt"):
+        # A sidecar names its layout's file; one that is no layout file is not opened.
+        raise InputError(
+            path, f"its sidecar names {quoted(source)}, not a layout file; pass --layout NAME|PATH"
+        )
     try:
-        return load_layout(value_map.layout_source or value_map.layout_name)
+        return load_layout(source)
     except InputError:
         raise InputError(
             path, f"cannot find its layout {value_map.layout_name!r}; pass --layout NAME|PATH"

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from attentional.errors import InputError, quoted
 from attentional.inputs import NPZ_ERRORS, read_json, validation_error
@@ -32,6 +32,10 @@ FORMAT: Literal["attentional-value-map/1"] = "attentional-value-map/1"
 EXACT = "exact"
 """The level name of exact value maps, in file names and in ``quality.json``."""
 Method = Literal["q_learning", "value_iteration", "immediate_reward"]
+MAX_Q = 1e15
+"""The largest magnitude of a value read: rewards are at most 10^5 a step and
+discounted (gamma < 1), so a map's values stay far below it; beyond it, numpy's
+arithmetic would overflow."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,24 +114,36 @@ class _Sidecar(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
     format: Literal["attentional-value-map/1"]
-    goal: str
-    encoding: str
-    layout: str
-    layout_source: str
-    layout_hash: str
-    iterations: int | None
-    seed: int | None
+    goal: str = Field(max_length=200)
+    encoding: str = Field(max_length=200)
+    layout: str = Field(max_length=4096)
+    layout_source: str = Field(max_length=4096)
+    layout_hash: str = Field(max_length=128)
+    iterations: int | None = Field(ge=1)
+    seed: int | None = Field(ge=0)
     method: Method
-    alpha: float
-    gamma: float
-    epsilon: float
-    version: str
+    alpha: float = Field(gt=0.0, le=1.0)
+    gamma: float = Field(ge=0.0, lt=1.0)
+    epsilon: float = Field(ge=0.0, le=1.0)
+    version: str = Field(max_length=200)
     num_states: int = Field(gt=0)
     num_actions: int = Field(gt=0)
-    q_sha256: str
+    q_sha256: str = Field(pattern=r"^[0-9a-f]{64}$")
     training: dict[str, Any]
     attention_range: int | None = None
     """R of a window encoding; absent in files of older versions (all built for R = 3)."""
+
+    @model_validator(mode="after")
+    def _learned_or_exact(self) -> _Sidecar:
+        """A learned map has its iterations and seed; an exact one neither (SPEC 2)."""
+        is_learned = self.method == "q_learning"
+        if is_learned and (self.iterations is None or self.seed is None):
+            raise ValueError("iterations: a learned map (q_learning) has its iterations and seed")
+        if not is_learned and (self.iterations is not None or self.seed is not None):
+            raise ValueError(
+                f"iterations: an exact map ({self.method}) has no iterations and no seed"
+            )
+        return self
 
 
 def _q_digest(q: np.ndarray) -> str:
@@ -326,6 +342,16 @@ def load_value_map(
         )
     if not np.all(np.isfinite(q)):
         raise InputError(npz_path, "'q' holds NaN or infinite values")
+    if q.size and float(np.abs(q).max()) > MAX_Q:
+        raise InputError(npz_path, f"'q' holds values beyond +-{MAX_Q:g} (no map reaches them)")
+    named = parse_value_map_file(npz_path.name)
+    level = EXACT if sidecar.iterations is None else sidecar.iterations
+    if named is not None and named[1] != level:
+        raise InputError(
+            json_path,
+            f"iterations: the sidecar says level {level}, its file name {named[1]}"
+            " (mixed-up or edited files)",
+        )
     if layout is not None and sidecar.layout_hash != layout.content_hash():
         raise InputError(
             npz_path,
