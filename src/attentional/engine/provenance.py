@@ -19,13 +19,36 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
 from attentional.errors import InputError
+from attentional.inputs import read_json, validation_error
 from attentional.io import write_json_atomic
 
 PROVENANCE = "provenance.json"
 """The provenance file's name inside a results folder."""
 
 FORMAT = 1
+MAX_PROVENANCE_BYTES = 16 << 20
+"""The largest ``provenance.json`` read (a sweep's is a few KB)."""
+
+
+class ProvenanceFile(BaseModel):
+    """``provenance.json`` as it is written and read back (strictly: no value converted)."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+    format: int = Field(ge=FORMAT, le=FORMAT, description="The file's format (1).")
+    kind: str = Field(max_length=100, description="The kind of run.")
+    version: str = Field(max_length=100, description="The package version that wrote it.")
+    command: list[str] = Field(description="The command that runs it again.")
+    overrides: list[str] = Field(description="Its ``--set`` overrides.")
+    config: dict[str, dict[str, Any]] = Field(description="The resolved configuration.")
+    layouts: dict[str, str] = Field(description="SHA-256 of each layout, by name or file.")
+    goals: dict[str, str] = Field(description="SHA-256 of each goals tree.")
+    value_maps: dict[str, str] = Field(description="Checksum of each set of value maps.")
+    sweep: dict[str, list[Any]] | None = Field(None, description="A sweep's grid.")
+    records: int | None = Field(None, ge=0, description="Records expected (compare).")
 
 
 @dataclass(frozen=True)
@@ -67,7 +90,7 @@ class Provenance:
         """The file's contents."""
         from attentional import __version__
 
-        return {
+        document = {
             "format": FORMAT,
             "kind": self.kind,
             "version": __version__,
@@ -79,6 +102,8 @@ class Provenance:
             "goals": dict(sorted(self.goals.items())),
             "value_maps": dict(sorted(self.value_maps.items())),
         }
+        ProvenanceFile.model_validate(document)  # what is written is what the reader takes
+        return document
 
 
 def inputs_of(
@@ -183,14 +208,18 @@ def read_provenance(out: Path) -> dict[str, Any] | None:
         InputError: If it is there but not a provenance file.
     """
     path = out / PROVENANCE
-    if not path.exists():
+    if not (path.exists() or path.is_symlink()):
         return None
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError) as error:
-        raise InputError(path, f"not a provenance file ({error})") from None
+        data = read_json(path, "provenance file", MAX_PROVENANCE_BYTES)
+    except FileNotFoundError:
+        raise InputError(path, "no such provenance file (a symbolic link to nothing)") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise InputError(path, "not a provenance file of this version")
+    try:
+        ProvenanceFile.model_validate(data)
+    except ValidationError as error:
+        raise validation_error(error, path) from None
     return data
 
 
