@@ -18,7 +18,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import fault_message
 from attentional.sessions.config import ExperimentConfig
 
@@ -107,7 +107,9 @@ def read_record_file(path: Path) -> dict[str, Any]:
             raise InputError(
                 path, f"not a simulation record (more than {MAX_RECORD_BYTES} bytes); {REDO}"
             )
-        record = json.loads(path.read_text(encoding="utf-8"))
+        record = json.loads(
+            path.read_text(encoding="utf-8"), parse_int=_int64, parse_constant=_no_constant
+        )
     except OSError as error:
         raise InputError(path, f"cannot read it: {error.strerror or error}; {REDO}") from None
     except UnicodeDecodeError:
@@ -118,9 +120,26 @@ def read_record_file(path: Path) -> dict[str, Any]:
         ) from None
     except RecursionError:
         raise InputError(path, f"not a simulation record (nested too deeply); {REDO}") from None
+    except ValueError as error:  # an integer beyond 64 bits, a NaN
+        raise InputError(path, f"not a simulation record ({error}); {REDO}") from None
     if not isinstance(record, dict):
         raise InputError(path, f"not a simulation record (not a JSON object); {REDO}")
     return record
+
+
+INT64 = (-(2**63), 2**63 - 1)
+"""The integers a record may hold: what its table's 64-bit columns can (pyarrow refuses more)."""
+
+
+def _int64(text: str) -> int:
+    value = int(text)
+    if not INT64[0] <= value <= INT64[1]:
+        raise ValueError(f"the integer {shortened(text)} does not fit in 64 bits")
+    return value
+
+
+def _no_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number JSON allows")
 
 
 def check_session_record(record: dict[str, Any], expected: dict[str, int]) -> None:
