@@ -11,6 +11,7 @@ import contextlib
 import json
 import os
 import re
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -31,6 +32,7 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
             for any bad output argument.
     """
     path = Path(path)
+    check_output(path, folder=False)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         handle, name = tempfile.mkstemp(
@@ -54,6 +56,54 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
     finally:
         with contextlib.suppress(OSError):
             tmp.unlink()
+
+
+def _kind_of(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "a regular file"
+
+
+def check_output(path: str | Path, folder: bool) -> None:
+    """Refuse an output that is not what it is to be written as.
+
+    Outputs are regular files in real folders.
+    A symbolic link, a device (``/dev/null``, ``/dev/full``), a FIFO or a socket is
+    never written through nor replaced; an empty path is no output at all.
+
+    Args:
+        path: The output file, or the output folder.
+        folder: Whether ``path`` is to be a folder (else a regular file).
+
+    Raises:
+        InputError: One line naming the path and what it is.
+    """
+    if str(path) == "":
+        raise InputError("--out", "an empty path names no output")
+    try:
+        status = os.lstat(path)
+    except (FileNotFoundError, NotADirectoryError):  # the write says what is in the way
+        return
+    except OSError as error:
+        raise InputError(path, f"cannot look at it: {error.strerror or error}") from None
+    if stat.S_ISLNK(status.st_mode):
+        raise InputError(
+            path,
+            "is a symbolic link: outputs are written as regular files in real folders"
+            " (name the target itself)",
+        )
+    wanted = "a folder" if folder else "a regular file"
+    found = _kind_of(status.st_mode)
+    if folder and found == "a regular file":
+        raise InputError(path, "--out is not a folder")
+    if found != wanted:
+        raise InputError(path, f"is {found}, not {wanted}: outputs are regular files in folders")
 
 
 def is_temporary_of(file_name: str, name: str) -> bool:

@@ -29,7 +29,7 @@ from attentional.cli.sweep import sweep
 from attentional.cli.train import train
 from attentional.cli.value_maps import value_maps_app
 from attentional.cli.world import world_app
-from attentional.errors import QUOTE_LIMIT, AttentionalError, shortened
+from attentional.errors import QUOTE_LIMIT, AttentionalError, InputError, shortened
 
 
 class _Interrupted(Exception):
@@ -137,8 +137,23 @@ RESUMABLE = ("experiment", "sweep")
 """Commands that resume where they stopped when run again."""
 
 
+OUTPUT_OPTIONS = ("--out", "--html", "--gif", "--mp4", "--png", "--screenshot")
+"""Options that name an output: an empty value names none (typer would read it as ".")."""
+
+
+def _refuse_empty_outputs(args: list[str]) -> None:
+    for position, word in enumerate(args):
+        name, is_joined, value = word.partition("=")
+        if name not in OUTPUT_OPTIONS:
+            continue
+        given = value if is_joined else (args[position + 1] if position + 1 < len(args) else None)
+        if given == "":
+            raise InputError(name, "an empty path names no output; name a file or folder")
+
+
 def _main(argv: list[str] | None) -> int:
     try:
+        _refuse_empty_outputs(sys.argv[1:] if argv is None else argv)
         if (sys.argv[1:] if argv is None else argv)[:1] == ["experiment"]:
             add_registered()  # the experiments' modules are imported only for them
         result = app(args=argv, prog_name="attentional", standalone_mode=False)

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from attentional.errors import InputError
+from attentional.io import check_output
 from attentional.sessions.config import SEED_MAX
 
 baseline_app = typer.Typer(
@@ -41,8 +41,7 @@ def ppo(
     from attentional.sessions.config import load_config
     from attentional.world.layout import load_layout
 
-    if out.exists() and not out.is_dir():
-        raise InputError(out, "--out is not a folder")
+    check_output(out, folder=True)
     world = load_config(config, sections=("world",)).world
     layout = load_layout(layout_ref)
     trained = train_ppo(layout, world, PpoSettings(steps=steps, seed=seed), out)

@@ -125,10 +125,9 @@ def _config(
 
 
 def _check_out(out: Path) -> None:
-    from attentional.errors import InputError
+    from attentional.io import check_output
 
-    if out.exists() and not out.is_dir():
-        raise InputError(out, "--out is not a folder")
+    check_output(out, folder=True)
 
 
 def _workers(workers: int | None) -> int:

@@ -15,6 +15,7 @@ from rich.table import Table
 from attentional.cli.options import MAX_DELAY, finite_seconds
 from attentional.engine.session_folder import SESSION_OUTPUTS
 from attentional.errors import InputError, quoted
+from attentional.io import check_output
 from attentional.learning.levels import choose_level, parse_level
 from attentional.sessions.config import MAX_PRETRAIN_STEPS, SEED_MAX
 from attentional.viz.tables import print_table
@@ -125,8 +126,7 @@ def simulate(
 
     if render not in (None, "ansi"):
         raise InputError("--render", f"unknown mode {quoted(render)} (known: ansi)")
-    if out.exists() and not out.is_dir():
-        raise InputError(out, "--out is not a folder")
+    check_output(out, folder=True)
     flags: dict[str, tuple[str, Any]] = {}
     if pretrain is not None:
         flags["agent.forward_model_pretrain_steps"] = ("--pretrain", pretrain)

@@ -31,6 +31,7 @@ from attentional.cli.experiment import MAX_ITERATIONS
 from attentional.engine.lock import FolderLock
 from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import validation_error
+from attentional.io import check_output
 from attentional.learning.levels import prepare_folder
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import SEED_MAX, load_training_config
@@ -176,8 +177,7 @@ def train(
     if joint and value_maps is not None:
         raise InputError("--joint", "takes no --value-maps (it is one table over the whole task)")
     chosen = parse_value_map_names(value_maps, layout)
-    if out.exists() and not out.is_dir():
-        raise InputError(out, "--out is not a folder")
+    check_output(out, folder=True)
     if _checked_plan(console, layout, chosen, training, world, joint, exact, dry_run, memory_limit):
         return
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from types import TracebackType
 
 from attentional.errors import InputError
+from attentional.io import check_output
 
 LOCK_FILE = ".attentional.lock"
 """The lock file's name inside a folder."""
@@ -73,8 +74,7 @@ class FolderLock:
         """Take the lock (see the class); a second call while held does nothing."""
         if self._handle is not None:
             return
-        if self.path.exists() and not self.path.is_dir():
-            raise InputError(self.path, "--out is not a folder")
+        check_output(self.path, folder=True)
         try:
             self.path.mkdir(parents=True, exist_ok=True)
             handle = os.open(self.path / LOCK_FILE, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)

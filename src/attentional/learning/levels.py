@@ -14,7 +14,7 @@ from pathlib import Path
 
 from attentional.errors import InputError, quoted
 from attentional.inputs import read_json
-from attentional.io import write_json_atomic
+from attentional.io import check_output, write_json_atomic
 from attentional.learning.files import (
     EXACT,
     ValueMap,
@@ -238,8 +238,7 @@ def prepare_folder(directory: str | Path, layout: Layout) -> QualityFile:
             bad ``quality.json``.
     """
     folder = Path(directory)
-    if folder.exists() and not folder.is_dir():
-        raise InputError(folder, "--out is not a folder")
+    check_output(folder, folder=True)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as error:
