@@ -35,7 +35,7 @@ def _piped(path: Path) -> None:
         ),
         (
             ".attentional.json",
-            "not a results-folder manifest (not a regular file); use another --out",
+            "not a folder manifest (not a regular file); use another --out",
         ),
     ],
 )

@@ -153,7 +153,7 @@ def test_a_broken_manifest_is_one_line(
     out.mkdir()
     (out / MANIFEST_FILE).write_text(text, encoding="latin-1")
     err = refused(["experiment", "fig3", "--out", str(out), "--simulations", "1", *QUICK], capsys)
-    assert err.startswith(f"{out / MANIFEST_FILE}: not a results-folder manifest"), err
+    assert err.startswith(f"{out / MANIFEST_FILE}: not a folder manifest"), err
 
 
 @pytest.fixture(scope="module")
@@ -178,7 +178,7 @@ def test_simulate_into_an_experiment_folder_is_refused(
     layout_file, value_maps = lane_maps
     argv = ["simulate", "--value-maps", str(value_maps), "--layout", str(layout_file)]
     err = refused([*argv, "--out", str(folder)], capsys)
-    assert err == f"{folder}: holds the results of another command (fig3); use another --out"
+    assert err == f"{folder}: holds the results of `attentional experiment fig3`; use another --out"
     assert (folder / "summary.json").read_bytes() == before
 
 

@@ -24,9 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import json
 import re
-import stat
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +34,15 @@ from typing import Any, Protocol
 from attentional.engine.lock import LOCK_FILE, FolderInUse, FolderLock
 from attentional.errors import InputError
 from attentional.io import is_temporary_of, write_json_atomic, write_text_atomic
+from attentional.manifest import (
+    MANIFEST_FILE,
+    VALUE_MAPS,
+    FolderManifest,
+    inferred_kind,
+    kind_words,
+    read_manifest,
+    write_manifest,
+)
 from attentional.summaries.files import SummaryModel, write_summary
 
 __all__ = [
@@ -47,15 +54,10 @@ __all__ = [
     "final_writes",
 ]
 
-MANIFEST_FILE = ".attentional.json"
-"""The manifest's name inside a results folder."""
 
 RECORDS = "simulations"
 """The folder of simulation records inside a results folder."""
 
-MANIFEST_FORMAT = 1
-MAX_MANIFEST_BYTES = 16 << 20
-"""The largest manifest read (a run's lists about 1 KB)."""
 
 _RECORD_TEMPORARY = re.compile(r"\.(?P<record>sim-\d+(-\d+)?\.json)\..+")
 
@@ -157,37 +159,27 @@ class ResultsFolder:
         self._save()
 
     def _save(self) -> None:
-        write_json_atomic(self.path / MANIFEST_FILE, self._manifest)
+        write_manifest(self.path, FolderManifest.model_validate(self._manifest))
 
     def _read_manifest(self) -> dict[str, Any]:
-        path = self.path / MANIFEST_FILE
-        if not path.exists():
+        manifest = read_manifest(self.path)
+        if manifest is None:
+            if inferred_kind(self.path) == VALUE_MAPS:
+                raise InputError(
+                    self.path, f"holds {kind_words(VALUE_MAPS)}, not results; use another --out"
+                )
             return _empty_manifest(self.kind)
-        try:
-            status = path.stat()
-            why = (
-                "not a regular file"  # a pipe would wait for a writer
-                if not stat.S_ISREG(status.st_mode)
-                else "too large"
-                if status.st_size > MAX_MANIFEST_BYTES
-                else None
-            )
-            if why:
-                raise InputError(path, f"not a results-folder manifest ({why}); use another --out")
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError, RecursionError) as error:
-            raise InputError(
-                path, f"not a results-folder manifest ({_why(error)}); use another --out"
-            ) from None
-        if not _is_manifest(data):
-            raise InputError(path, "not a results-folder manifest; use another --out")
-        if data["kind"] != self.kind and (data["files"] or data["pending"] or data["records"]):
-            raise InputError(
-                self.path,
-                f"holds the results of another command ({data['kind']}); use another --out",
-            )
+        data = manifest.model_dump(mode="json")
+        is_used = data["files"] or data["pending"] or data["records"]
+        if data["kind"] != self.kind and (is_used or data["kind"] == VALUE_MAPS):
+            raise InputError(self.path, f"holds {kind_words(data['kind'])}; use another --out")
         data["kind"] = self.kind
-        return dict(data)
+        return data
+
+    @property
+    def is_finished(self) -> bool:
+        """Whether it holds a finished run's results (its summary, nothing being written)."""
+        return "summary.json" in self._manifest["files"] and not self._manifest["pending"]
 
     def _check_outputs(self) -> None:
         manifest = self._manifest
@@ -228,28 +220,7 @@ _ADVICE = "move it away or use another --out"
 
 
 def _empty_manifest(kind: str) -> dict[str, Any]:
-    return {
-        "format": MANIFEST_FORMAT,
-        "kind": kind,
-        "files": {},
-        "pending": [],
-        "records": False,
-        "settings": None,
-    }
-
-
-def _is_manifest(data: Any) -> bool:
-    return (
-        isinstance(data, dict)
-        and data.get("format") == MANIFEST_FORMAT
-        and isinstance(data.get("kind"), str)
-        and isinstance(data.get("files"), dict)
-        and all(isinstance(v, str) for v in data["files"].values())
-        and isinstance(data.get("pending"), list)
-        and all(isinstance(v, str) for v in data["pending"])
-        and isinstance(data.get("records"), bool)
-        and (data.get("settings") is None or isinstance(data.get("settings"), dict))
-    )
+    return FolderManifest(kind=kind).model_dump(mode="json")
 
 
 def _is_record_temporary(file_name: str) -> bool:
@@ -265,18 +236,6 @@ def _is_records_folder(path: Path, claimed: bool) -> bool:
         return claimed or not any(path.iterdir())
     except OSError as error:
         raise InputError(path, f"cannot read it: {error.strerror or error}") from None
-
-
-def _why(error: BaseException) -> str:
-    if isinstance(error, RecursionError):
-        return "nested too deeply"
-    if isinstance(error, UnicodeDecodeError):
-        return "not UTF-8 text"
-    if isinstance(error, json.JSONDecodeError):
-        return f"not valid JSON: {error.msg}"
-    if isinstance(error, OSError):
-        return f"cannot read it: {error.strerror or error}"
-    return str(error)
 
 
 def _sha256(path: Path) -> str:

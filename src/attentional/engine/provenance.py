@@ -244,21 +244,19 @@ def describe(out: Path) -> list[str]:
     Raises:
         InputError: If ``out`` is not a results folder.
     """
-    from attentional.engine.folder import MANIFEST_FILE, RECORDS
+    from attentional.engine.folder import RECORDS
+    from attentional.manifest import VALUE_MAPS, read_manifest
 
-    manifest_path = out / MANIFEST_FILE
     if not out.is_dir():
         raise InputError(out, "not a folder")
-    try:
-        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(out, "not a results folder (no .attentional.json)") from None
-    except (OSError, ValueError, RecursionError) as error:
-        raise InputError(manifest_path, f"not a results-folder manifest ({error})") from None
-    if not isinstance(manifest, dict) or not isinstance(manifest.get("files"), dict):
-        raise InputError(manifest_path, "not a results-folder manifest")
+    read = read_manifest(out, "it is not a results folder")
+    if read is None:
+        raise InputError(out, "not a results folder (no .attentional.json)")
+    if read.kind == VALUE_MAPS:
+        raise InputError(out, "a folder of value maps, not results: `attentional value-maps show`")
+    manifest = read.model_dump(mode="json")
     provenance = read_provenance(out)
-    kind = str(manifest.get("kind", "?"))
+    kind = read.kind
     records = out / RECORDS
     count = len(list(records.glob("sim-*.json"))) if records.is_dir() else 0
     finished = "summary.json" in manifest["files"] and not manifest.get("pending")
