@@ -116,7 +116,7 @@ def test_no_html_and_no_plots_leave_them_out(lane: tuple[Path, Path], tmp_path: 
     assert _simulate(lane, out, "--no-html") == 0
     assert "replay.html" not in _names(out)
     assert {"trajectory.png", "attention.png", "config.toml", "summary.json"} <= _names(out)
-    assert _simulate(lane, out, "--no-plots", "--no-html") == 0
+    assert _simulate(lane, out, "--no-plots", "--no-html", "--force") == 0
     kept = {"config.toml", "summary.json", "trace.npz", PROVENANCE}
     assert _names(out) == {*kept, LOCK_FILE, MANIFEST_FILE}
     manifest = json.loads((out / MANIFEST_FILE).read_text(encoding="utf-8"))
@@ -129,7 +129,7 @@ def test_a_rerun_without_the_page_removes_the_earlier_one(
     out = tmp_path / "run"
     assert _simulate(lane, out) == 0
     assert (out / "replay.html").is_file()
-    assert _simulate(lane, out, "--no-html") == 0  # its own earlier page: not this session's
+    assert _simulate(lane, out, "--no-html", "--force") == 0  # its earlier page: not this one's
     assert "replay.html" not in _names(out)
     assert "replay.html" not in json.loads((out / MANIFEST_FILE).read_text("utf-8"))["files"]
 

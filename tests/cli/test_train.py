@@ -51,7 +51,8 @@ def test_exact_maps_merge_into_quality(layout_file, tmp_path):
 def test_a_goal_alone_gets_the_same_map(layout_file, tmp_path):
     assert train(layout_file, tmp_path / "all") == 0
     assert train(layout_file, tmp_path / "one", "--value-maps", "goto_C,energy") == 0
-    assert sorted(p.name for p in (tmp_path / "one").iterdir())[:3] == [
+    assert sorted(p.name for p in (tmp_path / "one").iterdir())[:4] == [
+        ".attentional.json",
         ".attentional.lock",
         "energy-1000.json",
         "energy-1000.npz",
@@ -85,6 +86,7 @@ def test_default_snapshots_above_the_run_are_dropped(layout_file, tmp_path, caps
         capsys.readouterr().out
     )
     assert sorted(p.name for p in out.iterdir()) == [
+        ".attentional.json",
         ".attentional.lock",
         "goto_B-2000.json",
         "goto_B-2000.npz",

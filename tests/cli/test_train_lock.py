@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from attentional.engine.lock import LOCK_FILE, FolderLock
+from attentional.manifest import MANIFEST_FILE
 from tests.cli.conftest import contents, train
 from tests.experiments.runs import is_alive, kill_all, wait_for
 from tests.hostile import refused
@@ -24,14 +25,14 @@ def test_a_held_folder_is_refused_naming_the_holder_and_left_alone(
     before = contents(out)
     argv = ["train", "--layout", str(layout_file), "--iterations", "10", "--out", str(out)]
     with FolderLock(out):
-        err = refused([*argv, "--seed", "9"], capsys)
+        err = refused(argv, capsys)
         assert contents(out) == {**before, LOCK_FILE: f"{os.getpid()}\n".encode()}
     assert err == (
         f"{out}: in use by another run (process {os.getpid()}); wait for it to end or use"
         " another --out"
     )
     # Once it is let go (the holder's id is wiped), the same command runs.
-    assert train(layout_file, out, "--seed", "9") == 0
+    assert train(layout_file, out) == 0
     assert (out / LOCK_FILE).read_bytes() == b""
 
 
@@ -74,7 +75,7 @@ def test_two_trains_into_one_folder_at_once_exactly_one_runs(tmp_path: Path) -> 
     names = sorted(p.name for p in out.iterdir())
     levels = ["100000000", "250000", "500000", "750000"]
     expected = [f"goto_B-{level}.{ext}" for level in levels for ext in ("json", "npz")]
-    assert names == sorted([LOCK_FILE, "quality.json", *expected])
+    assert names == sorted([LOCK_FILE, MANIFEST_FILE, "quality.json", *expected])
     for level in levels:
         sidecar = json.loads((out / f"goto_B-{level}.json").read_text("utf-8"))
         assert sidecar["seed"] == 1

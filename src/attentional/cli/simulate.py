@@ -39,8 +39,9 @@ def simulate(
         ),
     ],
     layout_ref: Annotated[
-        str, typer.Option("--layout", help="Shipped layout name or layout file.")
-    ] = "fig2",
+        str | None,
+        typer.Option("--layout", help="Shipped layout name or layout file (default: fig2)."),
+    ] = None,
     seed: Annotated[
         int, typer.Option(min=0, max=SEED_MAX, help="Seed of the world and the agent.")
     ] = 0,
@@ -113,6 +114,17 @@ def simulate(
         bool,
         typer.Option("--no-plots", help="Do not draw trajectory.png and attention.png."),
     ] = False,
+    replace_moving: Annotated[
+        bool,
+        typer.Option(
+            "--replace-moving",
+            help="With --scenario and --moving: replace the scenario's moving objects.",
+        ),
+    ] = False,
+    force: Annotated[
+        bool,
+        typer.Option("--force", help="Replace the session already in --out."),
+    ] = False,
 ) -> None:
     """Run one session (10 transport commands by default) and write its results folder.
 
@@ -127,6 +139,7 @@ def simulate(
     if render not in (None, "ansi"):
         raise InputError("--render", f"unknown mode {quoted(render)} (known: ansi)")
     check_output(out, folder=True)
+    _check_contradictions(scenario, layout_ref, moving, replace_moving)
     flags: dict[str, tuple[str, Any]] = {}
     if pretrain is not None:
         flags["agent.forward_model_pretrain_steps"] = ("--pretrain", pretrain)
@@ -135,11 +148,16 @@ def simulate(
     if rule is not None:
         flags["agent.rule"] = ("--rule", rule)
     session = _session(
-        value_maps_dir, layout_ref, scenario, level, goals, config, set_, flags, moving, seed
+        value_maps_dir, layout_ref or "fig2", scenario, level, goals, config, set_, flags, moving,
+        seed,
     )
     settings, layout, env, agent = session.settings, session.layout, session.env, session.agent
     on_step = _live_view(delay) if render == "ansi" else None
     with ResultsFolder(out, "simulate", SIMULATE_OUTPUTS) as folder:
+        if folder.is_finished and not force:
+            raise InputError(
+                out, "holds an earlier session; pass --force to replace it, or use another --out"
+            )
         _provenance(ctx, folder, settings, set_, session.loaded_maps, layout, goals)
         result = run_session(env, agent, seed=seed, on_step=on_step)
         summary = _summary(result.summary, layout.name, seed, session.level, env, settings.agent)
@@ -174,6 +192,24 @@ class _Session:
     loaded_maps: dict[str, Any]
     env: Any
     agent: Any
+
+
+def _check_contradictions(
+    scenario: Path | None, layout_ref: str | None, moving: int | None, replace_moving: bool
+) -> None:
+    """Refuse flags that say two things at once (one would be ignored, or silently win)."""
+    if scenario is None:
+        if replace_moving:
+            raise InputError("--replace-moving", "replaces a scenario's objects: give --scenario")
+        return
+    if layout_ref is not None:
+        raise InputError("--layout", "a scenario brings its layout: give --scenario or --layout")
+    if moving is not None and not replace_moving:
+        raise InputError(
+            "--moving",
+            "the scenario says its moving objects; --moving would replace them"
+            " (add --replace-moving to do so)",
+        )
 
 
 def _session(

@@ -32,7 +32,7 @@ from attentional.engine.lock import FolderLock
 from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import validation_error
 from attentional.io import check_output
-from attentional.learning.levels import prepare_folder
+from attentional.learning.levels import origin_of, prepare_folder
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import SEED_MAX, load_training_config
 from attentional.viz.tables import print_table
@@ -69,7 +69,7 @@ def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
     """The value maps to train: a comma list of :func:`goal_names`, or all of them.
 
     Raises:
-        InputError: For an unknown or empty value-map name.
+        InputError: For an unknown or empty value-map name, or one named twice.
     """
     known = goal_names(layout)
     if text is None:
@@ -82,8 +82,9 @@ def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
                 f"unknown value map {quoted(goal)} (value maps of {layout.name}:"
                 f" {', '.join(known)})",
             )
-        if goal not in chosen:
-            chosen.append(goal)
+        if goal in chosen:
+            raise InputError("--value-maps", f"{goal} is named twice (a list of distinct maps)")
+        chosen.append(goal)
     return chosen
 
 
@@ -185,7 +186,8 @@ def train(
 
     # One run at a time in the folder: two trains would merge quality.json over each other.
     with FolderLock(out):
-        quality = prepare_folder(out, layout)
+        origin = origin_of(layout, training, None if exact else seed)
+        quality = prepare_folder(out, layout, origin)
         if joint:
             _train_joint(console, out, layout, training, world, seed, exact)
             return

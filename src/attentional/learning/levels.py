@@ -10,11 +10,13 @@ layout only. Every way the folder can be wrong is one
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from attentional.errors import InputError, quoted
 from attentional.inputs import read_json
 from attentional.io import check_output, write_json_atomic
+from attentional.learning.config import TrainingConfig
 from attentional.learning.files import (
     EXACT,
     ValueMap,
@@ -24,6 +26,15 @@ from attentional.learning.files import (
 )
 from attentional.learning.joint import JOINT
 from attentional.learning.subproblems import goal_names
+from attentional.manifest import (
+    VALUE_MAPS,
+    FolderManifest,
+    ValueMapsOrigin,
+    inferred_kind,
+    kind_words,
+    read_manifest,
+    write_manifest,
+)
 from attentional.world.layout import Layout
 
 Level = int | str
@@ -80,6 +91,15 @@ def load_level(
         if str(level) == EXACT and not npz_path.exists():
             check_no_old_exact(npz_path.parent, npz_path)
         value_maps[goal] = load_value_map(npz_path, layout, goal, attention_range)
+    seeds = {value_map.seed: goal for goal, value_map in value_maps.items()} if value_maps else {}
+    seeds.pop(None, None)
+    if len(seeds) > 1:
+        (one, first), (other, second) = sorted(seeds.items())[:2]
+        raise InputError(
+            directory,
+            f"its value maps at level {level} are of two seeds ({first}: seed {one},"
+            f" {second}: seed {other}); train them again into one folder with one --seed",
+        )
     return value_maps
 
 
@@ -230,12 +250,34 @@ class QualityFile:
         write_json_atomic(self.path, self.quality)
 
 
-def prepare_folder(directory: str | Path, layout: Layout) -> QualityFile:
+NOT_ORIGIN = ("iterations", "snapshots", "vi_max_sweeps", "quality_reference", "quality_max_steps")
+"""Training settings that give a folder's levels, bound a run or judge its maps, but change
+no map: they may differ within one folder."""
+
+
+def origin_of(layout: Layout, training: TrainingConfig, seed: int | None) -> ValueMapsOrigin:
+    """What value maps trained with these settings are made with (``seed`` None: exact)."""
+    settings = training.model_dump(mode="json")
+    for name in NOT_ORIGIN:
+        settings.pop(name, None)
+    return ValueMapsOrigin(
+        layout=layout.name, layout_hash=layout.content_hash(), seed=seed, training=settings
+    )
+
+
+def prepare_folder(
+    directory: str | Path, layout: Layout, origin: ValueMapsOrigin | None = None
+) -> QualityFile:
     """Make a folder ready for value maps of ``layout``; its ``quality.json``, to merge into.
 
+    With ``origin``, the folder must hold value maps of the same origin only (one layout,
+    one seed, one set of training settings, :func:`origin_of`) or none, and its manifest
+    says so from now on (:mod:`attentional.manifest`).
+
     Raises:
-        InputError: If it is a file, cannot be made, holds another layout's maps or a
-            bad ``quality.json``.
+        InputError: If it is a file, cannot be made, holds another kind of thing (a run's
+            results), another layout's maps, maps of another seed or training, or a bad
+            ``quality.json``.
     """
     folder = Path(directory)
     check_output(folder, folder=True)
@@ -244,5 +286,76 @@ def prepare_folder(directory: str | Path, layout: Layout) -> QualityFile:
     except OSError as error:
         reason = error.strerror or error
         raise InputError(folder, f"cannot write the value maps: {reason}") from None
+    manifest = read_manifest(folder, "write the value maps to another --out")
+    if manifest is not None and manifest.kind != VALUE_MAPS:
+        raise InputError(
+            folder, f"holds {kind_words(manifest.kind)}; write the value maps to another --out"
+        )
+    if manifest is None and inferred_kind(folder) == "results":
+        raise InputError(
+            folder, f"holds {kind_words('results')}; write the value maps to another --out"
+        )
     refuse_other_layouts(folder, layout)
-    return QualityFile(folder)
+    quality = QualityFile(folder)
+    if origin is not None:
+        before = manifest.value_maps if manifest is not None else _origin_of_files(folder)
+        merged = origin if before is None else _same_origin(folder, before, origin)
+        write_manifest(folder, FolderManifest(kind=VALUE_MAPS, value_maps=merged))
+    return quality
+
+
+def _origin_of_files(folder: Path) -> ValueMapsOrigin | None:
+    """The origin of the maps of a folder written before manifests, read from their sidecars.
+
+    Raises:
+        InputError: If its learned maps are of two seeds (the folder mixes already).
+    """
+    seeds: dict[int, str] = {}
+    found = None
+    for sidecar in sorted(folder.glob("*.json")):
+        parsed = parse_value_map_file(sidecar.with_suffix(".npz").name)
+        if parsed is None or parsed[0] == JOINT:
+            continue
+        try:
+            data = read_json(sidecar, "sidecar")
+        except (FileNotFoundError, InputError):
+            continue  # loading it later says what is wrong
+        if not isinstance(data, dict) or not isinstance(data.get("training"), dict):
+            continue
+        seed = data.get("seed")
+        if type(seed) is int:
+            seeds.setdefault(seed, sidecar.name)
+        if found is None or (type(seed) is int and found.seed is None):
+            settings = {k: v for k, v in data["training"].items() if k not in NOT_ORIGIN}
+            found = ValueMapsOrigin.model_construct(
+                layout=str(data.get("layout", "")),
+                layout_hash=str(data.get("layout_hash", "")),
+                seed=seed if type(seed) is int else None,
+                training=settings,
+            )
+    if len(seeds) > 1:
+        named = ", ".join(f"{seed} ({name})" for seed, name in sorted(seeds.items())[:2])
+        raise InputError(
+            folder, f"holds value maps of several seeds, {named}: train into another --out"
+        )
+    return found
+
+
+def _same_origin(folder: Path, before: ValueMapsOrigin, now: ValueMapsOrigin) -> ValueMapsOrigin:
+    """The folder's origin once this run's maps are in; refused if they would mix."""
+    if before.seed is not None and now.seed is not None and before.seed != now.seed:
+        raise InputError(
+            folder,
+            f"holds value maps trained with seed {before.seed}; --seed {now.seed} would mix two"
+            " seeds in one folder: write them to another --out",
+        )
+    for key in sorted(set(before.training) | set(now.training)):
+        old, new = before.training.get(key), now.training.get(key)
+        if old != new and not (key not in before.training or key not in now.training):
+            raise InputError(
+                folder,
+                f"holds value maps trained with training.{key} = {json.dumps(old)}, this run has"
+                f" {json.dumps(new)}: write them to another --out",
+            )
+    seed = before.seed if before.seed is not None else now.seed
+    return now.model_copy(update={"seed": seed})
