@@ -63,7 +63,7 @@ def test_a_joint_table_beyond_the_memory_limit_is_refused_at_once(
     assert not out.exists()
 
 
-def test_the_default_limit_is_the_memory_available(
+def test_the_default_limit_is_half_the_memory_available(
     layout_200: Path, tmp_path: Path, capsys, monkeypatch
 ):
     monkeypatch.setattr(plan, "available_memory", lambda: 3 << 30)
@@ -72,7 +72,30 @@ def test_the_default_limit_is_the_memory_available(
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1
-    assert "more than the 3.0 GB of memory available: use a smaller layout" in err
+    assert (
+        "more than the 1.5 GB of memory available to one run (half of the 3.0 GB free):"
+        " use a smaller layout" in err
+    )
+    assert not out.exists()
+
+
+def test_by_default_a_joint_exact_table_of_200_x_200_is_refused_on_a_machine_of_20_gb(
+    layout_200: Path, tmp_path: Path, capsys, monkeypatch
+):
+    # 12.7 GB would fit in 20 GB free, but a run may take half of what is free (the
+    # machine is shared): refused in one line, within seconds, nothing written.
+    monkeypatch.setattr(plan, "available_memory", lambda: 20 << 30)
+    out = tmp_path / "maps"
+    argv = ["train", "--layout", str(layout_200), "--out", str(out), "--joint", "--exact"]
+    began = time.perf_counter()
+    assert main(argv) == 2
+    assert time.perf_counter() - began < 5.0
+    err = capsys.readouterr().err
+    assert err == (
+        "--layout: the joint table of open200 needs about 12.7 GB (1,600,040 states x 27 actions"
+        " x 3 outcomes), more than the 10.0 GB of memory available to one run (half of the"
+        " 20.0 GB free): use a smaller layout, or set --memory-limit\n"
+    )
     assert not out.exists()
 
 

@@ -148,8 +148,8 @@ def train(
         str | None,
         typer.Option(
             "--memory-limit",
-            help="Refuse a run whose tables need more memory than this (8G, 512M; default the"
-            " memory available).",
+            help="Refuse a run whose tables need more memory than this (8G, 512M; default half"
+            " of the memory free).",
         ),
     ] = None,
 ) -> None:
@@ -232,6 +232,7 @@ def _checked_plan(
         InputError: If the tables need more memory than is available (or ``--memory-limit``).
     """
     from attentional.learning.plan import (
+        MEMORY_SHARE,
         available_memory,
         byte_size,
         joint_plan,
@@ -249,8 +250,14 @@ def _checked_plan(
         plan = separate_plan(layout, goals, training, world, exact)
     else:
         return False
-    available = limit if limit is not None else available_memory()
-    where = "allowed by --memory-limit" if limit is not None else "available"
+    # By default a run may take half of what is free: the machine is shared (SPEC 2).
+    free = available_memory()
+    available = limit if limit is not None else int(free * MEMORY_SHARE)
+    where = (
+        "allowed by --memory-limit"
+        if limit is not None
+        else f"available to one run (half of the {byte_size(free)} free)"
+    )
     fits = plan.peak_bytes <= available
     if dry_run or plan.peak_bytes >= LARGE_RUN_BYTES:
         what = "the joint table" if joint else f"{len(goals)} value maps"

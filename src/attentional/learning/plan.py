@@ -22,12 +22,12 @@ from attentional.learning.joint import (
 )
 from attentional.learning.joint_files import joint_level
 from attentional.learning.subproblems import build_subproblem
-from attentional.npz import available_memory
+from attentional.npz import MEMORY_SHARE, available_memory
 from attentional.world.config import WorldConfig
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import Layout
 
-__all__ = ["available_memory"]
+__all__ = ["MEMORY_SHARE", "available_memory"]
 
 FLOAT_BYTES = 8
 """Bytes of one float64 entry of a Q table or a value array."""
