@@ -24,7 +24,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from attentional.errors import InputError
+from attentional.errors import InputError, quoted
 from attentional.npz import MAX_NPZ_ARRAY_BYTES, NPZ_ERRORS, read_npz
 
 __all__ = ["MAX_NPZ_ARRAY_BYTES", "NPZ_ERRORS", "read_npz"]
@@ -357,6 +357,20 @@ def _nth_pair_column(line: str, start: int, index: int) -> int | None:
         elif char == "]":
             depth -= 1
     return None
+
+
+def distinct(values: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A pydantic check of a list that is a set: each value once (``AfterValidator(distinct)``).
+
+    Raises:
+        ValueError: Naming the first value listed twice.
+    """
+    seen: list[Any] = []
+    for value in values:
+        if value in seen:
+            raise ValueError(f"{quoted(value)} is listed twice (each value once)")
+        seen.append(value)
+    return values
 
 
 class NotFinite(ValueError):

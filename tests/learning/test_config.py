@@ -16,8 +16,20 @@ def test_a_run_keeps_the_configured_snapshots_below_it_and_says_which_it_dropped
 
 
 def test_snapshots_given_to_a_run_replace_the_configured_ones():
-    training, dropped = TrainingConfig().for_run(3_000, [2_000, 1_000, 2_000])
+    training, dropped = TrainingConfig().for_run(3_000, [2_000, 1_000])
     assert training.snapshots == (1_000, 2_000) and dropped == ()
+
+
+def test_a_snapshot_listed_twice_is_refused():
+    with pytest.raises(ValueError, match="2000 is listed twice"):
+        TrainingConfig().for_run(3_000, [2_000, 1_000, 2_000])
+
+
+def test_snapshots_configured_above_the_configured_iterations_are_refused():
+    # The flag refuses them (above); a config that says both at once is refused the same way.
+    with pytest.raises(ValueError, match="snapshots: 5000 above the 2000 iterations"):
+        TrainingConfig(iterations=2_000, snapshots=(1_000, 5_000))
+    assert TrainingConfig(iterations=2_000).for_run()[1] == (250_000, 500_000, 750_000)
 
 
 def test_a_snapshot_given_above_the_run_is_refused():

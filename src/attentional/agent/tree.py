@@ -144,6 +144,9 @@ class TreeSpec(BaseModel):
         from attentional.agent.behaviours import BEHAVIOURS
         from attentional.agent.homeostasis import INTERNAL_VARIABLES
 
+        for index, name in enumerate(self.tie_order):
+            if name in self.tie_order[:index]:
+                raise ValueError(f"tie_order.{index}: {name!r} is listed twice (each goal once)")
         seen: dict[str, GoalSpec] = {}
         for index, spec in enumerate(self.goal):
             where = f"goal.{index}"

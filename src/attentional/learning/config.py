@@ -17,6 +17,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
 
+from attentional.inputs import distinct
 from attentional.learning.policy import TIE_TOLERANCE
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, MAX_ATTENTION_RANGE
 
@@ -177,12 +178,25 @@ class TrainingConfig(BaseModel):
     @field_validator("snapshots")
     @classmethod
     def _sorted_snapshots(cls, value: tuple[int, ...]) -> tuple[int, ...]:
-        return tuple(sorted(set(value)))
+        return tuple(sorted(distinct(value)))
 
     @model_validator(mode="after")
     def _energy_events_are_a_distribution(self) -> TrainingConfig:
         if self.energy_p_minus + self.energy_p_plus > 1.0:
             raise ValueError("energy_p_minus + energy_p_plus must not exceed 1")
+        return self
+
+    @model_validator(mode="after")
+    def _snapshots_within_the_run(self) -> TrainingConfig:
+        """Snapshots set with the iterations are not above them (as ``--snapshots`` refuses)."""
+        if "snapshots" not in self.model_fields_set:
+            return self  # the defaults: those above the run are dropped, with a note
+        above = [count for count in self.snapshots if count > self.iterations]
+        if above:
+            raise ValueError(
+                f"snapshots: {', '.join(map(str, above))} above the {self.iterations}"
+                " iterations (snapshots must not exceed the run)"
+            )
         return self
 
     def for_run(

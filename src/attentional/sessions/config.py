@@ -40,6 +40,7 @@ from attentional.agent.config import AgentConfig, FmLearning
 from attentional.errors import InputError, close_match, quoted, shortened
 from attentional.inputs import (
     NotFinite,
+    distinct,
     fault_message,
     for_strict_validation,
     load_toml,
@@ -202,6 +203,11 @@ class RunConfig(BaseModel):
             " the goals' indices in the trace (unset: the attentional agent) [ours, SPEC 5]."
         ),
     )
+
+    @field_validator("experience_levels", "fm_modes")
+    @classmethod
+    def _each_once(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
+        return distinct(values)
 
     @model_validator(mode="after")
     def _bootstrap_fits(self) -> RunConfig:
