@@ -10,6 +10,7 @@ import json
 import os
 import signal
 import socket
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -285,3 +286,39 @@ def test_an_address_where_nothing_listens_is_one_line(tmp_path: Path) -> None:
         " --address out for a head of its own\n"
     )
     assert not (tmp_path / "out").exists()
+
+
+def test_a_dead_raylet_ends_the_run_in_one_line_and_a_rerun_resumes(
+    tmp_path: Path, short_tmp: Path
+) -> None:
+    # Ray's own driver waited 60 s for its GCS, then ended with its C++ log lines only. (A
+    # dead GCS is named the same way, "the GCS of the local Ray head died".)
+    victim, named = "ray/raylet/raylet", "the raylet"
+    path = write_sweep(tmp_path, LONG_GRID, LONG_BASE)
+    out = tmp_path / "out"
+    run = start_sweep(path, out, "--backend", "ray", "--workers", "2", env=with_tmpdir(short_tmp))
+    mine: set[int] = set()
+
+    def simulating() -> bool:
+        mine.update(descendants(run.pid))
+        return any(title(p).startswith("ray::simulate") for p in mine) or run.poll() is not None
+
+    try:
+        wait_for(simulating, 120, "a Ray simulation")
+        assert run.poll() is None, run.communicate()[1]
+        mine.update(descendants(run.pid))
+        [target] = [p for p in mine if victim in title(p).split(" ")[0]]
+        os.kill(target, signal.SIGKILL)
+        began = time.monotonic()
+        err = run.communicate(timeout=60)[1]
+        took = time.monotonic() - began
+    finally:
+        kill_all({run.pid})
+    assert (run.returncode, err) == (
+        1,
+        f"{out}: {named} of the local Ray head died; the finished simulations are kept:"
+        " run the same command again to resume\n",
+    )
+    assert took < 20.0
+    assert token_folders(short_tmp) == []  # the head's token is gone with it
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "2"]) == 0

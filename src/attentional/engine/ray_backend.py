@@ -10,6 +10,7 @@ import contextlib
 import os
 import signal
 import socket
+import sys
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -30,6 +31,11 @@ from attentional.sessions.simulation import InputFiles, input_files, provide_inp
 
 RAY_RETRIES = 3
 """How often Ray runs a task again whose worker died."""
+
+WATCH_SECONDS = 0.5
+"""How often, while tasks run, the driver looks whether its local head is still alive."""
+
+RESUME = "the finished simulations are kept: run the same command again to resume"
 
 
 class RayBackend:
@@ -62,6 +68,8 @@ class RayBackend:
             raise InputError(where, too_old)
         self._ray = ray
         self._head: LocalHead | None = None
+        self._head_died = False
+        self._quiet: _CoreLogsQuiet | None = None
         self._environment = contextlib.ExitStack()
         options: dict[str, Any] = {"log_to_driver": False, "logging_level": "ERROR"}
         source = "the local head's own token"
@@ -84,6 +92,7 @@ class RayBackend:
         except BaseException:
             self.close()
             raise
+        self._quiet = _CoreLogsQuiet()
         self._cpus = max(1, int(ray.cluster_resources().get("CPU", workers)))
         self._make = ray.remote(max_retries=RAY_RETRIES)(_make_set)
         self._simulate = ray.remote(max_retries=RAY_RETRIES)(simulate_given)
@@ -132,7 +141,7 @@ class RayBackend:
                 pending[ref] = job
             if not pending:
                 return
-            done, _ = self._ray.wait(list(pending), num_returns=1)
+            done = self._wait(list(pending))
             for ref in done:
                 job = pending.pop(ref)
                 yield job, self._get(ref)
@@ -145,6 +154,25 @@ class RayBackend:
                     if key not in keep:  # a file it was read from
                         set_path(out, key).unlink(missing_ok=True)
 
+    def _wait(self, pending: list[Any]) -> list[Any]:
+        """The tasks done, at least one, watching the local head while they run.
+
+        Raises:
+            RunFailed: If the local head, or a part of it, died; or Ray itself failed.
+        """
+        ray = self._ray
+        while True:
+            try:
+                done, _ = ray.wait(pending, num_returns=1, timeout=WATCH_SECONDS)
+            except ray.exceptions.RayError as error:
+                raise RunFailed(f"Ray failed ({_first_line(error)}); {RESUME}") from None
+            if done:
+                return list(done)
+            head = self._head
+            if head is not None and not head.is_alive():
+                self._head_died = True
+                raise RunFailed(f"{head.what_died()} of the local Ray head died; {RESUME}")
+
     def _get(self, ref: Any) -> Any:
         ray = self._ray
         try:
@@ -156,18 +184,74 @@ class RayBackend:
             raise
         except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError) as error:
             raise RunFailed(
-                f"a Ray worker died {RAY_RETRIES + 1} times ({_first_line(error)}); the finished"
-                " simulations are kept: run the same command again to resume"
+                f"a Ray worker died {RAY_RETRIES + 1} times ({_first_line(error)}); {RESUME}"
             ) from None
+        except ray.exceptions.RayError as error:  # its object store, its raylet, its GCS
+            raise RunFailed(f"Ray failed ({_first_line(error)}); {RESUME}") from None
 
     def close(self) -> None:
-        """Disconnect; stop the local Ray head and remove its token if this process started one."""
-        with contextlib.suppress(Exception), _stderr_quiet():
-            self._ray.shutdown()
-        self._environment.close()
+        """Disconnect; stop the local Ray head and remove its token if this process started one.
+
+        With its head dead, the driver does not disconnect (it would wait for the head's
+        GCS): the head is stopped, and this process ends without Ray's own farewell.
+        """
         head, self._head = self._head, None
+        if not self._head_died:
+            with contextlib.suppress(Exception), _stderr_quiet():
+                self._ray.shutdown()
+        self._environment.close()
         if head is not None:
             head.stop()
+        quiet, self._quiet = self._quiet, None
+        if quiet is not None and not self._head_died:
+            # A dead head's core threads go on writing until this process ends, soon.
+            quiet.close()
+
+
+class _CoreLogsQuiet:
+    """While a run uses Ray: its C++ core's lines to file descriptor 2 go to /dev/null.
+
+    Ray's core writes to the process's stderr directly (``Failed to push error to
+    driver``, ``Failed to connect to GCS within 60 seconds``) when a part of it dies,
+    where a command writes its one line. Python's own ``sys.stderr`` (the progress,
+    the command's error line) is moved to a copy of the real stderr meanwhile.
+    """
+
+    def __init__(self) -> None:
+        self._saved: int | None = None
+        self._stream: Any = None
+        self._python: Any = None
+        try:
+            real = sys.stderr is not None and sys.stderr.fileno() == 2
+        except (AttributeError, OSError, ValueError):
+            real = False  # a captured stderr (a test's): fd 2 is not what Python writes to
+        try:
+            self._saved = os.dup(2)
+            with open(os.devnull, "wb") as nowhere:
+                os.dup2(nowhere.fileno(), 2)
+        except OSError:
+            self._saved = None
+            return
+        if real:
+            sys.stderr.flush()
+            self._python = sys.stderr
+            self._stream = os.fdopen(
+                os.dup(self._saved), "w", buffering=1, encoding="utf-8", errors="backslashreplace"
+            )
+            sys.stderr = self._stream
+
+    def close(self) -> None:
+        """Give file descriptor 2 (and ``sys.stderr``) back."""
+        if self._saved is None:
+            return
+        if self._python is not None:
+            self._stream.flush()
+            sys.stderr = self._python
+            self._stream.close()
+            self._python = None
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._saved = None
 
 
 @contextlib.contextmanager

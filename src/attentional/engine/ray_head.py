@@ -14,8 +14,10 @@ token outlives its run, and nothing of the head listens beyond this machine.
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import os
+import re
 import shutil
 import signal
 import socket
@@ -24,7 +26,7 @@ import sys
 import tempfile
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -46,13 +48,54 @@ FOLDER_PREFIX = "attentional-ray-"
 _STOPPING = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
 
 
+HEAD_LINES = 1000
+"""The last lines of a local head's output kept, to say what died when it ends."""
+
+DRAIN_SECONDS = 2.0
+"""How long the last lines of a head that ended are waited for."""
+
+_DIED = re.compile(r"END (?P<name>[A-Za-z_]+)\.(?:out|err) tail \(exit code")
+"""``ray start --block``'s line after the log of a process of it that died."""
+
+
 @dataclass(frozen=True)
 class LocalHead:
-    """A running local head: its keeper process, address and token file."""
+    """A running local head: its keeper process, address and token file.
+
+    Attributes:
+        keeper: The keeper process (:func:`keep`).
+        address: ``HOST:PORT`` of its GCS.
+        token_path: Its token file.
+        lines: The last lines ``ray start --block`` printed (it names a process that died).
+        drained: Set once its output has ended.
+    """
 
     keeper: subprocess.Popen[str]
     address: str
     token_path: Path
+    lines: collections.deque[str] = field(
+        default_factory=lambda: collections.deque(maxlen=HEAD_LINES)
+    )
+    drained: threading.Event = field(default_factory=threading.Event)
+
+    def is_alive(self) -> bool:
+        """Whether its keeper (and so ``ray start --block``, which ends with its Ray) runs."""
+        return self.keeper.poll() is None
+
+    def what_died(self) -> str:
+        """The processes of the head that ``ray start`` saw die (``"the raylet"``), or a guess.
+
+        ``ray start`` names them as it ends; its last lines are waited for a moment.
+        """
+        self.drained.wait(DRAIN_SECONDS)
+        names = []
+        for line in list(self.lines):
+            found = _DIED.search(line)
+            if found and found["name"] not in names:
+                names.append(found["name"])
+        words = {"raylet": "the raylet", "gcs_server": "the GCS", "dashboard": "the dashboard"}
+        named = [words.get(name, name) for name in names]
+        return " and ".join(named) if named else "a process"
 
     @property
     def folder(self) -> Path:
@@ -103,14 +146,14 @@ def start_head(cpus: int) -> LocalHead:
         raise
     head = LocalHead(keeper, f"{LOOPBACK}:{port}", token_path)
     try:
-        _wait_started(keeper)
+        _wait_started(keeper, head)
     except BaseException:
         head.stop()
         raise
     return head
 
 
-def _wait_started(keeper: subprocess.Popen[str]) -> None:
+def _wait_started(keeper: subprocess.Popen[str], head: LocalHead) -> None:
     assert keeper.stdout is not None
     deadline = time.monotonic() + HEAD_START_SECONDS
     lines = []
@@ -122,7 +165,7 @@ def _wait_started(keeper: subprocess.Popen[str]) -> None:
             raise RuntimeError(f"ray start did not start in {HEAD_START_SECONDS:.0f} s")
     else:
         raise RuntimeError(next((t for t in reversed(lines) if t), "ray start ended"))
-    threading.Thread(target=_drain, args=(keeper.stdout,), daemon=True).start()
+    threading.Thread(target=_drain, args=(keeper.stdout, head), daemon=True).start()
 
 
 def _dies_with_parent() -> None:
@@ -130,10 +173,13 @@ def _dies_with_parent() -> None:
     set_parent_death_signal(signal.SIGTERM)
 
 
-def _drain(stream: Any) -> None:
-    """Read the head's output to its end (a full pipe would stop it)."""
-    for _ in stream:
-        pass
+def _drain(stream: Any, head: LocalHead) -> None:
+    """Read the head's output to its end (a full pipe would stop it), keeping its last lines."""
+    try:
+        for line in stream:
+            head.lines.append(line.rstrip("\n"))
+    finally:
+        head.drained.set()
 
 
 def keep(folder: Path, command: list[str]) -> int:
