@@ -187,23 +187,30 @@ def run_records(
     prints = fingerprints(sweep)
     points = {p.index: p for p in sweep.points}
     done = {t.index for t in sweep.tasks() if has_record(out, points[t.point], t, prints)}
-    folder.claim_records(sweep.settings())
-    if started is not None:
-        started()
     todo = [task for task in sweep.tasks() if task.index not in done]
     if limit is not None:
         todo = todo[:limit]
-    kept = [task for task in sweep.tasks() if keep(task)] if keep is not None else []
-    shown = folder.display
-    if not isinstance(shown, RunProgress):
-        shown = RunProgress(kind, show_progress)
-        folder.display = shown
-    count = 0
-    if todo:
-        given = made or {}
-        count = _run(sweep, out, backend, todo, prints, shown, len(done), kept, given)
-    else:
-        shown.sessions(sweep.size, len(done))
+    # The backend starts (a Ray head, a pool) before the folder is claimed: one that
+    # cannot start leaves no records' settings and no provenance.json behind.
+    opened = backend() if todo else None
+    try:
+        folder.claim_records(sweep.settings())
+        if started is not None:
+            started()
+        kept = [task for task in sweep.tasks() if keep(task)] if keep is not None else []
+        shown = folder.display
+        if not isinstance(shown, RunProgress):
+            shown = RunProgress(kind, show_progress)
+            folder.display = shown
+        count = 0
+        if opened is not None:
+            given = made or {}
+            count = _run(sweep, out, opened, todo, prints, shown, len(done), kept, given)
+        else:
+            shown.sessions(sweep.size, len(done))
+    finally:
+        if opened is not None:
+            opened.close()
     finished = len(done) + len(todo) == sweep.size
     return SweepResult(finished, len(todo), len(done), count)
 
@@ -258,7 +265,7 @@ def layouts_of(sweep: Sweep) -> list[str]:
 def _run(
     sweep: Sweep,
     out: Path,
-    backend: Callable[[], Backend],
+    opened: Backend,
     todo: list[SimulationTask],
     prints: dict[int, str],
     progress: RunProgress,
@@ -282,7 +289,6 @@ def _run(
     )
     progress.value_maps(sum(1 for key in uses if not set_path(out, key).is_file()))
     progress.sessions(sweep.size, already)
-    opened = backend()
     try:
         for job, record in opened.run(jobs, dict(uses), out, keep, progress):
             record = {"fingerprint": prints[job.task.point], **record}
@@ -290,8 +296,6 @@ def _run(
             progress.session_done()
     except RunFailed as error:
         raise RunFailed(f"{out}: {error}") from None
-    finally:
-        opened.close()
     with contextlib.suppress(OSError):
         (out / VALUE_MAPS).rmdir()  # empty once every set has been used
     return len(set(uses) - handed)
