@@ -27,14 +27,14 @@ def show(
 def _print_results(folder: Path) -> None:
     from rich.console import Console
 
-    from attentional.engine.folder import MANIFEST_FILE
     from attentional.experiments.registry import registered
+    from attentional.manifest import read_manifest
     from attentional.sessions.config import load_config
 
-    manifest = json.loads((folder / MANIFEST_FILE).read_text(encoding="utf-8"))  # describe read it
-    files, kind = manifest["files"], manifest.get("kind")
-    if "summary.json" not in files or manifest.get("pending"):
+    manifest = read_manifest(folder, "it is not a results folder")  # describe checked it
+    if manifest is None or "summary.json" not in manifest.files or manifest.pending:
         return
+    kind = manifest.kind
     console = Console(width=max(100, Console().width))
     if kind == "simulate":
         from attentional.cli.simulate import print_session_summary
