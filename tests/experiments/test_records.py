@@ -85,6 +85,10 @@ def test_an_edited_record_is_one_line_and_nothing_is_written(
     assert _files(folder) == before
 
 
+RECORD_IDS = ["truncated", "empty", "binary", "deep-array", "deep-object", "array", "string"]
+RECORD_IDS += ["beyond-64-bits", "nan"]
+
+
 @pytest.mark.parametrize(
     ("content", "why"),
     [
@@ -95,8 +99,10 @@ def test_an_edited_record_is_one_line_and_nothing_is_written(
         (b'{"a": ' * 50_000, "nested too deeply"),
         (b"[1, 2]", "not a JSON object"),
         (b'"text"', "not a JSON object"),
+        (b'{"session": {"steps": 99999999999999999999}}', "the integer 99999999999999999999 does"),
+        (b'{"session": {"steps": NaN}}', "NaN is not a number JSON allows"),
     ],
-    ids=["truncated", "empty", "binary", "deep-array", "deep-object", "array", "string"],
+    ids=RECORD_IDS,
 )
 def test_a_record_that_is_not_one_is_one_line(
     content: bytes,
@@ -223,3 +229,40 @@ def test_a_session_row_holds_the_summary_then_the_row_measures_and_nothing_else(
     )
     row, _ = run_level(config, 0, level_value_maps(config, 0)[200])
     assert set(row) == {"outcome", "moving_objects", *SUMMARY_KEYS, *ROW_MEASURES}
+
+
+def test_a_folder_edited_between_two_resumes_loses_nothing_and_finishes_once_put_back(
+    fig3_one_worker: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A record edited to hold an integer above int64: the rerun read it, then failed in
+    # pyarrow's table after removing the finished folder's summary.json.
+    folder = tmp_path / "run"
+    shutil.copytree(fig3_one_worker, folder)
+    finished = _files(folder)
+    assert "summary.json" in finished
+    path = folder / RECORD
+    original = path.read_bytes()
+    record = json.loads(original)
+    argv = ["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", "1"]
+    for edit in ("steps", "deliveries", "fingerprint"):
+        edited = json.loads(json.dumps(record))
+        if edit == "fingerprint":
+            edited["fingerprint"] = "0" * 64
+        else:
+            edited["session"][edit] = 2**64
+        path.write_text(json.dumps(edited), "utf-8")
+        before = _files(folder)
+        err = refused(argv, capsys, "results folder")
+        assert err.startswith(f"{path}: "), err
+        assert _files(folder) == before  # no summary, no record removed
+    path.write_bytes(original)
+    from attentional.cli import main
+
+    assert main(argv) == 0
+    after = _files(folder)
+    assert after.keys() == finished.keys()
+    # The same results; provenance.json says the command of this rerun (and the manifest its hash).
+    changed = {name for name in finished if after[name] != finished[name]}
+    assert changed <= {"provenance.json", ".attentional.json"}
+    config = [json.loads(files["provenance.json"])["config"] for files in (after, finished)]
+    assert config[0] == config[1]
