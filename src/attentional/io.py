@@ -102,6 +102,8 @@ def check_output(path: str | Path, folder: bool) -> None:
     found = _kind_of(status.st_mode)
     if folder and found == "a regular file":
         raise InputError(path, "--out is not a folder")
+    if not folder and found == "a folder":
+        return  # the write itself says so ("Is a directory"), as it always has
     if found != wanted:
         raise InputError(path, f"is {found}, not {wanted}: outputs are regular files in folders")
 

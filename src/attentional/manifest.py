@@ -105,8 +105,11 @@ def read_manifest(folder: str | Path, advice: str = "use another --out") -> Fold
 
 
 def write_manifest(folder: str | Path, manifest: FolderManifest) -> None:
-    """Write a folder's manifest atomically."""
-    write_json_atomic(Path(folder) / MANIFEST_FILE, manifest.model_dump(mode="json"))
+    """Write a folder's manifest atomically (a results folder's without ``value_maps``)."""
+    document = manifest.model_dump(mode="json")
+    if document["value_maps"] is None:  # the bytes results folders have always had
+        del document["value_maps"]
+    write_json_atomic(Path(folder) / MANIFEST_FILE, document)
 
 
 def inferred_kind(folder: str | Path) -> str | None:

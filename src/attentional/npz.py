@@ -193,10 +193,8 @@ def read_npz(
 
 def _regular_size(path: Path, what: str) -> int:
     name = str(path)
-    if "\0" in name:
-        from attentional.inputs import printable_path
-
-        raise InputError(printable_path(path), f"the {what} file's path holds a NUL byte")
+    if "\0" in name:  # the message escapes it: one printable line
+        raise InputError(path, f"the {what} file's path holds a NUL byte")
     try:
         status = os.stat(name)
     except FileNotFoundError:

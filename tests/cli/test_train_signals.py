@@ -111,7 +111,8 @@ def test_a_signal_in_a_kernel_stops_the_run_cleanly(kernel, stop, tmp_path):
     assert stderr == "attentional: interrupted\n"
     assert stopped < STOP_SECONDS
     # Nothing in part: beside the folder's lock, only whole pairs of maps finished before.
-    names = {path.name for path in out.iterdir()} - {".attentional.lock", "quality.json"}
+    names = {path.name for path in out.iterdir()}
+    names -= {".attentional.lock", ".attentional.json", "quality.json"}  # and the manifest
     stems = {name.removesuffix(".npz") for name in names if name.endswith(".npz")}
     assert names == {f"{stem}{suffix}" for stem in stems for suffix in (".npz", ".json")}
     for stem in stems:

@@ -193,4 +193,5 @@ def test_simulate_refuses_a_foreign_summary(
     err = refused([*argv, "--out", str(out)], capsys)
     assert err.startswith(f"{out / 'summary.json'}: was not written by attentional"), err
     assert main([*argv, "--out", str(tmp_path / "fresh")]) == 0
-    assert main([*argv, "--out", str(tmp_path / "fresh")]) == 0  # its own files: fine
+    # Its own files: an earlier session, kept unless --force.
+    assert main([*argv, "--out", str(tmp_path / "fresh"), "--force"]) == 0

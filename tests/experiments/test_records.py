@@ -80,7 +80,9 @@ def test_an_edited_record_is_one_line_and_nothing_is_written(
     path.write_text(json.dumps(_edited(json.loads(path.read_text("utf-8")), change)), "utf-8")
     before = _files(folder)
     err = refused(["experiment", "fig3", "--out", str(folder), *SMALL, "--workers", "1"], capsys)
-    assert err.startswith(f"{path}: not a record this run can use ("), err
+    # NaN is not JSON: refused as the file is read, before its fields are looked at.
+    what = "not a simulation record" if change == "NaN" else "not a record this run can use"
+    assert err.startswith(f"{path}: {what} ("), err
     assert err.endswith("); delete it to run that simulation again"), err
     assert _files(folder) == before
 

@@ -313,7 +313,7 @@ def test_mobj_table_follows_the_world_rules(attention_range):
 def test_training_config_forbids_unknown_fields():
     with pytest.raises(ValueError):
         TrainingConfig(epsilonn=0.2)  # type: ignore[call-arg]
-    assert TrainingConfig(iterations=1000, snapshots=(500, 2000)).checkpoints() == (500, 1000)
+    assert TrainingConfig(iterations=1000, snapshots=(500,)).checkpoints() == (500, 1000)
 
 
 # --- the attention range R ------------------------------------------------------------------

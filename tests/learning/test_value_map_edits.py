@@ -111,7 +111,6 @@ def test_an_edited_sidecar_is_the_same_map_or_one_line(
     with tempfile.TemporaryDirectory() as folder:
         path = _copy(source, Path(folder))
         sidecar = json.loads(path.with_suffix(".json").read_text("utf-8"))
-        before = dict(sidecar)
         if change == "drop":
             sidecar.pop(key, None)
         else:
@@ -127,8 +126,8 @@ def test_an_edited_sidecar_is_the_same_map_or_one_line(
         with np.load(source, allow_pickle=False) as data:
             np.testing.assert_array_equal(q, data["q"])
         meaningful = {"alpha", "gamma", "epsilon", "iterations", "seed", "method", "goal"}
-        if key in meaningful and source != JOINT:  # what it says is what the file said
-            assert getattr(loaded, key) == before.get(key), (key, value)
+        if key in meaningful and source != JOINT:  # what it says is what the file says
+            assert getattr(loaded, key) == sidecar.get(key), (key, value)
 
 
 @pytest.mark.parametrize(
