@@ -67,6 +67,9 @@ _ARRAYS: dict[str, ArraySpec] = {
     # c' is one move from the agent's cell: at most one cell beyond the layout's edge.
     "intended": ArraySpec("int", ("steps", 2), low=-1, high=MAX_SIZE + 1),
     **{name: ArraySpec("int", ("steps",), low=0, high=_COUNT) for name in EVENT_KEYS},
+    # On a stay, the moves other than STAY that were open; -1 elsewhere (absent in traces
+    # written before it was added).
+    "open_moves": ArraySpec("int", ("steps",), low=-1, high=_MOTOR_ACTIONS, required=False),
     **{name: ArraySpec("float", ("steps", "goals"), group="goals") for name in GOAL_FIELDS},
     "mobj_ids": ArraySpec("int", ("objects",), low=0, high=_COUNT, group="mobj"),
     "mobj_cells": ArraySpec(

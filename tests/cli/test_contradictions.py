@@ -91,7 +91,7 @@ def test_a_training_config_the_flags_would_refuse(
     ("setting", "message"),
     [
         ("experiment.experience_levels=[0, 50, 0]", "0 is listed twice"),
-        ('experiment.fm_modes=["none", "none"]', "'none' is listed twice"),
+        ('experiment.fm_modes=["none", "none"]', "none listed more than once"),
     ],
 )
 def test_an_experiment_list_with_a_value_twice(

@@ -66,7 +66,8 @@ SETS = [
     ("experiment.experience_levels=[100001]", "less than or equal to 100000"),
     ("experiment.experience_levels=[]", "at least 1 item"),
     (f"experiment.experience_levels={list(range(21))}", "at most 20 items"),
-    ('experiment.fm_modes=["none", "none", "none", "none", "none"]', "at most 4 items"),
+    (f"experiment.fm_modes={['none'] * 8}".replace("'", '"'), "at most 7 items"),
+    ('experiment.fm_modes=["far", "none", "far"]', "far listed more than once"),
     ("experiment.experience_steps=100001", "less than or equal to 100000"),
     ("experiment.trace_simulation=10000", "less than or equal to 9999"),
     ("experiment.bootstrap_resamples=100001", "less than or equal to 100000"),
@@ -86,7 +87,11 @@ SETS = [
 def test_a_bad_set_is_refused_not_converted(
     override: str, what: str, out: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    err = refused(["experiment", "fig3", "--out", str(out), "--set", override], capsys)
+    from attentional.experiments.registry import owner_of
+
+    owner = owner_of(override.split("=", 1)[0])  # a setting of its own: that experiment's
+    name = owner.name if owner is not None else "fig3"
+    err = refused(["experiment", name, "--out", str(out), "--set", override], capsys)
     assert err.startswith(f"--set {override[:QUOTE_LIMIT - 3]}"), err
     assert what in err, err
     assert not out.exists()
@@ -152,7 +157,11 @@ def test_a_flag_and_a_file_the_flag_wins(tmp_path: Path) -> None:
 def test_a_set_with_a_control_character_is_refused(
     override: str, out: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    err = refused(["experiment", "fig3", "--out", str(out), "--set", override], capsys)
+    from attentional.experiments.registry import owner_of
+
+    owner = owner_of(override.split("=", 1)[0])  # a setting of its own: that experiment's
+    name = owner.name if owner is not None else "fig3"
+    err = refused(["experiment", name, "--out", str(out), "--set", override], capsys)
     assert err.endswith(": holds a newline or another control character (one field per --set)")
     assert "\n" not in err and "\x00" not in err
 

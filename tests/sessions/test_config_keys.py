@@ -63,9 +63,10 @@ def test_the_committed_list_is_the_generated_one() -> None:
         ("compare.rules", "array of string", "[]", "each matches ^[A-Za-z_][A-Za-z0-9_]*$", ""),
         (
             "experiment.fm_modes",
-            'array, each one of "attention", "random", "everything", "none"',
-            '["attention", "random", "everything", "none"]',
-            "1-4 items",
+            'array, each one of "attention", "random", "uniform", "far", "novelty",'
+            ' "everything", "none"',
+            '["attention", "random", "uniform", "far", "novelty", "everything", "none"]',
+            "1-7 items",
             "",
         ),
     ],

@@ -4,14 +4,22 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from attentional.learning.policy import TIE_TOLERANCE
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, MAX_ATTENTION_RANGE
 
-FmLearning = Literal["attention", "random", "everything", "none"]
-"""What the forward models learn from (SPEC 3.5): see :attr:`AgentConfig.fm_learning`."""
+FmLearning = Literal["attention", "random", "uniform", "far", "novelty", "everything", "none"]
+"""What the forward models learn from (SPEC 3.5): see :attr:`AgentConfig.fm_learning`; each
+mode is a function of :mod:`attentional.agent.fm_learning`."""
 FmRate = Literal["associability", "fixed"]
 """How fast a forward model adapts (SPEC 3.5): see :attr:`AgentConfig.fm_rate`."""
 AvoidTies = Literal["guided", "random"]
@@ -94,8 +102,22 @@ class AgentConfig(BaseModel):
             "What the forward models learn (SPEC 3.5). 'attention' (default): the transitions"
             " of the objects in range, closer than R [paper: learning where attention is];"
             " 'random': as many transitions per step as 'attention' would learn, drawn from the"
-            " agent's generator among the objects in sensor range; 'everything': every"
-            " transition in sensor range; 'none': constant velocity forever [ours, controls]."
+            " agent's generator among the objects in sensor range; 'uniform': attention's"
+            " budget of the session so far, every transition in sensor range learned with the"
+            " same chance at every step; 'far': the same, of the objects out of range only;"
+            " 'novelty': every transition in sensor range whose novelty n_o (the S-AI's input)"
+            " is above fm_novelty_threshold; 'everything': every transition in sensor range;"
+            " 'none': constant velocity forever [ours, controls]."
+        ),
+    )
+    fm_novelty_threshold: float = Field(
+        0.0,
+        ge=0.0,
+        lt=1.0,
+        description=(
+            "fm_learning = 'novelty' learns a transition whose novelty n_o = min(1, error / 2)"
+            " is above this, 0 <= threshold < 1; n_o is 0, 0.5 or 1, so below 0.5 every wrong"
+            " prediction is learned, from 0.5 only those 2 cells off or more [ours]."
         ),
     )
     fm_rate: FmRate = Field(
@@ -143,15 +165,16 @@ class AgentConfig(BaseModel):
             " attentional.arbitration.RULES [ours]."
         ),
     )
-    priority_low_energy: int = Field(
-        580,
-        ge=0,
-        le=1_000_000,
+    priority_low_energy: float = Field(
+        0.58,
+        ge=0.0,
+        le=1.0,
         description=(
-            "Energy units: the 'priority' rule hands the motor to Power Monitor when the"
-            " energy is below this, and keeps it there until docked and full (SPEC 5;"
-            " default 580, where the attention agent's Power Monitor overtakes Transport,"
-            " SPEC 3.4) [ours]."
+            "A share of each need's capacity (world.max_energy for the energy), 0 to 1: the"
+            " 'priority' rule hands the motor to a homeostatic goal when its level is below"
+            " this share, and keeps it there until docked and full (SPEC 5; default 0.58,"
+            " 580 of 1000, where the attention agent's Power Monitor overtakes Transport,"
+            " SPEC 3.4), so that the rule means the same in every world [ours]."
         ),
     )
     forward_model_pretrain_steps: int = Field(
@@ -163,6 +186,18 @@ class AgentConfig(BaseModel):
             " transition learned by the same rule [ours: the robot could not see that]."
         ),
     )
+
+    @field_validator("priority_low_energy", mode="before")
+    @classmethod
+    def _a_share(cls, value: Any) -> Any:
+        """A threshold in energy units (580) is refused with its share (0.58 of 1000)."""
+        if type(value) in (int, float) and value > 1:
+            raise PydanticCustomError(
+                "energy_units",
+                f"is now a share of the need's capacity, 0 to 1 ({value:g} energy units of"
+                f" the default world.max_energy, 1000, is {value / 1000:g})",
+            )
+        return value
 
     @model_validator(mode="before")
     @classmethod

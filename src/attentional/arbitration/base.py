@@ -11,6 +11,7 @@ priorities (eq. 1) are computed by the goals themselves
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -157,6 +158,16 @@ class ArbitrationRule(ABC):
         (:func:`~attentional.agent.required_maps.check_value_maps`).
         """
         return tree.required_value_maps(layout, config, world)
+
+    def bind(  # noqa: B027  (a hook: most rules need nothing of these)
+        self, tree: GoalsTree, value_maps: Mapping[str, np.ndarray], world: WorldConfig
+    ) -> None:
+        """Take what the rule needs of the agent's goals, value maps and world, once.
+
+        The agent calls it when it is built, after the value maps are checked; none
+        of these changes after that (a new session builds the same goals again).
+        Nothing by default.
+        """
 
     @abstractmethod
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:

@@ -17,11 +17,15 @@ the sum blind to reward scale by construction.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from attentional.agent.context import StepContext
+from attentional.agent.goals import GoalsTree
 from attentional.agent.route_planning import STAY, best_action
 from attentional.arbitration.candidates import Candidate, CandidateRule, Choice
+from attentional.world.config import WorldConfig
 
 
 class GreatestMassRule(CandidateRule):
@@ -57,19 +61,21 @@ class GreatestMassNormRule(GreatestMassRule):
 
     def __init__(self) -> None:
         super().__init__()
-        self._largest: dict[str, tuple[int, float]] = {}
+        self._largest: dict[str, float] = {}
+        """``max |Q|`` of each of the agent's value maps (:meth:`bind`)."""
+
+    def bind(
+        self, tree: GoalsTree, value_maps: Mapping[str, np.ndarray], world: WorldConfig
+    ) -> None:
+        """Keep each value map's largest ``|Q|``: the agent's maps do not change."""
+        self._largest = {name: float(np.abs(table).max()) for name, table in value_maps.items()}
 
     def scale(self, candidate: Candidate, ctx: StepContext) -> float:
         """``1 / max |Q|`` of the candidate's map (of its offer for a map-less leaf; 1 if 0)."""
         if candidate.value_map is None:
             largest = float(np.abs(candidate.values).max())
         else:
-            table = ctx.value_maps[candidate.value_map]
-            known = self._largest.get(candidate.value_map)
-            if known is None or known[0] != id(table):
-                known = (id(table), float(np.abs(table).max()))
-                self._largest[candidate.value_map] = known
-            largest = known[1]
+            largest = self._largest[candidate.value_map]
         return 1.0 / largest if largest > 0.0 else 1.0
 
 

@@ -55,6 +55,7 @@ SIMULATIONS = "experiment.simulations"
 NOT_SWEPT = {
     "experiment.simulations": "the seeds of every point are experiment.simulations",
     "experiment.seed": "the seeds of every point start at experiment.seed",
+    "experiment.replicate_seed": "every point runs the same blocks of seeds",
     "experiment.bootstrap_resamples": "it changes no simulation (set it once)",
     "experiment.trace_simulation": "a sweep keeps no trace",
 }
@@ -106,16 +107,22 @@ class GridPoint:
     level: int | str
     simulations: int
 
+    @property
+    def seeds(self) -> dict[int, int]:
+        """Every simulation's seed by its number, block by block (``RunConfig.seeds``)."""
+        return self.config.experiment.seeds(self.simulations)
+
 
 @dataclass(frozen=True)
 class SimulationTask:
     """One simulation of a sweep: a grid point and a seed.
 
     Attributes:
-        index: Its row in the sweep's table (point-major: ``point * simulations + simulation``).
+        index: Its row in the sweep's table (point-major, in simulation order).
         point: The grid point's index.
-        simulation: Simulation ``i`` of the point.
-        seed: ``experiment.seed + simulation``.
+        simulation: Its number at the point: ``i`` of the first block, 10000 + ``i`` of
+            the second (:meth:`~attentional.sessions.config.RunConfig.seeds`).
+        seed: ``experiment.seed + i``; in the second block, ``experiment.replicate_seed + i``.
     """
 
     index: int
@@ -144,13 +151,18 @@ class Sweep:
 
     @property
     def simulations(self) -> int:
-        """Simulations per grid point (the most: a listed case may run fewer)."""
+        """Simulations per grid point and block (the most: a listed case may run fewer)."""
         return self.base.experiment.simulations
+
+    @property
+    def blocks(self) -> int:
+        """Blocks of seeds: 2 with ``experiment.replicate_seed``, else 1."""
+        return len(self.base.experiment.blocks())
 
     @property
     def size(self) -> int:
         """Simulations of the whole sweep."""
-        return sum(point.simulations for point in self.points)
+        return sum(len(point.seeds) for point in self.points)
 
     def grid(self) -> dict[str, list[Any]]:
         """The grid as JSON data: ``{key: [values]}`` in the order of ``[sweep]``."""
@@ -162,11 +174,11 @@ class Sweep:
 
     def tasks(self) -> Iterator[SimulationTask]:
         """Every simulation, in table order."""
-        seed = self.base.experiment.seed
+        per_point = self.simulations * self.blocks
         for point in self.points:
-            for simulation in range(point.simulations):
-                index = point.index * self.simulations + simulation
-                yield SimulationTask(index, point.index, simulation, seed + simulation)
+            for position, (simulation, seed) in enumerate(point.seeds.items()):
+                index = point.index * per_point + position
+                yield SimulationTask(index, point.index, simulation, seed)
 
     def settings(self) -> dict[str, Any]:
         """What identifies the sweep's records: the base config and the grid (JSON data)."""
@@ -250,12 +262,14 @@ def sweep_of(
         size *= len(values)
     if size > MAX_POINTS:
         raise InputError(source, f"[{TABLE}]: {size} grid points; at most {MAX_POINTS}")
-    if size * base.experiment.simulations > MAX_TASKS:
+    per_point = len(base.experiment.seeds())
+    if size * per_point > MAX_TASKS:
         raise InputError(
             source,
-            f"[{TABLE}]: {size} grid points x {base.experiment.simulations} simulations is"
+            f"[{TABLE}]: {size} grid points x {per_point} simulations is"
             f" above {MAX_TASKS} simulations",
         )
+    _check_baseline(base, axes, source)
     points = []
     for index, combination in enumerate(itertools.product(*(values for _, values in axes))):
         values = tuple(zip((key for key, _ in axes), combination, strict=True))
@@ -317,6 +331,34 @@ def _grid_point(
         known = ", ".join([*(str(c) for c in config.training.checkpoints()), f'"{EXACT}"'])
         _Where(LEVEL, text, source).at(level).fail(f"not a level of the training ({known})")
     return GridPoint(index, values, config, level, config.experiment.simulations)
+
+
+def _check_baseline(
+    base: ExperimentConfig, axes: list[tuple[str, tuple[Any, ...]]], source: str
+) -> None:
+    """``compare.baseline`` names grid keys and one of each key's values."""
+    known = dict(axes)
+    for key, value in base.compare.baseline.items():
+        if key not in known:
+            match = close_match(key, known)
+            hint = f" (did you mean {match}?)" if match else f" (grid keys: {', '.join(known)})"
+            raise InputError(source, f"compare.baseline: {quoted(key)} is not a grid key{hint}")
+        if not any(_same(value, other) for other in known[key]):
+            values = ", ".join(quoted(v) for v in known[key])
+            raise InputError(
+                source,
+                f"compare.baseline: {key} = {quoted(value)} is not one of its values ({values})",
+            )
+
+
+def baseline_of(sweep: Sweep, point: GridPoint) -> GridPoint:
+    """The point ``point`` is paired with: its values, but ``compare.baseline``'s."""
+    wanted = dict(point.values)
+    wanted.update(sweep.base.compare.baseline)
+    for other in sweep.points:
+        if all(_same(value, wanted[key]) for key, value in other.values):
+            return other
+    raise AssertionError("every combination of the grid's values is a point")
 
 
 def _same(a: Any, b: Any) -> bool:

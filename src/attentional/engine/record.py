@@ -48,6 +48,11 @@ class SessionRow(BaseModel):
     mean_recharge_cycle_length: Annotated[float, Field(ge=0.0)] | None
     shortest_length_sum: Count
     recharge_cycle_length_sum: Count
+    mean_recharge_cycle_steps: Annotated[float, Field(ge=0.0)] | None
+    steps_per_delivery: Annotated[float, Field(ge=0.0)] | None
+    dodging_steps: Count
+    stays_with_move: Count
+    stays_boxed_in: Count
     switch_success: bool
     power_episodes: Count
     episodes_succeeded: Count
@@ -56,15 +61,19 @@ class SessionRow(BaseModel):
     handovers: Count
     predictions: Count
     prediction_error_sum: Annotated[float, Field(ge=0.0)] | Count
+    fm_in_range: Count
+    fm_learned: Count
+    fm_learned_in_range: Count
 
 
 class RecordError(ValueError):
     """A record that this run cannot use: the message says what is wrong."""
 
 
-NOT_IN_RECORDS = ("simulations", "trace_simulation", "bootstrap_resamples")
+NOT_IN_RECORDS = ("simulations", "replicate_seed", "trace_simulation", "bootstrap_resamples")
 """Experiment fields that change the final files but no simulation's record: a run with
-more simulations, another traced simulation or more resamples reuses the records."""
+more simulations, a second block of seeds, another traced simulation or more resamples
+reuses the records."""
 
 
 def fingerprint(config: ExperimentConfig, kind: str, inputs: dict[str, Any] | None = None) -> str:

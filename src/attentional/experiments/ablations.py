@@ -33,12 +33,13 @@ from rich.console import Console
 
 from attentional.engine.folder import RECORDS, ResultsFolder, final_writes
 from attentional.engine.grid import LEVEL, Sweep, sweep_of_cases
+from attentional.engine.paired import PAIRED_CSV, Sessions, paired_csv, paired_rows
 from attentional.engine.provenance import (
     PROVENANCE,
     provenance_of,
     write_provenance,
 )
-from attentional.engine.records import read_records
+from attentional.engine.records import read_blocks
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.experiments.registry import Experiment, register
 from attentional.io import write_text_atomic
@@ -48,10 +49,16 @@ from attentional.sessions.metrics import bootstrap_pooled_ratio, pooled_ratio
 from attentional.sessions.simulation import check_inputs, session_tree
 from attentional.summaries.ablations import AblationRow, AblationsSummary
 from attentional.summaries.files import read_summary
+from attentional.summaries.paired import PairedRow
+from attentional.viz.paired import markdown as paired_markdown
+from attentional.viz.paired import print_paired
 from attentional.viz.tables import Column, level_text, number, plural, print_rows
 
 BOOTSTRAP_STREAM = 45
 """Spawn key of this experiment's bootstrap streams of the experiment seed."""
+
+PAIRED_STREAM = 145
+"""Spawn key of its paired differences' bootstrap streams."""
 
 WITHOUT_GOALS = "experiment.without_goals"
 """The field of the goals a variant leaves out (added to those the config leaves out)."""
@@ -153,18 +160,28 @@ def ablations_sweep(config: ExperimentConfig) -> tuple[Sweep, dict[str, str]]:
     return sweep_of_cases(document, cases, "ablations"), skipped
 
 
-def ablation_sessions(
-    out: Path, sweep: Sweep
-) -> tuple[dict[str, list[dict[str, Any]]], dict[str, str]]:
-    """Each case's session rows in simulation order, read from the records; the maps' checksums."""
-    sessions: dict[str, list[dict[str, Any]]] = {}
+def ablation_sessions(out: Path, sweep: Sweep) -> tuple[dict[str, Sessions], dict[str, str]]:
+    """Each case's session rows, block by block in simulation order; the maps' checksums."""
+    sessions: dict[str, Sessions] = {}
     sums: dict[str, str] = {}
     for (name, _), point in zip(sweep.cases, sweep.points, strict=True):
-        rows = sessions.setdefault(name, [])
-        for record in read_records(out, sweep, point):
-            rows.append(record["session"])
+        blocks = read_blocks(out, sweep, point)
+        sessions[name] = [[record["session"] for record in block] for block in blocks]
+        for record in (record for block in blocks for record in block):
             sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
     return sessions, sums
+
+
+def paired(config: ExperimentConfig, sessions: dict[str, Sessions]) -> tuple[PairedRow, ...]:
+    """Each variant's paired differences from the default at its level, block by block."""
+    table = {
+        (variant.name, str(level)): sessions[case_name(variant, level)]
+        for variant in VARIANTS
+        for level in levels(config)
+        if case_name(variant, level) in sessions
+    }
+    run = config.experiment
+    return paired_rows(table, DEFAULT, run.seed, PAIRED_STREAM, run.bootstrap_resamples)
 
 
 COLUMNS = (
@@ -182,6 +199,12 @@ COLUMNS = (
     "bumps_sobj",
     "touches_minus",
     "steps",
+    "ratio_steps",
+    "ratio_steps_ci_low",
+    "ratio_steps_ci_high",
+    "steps_per_delivery",
+    "dodging_steps",
+    "stays_with_move",
 )
 """The columns of the ablation table (means per simulation where not said otherwise)."""
 
@@ -190,52 +213,47 @@ def summarise(
     config: ExperimentConfig,
     sessions: dict[str, list[dict[str, Any]]],
     skipped: dict[str, str] | None = None,
+    block: int = 0,
 ) -> list[AblationRow]:
-    """One row per variant and level (SPEC 4.5).
+    """One row per variant and level (SPEC 4.5), on one block of seeds.
 
     Args:
         config: The experiment.
-        sessions: Each case's session rows, in simulation order (:func:`ablation_sessions`).
+        sessions: Each case's session rows of the block, in simulation order.
         skipped: The variants not run, with the reason (:func:`not_run`): their rows
             have no numbers, ``n`` 0 and the reason under ``not_run``.
+        block: The block (0: the first; its intervals' streams are those of one block).
     """
     skipped = skipped or {}
-    resamples = config.experiment.bootstrap_resamples
-    references = [
-        row["mean_recharge_cycle_length"] for row in sessions[case_name(VARIANTS[0], EXACT)]
-    ]
+    reference = sessions[case_name(VARIANTS[0], EXACT)]
     table = []
     for position, (variant, level) in enumerate((v, lv) for v in VARIANTS for lv in levels(config)):
-        # Each row has its own stream: a row not run changes no other row's interval.
-        rng = np.random.default_rng(
-            np.random.SeedSequence(config.experiment.seed, spawn_key=(BOOTSTRAP_STREAM, position))
-        )
         if variant.name in skipped:
             row: dict[str, Any] = dict.fromkeys(COLUMNS)
             row.update(variant=variant.name, level=str(level), n=0)
             table.append(AblationRow(**row, not_run=skipped[variant.name]))
             continue
         rows = sessions[case_name(variant, level)]
-        lengths = np.array(
-            [
-                (best, row["mean_recharge_cycle_length"])
-                for best, row in zip(references, rows, strict=True)
-                if best is not None and row["mean_recharge_cycle_length"] is not None
-            ],
-            dtype=np.float64,
-        ).reshape(-1, 2)
-        best, mine = lengths[:, 0], lengths[:, 1]
-        low, high = bootstrap_pooled_ratio(best, mine, rng, resamples)
+        # Each row has its own streams: a row not run changes no other row's interval.
+        # A second block's streams end in its number (the first block's are as before).
+        moves, steps_of = ((position, 0, block), (position, 1, block)) if block else (
+            (position,),
+            (position, 1),
+        )
+        in_moves = _ratio(config, moves, reference, rows, "mean_recharge_cycle_length")
+        in_steps = _ratio(config, steps_of, reference, rows, "mean_recharge_cycle_steps")
+        (ratio, low, high, n), (ratio_steps, steps_low, steps_high, _) = in_moves, in_steps
         steps = sum(r["steps"] for r in rows)
+        deliveries = sum(r["deliveries"] for r in rows)
         recharges = sum(r["recharges"] for r in rows)
         table.append(
             AblationRow(
                 variant=variant.name,
                 level=str(level),
-                ratio=pooled_ratio(best, mine) if len(mine) else None,
-                ratio_ci_low=None if np.isnan(low) else low,
-                ratio_ci_high=None if np.isnan(high) else high,
-                n=len(mine),
+                ratio=ratio,
+                ratio_ci_low=low,
+                ratio_ci_high=high,
+                n=n,
                 deliveries=float(np.mean([r["deliveries"] for r in rows])),
                 depleted=float(np.mean([r["depleted"] for r in rows])),
                 switching_success=float(np.mean([r["switch_success"] for r in rows])),
@@ -246,9 +264,44 @@ def summarise(
                 bumps_sobj=float(np.mean([r["bumps_sobj"] for r in rows])),
                 touches_minus=float(np.mean([r["touches_minus"] for r in rows])),
                 steps=float(np.mean([r["steps"] for r in rows])),
+                ratio_steps=ratio_steps,
+                ratio_steps_ci_low=steps_low,
+                ratio_steps_ci_high=steps_high,
+                steps_per_delivery=steps / deliveries if deliveries else None,
+                dodging_steps=float(np.mean([r["dodging_steps"] for r in rows])),
+                stays_with_move=float(np.mean([r["stays_with_move"] for r in rows])),
             )
         )
     return table
+
+
+def _ratio(
+    config: ExperimentConfig,
+    stream: tuple[int, ...],
+    reference: list[dict[str, Any]],
+    rows: list[dict[str, Any]],
+    key: str,
+) -> tuple[float | None, float | None, float | None, int]:
+    """A row's pooled ratio of the sessions' ``key``, its interval and its ``n``.
+
+    Over the simulations with a recharge cycle in both runs: the default's exact one
+    (``reference``) and this row's; the interval drawn from the ``stream`` of this
+    experiment's :data:`BOOTSTRAP_STREAM` (the row's place, then 1 for the ratio in steps).
+    """
+    spawn_key = (BOOTSTRAP_STREAM, *stream)
+    rng = np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=spawn_key))
+    pairs = np.array(
+        [
+            (best[key], row[key])
+            for best, row in zip(reference, rows, strict=True)
+            if best[key] is not None and row[key] is not None
+        ],
+        dtype=np.float64,
+    ).reshape(-1, 2)
+    best, mine = pairs[:, 0], pairs[:, 1]
+    low, high = bootstrap_pooled_ratio(best, mine, rng, config.experiment.bootstrap_resamples)
+    ratio = pooled_ratio(best, mine) if len(mine) else None
+    return ratio, None if np.isnan(low) else low, None if np.isnan(high) else high, len(mine)
 
 
 def csv_table(table: Sequence[AblationRow]) -> str:
@@ -270,30 +323,42 @@ def markdown_table(table: Sequence[AblationRow]) -> str:
     """The ablation table as Markdown (a row not run says why)."""
     lines = [
         "| variant | level | ratio | 95% CI | n | deliveries | depleted | switching"
-        " | handovers / recharge | coll / 1000 steps | SObj bumps | Obj- touches | steps |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        " | handovers / recharge | coll / 1000 steps | SObj bumps | Obj- touches | steps"
+        " | ratio in steps (95% CI) | steps / delivery | dodging steps | stays, move open |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
         if r.not_run is not None:
             why = f"| {r.variant} | {r.level} | not run: {r.not_run} |"
-            lines.append(why + " |" * 10)  # the ten columns after the ratio, empty
+            lines.append(why + " |" * 14)  # the fourteen columns after the ratio, empty
             continue
-        interval = (
-            f"{r.ratio_ci_low:.3f}-{r.ratio_ci_high:.3f}"
-            if r.ratio_ci_low is not None and r.ratio_ci_high is not None
-            else "-"
-        )
+        interval = _interval(r.ratio_ci_low, r.ratio_ci_high)
+        steps_interval = _interval(r.ratio_steps_ci_low, r.ratio_steps_ci_high)
         lines.append(
             f"| {r.variant} | {r.level} | {number(r.ratio)} | {interval} | {r.n}"
             f" | {number(r.deliveries, 2)} | {number(r.depleted, 2)}"
             f" | {number(r.switching_success, 2)} | {number(r.handovers_per_recharge, 2)}"
             f" | {number(r.collisions_per_1000_steps, 2)} | {number(r.bumps_sobj, 2)}"
-            f" | {number(r.touches_minus, 2)} | {number(r.steps, 0)} |"
+            f" | {number(r.touches_minus, 2)} | {number(r.steps, 0)}"
+            f" | {number(r.ratio_steps)} ({steps_interval}) | {number(r.steps_per_delivery, 1)}"
+            f" | {number(r.dodging_steps, 1)} | {number(r.stays_with_move, 1)} |"
         )
     return "\n".join(lines) + "\n"
 
 
-OUTPUTS = ("config.toml", "summary.json", "ablations.csv", "ablations.md", PROVENANCE, RECORDS)
+def _interval(low: float | None, high: float | None) -> str:
+    return f"{low:.3f}-{high:.3f}" if low is not None and high is not None else "-"
+
+
+OUTPUTS = (
+    "config.toml",
+    "summary.json",
+    "ablations.csv",
+    "ablations.md",
+    PAIRED_CSV,
+    PROVENANCE,
+    RECORDS,
+)
 """What the ablations write into their results folder."""
 
 
@@ -328,15 +393,40 @@ def run_ablations(
         if not result.finished:
             return None
         sessions, sums = ablation_sessions(out, sweep)
-        table = summarise(config, sessions, skipped)
-        summary = AblationsSummary(simulations=config.experiment.simulations, ablations=table)
+        tables = [
+            summarise(config, {name: blocks[b] for name, blocks in sessions.items()}, skipped, b)
+            for b in range(sweep.blocks)
+        ]
+        summary = AblationsSummary(
+            simulations=config.experiment.simulations,
+            ablations=tuple(tables[0]),
+            replicate=tuple(tables[1]) if len(tables) > 1 else None,
+            paired=paired(config, sessions),
+        )
         with final_writes(folder, OUTPUTS, config.to_toml(), summary):
             write_provenance(
                 out, provenance_of("ablations", config, run.invocation, sums, extra=grid)
             )
-            write_text_atomic(out / "ablations.csv", csv_table(table))
-            write_text_atomic(out / "ablations.md", markdown_table(table))
+            write_text_atomic(out / "ablations.csv", csv_table(tables[0]))
+            write_text_atomic(out / "ablations.md", ablations_markdown(summary, config))
+            write_text_atomic(out / PAIRED_CSV, paired_csv(summary.paired))
     return summary
+
+
+def ablations_markdown(summary: AblationsSummary, config: ExperimentConfig) -> str:
+    """``ablations.md``: the table of each block of seeds, then the paired differences."""
+    text = markdown_table(summary.ablations)
+    if summary.replicate is not None:
+        seeds = _seeds_text(config, 1)
+        text += f"\nThe same on the second block of seeds ({seeds}):\n\n"
+        text += markdown_table(summary.replicate)
+    title = "\nPaired differences from the default at the same level (same seeds):"
+    return text + paired_markdown(summary.paired, title, "variant")
+
+
+def _seeds_text(config: ExperimentConfig, block: int) -> str:
+    seeds = config.experiment.blocks()[block]
+    return f"seeds {seeds[0]} to {seeds[-1]}"
 
 
 def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console: Console) -> None:
@@ -349,6 +439,7 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
         "variant": "variant",
         "level": "level",
         "ratio": "ratio",
+        "ratio_steps": "in steps",
         "n": "n",
         "deliveries": "deliv.",
         "depleted": "depleted",
@@ -358,13 +449,45 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
         "bumps_sobj": "SObj",
         "touches_minus": "Obj-",
         "steps": "steps",
+        "steps_per_delivery": "steps/deliv.",
+        "dodging_steps": "dodging",
+        "stays_with_move": "stays",
+    }
+    digits = {  # decimals shown; 2 for the others
+        "ratio": 3,
+        "ratio_steps": 3,
+        "steps": 0,
+        "steps_per_delivery": 1,
+        "dodging_steps": 1,
+        "stays_with_move": 1,
     }
     columns = [
         Column(heading, justify="left" if key == "variant" else "right")
         for key, heading in headers.items()
     ]
+    blocks = [summary.ablations] + ([summary.replicate] if summary.replicate else [])
+    for block, table in enumerate(blocks):
+        title = f"Ablations: {plural(summary.simulations, 'simulation')}"
+        if len(blocks) > 1:
+            title += f", {_seeds_text(config, block)}"
+        print_rows(console, title, columns, _console_rows(table, headers, digits), keys=2)
+    title = "Paired differences from the default (same seeds)"
+    print_paired(console, summary.paired, title, "variant")
+    skipped = {row.variant: row.not_run for row in summary.ablations if row.not_run is not None}
+    for variant, why in skipped.items():
+        console.print(f"variant {variant} not run: {why}")
+    console.print(
+        "ratio: against the default's exact run, in moves; in steps: the same with every step"
+        " counted (waiting and docking too); dodging: steps an avoid goal held the motor;"
+        f" stays: with a move open; columns of {len(COLUMNS)} in ablations.csv."
+    )
+
+
+def _console_rows(
+    table: Sequence[AblationRow], headers: dict[str, str], digits: dict[str, int]
+) -> list[list[str]]:
     rows = []
-    for row in summary.ablations:
+    for row in table:
         values = row.model_dump(include=set(headers))
         cells = []
         for key in headers:
@@ -373,19 +496,10 @@ def print_ablations(summary: AblationsSummary, config: ExperimentConfig, console
                 cells.append(level_text(value) if key == "level" else str(value))
             elif not row.is_run:
                 cells.append("not run" if key == "ratio" else "-")
-            elif key == "steps":
-                cells.append(number(value, 0))
             else:
-                cells.append(number(value, 3 if key == "ratio" else 2))
+                cells.append(number(value, digits.get(key, 2)))
         rows.append(cells)
-    title = f"Ablations: {plural(summary.simulations, 'simulation')}"
-    print_rows(console, title, columns, rows, keys=2)
-    skipped = {row.variant: row.not_run for row in summary.ablations if row.not_run is not None}
-    for variant, why in skipped.items():
-        console.print(f"variant {variant} not run: {why}")
-    console.print(
-        f"ratio: against the default's exact run; columns of {len(COLUMNS)} in ablations.csv."
-    )
+    return rows
 
 
 ABLATIONS = register(

@@ -18,15 +18,19 @@ from typing import Any
 
 import numpy as np
 
+from attentional.engine.paired import PAIRED_CSV, paired_csv, paired_rows
 from attentional.experiments.compare_plan import (
     PPO,
     STUDIES,
     TRAINED,
+    TUNED_ROW,
     compared_rules,
+    map_levels,
     session_key,
     skipped_rules,
     study_levels,
     study_sessions,
+    tuning_candidates,
 )
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
@@ -45,7 +49,9 @@ from attentional.summaries.compare import (
     RuleMeasures,
     Study,
 )
-from attentional.viz.tables import number
+from attentional.summaries.paired import PairedRow
+from attentional.viz.paired import markdown as paired_markdown
+from attentional.viz.tables import number, plural
 from attentional.world.layout import load_layout
 
 STUDY_TITLES = {
@@ -64,11 +70,28 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("touches_minus", "Obj- touches"),
     ("mean_recharge_cycle_length", "recharge cycle"),
     ("steps", "steps"),
+    ("mean_recharge_cycle_steps", "recharge cycle, steps"),
+    ("steps_per_delivery", "steps / delivery"),
+    ("dodging_steps", "dodging steps"),
+    ("stays_with_move", "stays, move open"),
 )
-"""The measures of SPEC 5.1 (decision time apart), with their table headings."""
+"""The measures of SPEC 5.1 (decision time apart) and those that see time, with their
+table headings."""
+
+POOLED = {
+    "collisions_per_1000_steps": ("collisions_mobj", "steps", 1000.0),
+    "steps_per_delivery": ("steps", "deliveries", 1.0),
+}
+"""The measures pooled over every session: ``(numerator, denominator, scale)``."""
 
 BOOTSTRAP_STREAM = 51
 """Spawn key of the comparison's bootstrap streams of the experiment seed."""
+
+PAIRED_STREAM = 151
+"""Spawn key of the paired differences' bootstrap streams (then the study's place)."""
+
+ATTENTION = "attention"
+"""The reference rule of the paired differences, when it is compared."""
 
 CSV_COLUMNS = (
     "study",
@@ -82,6 +105,11 @@ CSV_COLUMNS = (
     "cycles",
     "recharge_cycles",
     "mean_recharge_cycle_length",
+    "mean_recharge_cycle_steps",
+    "steps_per_delivery",
+    "dodging_steps",
+    "stays_with_move",
+    "stays_boxed_in",
 )
 """The columns of ``simulations.csv``."""
 
@@ -91,16 +119,22 @@ def _rows(records: list[dict[str, Any]], study: str, rule: str, level: str) -> l
     return [record["sessions"][key] for record in records]
 
 
-def _stream(config: ExperimentConfig, study: str, rule: str, level: str, column: int) -> Any:
+def _stream(
+    config: ExperimentConfig, study: str, rule: str, level: str, column: int, block: int = 0
+) -> Any:
     # Each interval has its own stream: adding a rule, a study or a level changes no other one.
     key = (BOOTSTRAP_STREAM, STUDIES.index(study), zlib.crc32(rule.encode()), int(level == EXACT))
-    return np.random.default_rng(
-        np.random.SeedSequence(config.experiment.seed, spawn_key=(*key, column))
-    )
+    spawn = (*key, column) if block == 0 else (*key, column, block)
+    return np.random.default_rng(np.random.SeedSequence(config.experiment.seed, spawn_key=spawn))
 
 
 def _measure(
-    config: ExperimentConfig, rows: list[dict[str, Any]], study: str, rule: str, level: str
+    config: ExperimentConfig,
+    rows: list[dict[str, Any]],
+    study: str,
+    rule: str,
+    level: str,
+    block: int = 0,
 ) -> RuleMeasures:
     """Every measure of one study, rule and level, with its interval."""
     resamples = config.experiment.bootstrap_resamples
@@ -117,17 +151,25 @@ def _measure(
             if r["mean_recharge_cycle_length"] is not None
         ],
         "steps": [float(r["steps"]) for r in rows],
+        "mean_recharge_cycle_steps": [
+            float(r["mean_recharge_cycle_steps"])
+            for r in rows
+            if r["mean_recharge_cycle_steps"] is not None
+        ],
+        "dodging_steps": [float(r["dodging_steps"]) for r in rows],
+        "stays_with_move": [float(r["stays_with_move"]) for r in rows],
     }
     estimates: dict[str, Estimate] = {}
     for position, (name, _) in enumerate(COLUMNS):
-        rng = _stream(config, study, rule, level, position)
-        if name == "collisions_per_1000_steps":
-            collisions = np.array([r["collisions_mobj"] for r in rows], dtype=np.float64)
-            steps = np.array([r["steps"] for r in rows], dtype=np.float64)
-            # Pooled over every step of the simulations (resampled whole).
-            value = 1000.0 * pooled_ratio(collisions, steps) if rows else None
-            low, high = bootstrap_pooled_ratio(collisions, steps, rng, resamples)
-            low, high = 1000.0 * low, 1000.0 * high
+        rng = _stream(config, study, rule, level, position, block)
+        if name in POOLED:
+            numerator, denominator, scale = POOLED[name]
+            part = np.array([r[numerator] for r in rows], dtype=np.float64)
+            whole = np.array([r[denominator] for r in rows], dtype=np.float64)
+            # Pooled over every session (resampled whole).
+            value = scale * pooled_ratio(part, whole) if whole.sum() else None
+            low, high = bootstrap_pooled_ratio(part, whole, rng, resamples)
+            low, high = scale * low, scale * high
         else:
             values = np.array(per_simulation[name])
             value = float(values.mean()) if values.size else None
@@ -141,9 +183,98 @@ def _measure(
 
 
 def summarise(
-    config: ExperimentConfig, records: dict[str, list[dict[str, Any]]], skipped: dict[str, str]
+    config: ExperimentConfig,
+    blocks: list[dict[str, list[dict[str, Any]]]],
+    skipped: dict[str, str],
 ) -> CompareSummary:
-    """The numbers of SPEC 5.1 from the simulation records of every study that ran."""
+    """The numbers of SPEC 5.1 from the simulation records of every study that ran.
+
+    Args:
+        config: The comparison.
+        blocks: Per block of seeds, per study, its simulations
+            (:func:`~attentional.experiments.compare.compare_records`).
+        skipped: The studies switched off, with why.
+    """
+    per_block = [_studies(config, records, block) for block, records in enumerate(blocks)]
+    rules = compared_rules(config)
+    studies = per_block[0]
+    tuned = _tuned(config, studies)
+    return CompareSummary(
+        layout=config.experiment.layout,
+        rules=rules,
+        studies=studies,
+        skipped=skipped,
+        joint_updates=_joint_updates(config, studies) if JOINT in rules else {},
+        replicate=per_block[1] if len(per_block) > 1 else None,
+        paired=_paired(config, blocks, tuned),
+        tuned=tuned,
+    )
+
+
+def _tuned(config: ExperimentConfig, studies: dict[str, Study]) -> dict[str, str]:
+    """At each level of the default study, the tuned rule's best candidate on the first block.
+
+    Best: the most full sessions, then the fewest steps (then the first listed).
+    """
+    candidates = tuning_candidates(config)
+    if not candidates or "default" not in studies:
+        return {}
+    rules = studies["default"].rules
+
+    def score(row: str, level: str) -> tuple[float, float]:
+        measures = rules[row][level]
+        full = measures.full_sessions.value
+        steps = measures.steps.value
+        return (full if full is not None else -1.0, -(steps if steps is not None else math.inf))
+
+    return {
+        level: max(candidates, key=lambda row: score(row, level))
+        for level in map_levels(config, "default")
+    }
+
+
+def reference_rule(config: ExperimentConfig) -> str:
+    """The rule every other is paired with: attention when compared, else the first."""
+    rules = compared_rules(config)
+    return ATTENTION if ATTENTION in rules else rules[0]
+
+
+def _paired(
+    config: ExperimentConfig,
+    blocks: list[dict[str, list[dict[str, Any]]]],
+    tuned: dict[str, str],
+) -> dict[str, tuple[PairedRow, ...]]:
+    """Per study, each rule's paired differences from the reference rule at its level.
+
+    The tuned rule's candidates are left out; the one chosen at a level is the row
+    :data:`TUNED_ROW` (chosen on the first block: that block favours it).
+    """
+    paired = {}
+    run = config.experiment
+    candidates = tuning_candidates(config)
+    for study in blocks[0]:
+        table = {
+            (rule, level): [_rows(records[study], study, rule, level) for records in blocks]
+            for rule, level in study_sessions(config, study)
+            if rule not in candidates
+        }
+        if study == "default":
+            for level, row in tuned.items():
+                table[(TUNED_ROW, level)] = [
+                    _rows(records[study], study, row, level) for records in blocks
+                ]
+        stream = (PAIRED_STREAM, STUDIES.index(study))
+        rows = paired_rows(
+            table, reference_rule(config), run.seed, stream, run.bootstrap_resamples
+        )
+        if rows:
+            paired[study] = rows
+    return paired
+
+
+def _studies(
+    config: ExperimentConfig, records: dict[str, list[dict[str, Any]]], block: int
+) -> dict[str, Study]:
     studies: dict[str, Study] = {}
     for study in STUDIES:
         if study not in records:
@@ -152,17 +283,10 @@ def summarise(
             title=_title(config, study),
             simulations=len(records[study]),
             levels=tuple(study_levels(config, study)),
-            rules=_measures(config, records[study], study),
+            rules=_measures(config, records[study], study, block),
             skipped_rules=skipped_rules(config, study),
         )
-    rules = compared_rules(config)
-    return CompareSummary(
-        layout=config.experiment.layout,
-        rules=rules,
-        studies=studies,
-        skipped=skipped,
-        joint_updates=_joint_updates(config, studies) if JOINT in rules else {},
-    )
+    return studies
 
 
 def _joint_updates(config: ExperimentConfig, studies: dict[str, Study]) -> dict[str, int]:
@@ -175,13 +299,13 @@ def _joint_updates(config: ExperimentConfig, studies: dict[str, Study]) -> dict[
 
 
 def _measures(
-    config: ExperimentConfig, records: list[dict[str, Any]], study: str
+    config: ExperimentConfig, records: list[dict[str, Any]], study: str, block: int = 0
 ) -> dict[str, dict[str, RuleMeasures]]:
-    """``{rule: {level: measures}}`` of the sessions a study ran."""
+    """``{rule: {level: measures}}`` of the sessions a study ran on one block of seeds."""
     measures: dict[str, dict[str, RuleMeasures]] = {}
     for rule, level in study_sessions(config, study):
         rows = _rows(records, study, rule, level)
-        measures.setdefault(rule, {})[level] = _measure(config, rows, study, rule, level)
+        measures.setdefault(rule, {})[level] = _measure(config, rows, study, rule, level, block)
     return measures
 
 
@@ -221,6 +345,10 @@ def write_report(
     write_text_atomic(out / "simulations.csv", _csv(CSV_COLUMNS, rows))
     write_text_atomic(out / "compare.csv", _csv(*_table_rows(summary)))
     write_text_atomic(out / "compare.md", markdown(summary))
+    write_text_atomic(
+        out / PAIRED_CSV,
+        paired_csv([row for rows in summary.paired.values() for row in rows]),
+    )
     plot(summary, out / "compare.png")
 
 
@@ -251,9 +379,9 @@ def _table_rows(summary: CompareSummary) -> tuple[tuple[str, ...], list[dict[str
 
 def digits_of(name: str) -> int:
     """Decimals shown for a measure."""
-    return {"full_sessions": 2, "depleted": 2, "mean_recharge_cycle_length": 1, "steps": 0}.get(
-        name, 2
-    )
+    ones = ("mean_recharge_cycle_steps", "steps_per_delivery", "dodging_steps", "stays_with_move")
+    digits = {"full_sessions": 2, "depleted": 2, "mean_recharge_cycle_length": 1, "steps": 0}
+    return digits.get(name, 1 if name in ones else 2)
 
 
 def cell_text(cell: Estimate, name: str) -> str:
@@ -265,9 +393,12 @@ def cell_text(cell: Estimate, name: str) -> str:
     return text
 
 
-def _in_order(summary: CompareSummary) -> list[tuple[str, Study]]:
+def _in_order(
+    summary: CompareSummary, studies: dict[str, Study] | None = None
+) -> list[tuple[str, Study]]:
     """The studies of a summary in table order (a summary read from JSON has sorted keys)."""
-    return [(study, summary.studies[study]) for study in STUDIES if study in summary.studies]
+    studies = summary.studies if studies is None else studies
+    return [(study, studies[study]) for study in STUDIES if study in studies]
 
 
 def _levels_of(entry: Study, rule: str) -> list[str]:
@@ -290,11 +421,73 @@ def maps_label(summary: CompareSummary, rule: str, level: str) -> str:
     return level_label(level)
 
 
+_RECHARGE_CYCLE = [name for name, _ in COLUMNS].index("mean_recharge_cycle_length")
+"""The place of the recharge-cycle column, whose cells also say how many sessions had one."""
+
+
 def markdown(summary: CompareSummary) -> str:
     """The comparison as Markdown: one table per study, 95% intervals in brackets."""
     lines = [f"# Arbitration rules compared (layout {summary.layout} unless said)", ""]
-    for _, entry in _in_order(summary):
-        lines += [f"## {entry.title} ({entry.simulations} simulations)", ""]
+    lines += _study_tables(summary, summary.studies, "")
+    if summary.tuned:
+        lines += _tuning_table(summary)
+    if summary.replicate is not None:
+        lines += _study_tables(summary, summary.replicate, ", the second block of seeds")
+    for study in (study for study in STUDIES if study in summary.paired):
+        title = f"## {summary.studies[study].title}: paired differences (same seeds)"
+        lines += [paired_markdown(summary.paired[study], title, "rule", level_heading="maps")]
+    for study, why in summary.skipped.items():
+        lines.append(f"Study {study} skipped: {why}.")
+    lines += [
+        "",
+        "Values are means over simulations (shares for full sessions and depleted;"
+        " collisions and steps per delivery pooled over all sessions); 95% bootstrap"
+        " intervals in brackets; recharge cycle: mean length in moves over the n"
+        " simulations that have one, and in steps (waiting and docking included);"
+        " dodging steps: steps an avoid goal held the motor; stays, move open: steps the"
+        " robot stayed though a move was open. Paired differences: a rule less the"
+        " reference rule over the same seeds, with a 95% bootstrap interval over seeds;"
+        " shown: both blocks' intervals exclude 0 with the same sign.",
+        "",
+    ]
+    if JOINT in summary.rules:
+        lines += [
+            "joint at a learned level: its maps column gives the updates of its one table,"
+            " the separate maps' total number of updates (the level times the number of"
+            " value maps); exact: its exact table.",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def _tuning_table(summary: CompareSummary) -> list[str]:
+    """The tuned rule's candidates on the first block, each level's choice marked."""
+    entry = summary.studies["default"]
+    lines = [
+        "## Tuning the baseline on the first block of seeds",
+        "",
+        "Chosen at each level: the most full sessions, then the fewest steps; the"
+        f" paired differences call it '{TUNED_ROW}'.",
+        "",
+    ]
+    heads = ["row", "maps", *(label for _, label in COLUMNS), "tuned"]
+    lines += ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    for rule, levels in entry.rules.items():
+        if rule in summary.rules:
+            continue
+        for level, measures in levels.items():
+            cells = [cell_text(measures.estimate(name), name) for name, _ in COLUMNS]
+            chosen = "chosen" if summary.tuned.get(level) == rule else ""
+            label = maps_label(summary, rule, level)
+            lines.append("| " + " | ".join([rule, label, *cells, chosen]) + " |")
+    return [*lines, ""]
+
+
+def _study_tables(summary: CompareSummary, studies: dict[str, Study], block: str) -> list[str]:
+    """The Markdown lines of one block's tables, a table per study."""
+    lines = []
+    for _, entry in _in_order(summary, studies):
+        lines += [f"## {entry.title} ({plural(entry.simulations, 'simulation')}{block})", ""]
         heads = ["rule", "maps", *(label for _, label in COLUMNS)]
         lines.append("| " + " | ".join(heads) + " |")
         lines.append("|" + "---|" * len(heads))
@@ -306,27 +499,11 @@ def markdown(summary: CompareSummary) -> str:
             for level in _levels_of(entry, rule):
                 measures = entry.rules[rule][level]
                 cells = [cell_text(measures.estimate(name), name) for name, _ in COLUMNS]
-                cells[-2] += f" n={measures.with_recharge_cycle}"
+                cells[_RECHARGE_CYCLE] += f" n={measures.with_recharge_cycle}"
                 label = maps_label(summary, rule, level)
                 lines.append("| " + " | ".join([rule, label, *cells]) + " |")
         lines.append("")
-    for study, why in summary.skipped.items():
-        lines.append(f"Study {study} skipped: {why}.")
-    lines += [
-        "",
-        "Values are means over simulations (shares for full sessions and depleted;"
-        " collisions pooled over all steps); 95% bootstrap intervals in brackets;"
-        " recharge cycle: mean length over the n simulations that have one.",
-        "",
-    ]
-    if JOINT in summary.rules:
-        lines += [
-            "joint at a learned level: its maps column gives the updates of its one table,"
-            " the separate maps' total number of updates (the level times the number of"
-            " value maps); exact: its exact table.",
-            "",
-        ]
-    return "\n".join(lines)
+    return lines
 
 
 def plot(summary: CompareSummary, path: Path) -> None:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import re
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal, get_args
 
 import tomli_w
 from pydantic import (
@@ -67,6 +67,9 @@ MAX_EXPERIENCE_STEPS = 100_000
 MAX_BOOTSTRAP_DRAWS = 10_000_000
 """The most bootstrap draws (resamples x simulations; about 160 MB at the most)."""
 
+RouteChangesIn = Literal["every_session", "counted_session"]
+"""Which sessions have the route changes: see :attr:`RunConfig.route_changes_in`."""
+
 MAX_PATH_LENGTH = 4096
 """The longest file name accepted in a config (PATH_MAX on Linux)."""
 
@@ -105,6 +108,17 @@ class RunConfig(BaseModel):
         le=SEED_MAX,
         description="Simulation i uses seed `seed + i` for world and value maps; 0 to 2^32 - 1.",
     )
+    replicate_seed: int | None = Field(
+        None,
+        ge=0,
+        le=SEED_MAX,
+        description=(
+            "A second block of seeds in the same run: simulations `replicate_seed + i`, as"
+            " many as the first block, every row and its paired differences reported on"
+            " both blocks side by side; the blocks may not overlap (None: one block)"
+            " [ours]."
+        ),
+    )
     moving: int | None = Field(
         None,
         ge=0,
@@ -118,6 +132,17 @@ class RunConfig(BaseModel):
         description=(
             "Route changes of each generated non-erratic moving object, at random steps in"
             " [200, 800] (SPEC 1.4 v2; 0: the paper's stationary world) [ours]."
+        ),
+    )
+    route_changes_in: RouteChangesIn = Field(
+        "every_session",
+        description=(
+            "Which sessions have the route changes of experiment.route_changes, each at its"
+            " own steps in [200, 800] from its start: 'every_session' (default), the"
+            " experience's sessions and the counted one alike; 'counted_session', the"
+            " counted one only, the experience before it acting in the same world without"
+            " them, so that the changes it meets are new to its forward models [ours,"
+            " SPEC 4.3]."
         ),
     )
     experience_steps: int = Field(
@@ -142,18 +167,22 @@ class RunConfig(BaseModel):
         ),
     )
     fm_modes: tuple[FmLearning, ...] = Field(
-        ("attention", "random", "everything", "none"),
+        get_args(FmLearning),
         min_length=1,
-        max_length=4,
-        description="Forward-model learning modes the forward-models experiment compares (1-4).",
+        max_length=len(get_args(FmLearning)),
+        description=(
+            "Forward-model learning modes the forward-models experiment compares, each"
+            f" once (1-{len(get_args(FmLearning))}; default: every mode)."
+        ),
     )
     fm_route_changes: int = Field(
         2,
         ge=0,
         le=MAX_ROUTE_CHANGES,
         description=(
-            "Route changes per moving object in the forward-models experiment's second world"
-            " (0: only the stationary world) [ours, SPEC 4.3]."
+            "Route changes per moving object in the forward-models experiment's worlds that"
+            " change: 'route changes', in every session, and 'unseen route changes', in the"
+            " counted session only (0: only the stationary world) [ours, SPEC 4.3]."
         ),
     )
     trace_simulation: int = Field(
@@ -204,7 +233,53 @@ class RunConfig(BaseModel):
         ),
     )
 
-    @field_validator("experience_levels", "fm_modes")
+    def blocks(self, simulations: int | None = None) -> tuple[tuple[int, ...], ...]:
+        """The seeds of each block: ``seed + i``, then ``replicate_seed + i`` if set.
+
+        Args:
+            simulations: Simulations per block (default: :attr:`simulations`; a listed
+                case may run fewer, the first of each block).
+        """
+        count = self.simulations if simulations is None else simulations
+        starts = (self.seed,) if self.replicate_seed is None else (self.seed, self.replicate_seed)
+        return tuple(tuple(range(start, start + count)) for start in starts)
+
+    def seeds(self, simulations: int | None = None) -> dict[int, int]:
+        """Every simulation's seed by its number, block by block.
+
+        Simulation ``i`` of block ``b`` is number ``b * MAX_SIMULATIONS + i``: a block
+        keeps its numbers when ``simulations`` grows (a run resumed with more).
+        """
+        return {
+            number * MAX_SIMULATIONS + i: seed
+            for number, block in enumerate(self.blocks(simulations))
+            for i, seed in enumerate(block)
+        }
+
+    @model_validator(mode="after")
+    def _blocks_apart(self) -> RunConfig:
+        rep = self.replicate_seed
+        if rep is not None:
+            if self.seed < rep + self.simulations and rep < self.seed + self.simulations:
+                raise ValueError(
+                    f"experiment.replicate_seed: {rep} to {rep + self.simulations - 1} overlaps"
+                    f" the first block's seeds {self.seed} to {self.seed + self.simulations - 1}"
+                )
+            if rep + self.simulations - 1 > SEED_MAX:
+                raise ValueError(
+                    f"experiment.replicate_seed: its block ends above {SEED_MAX}"
+                )
+        return self
+
+    @field_validator("fm_modes")
+    @classmethod
+    def _check_fm_modes(cls, modes: tuple[FmLearning, ...]) -> tuple[FmLearning, ...]:
+        repeated = sorted({mode for mode in modes if modes.count(mode) > 1})
+        if repeated:
+            raise ValueError(f"{', '.join(repeated)} listed more than once")
+        return modes
+
+    @field_validator("experience_levels")
     @classmethod
     def _each_once(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
         return distinct(values)
@@ -282,6 +357,29 @@ class CompareConfig(BaseModel):
             " reference]."
         ),
     )
+    tune_priority: tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...] = Field(
+        (),
+        max_length=20,
+        description=(
+            "Thresholds (agent.priority_low_energy, shares of the capacity) that the default"
+            " study tries for the priority rule, each a row of its own: the best at each level"
+            " on the first block of seeds (most full sessions, then fewest steps) is the"
+            " tuned baseline, reported on both blocks and paired with attention; needs"
+            " experiment.replicate_seed (empty: no tuning) [ours]."
+        ),
+    )
+    baseline: dict[
+        Annotated[str, Field(min_length=1, max_length=200)], str | int | float | bool
+    ] = Field(
+        default_factory=dict,
+        max_length=64,
+        description=(
+            "A sweep's baseline row, by grid values (`{\"agent.rule\" = \"priority\"}`):"
+            " every grid point is paired with the point of the same values but these, and"
+            " its paired differences over the same seeds go to paired.csv and paired.md"
+            " (empty: no pairs) [ours]."
+        ),
+    )
     timing_simulations: int = Field(
         3,
         ge=0,
@@ -293,13 +391,13 @@ class CompareConfig(BaseModel):
         ),
     )
 
-    @field_validator("rules")
+    @field_validator("rules", "tune_priority")
     @classmethod
-    def _check_rules(cls, rules: tuple[str, ...]) -> tuple[str, ...]:
-        repeated = sorted({rule for rule in rules if rules.count(rule) > 1})
+    def _check_rules(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
+        repeated = sorted({str(value) for value in values if values.count(value) > 1})
         if repeated:
             raise ValueError(f"{', '.join(repeated)} listed more than once")
-        return rules
+        return values
 
 
 class ExperimentConfig(BaseModel):

@@ -2,16 +2,20 @@
 
 A *cycle* runs from one PICK at A to the next; the last, unfinished one is
 dropped. A *recharge cycle* contains a docking at C (a step that charged).
-A cycle's *length* is the number of steps in which the agent's cell changed.
+A cycle's *length* is the number of steps in which the agent's cell changed
+(its moves); its *steps* count every step of it, waiting and docking included.
 """
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Collection
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from attentional.agent.route_planning import STAY
 from attentional.world.layout import Layout
 from attentional.world.shortest import UNREACHABLE, distances_from
 
@@ -34,6 +38,11 @@ class Cycle:
     length: int
     has_recharge: bool
     waypoints: tuple[str, ...]
+
+    @property
+    def steps(self) -> int:
+        """Steps in it, every one counted: moves, waits, bumps and docked steps (SPEC 4.1 v2)."""
+        return self.end - self.start
 
 
 def cycles_of(trace: dict[str, np.ndarray]) -> list[Cycle]:
@@ -70,9 +79,47 @@ def _first(flags: np.ndarray) -> float:
 
 
 def mean_recharge_cycle_length(cycles: list[Cycle]) -> float | None:
-    """Mean length of the recharge cycles; None when there are none."""
+    """Mean length of the recharge cycles, in moves; None when there are none."""
     lengths = [c.length for c in cycles if c.has_recharge]
     return float(np.mean(lengths)) if lengths else None
+
+
+def mean_recharge_cycle_steps(cycles: list[Cycle]) -> float | None:
+    """Mean steps of the recharge cycles, waiting included (SPEC 4.1 v2); None when none."""
+    steps = [c.steps for c in cycles if c.has_recharge]
+    return float(np.mean(steps)) if steps else None
+
+
+def steps_per_delivery(steps: int, deliveries: int) -> float | None:
+    """A session's steps over its deliveries (SPEC 4.2 v2); None when it delivered nothing."""
+    return steps / deliveries if deliveries else None
+
+
+def dodging_steps(trace: dict[str, np.ndarray], avoiding: Collection[int]) -> int:
+    """Steps whose motor is held by an avoid goal (SPEC 4.2 v2).
+
+    Args:
+        trace: A session's trace (light or detailed).
+        avoiding: Indices of the trace's avoid goals (the tree's ``avoiding``).
+    """
+    return int(np.count_nonzero(np.isin(trace["motor_goal"], list(avoiding))))
+
+
+def stays(trace: dict[str, np.ndarray]) -> tuple[int, int]:
+    """The robot's waits (SPEC 4.2 v2): ``(with a move open, boxed in)``.
+
+    A wait is a step whose motor action is STAY and which did none of the task's
+    work in place (no PICK, no delivery, no charging). It had a move open when the
+    trace's ``open_moves`` is above 0 (a move the Move primitive allows at its
+    strictest, :func:`~attentional.agent.route_planning.open_moves`), and was boxed
+    in when it is 0; a stay whose open moves were not worked out (-1) is neither.
+    """
+    working = (trace["picked"] > 0) | (trace["delivered"] > 0) | (trace["charged"] > 0)
+    waiting = (trace["action"][:, 0] == STAY) & ~working
+    opened = trace["open_moves"]
+    return int(np.count_nonzero(waiting & (opened > 0))), int(
+        np.count_nonzero(waiting & (opened == 0))
+    )
 
 
 _LEGS: dict[tuple[str, int], dict[tuple[str, str], int]] = {}
@@ -257,8 +304,9 @@ def bootstrap_pooled_ratio(
     if best.size == 0:
         return float("nan"), float("nan")
     picks = rng.integers(0, best.size, size=(resamples, best.size))
-    with np.errstate(divide="ignore", invalid="ignore"):  # a resample of zeros: no ratio (NaN)
+    with np.errstate(divide="ignore", invalid="ignore"):
         ratios = best[picks].mean(axis=1) / current[picks].mean(axis=1)
+    ratios[np.isinf(ratios)] = np.nan  # a resample whose denominators are all 0: no ratio
     return _percentiles(ratios, level)
 
 
@@ -266,3 +314,94 @@ def _percentiles(means: np.ndarray, level: float) -> tuple[float, float]:
     tail = (1.0 - level) / 2.0
     low, high = np.quantile(means, [tail, 1.0 - tail])
     return float(low), float(high)
+
+
+@dataclass(frozen=True)
+class PairedMeasure:
+    """A measure of a set of sessions that two rows compare pair by pair (same seeds).
+
+    The measure is ``scale * sum(numerator) / sum(denominator)`` over the sessions
+    (pooled, as collisions per 1000 steps), or the mean of ``numerator`` when there
+    is no denominator. A session whose value is None (no recharge cycle, say) leaves
+    its pair out.
+
+    Attributes:
+        name: Its key in summaries (``collisions_per_1000_steps``).
+        label: Its heading in tables.
+        numerator: The session row's field summed (or averaged).
+        denominator: The field it is divided by, summed (None: a mean).
+        scale: The factor on the ratio (1000 for "per 1000 steps").
+    """
+
+    name: str
+    label: str
+    numerator: str
+    denominator: str | None = None
+    scale: float = 1.0
+
+    def pairs(
+        self, reference: list[dict[str, Any]], rows: list[dict[str, Any]]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(2, n, parts)`` arrays of the pairs both of whose sessions have a value.
+
+        ``parts`` is 2 (numerator, denominator) for a pooled measure, else 1.
+        """
+        fields = [self.numerator] + ([] if self.denominator is None else [self.denominator])
+        kept = [
+            (ref, row)
+            for ref, row in zip(reference, rows, strict=True)
+            if all(ref[f] is not None and row[f] is not None for f in fields)
+        ]
+        shape = (len(kept), len(fields))
+        first = np.array([[ref[f] for f in fields] for ref, _ in kept], dtype=np.float64)
+        second = np.array([[row[f] for f in fields] for _, row in kept], dtype=np.float64)
+        return first.reshape(shape), second.reshape(shape)
+
+    def of(self, parts: np.ndarray) -> np.ndarray:
+        """The measure of ``parts`` (``(..., n, parts)``) over its sessions axis."""
+        if self.denominator is None:
+            return parts[..., 0].mean(axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):  # no steps: no ratio (NaN)
+            return self.scale * parts[..., 0].sum(axis=-1) / parts[..., 1].sum(axis=-1)
+
+
+PAIRED_MEASURES = (
+    PairedMeasure(
+        "collisions_per_1000_steps", "coll / 1000 steps", "collisions_mobj", "steps", 1000.0
+    ),
+    PairedMeasure("steps", "steps", "steps"),
+    PairedMeasure("deliveries", "deliveries", "deliveries"),
+)
+"""The measures every comparison table gives paired differences of, in table order."""
+
+
+def paired_difference(
+    measure: PairedMeasure,
+    reference: list[dict[str, Any]],
+    rows: list[dict[str, Any]],
+    rng: np.random.Generator,
+    resamples: int = 10_000,
+    level: float = 0.95,
+) -> tuple[float, float, float, int]:
+    """A row's measure less the reference row's over the same seeds, and its interval.
+
+    ``reference[i]`` and ``rows[i]`` are sessions of the same seed (the same world and
+    value maps); the percentile bootstrap resamples seeds, both rows' sessions of a
+    drawn seed together, so that what the seeds share cancels out.
+
+    Returns:
+        ``(difference, low, high, pairs)``; NaN for the three numbers with no pair.
+    """
+    first, second = measure.pairs(reference, rows)
+    n = len(first)
+    if n == 0:
+        return float("nan"), float("nan"), float("nan"), 0
+    with np.errstate(invalid="ignore"):
+        difference = float(measure.of(second) - measure.of(first))
+        picks = rng.integers(0, n, size=(resamples, n))
+        resampled = measure.of(second[picks]) - measure.of(first[picks])
+    resampled = resampled[~np.isnan(resampled)]
+    if resampled.size == 0:
+        return difference, float("nan"), float("nan"), n
+    low, high = _percentiles(resampled, level)
+    return difference, low, high, n

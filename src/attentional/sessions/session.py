@@ -8,8 +8,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from attentional.agent.route_planning import STAY, HazardCache, open_moves
 from attentional.attentional_agent import WATCH_STREAM, AttentionalAgent
-from attentional.sessions.trace import Trace
+from attentional.sessions.trace import NONE, Trace
 from attentional.world.dynamics import World
 from attentional.world.env import GridWorldEnv
 from attentional.world.grid import Cell
@@ -28,7 +29,13 @@ SUMMARY_KEYS = (
     "min_energy",
     "predictions",
     "prediction_error_sum",
+    "fm_in_range",
+    "fm_learned",
+    "fm_learned_in_range",
 )
+"""A session's counts. The last three are its forward-model learning (SPEC 3.5): the
+transitions of objects in range the robot saw (what ``attention`` learns: the budget),
+the transitions its models learned, and of those the ones of objects in range."""
 
 
 @dataclass
@@ -147,6 +154,7 @@ def run_session(
     totals["min_energy"] = energy
     previous_motor_goal: str | None = None
     avoidance_ids = {goal.id for goal in agent.tree.avoiding}
+    hazards: HazardCache = {}
     terminated = truncated = False
     while not (terminated or truncated):
         row, col = np.asarray(observation["position"]).tolist()
@@ -171,9 +179,18 @@ def run_session(
             totals["predictions"] += len(errors)
             totals["prediction_error_sum"] += sum(errors)
         if trace is not None:
-            trace.record(agent.tree, decision, state, info, mobj_cells)
+            # On a stay, the moves that were open to it by its own predictions: a wait it
+            # chose, or one it was boxed into. Not worked out on the other steps (cheaper).
+            opened = NONE
+            if decision.motor_action == STAY and decision.percept is not None:
+                opened = open_moves(decision.percept, agent.moves, agent.layout, hazards)
+            trace.record(agent.tree, decision, state, info, mobj_cells, opened)
         if on_step is not None:
             on_step(base, agent, decision, info)
+    learning = agent.observer.counts
+    totals["fm_in_range"] = learning.in_range
+    totals["fm_learned"] = learning.learned
+    totals["fm_learned_in_range"] = learning.learned_in_range
     totals["deliveries"] = int(info["deliveries"])
     totals["steps"] = int(info["steps"])
     totals["depleted"] = bool(info["depleted"])

@@ -36,8 +36,12 @@ from attentional.learning.training import (
 from attentional.sessions.config import ExperimentConfig
 from attentional.sessions.metrics import (
     cycles_of,
+    dodging_steps,
     mean_recharge_cycle_length,
+    mean_recharge_cycle_steps,
     shortest_totals,
+    stays,
+    steps_per_delivery,
     switching_measures,
 )
 from attentional.sessions.session import ExperienceChain, run_session
@@ -67,8 +71,14 @@ ROW_MEASURES = (
     "mean_recharge_cycle_length",
     "shortest_length_sum",
     "recharge_cycle_length_sum",
+    "mean_recharge_cycle_steps",
+    "steps_per_delivery",
+    "dodging_steps",
+    "stays_with_move",
+    "stays_boxed_in",
 )
-"""What :func:`run_level` adds to a session's summary: switching (SPEC 4.2), then the cycles."""
+"""What :func:`run_level` adds to a session's summary: switching (SPEC 4.2), the cycles,
+then the measures that see time (waiting counts: SPEC 4.1, 4.2 v2)."""
 
 
 Stamp = tuple[int, int] | str | None
@@ -268,14 +278,24 @@ def level_value_maps(
     return value_maps
 
 
-def session_env(config: ExperimentConfig) -> gym.Env[Any, Any]:
-    """The world of a session: the layout, moving objects and route changes of ``config``."""
+def session_env(config: ExperimentConfig, experience: bool = False) -> gym.Env[Any, Any]:
+    """The world of a session: the layout, moving objects and route changes of ``config``.
+
+    Args:
+        config: The experiment.
+        experience: The world of the experience before a counted session: without the
+            route changes when ``experiment.route_changes_in`` is ``"counted_session"``
+            (the same objects: their changes are drawn from a stream of their own).
+    """
+    changes = config.experiment.route_changes
+    if experience and config.experiment.route_changes_in == "counted_session":
+        changes = 0
     return gym.make(
         ENV_ID,
         layout=_layout(config.experiment.layout),
         moving=config.experiment.moving,
         config=config.world,
-        route_changes=config.experiment.route_changes,
+        route_changes=changes,
     )
 
 
@@ -292,7 +312,8 @@ def run_level(
     The cycle measures always need a light trace (steps and events); ``keep_trace``
     records the detailed one (every goal's indices, the moving objects) and returns it.
     Without an ``agent``, a new one is made, which first gains
-    ``experiment.experience_steps`` steps of experience in the same world (SPEC 3.5).
+    ``experiment.experience_steps`` steps of experience in the same world (SPEC 3.5), with
+    or without its route changes (``experiment.route_changes_in``).
     The layout is the seed's (:func:`at_seed`); the maps of ``experiment.value_map_factors``
     are scaled first; with ``experiment.ppo_policy``, the agent is that policy's.
     """
@@ -304,7 +325,7 @@ def run_level(
         value_maps = scaled_value_maps(config, value_maps)
         agent = _agent(config, layout, value_maps, tree, seed)
         if config.experiment.experience_steps:
-            chain = ExperienceChain(session_env(config), agent, seed)
+            chain = ExperienceChain(session_env(config, experience=True), agent, seed)
             chain.advance(config.experiment.experience_steps)
     result = run_session(
         env,
@@ -313,12 +334,15 @@ def run_level(
         pretrain_steps=pretrain_steps,
         detailed_trace=keep_trace,
     )
-    commitment = agent.tree_spec.commitment
+    # Switching is measured of the tree's first commitment (Power Monitor's, shipped).
+    commitment = next(iter(agent.tree_spec.commitments().values()), None)
     assert result.trace is not None
     trace = result.trace.arrays()
     cycles = cycles_of(trace)
     shortest, actual = shortest_totals(cycles, layout, config.world.connectivity)
     mean_length = mean_recharge_cycle_length(cycles)
+    with_move, boxed_in = stays(trace)
+    avoiding = [agent.tree.index(goal.id) for goal in agent.tree.avoiding]
     row = {
         **result.summary,
         "moving_objects": len(env.unwrapped.moving_objects),  # type: ignore[attr-defined]
@@ -327,6 +351,13 @@ def run_level(
         "mean_recharge_cycle_length": mean_length,
         "shortest_length_sum": shortest,
         "recharge_cycle_length_sum": actual,
+        "mean_recharge_cycle_steps": mean_recharge_cycle_steps(cycles),
+        "steps_per_delivery": steps_per_delivery(
+            result.summary["steps"], result.summary["deliveries"]
+        ),
+        "dodging_steps": dodging_steps(trace, avoiding),
+        "stays_with_move": with_move,
+        "stays_boxed_in": boxed_in,
         **switching_measures(
             trace,
             transport=agent.tree.index(commitment.suspends if commitment else None),

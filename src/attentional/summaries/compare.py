@@ -7,13 +7,15 @@ from typing import ClassVar
 from pydantic import Field
 
 from attentional.summaries.files import SummaryModel
+from attentional.summaries.paired import PairedRow
 
 
 class Estimate(SummaryModel):
     """A measure over simulations with its 95% bootstrap interval (None: not defined).
 
     Attributes:
-        value: The mean over simulations (or the pooled ratio, for collisions).
+        value: The mean over simulations (or the pooled ratio, for collisions and steps
+            per delivery).
         low: Lower end of the interval.
         high: Upper end of the interval.
     """
@@ -35,9 +37,14 @@ class RuleMeasures(SummaryModel):
         collisions_per_1000_steps: MObj collisions per 1000 steps, pooled.
         bumps_sobj: Bumps into static objects per session.
         touches_minus: Touches of Obj- per session.
-        mean_recharge_cycle_length: Mean recharge-cycle length (steps), over the
+        mean_recharge_cycle_length: Mean recharge-cycle length (moves), over the
             sessions with one.
         steps: Steps per session.
+        mean_recharge_cycle_steps: Mean recharge-cycle steps (waiting and docking
+            included), over the sessions with one.
+        steps_per_delivery: Steps per delivery, pooled.
+        dodging_steps: Steps per session whose motor an avoid goal held.
+        stays_with_move: Steps per session the robot stayed with a move open.
     """
 
     simulations: int
@@ -50,6 +57,10 @@ class RuleMeasures(SummaryModel):
     touches_minus: Estimate
     mean_recharge_cycle_length: Estimate
     steps: Estimate
+    mean_recharge_cycle_steps: Estimate
+    steps_per_delivery: Estimate
+    dodging_steps: Estimate
+    stays_with_move: Estimate
 
     def estimate(self, name: str) -> Estimate:
         """The measure called ``name`` (one of the fields above holding an :class:`Estimate`).
@@ -92,15 +103,25 @@ class CompareSummary(SummaryModel):
         joint_updates: ``{level: updates}``: the updates the joint table is trained for
             at each learned level of the separate maps (their total: the level times
             their number); empty without the joint rule.
+        replicate: The studies on the second block of seeds
+            (``experiment.replicate_seed``; None: one block).
+        paired: Per study, each rule's paired differences from the reference rule
+            (attention, or the first rule compared) at its level.
+        tuned: ``{level: row}``: the tuned rule's candidate chosen on the first block at
+            each level of the default study (``compare.tune_priority``; empty: no tuning).
     """
 
     KIND: ClassVar[str] = "compare"
+    LEFT_OUT_EMPTY: ClassVar[tuple[str, ...]] = ("replicate", "paired", "tuned")
 
     layout: str
     rules: tuple[str, ...]
     studies: dict[str, Study]
     skipped: dict[str, str]
     joint_updates: dict[str, int] = Field(default_factory=dict)
+    replicate: dict[str, Study] | None = None
+    paired: dict[str, tuple[PairedRow, ...]] = Field(default_factory=dict)
+    tuned: dict[str, str] = Field(default_factory=dict)
 
 
 class DecisionTiming(SummaryModel):
