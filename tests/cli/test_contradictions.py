@@ -119,9 +119,9 @@ def test_a_goals_tree_tie_order_with_a_goal_twice(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("key", "reader"),
     [
-        ("compare.rules", "only `attentional experiment compare` reads [compare]"),
-        ("experiment.fm_modes", "only the forward-models experiment reads it"),
-        ("experiment.experience_levels", "only the forward-models experiment reads it"),
+        ("compare.rules", "compare"),
+        ("experiment.fm_modes", "forward-models"),
+        ("experiment.experience_levels", "forward-models"),
     ],
 )
 def test_a_sweep_over_a_key_no_session_reads(key: str, reader: str, tmp_path: Path, capsys) -> None:
@@ -131,5 +131,8 @@ def test_a_sweep_over_a_key_no_session_reads(key: str, reader: str, tmp_path: Pa
         value = "[[0], [50]]"
     grid.write_text(f'[sweep]\n"{key}" = {value}\n')
     err = refused(["sweep", str(grid), "--out", str(tmp_path / "s")], capsys, KIND)
-    assert err == f'{grid}:2:1: [sweep] "{key}": changes nothing in a sweep: {reader}'
+    assert err == (
+        f'{grid}: [sweep] "{key}": changes nothing in a sweep: only'
+        f" `attentional experiment {reader}` reads it"
+    )
     assert not (tmp_path / "s").exists()

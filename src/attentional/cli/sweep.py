@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 from typing import Annotated, Any
@@ -44,6 +45,7 @@ def sweep(
 
     chosen = check_backend(backend, address)
     checked = load_sweep(config, set_)
+    _refuse_owned_keys(config, checked.grid_keys())
     _check_out(out)
     count = _workers(workers)
     invocation = Invocation(rerun_command(ctx), tuple(set_ or ()))
@@ -101,3 +103,18 @@ def _with_interval(entry: dict[str, Any], name: str) -> str:
     if low is None:
         return number(entry[name], 2)
     return f"{number(entry[name], 2)} ({number(low, 2)}-{number(high, 2)})"
+
+
+def _refuse_owned_keys(config: Path, keys: tuple[str, ...]) -> None:
+    """Refuse a grid key that only one experiment reads: every point would run the same."""
+    from attentional.errors import InputError
+    from attentional.experiments.registry import owner_of
+
+    for key in keys:
+        owner = owner_of(key)
+        if owner is not None:
+            raise InputError(
+                config,
+                f"[sweep] {json.dumps(key)}: changes nothing in a sweep: only"
+                f" `attentional experiment {owner.name}` reads it",
+            )

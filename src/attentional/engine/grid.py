@@ -61,15 +61,6 @@ NOT_SWEPT = {
 }
 """Fields a sweep does not vary, and why."""
 
-CHANGES_NOTHING = {
-    "compare": "only `attentional experiment compare` reads [compare]",
-    "experiment.experience_levels": "only the forward-models experiment reads it",
-    "experiment.fm_modes": "only the forward-models experiment reads it",
-    "experiment.fm_route_changes": "only the forward-models experiment reads it",
-}
-"""Fields (or sections) that no session of a sweep reads: a sweep over them would run the
-same sessions at every point."""
-
 CHECKED_INPUTS = {
     "experiment.layout",
     "experiment.goals",
@@ -217,10 +208,6 @@ def load_sweep(path: str | Path, overrides: list[str] | None = None) -> Sweep:
         raise InputError(source, f"no [{TABLE}] table (the fields to vary and their values)")
     if not isinstance(grid, dict):
         raise InputError(source, f"{TABLE} must be a table of field names and lists of values")
-    for key in grid:
-        why = CHANGES_NOTHING.get(key, CHANGES_NOTHING.get(key.split(".")[0]))
-        if why is not None:
-            _Where(key, text, source).fail(f"changes nothing in a sweep: {why}")
     return sweep_of(document, grid, text, source, overrides or [])
 
 
