@@ -118,6 +118,30 @@ def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
         ),
         ('when = ["at_C"]', 'when = ["docked"]', "unknown condition 'docked'", "dock", 1, "when"),
         (
+            'when = ["at_C"]',
+            'when = ["not at_c"]',
+            r"unknown condition 'not at_c' \(did you mean at_C\? known: ",
+            "dock",
+            1,
+            "when",
+        ),
+        (
+            'behaviour = "avoid_minus"',
+            'behaviour = "avoid_minsu"',
+            r"unknown behaviour 'avoid_minsu' \(did you mean avoid_minus\? known: ",
+            "avoid_minus",
+            1,
+            "behaviour",
+        ),
+        (
+            'label = "Dock"',
+            'labl = "Dock"',
+            r"labl: unknown field \(did you mean goal\.8\.label\?\)",
+            "dock",
+            1,
+            "labl",
+        ),
+        (
             'value_map = "goto_C"\n',
             "",
             "behaviour 'goto' needs a value_map",
@@ -134,7 +158,17 @@ def _key_line(text: str, goal_id: str, key: str, occurrence: int = 1) -> int:
             "boundary_variable",
         ),
     ],
-    ids=["behaviour", "duplicate", "parent", "condition", "map", "internal variable"],
+    ids=[
+        "behaviour",
+        "duplicate",
+        "parent",
+        "condition",
+        "condition guessed",
+        "behaviour guessed",
+        "field guessed",
+        "map",
+        "internal variable",
+    ],
 )
 def test_a_bad_tree_is_one_error_at_its_goal(
     old: str, new: str, message: str, goal_id: str, occurrence: int, key: str
@@ -370,3 +404,19 @@ def test_collision_avoidance_descends_to_its_best_avoid_goal(text: str, leaf: st
         assert step.priority(leaf) == max(
             step.priority("avoid_mobj"), step.priority("avoid_mobj_2")
         )
+
+
+def test_a_selector_s_child_can_be_left_out_the_other_weights_unchanged() -> None:
+    tree = load_tree()
+    less = tree.without("avoid_mobj")
+    assert [g.id for g in less.goal] == [g.id for g in tree.goal if g.id != "avoid_mobj"]
+    kept = less.intrinsic_weights()
+    assert kept == {g: w for g, w in tree.intrinsic_weights().items() if g != "avoid_mobj"}
+    assert kept["avoid_sobj"] == 5 / 52
+    without_sobj = less.without("avoid_sobj")  # Collision-Avoidance keeps Avoid Obj-
+    with pytest.raises(ValueError, match="'avoid_minus' is the only child of the selector"):
+        without_sobj.without("avoid_minus")
+    with pytest.raises(ValueError, match="'dock' is a step of the sequence 'recharge'"):
+        tree.without("dock")
+    with pytest.raises(ValueError, match=r"'nobody' is not a goal of the tree \(top-level"):
+        tree.without("nobody")

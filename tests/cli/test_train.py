@@ -24,13 +24,19 @@ def test_train_writes_every_map_and_quality(layout_file, tmp_path, capsys):
             loaded = load_value_map(out / f"{goal}-{level}.npz", layout=layout)
             assert loaded.iterations == int(level) and loaded.seed == 4
     quality = json.loads((out / "quality.json").read_text())
-    assert sorted(quality) == ["goto_A", "goto_B", "goto_C"]  # tiny has no Obj+
-    for levels in quality.values():
+    assert sorted(quality) == ["avoid_mobj", "goto_A", "goto_B", "goto_C"]  # tiny has no Obj+
+    for goal, levels in quality.items():
         assert sorted(levels) == ["1000", "2000", "3000"]
         for figures in levels.values():
-            assert sorted(figures) == ["greedy_success", "path_ratio"]
-            assert 0.0 <= figures["greedy_success"] <= 1.0
-    assert "goto_B" in capsys.readouterr().out
+            if goal == "avoid_mobj":
+                assert sorted(figures) == ["collision_free", "collisions_per_episode"]
+                assert 0.0 <= figures["collision_free"] <= 1.0
+                assert figures["collisions_per_episode"] >= 1.0 - figures["collision_free"]
+            else:
+                assert sorted(figures) == ["greedy_success", "path_ratio"]
+                assert 0.0 <= figures["greedy_success"] <= 1.0
+    printed = capsys.readouterr().out
+    assert "goto_B" in printed and "collisions / episode" in printed
     # Same seed, same bytes.
     again = tmp_path / "again"
     assert train(layout_file, again) == 0
@@ -122,7 +128,8 @@ def test_a_training_config_file(layout_file, tmp_path):
 
 BAD = [
     (["--value-maps", "goto_B,goto_Z"], "--value-maps: unknown value map 'goto_Z'"),
-    (["--snapshots", "1000,9000"], "--snapshots: 9000 above the run's 3000 iterations"),
+    (["--value-maps", "goto_b"], "'goto_b' (did you mean goto_B? value maps of tiny: goto_A, "),
+    (["--snapshots", "1000,9000"], "--snapshots: 9000 above the run's iteration count, 3000"),
     (["--snapshots", "10k"], "--snapshots: '10k' is not a whole number"),
     (["--snapshots", "0"], "--snapshots: 0 is not a positive iteration count"),
     (["--iterations", "0"], "Invalid value for '--iterations'"),
@@ -239,3 +246,12 @@ def test_train_takes_the_world_section_of_a_config(tmp_path):
     assert main([*args, "--out", str(out)]) == 0
     assert load_value_map(out / "goto_A-exact.npz").q.shape == (1500, 5)
     assert load_value_map(out / "avoid_sobj-exact.npz").q.shape == (256, 5)
+
+
+def test_the_summary_counts_in_words(layout_file, tmp_path, capsys):
+    out = tmp_path / "maps"
+    argv = ["train", "--layout", str(layout_file), "--out", str(out)]
+    assert main([*argv, "--iterations", "1", "--value-maps", "goto_A"]) == 0
+    assert "wrote 1 value map after up to 1 iteration of tiny to" in capsys.readouterr().out
+    assert main([*argv, "--value-maps", "goto_A,goto_B", "--exact"]) == 0
+    assert "wrote 2 exact value maps of tiny to" in capsys.readouterr().out

@@ -353,6 +353,8 @@ def test_the_generated_study_runs_on_its_layouts(
     assert summary["skipped"] == {"route_changes": "compare.route_changes is 0"}
     generated = summary["studies"]["generated"]
     assert generated["simulations"] == 1
+    report = (out / "compare.md").read_text("utf-8")
+    assert "(1 simulation)" in report and "(1 simulations)" not in report
     assert generated["rules"]["priority"]["exact"]["deliveries"]["value"] == 10.0
     provenance = json.loads((out / "provenance.json").read_text("utf-8"))
     assert "generated:0" in provenance["layouts"] and "generated:1" not in provenance["layouts"]
@@ -415,6 +417,8 @@ def test_the_exact_joint_table_is_solved_once_per_run(
     ("flags", "expected"),
     [
         (["--rules", "nope"], "--rules: unknown rule 'nope' (known: attention, "),
+        (["--rules", "top-q"], "--rules: unknown rule 'top-q' (did you mean top_q? known: "),
+        (["--set", 'compare.scaled_value_map="goto_b"'], "(did you mean goto_B? known: goto_A"),
         (["--rules", "attention,,top_q"], "--rules: expected rule names separated by commas"),
         (["--set", 'compare.rules=["top_q", "top_q"]'], "top_q listed more than once"),
         (["--set", "compare.value_map_scale=0"], "compare.value_map_scale: "),

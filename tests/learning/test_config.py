@@ -33,7 +33,7 @@ def test_snapshots_configured_above_the_configured_iterations_are_refused():
 
 
 def test_a_snapshot_given_above_the_run_is_refused():
-    with pytest.raises(ValueError, match="9000 above the run's 3000 iterations"):
+    with pytest.raises(ValueError, match="9000 above the run's iteration count, 3000"):
         TrainingConfig().for_run(3_000, [1_000, 9_000])
 
 

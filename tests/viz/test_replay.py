@@ -13,6 +13,7 @@ import pytest
 
 from attentional.cli import main
 from attentional.errors import InputError
+from attentional.viz.palette import TOP_GOAL_RGB
 from attentional.viz.replay import (
     GOAL_VALUE_KEYS,
     MOBJ_KEYS,
@@ -89,6 +90,17 @@ def test_page_holds_its_parts_and_asks_for_nothing(trace):
     meta = json.loads(data.group(1))["meta"]
     assert meta["goal_ids"] == [g[0] for g in GOALS]
     assert meta["motor_names"][:3] == ["STAY", "N", "NE"]
+
+
+def test_the_page_colours_goals_as_the_pictures_do(trace):
+    page = replay_html(trace)
+    data = re.search(r'<script id="trace-data" type="application/json">(.*?)</script>', page, re.S)
+    assert data is not None
+    goals = json.loads(data.group(1))["meta"]["colours"]["goals"]
+    # Transport, Power Monitor and Collision-Avoidance are the three top-level goals.
+    transport, power, avoidance = (list(rgb) for rgb in TOP_GOAL_RGB[:3])
+    assert goals == [transport] * 5 + [power] * 4 + [avoidance] * 2
+    assert "<title>replay: hand10x8, 30 steps</title>" in page
 
 
 def test_a_goal_name_cannot_close_the_script(trace):

@@ -21,7 +21,7 @@ from pydantic import (
 )
 
 from attentional.agent.conditions import check_condition
-from attentional.errors import InputError
+from attentional.errors import InputError, known_names
 from attentional.inputs import (
     NotFinite,
     for_strict_validation,
@@ -183,19 +183,19 @@ class TreeSpec(BaseModel):
                 if parent.kind == "leaf":
                     raise ValueError(f"{where}.parent: parent {spec.parent!r} is a leaf")
             if spec.boundary_variable not in INTERNAL_VARIABLES:
-                known = ", ".join(sorted(INTERNAL_VARIABLES))
+                known = known_names(spec.boundary_variable, sorted(INTERNAL_VARIABLES))
                 raise ValueError(
                     f"{where}.boundary_variable: unknown internal variable"
-                    f" {spec.boundary_variable!r} (known: {known})"
+                    f" {spec.boundary_variable!r}{known}"
                 )
             if spec.kind == "leaf":
                 if spec.behaviour is None:
                     raise ValueError(f"{where}.id: a leaf needs a behaviour")
                 factory = BEHAVIOURS.get(spec.behaviour)
                 if factory is None:
-                    known = ", ".join(sorted(BEHAVIOURS))
+                    known = known_names(spec.behaviour, sorted(BEHAVIOURS))
                     raise ValueError(
-                        f"{where}.behaviour: unknown behaviour {spec.behaviour!r} (known: {known})"
+                        f"{where}.behaviour: unknown behaviour {spec.behaviour!r}{known}"
                     )
                 if factory.needs_value_map and spec.value_map is None:
                     raise ValueError(
@@ -282,14 +282,28 @@ class TreeSpec(BaseModel):
         return weights
 
     def without(self, goal_id: str) -> TreeSpec:
-        """The tree without a top-level goal and its sub-tree, the others' weights unchanged.
+        """The tree without a goal and its sub-tree, the others' weights unchanged.
+
+        The goal is a top-level one, or a selector's child (Avoid MObj under
+        Collision-Avoidance) that is not its only one; a sequence's steps stay.
 
         Raises:
-            ValueError: If ``goal_id`` is not a top-level goal, or commitment names it.
+            ValueError: If ``goal_id`` is no goal of the tree, a sequence's step, its
+                selector's only child, or commitment names it.
         """
-        spec = next((g for g in self.goal if g.id == goal_id and g.parent is None), None)
+        by_id = {g.id: g for g in self.goal}
+        spec = by_id.get(goal_id)
         if spec is None:
-            raise ValueError(f"{goal_id!r} is not a top-level goal")
+            known = ", ".join(g.id for g in self.goal if g.parent is None)
+            raise ValueError(f"{goal_id!r} is not a goal of the tree (top-level goals: {known})")
+        if spec.parent is not None:
+            if by_id[spec.parent].kind != "selector":
+                raise ValueError(
+                    f"{goal_id!r} is a step of the sequence {spec.parent!r} (a top-level goal"
+                    " or a selector's child can be left out)"
+                )
+            if not any(g.parent == spec.parent and g.id != goal_id for g in self.goal):
+                raise ValueError(f"{goal_id!r} is the only child of the selector {spec.parent!r}")
         if any(goal_id in (c.goal, c.suspends) for c in self.commitments().values()):
             raise ValueError(f"commitment names {goal_id!r}")
         removed = {goal_id}
@@ -340,4 +354,4 @@ def parse_tree(text: str, source: str = "<string>") -> TreeSpec:
     except RecursionError:
         raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
-        raise validation_error(error, source, text) from None
+        raise validation_error(error, source, text, model=TreeSpec) from None

@@ -14,7 +14,7 @@ from rich.table import Table
 
 from attentional.cli.options import MAX_DELAY, finite_seconds
 from attentional.engine.session_folder import SESSION_OUTPUTS
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, known_names, quoted
 from attentional.io import check_output
 from attentional.learning.levels import choose_level, parse_level
 from attentional.sessions.config import MAX_PRETRAIN_STEPS, SEED_MAX
@@ -137,7 +137,8 @@ def simulate(
     from attentional.sessions.session import run_session
 
     if render not in (None, "ansi"):
-        raise InputError("--render", f"unknown mode {quoted(render)} (known: ansi)")
+        known = known_names(render, ["ansi"])
+        raise InputError("--render", f"unknown mode {quoted(render)}{known}")
     check_output(out, folder=True)
     _check_contradictions(scenario, layout_ref, moving, replace_moving)
     flags: dict[str, tuple[str, Any]] = {}
@@ -246,7 +247,11 @@ def _session(
     layout = loaded.layout if loaded is not None else load_layout(layout_ref)
     chosen = choose_level(value_maps_dir, parse_level(level) if level is not None else None)
     loaded_maps = load_level(
-        value_maps_dir, layout, chosen, attention_range=settings.agent.attention_range
+        value_maps_dir,
+        layout,
+        chosen,
+        attention_range=settings.agent.attention_range,
+        avoid_mobj_horizon=settings.agent.avoid_mobj_horizon,
     )
     value_maps = {goal: value_map.q for goal, value_map in loaded_maps.items()}
     if settings.agent.rule == JOINT:

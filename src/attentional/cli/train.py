@@ -9,38 +9,29 @@ written atomically, and one run at a time holds the folder (its
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
 from pydantic import ValidationError
 from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TaskID,
-    TextColumn,
-    TimeRemainingColumn,
-)
 from rich.table import Table
 
 from attentional.cli.experiment import MAX_ITERATIONS
 from attentional.engine.lock import FolderLock
-from attentional.errors import InputError, quoted, shortened
+from attentional.engine.progress import training_progress
+from attentional.errors import InputError, known_names, quoted, shortened
 from attentional.inputs import validation_error
 from attentional.io import check_output
 from attentional.learning.levels import origin_of, prepare_folder
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import SEED_MAX, load_training_config
-from attentional.viz.tables import print_table
+from attentional.viz.tables import plural, print_table
 from attentional.world.layout import Layout, load_layout
 
 if TYPE_CHECKING:
     from attentional.learning.config import TrainingConfig
-    from attentional.learning.training import GoalProgress, QualityRow
+    from attentional.learning.training import QualityRow
     from attentional.world.config import WorldConfig
 
 
@@ -79,8 +70,8 @@ def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
         if goal not in known:
             raise InputError(
                 "--value-maps",
-                f"unknown value map {quoted(goal)} (value maps of {layout.name}:"
-                f" {', '.join(known)})",
+                f"unknown value map {quoted(goal)}"
+                + known_names(goal, known, f"value maps of {layout.name}"),
             )
         if goal in chosen:
             raise InputError("--value-maps", f"{goal} is named twice (a list of distinct maps)")
@@ -156,7 +147,8 @@ def train(
     """Train value maps (SPEC 2): {goal}-{iterations}.npz + .json per snapshot, and quality.json.
 
     quality.json gets greedy success and path ratio of the goto and collect
-    maps per level; entries already in it for other goals or levels are kept.
+    maps per level, and collision-free episodes and collisions per episode of
+    the avoid_mobj map; entries already in it for other goals or levels are kept.
     """
     console = Console(soft_wrap=True)
     if exact and (iterations is not None or snapshots is not None):
@@ -172,7 +164,7 @@ def train(
     if dropped:
         console.print(
             f"note: default snapshots {', '.join(map(str, dropped))} are above"
-            f" {training.iterations} iterations; dropped"
+            f" {plural(training.iterations, 'iteration')}; dropped"
         )
     layout = load_layout(layout_ref)
     if joint and value_maps is not None:
@@ -192,7 +184,7 @@ def train(
             _train_joint(console, out, layout, training, world, seed, exact)
             return
         try:
-            with _progress_bars(exact) as on_progress:
+            with training_progress(exact) as on_progress:
                 rows = save_value_maps(
                     out, quality, layout, chosen, training, world, seed, exact, on_progress
                 )
@@ -294,7 +286,7 @@ def _train_joint(
 
     total = int(joint_level(layout, training.iterations))
     try:
-        with _progress_bars(exact) as on_progress:
+        with training_progress(exact) as on_progress:
             made = save_joint_tables(
                 out,
                 layout,
@@ -312,30 +304,6 @@ def _train_joint(
     console.print(f"wrote the joint table of {layout.name} ({levels}) to {out}")
 
 
-@contextmanager
-def _progress_bars(exact: bool) -> Iterator[GoalProgress]:
-    """A bar per goal, on a terminal only, and transient: stderr ends with an error line, if any."""
-    errors = Console(stderr=True)
-    columns = (
-        TextColumn("{task.description:<20}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeRemainingColumn(),
-    )
-    with Progress(
-        *columns, console=errors, transient=True, disable=not errors.is_terminal
-    ) as progress:
-        tasks: dict[str, TaskID] = {}
-
-        def show(goal: str, done: int, total: int) -> None:
-            if goal not in tasks:
-                label = f"{goal} (exact)" if exact else goal
-                tasks[goal] = progress.add_task(label, total=total)
-            progress.update(tasks[goal], completed=done)
-
-        yield show
-
-
 def _print_summary(
     console: Console,
     layout: Layout,
@@ -345,17 +313,33 @@ def _print_summary(
     exact: bool,
     iterations: int,
 ) -> None:
-    what = "exact value maps" if exact else f"value maps after up to {iterations} iterations"
-    console.print(f"wrote {len(goals)} {what} of {layout.name} to {out}")
-    if not rows:
-        return
-    table = Table("goal", "iterations", "greedy success", "path ratio")
-    for goal, level, figures in rows:
-        ratio = figures["path_ratio"]
-        table.add_row(
-            goal,
-            level,
-            f"{figures['greedy_success']:.4f}",
-            "-" if ratio is None else f"{ratio:.4f}",
+    maps = "exact value map" if exact else "value map"
+    after = "" if exact else f" after up to {plural(iterations, 'iteration')}"
+    console.print(f"wrote {plural(len(goals), maps)}{after} of {layout.name} to {out}")
+    routes = [row for row in rows if "greedy_success" in row[2]]
+    if routes:
+        table = Table("goal", "iterations", "greedy success", "path ratio")
+        for goal, level, figures in routes:
+            ratio = figures["path_ratio"]
+            table.add_row(
+                goal,
+                level,
+                f"{figures['greedy_success']:.4f}",
+                "-" if ratio is None else f"{ratio:.4f}",
+            )
+        print_table(console, table)
+    dodges = [row for row in rows if "collision_free" in row[2]]
+    if dodges:
+        table = Table("goal", "iterations", "collision-free episodes", "collisions / episode")
+        for goal, level, figures in dodges:
+            table.add_row(
+                goal,
+                level,
+                f"{figures['collision_free']:.4f}",
+                f"{figures['collisions_per_episode']:.4f}",
+            )
+        print_table(console, table)
+        console.print(
+            "avoid_mobj: judged with the objects moving as the world draws them and the map"
+            " read at each object's last move (SPEC 2)"
         )
-    print_table(console, table)

@@ -9,9 +9,10 @@ import typer
 from pydantic import ValidationError
 from rich.console import Console
 
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, close_match, quoted
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import ValueMap, load_value_map
+from attentional.viz.tables import plural
 from attentional.world.layout import Layout, load_layout
 
 value_maps_app = typer.Typer(help="Show value-map files.", no_args_is_help=True)
@@ -37,6 +38,25 @@ def _layout_of(value_map: ValueMap, path: Path, layout_option: str | None) -> La
         ) from None
 
 
+def _check_exists(file: Path) -> None:
+    """Refuse a value-map file that is not there, naming the closest one beside it.
+
+    Raises:
+        InputError: ``maps/goto_b-1000000.npz: no such value-map file (did you mean ...?)``.
+    """
+    stem = file.with_suffix("") if file.suffix in (".npz", ".json") else file  # as the loader
+    npz = stem.with_name(stem.name + ".npz")
+    if npz.exists():
+        return
+    try:
+        names = sorted(path.name for path in npz.parent.glob("*.npz"))
+    except OSError:
+        names = []
+    match = close_match(npz.name, names)
+    guess = f" (did you mean {match}?)" if match is not None else ""
+    raise InputError(npz, f"no such value-map file{guess}")
+
+
 @value_maps_app.command("show")
 def show(
     file: Annotated[Path, typer.Argument(help="A value-map file (.npz, with its .json).")],
@@ -52,12 +72,13 @@ def show(
     from attentional.learning.subproblems import build_subproblem
     from attentional.learning.training import judge
 
+    _check_exists(file)
     value_map = load_value_map(file)
     layout = _layout_of(value_map, file, layout_ref)
     if layout is not None:
         value_map = load_value_map(file, layout=layout)
     console = Console(soft_wrap=True)
-    level = "exact" if value_map.iterations is None else f"{value_map.iterations} iterations"
+    level = "exact" if value_map.iterations is None else plural(value_map.iterations, "iteration")
     values = value_map.q.max(axis=1)
     console.print(
         f"[bold]{value_map.goal}[/] on {value_map.layout_name}: {level}, {value_map.method}, "

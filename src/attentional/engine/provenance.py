@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from attentional.errors import InputError
 from attentional.inputs import read_json, validation_error
 from attentional.io import write_json_atomic
+from attentional.viz.tables import plural
 
 PROVENANCE = "provenance.json"
 """The provenance file's name inside a results folder."""
@@ -282,7 +283,7 @@ def describe(out: Path) -> list[str]:
         axes = "; ".join(
             f"{json.dumps(key)} = {json.dumps(values)}" for key, values in grid.items()
         )
-        lines.append(f"grid ({points} points): {axes}")
+        lines.append(f"grid ({plural(points, 'point')}): {axes}")
     changed = differing_settings(provenance.get("config", {}))
     lines.append("settings that differ from the defaults:" if changed else "default settings")
     lines += [f"  {name} = {json.dumps(value)}" for name, value in changed]

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from attentional.errors import InputError, quoted
+from attentional.errors import InputError, close_match, quoted
 from attentional.inputs import read_json
 from attentional.io import check_output, write_json_atomic
 from attentional.learning.config import TrainingConfig
@@ -71,6 +71,7 @@ def load_level(
     level: int | str,
     goals: list[str] | None = None,
     attention_range: int | None = None,
+    avoid_mobj_horizon: int | None = None,
 ) -> dict[str, ValueMap]:
     """Load every goal's map at one level (iterations or ``"exact"``) for ``layout``.
 
@@ -80,6 +81,7 @@ def load_level(
         level: An iteration count or ``"exact"``.
         goals: The goals to load; all of :func:`~.subproblems.goal_names` by default.
         attention_range: The R the maps whose states depend on it must be built for.
+        avoid_mobj_horizon: The horizon the ``avoid_mobj``-encoded maps must look ahead.
 
     Raises:
         InputError: If any of them is missing or wrong.
@@ -90,7 +92,9 @@ def load_level(
         npz_path, _ = value_map_paths(directory, goal, level)
         if str(level) == EXACT and not npz_path.exists():
             check_no_old_exact(npz_path.parent, npz_path)
-        value_maps[goal] = load_value_map(npz_path, layout, goal, attention_range)
+        value_maps[goal] = load_value_map(
+            npz_path, layout, goal, attention_range, avoid_mobj_horizon
+        )
     seeds = {value_map.seed: goal for goal, value_map in value_maps.items()} if value_maps else {}
     seeds.pop(None, None)
     if len(seeds) > 1:
@@ -148,7 +152,8 @@ def parse_level(text: str, source: str = "--level") -> Level:
         return text
     if text.isascii() and text.isdigit() and int(text) > 0:
         return int(text)
-    raise InputError(source, f"expected an iteration count or 'exact', not {text[:80]!r}")
+    guess = " (did you mean exact?)" if close_match(text, [EXACT]) is not None else ""
+    raise InputError(source, f"expected an iteration count or 'exact', not {text[:80]!r}{guess}")
 
 
 def choose_level(directory: str | Path, wanted: Level | None = None) -> Level:

@@ -7,15 +7,18 @@ same problem.
 
 This module builds the maps over the static layout (``goto_*``,
 ``collect_plus_R_C``) and the ``energy`` map; :mod:`.avoidance` builds the
-three avoidance maps. :func:`build_subproblem` dispatches by goal name.
+three avoidance maps, :mod:`.avoid_ahead` the k-step ``avoid_mobj`` map.
+:func:`build_subproblem` dispatches by goal name.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from attentional.errors import known_names
 from attentional.learning import avoidance
-from attentional.learning.config import TrainingConfig
+from attentional.learning.avoid_ahead import avoid_mobj_ahead
+from attentional.learning.config import ONE_STEP_HORIZON, TrainingConfig
 from attentional.learning.mdp import SubProblem
 from attentional.learning.states import cell_state
 from attentional.world.config import WorldConfig
@@ -104,11 +107,14 @@ def build_subproblem(
     if goal == "avoid_minus":
         return avoidance.avoid_minus(config, world)
     if goal == "avoid_mobj":
+        if config.avoid_mobj_horizon > ONE_STEP_HORIZON:
+            return avoid_mobj_ahead(config, world)
         return avoidance.avoid_mobj(config, world)
     if goal == ENERGY_GOAL:
         return energy_subproblem(config, world)
     raise ValueError(
-        f"unknown value map {goal!r} (maps of {layout.name}: {', '.join(goal_names(layout))})"
+        f"unknown value map {goal!r}"
+        + known_names(goal, goal_names(layout), f"maps of {layout.name}")
     )
 
 

@@ -37,17 +37,18 @@ from pydantic import (
 )
 
 from attentional.agent.config import AgentConfig, FmLearning
-from attentional.errors import InputError, close_match, quoted, shortened
+from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import (
     NotFinite,
     distinct,
     fault_message,
+    field_hint,
     for_strict_validation,
     load_toml,
     locate_toml_key,
     read_text,
 )
-from attentional.learning.config import TrainingConfig
+from attentional.learning.config import MAX_MOBJ_HORIZON, ONE_STEP_HORIZON, TrainingConfig
 from attentional.learning.states import MAX_ATTENTION_RANGE
 from attentional.world.config import MAX_MOVING_OBJECTS, WorldConfig
 from attentional.world.routes import MAX_ROUTE_CHANGES
@@ -207,8 +208,9 @@ class RunConfig(BaseModel):
         (),
         max_length=64,
         description=(
-            "Top-level goals left out of the goals tree, with their sub-trees; the other"
-            " goals' weights unchanged (an ablation) [ours, SPEC 4.5]."
+            "Goals left out of the goals tree, with their sub-trees: top-level goals, or a"
+            " selector's children (avoid_mobj); the other goals' weights unchanged (an"
+            " ablation) [ours, SPEC 4.5]."
         ),
     )
 
@@ -341,7 +343,7 @@ class CompareConfig(BaseModel):
         False,
         description=(
             "Run the joint rule in the generated-layouts study too: its exact table is solved"
-            " by value iteration on each layout, about 25 s of CPU per 30 x 50 layout (20"
+            " by value iteration on each layout, about 25 s of CPU per 50x30 layout (20"
             " layouts: some 4 minutes on 2 cores); false: joint sits that study out, the"
             " reason in the table [ours]."
         ),
@@ -405,7 +407,8 @@ class ExperimentConfig(BaseModel):
 
     The attention range R is one setting: given as ``agent.attention_range`` or
     ``training.attention_range``, it is both (the avoid maps are built for the
-    agent's R); both given must agree.
+    agent's R); both given must agree. So is the Avoid MObj map's horizon,
+    ``agent.avoid_mobj_horizon`` and ``training.avoid_mobj_horizon``.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -418,20 +421,24 @@ class ExperimentConfig(BaseModel):
 
     @model_validator(mode="before")
     @classmethod
-    def _one_attention_range(cls, data: Any) -> Any:
-        """R given in one of agent and training is R of both: the maps are built for the agent."""
+    def _one_setting_for_agent_and_maps(cls, data: Any) -> Any:
+        """R (or the horizon) given in one of agent and training is that of both.
+
+        The maps are built for the agent.
+        """
         if not isinstance(data, dict):
             return data
         agent, training = data.get("agent", {}), data.get("training", {})
         if not isinstance(agent, dict) or not isinstance(training, dict):
             return data
-        key = "attention_range"
-        # Only a valid R is copied: a bad one is reported where the user gave it.
-        if key in agent and key not in training and _is_attention_range(agent[key]):
-            return {**data, "training": {**training, key: agent[key]}}
-        if key in training and key not in agent and _is_attention_range(training[key]):
-            return {**data, "agent": {**agent, key: training[key]}}
-        return data
+        copied = dict(data)
+        for key, is_valid in _SHARED_SETTINGS.items():
+            # Only a valid value is copied: a bad one is reported where the user gave it.
+            if key in agent and key not in training and is_valid(agent[key]):
+                copied["training"] = training = {**training, key: agent[key]}
+            elif key in training and key not in agent and is_valid(training[key]):
+                copied["agent"] = agent = {**agent, key: training[key]}
+        return copied
 
     @model_validator(mode="after")
     def _maps_for_the_agents_range(self) -> ExperimentConfig:
@@ -440,6 +447,12 @@ class ExperimentConfig(BaseModel):
                 f"agent.attention_range: is {self.agent.attention_range}, but the avoid maps"
                 f" are built for training.attention_range = {self.training.attention_range}"
                 " (give one of them, or both the same)"
+            )
+        if self.agent.avoid_mobj_horizon != self.training.avoid_mobj_horizon:
+            raise ValueError(
+                f"agent.avoid_mobj_horizon: is {self.agent.avoid_mobj_horizon}, but the"
+                " avoid_mobj map is trained for training.avoid_mobj_horizon ="
+                f" {self.training.avoid_mobj_horizon} (give one of them, or both the same)"
             )
         return self
 
@@ -458,6 +471,17 @@ class ExperimentConfig(BaseModel):
 
 def _is_attention_range(value: Any) -> bool:
     return type(value) is int and 1 <= value <= MAX_ATTENTION_RANGE
+
+
+def _is_mobj_horizon(value: Any) -> bool:
+    return type(value) is int and ONE_STEP_HORIZON <= value <= MAX_MOBJ_HORIZON
+
+
+_SHARED_SETTINGS = {
+    "attention_range": _is_attention_range,
+    "avoid_mobj_horizon": _is_mobj_horizon,
+}
+"""The settings of both the agent and the maps it acts with: given in one, they are both's."""
 
 
 Flags = dict[str, tuple[str, Any]]
@@ -528,7 +552,7 @@ def load_training_config(path: str | Path | None) -> tuple[TrainingConfig, World
     except RecursionError:
         raise InputError(source, "values nested too deeply") from None
     except ValidationError as error:
-        raise _validation_fault(error, {}, text, source) from None
+        raise _validation_fault(error, {}, text, source, TrainingConfig) from None
 
 
 def validate_document(
@@ -608,9 +632,17 @@ _FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\.\w+)*")
 
 
 def _validation_fault(
-    error: ValidationError, given: dict[str, str], text: str, source: str
+    error: ValidationError,
+    given: dict[str, str],
+    text: str,
+    source: str,
+    model: type[BaseModel] | None = None,
 ) -> InputError:
-    """Pydantic's first fault as one line, named where its value came from."""
+    """Pydantic's first fault as one line, named where its value came from.
+
+    ``model``: the one validated, for the field closest to an unknown one
+    (default :class:`ExperimentConfig`).
+    """
     first = error.errors()[0]
     loc = tuple(first["loc"])
     message = fault_message(first)
@@ -623,22 +655,8 @@ def _validation_fault(
     if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
         message = "'map' is now 'layout'"
     elif first["type"] == "extra_forbidden" and loc:
-        message += _did_you_mean(loc)
+        message += field_hint(model or ExperimentConfig, loc)
     return _located(loc, message, given, text, source)
-
-
-def _did_you_mean(loc: tuple[Any, ...]) -> str:
-    """`` (did you mean agent.decay?)`` for an unknown field at ``loc``; "" when none is close."""
-    model: Any = ExperimentConfig
-    for part in loc[:-1]:
-        field = getattr(model, "model_fields", {}).get(part)
-        model = field.annotation if field is not None else None
-    fields = getattr(model, "model_fields", None)
-    if not isinstance(fields, dict):
-        return ""
-    match = close_match(str(loc[-1]), fields)
-    where = ".".join(str(part) for part in (*loc[:-1], match))
-    return f" (did you mean {where}?)" if match is not None else ""
 
 
 def _located(

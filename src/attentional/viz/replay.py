@@ -28,9 +28,10 @@ import numpy as np
 from attentional.errors import InputError
 from attentional.io import atomic_path, write_text_atomic
 from attentional.trace_file import FORMAT, check_trace, read_trace_file
+from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB, goal_rgb
+from attentional.viz.tables import plural
 
 __all__ = ["check_trace", "read_trace", "replay_html", "write_replay_html"]
-from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB
 from attentional.world.objects import CELL_OBJECTS, ObservedClass
 
 TRACE_FORMAT = FORMAT
@@ -189,6 +190,7 @@ def _meta(trace: dict[str, np.ndarray]) -> dict[str, Any]:
             "robot": AGENT_RGB,
             "item": ITEM_RGB,
             "mobj": RGB[ObservedClass.MOBJ],
+            "goals": goal_rgb([int(p) for p in trace["goal_parents"]]),
         },
     }
 
@@ -233,7 +235,7 @@ def replay_html(trace: dict[str, np.ndarray], title: str | None = None) -> str:
     payload = encode_trace(trace)
     if title is None:
         meta = payload["meta"]
-        title = f"replay: {meta['layout_name'] or 'layout'}, {meta['steps']} steps"
+        title = f"replay: {meta['layout_name'] or 'layout'}, {plural(meta['steps'], 'step')}"
     # "<" escaped so that no goal name can close the script element.
     data = json.dumps(payload, separators=(",", ":")).replace("<", "\\u003c")
     parts = {
