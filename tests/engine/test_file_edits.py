@@ -157,3 +157,20 @@ def test_an_edited_manifest_is_held_or_refused_in_one_line(
 
         verdict("folder manifest", hold)
         cli_verdict("folder manifest", ["show", name], capsys)
+
+
+def test_a_backend_that_cannot_start_leaves_no_provenance_and_no_claim(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # A failed Ray start left a provenance.json behind: the backend now starts first.
+    from attentional.engine import jobs
+    from tests.engine.conftest import write_sweep
+
+    def cannot_start(*args: Any) -> Any:
+        raise InputError("--backend ray", "cannot start or reach Ray: no head")
+
+    monkeypatch.setattr(jobs, "open_backend", cannot_start)
+    out = tmp_path / "out"
+    err = refused(["sweep", str(write_sweep(tmp_path)), "--out", str(out)], capsys, "folders")
+    assert err == "--backend ray: cannot start or reach Ray: no head"
+    assert sorted(p.name for p in out.iterdir()) == [".attentional.lock"]
