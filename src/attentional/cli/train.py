@@ -22,7 +22,8 @@ from attentional.engine.lock import FolderLock
 from attentional.engine.progress import training_progress
 from attentional.errors import InputError, known_names, quoted, shortened
 from attentional.inputs import validation_error
-from attentional.learning.levels import prepare_folder
+from attentional.io import check_output
+from attentional.learning.levels import origin_of, prepare_folder
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import SEED_MAX, load_training_config
 from attentional.viz.tables import plural, print_table
@@ -59,7 +60,7 @@ def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
     """The value maps to train: a comma list of :func:`goal_names`, or all of them.
 
     Raises:
-        InputError: For an unknown or empty value-map name.
+        InputError: For an unknown or empty value-map name, or one named twice.
     """
     known = goal_names(layout)
     if text is None:
@@ -72,8 +73,9 @@ def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
                 f"unknown value map {quoted(goal)}"
                 + known_names(goal, known, f"value maps of {layout.name}"),
             )
-        if goal not in chosen:
-            chosen.append(goal)
+        if goal in chosen:
+            raise InputError("--value-maps", f"{goal} is named twice (a list of distinct maps)")
+        chosen.append(goal)
     return chosen
 
 
@@ -137,8 +139,8 @@ def train(
         str | None,
         typer.Option(
             "--memory-limit",
-            help="Refuse a run whose tables need more memory than this (8G, 512M; default the"
-            " memory available).",
+            help="Refuse a run whose tables need more memory than this (8G, 512M; default half"
+            " of the memory free).",
         ),
     ] = None,
 ) -> None:
@@ -168,8 +170,7 @@ def train(
     if joint and value_maps is not None:
         raise InputError("--joint", "takes no --value-maps (it is one table over the whole task)")
     chosen = parse_value_map_names(value_maps, layout)
-    if out.exists() and not out.is_dir():
-        raise InputError(out, "--out is not a folder")
+    check_output(out, folder=True)
     if _checked_plan(console, layout, chosen, training, world, joint, exact, dry_run, memory_limit):
         return
 
@@ -177,7 +178,8 @@ def train(
 
     # One run at a time in the folder: two trains would merge quality.json over each other.
     with FolderLock(out):
-        quality = prepare_folder(out, layout)
+        origin = origin_of(layout, training, None if exact else seed)
+        quality = prepare_folder(out, layout, origin)
         if joint:
             _train_joint(console, out, layout, training, world, seed, exact)
             return
@@ -222,6 +224,7 @@ def _checked_plan(
         InputError: If the tables need more memory than is available (or ``--memory-limit``).
     """
     from attentional.learning.plan import (
+        MEMORY_SHARE,
         available_memory,
         byte_size,
         joint_plan,
@@ -239,8 +242,14 @@ def _checked_plan(
         plan = separate_plan(layout, goals, training, world, exact)
     else:
         return False
-    available = limit if limit is not None else available_memory()
-    where = "allowed by --memory-limit" if limit is not None else "available"
+    # By default a run may take half of what is free: the machine is shared (SPEC 2).
+    free = available_memory()
+    available = limit if limit is not None else int(free * MEMORY_SHARE)
+    where = (
+        "allowed by --memory-limit"
+        if limit is not None
+        else f"available to one run (half of the {byte_size(free)} free)"
+    )
     fits = plan.peak_bytes <= available
     if dry_run or plan.peak_bytes >= LARGE_RUN_BYTES:
         what = "the joint table" if joint else f"{len(goals)} value maps"

@@ -40,6 +40,7 @@ from attentional.agent.config import AgentConfig, FmLearning
 from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import (
     NotFinite,
+    distinct,
     fault_message,
     field_hint,
     for_strict_validation,
@@ -279,6 +280,11 @@ class RunConfig(BaseModel):
         if repeated:
             raise ValueError(f"{', '.join(repeated)} listed more than once")
         return modes
+
+    @field_validator("experience_levels")
+    @classmethod
+    def _each_once(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
+        return distinct(values)
 
     @model_validator(mode="after")
     def _bootstrap_fits(self) -> RunConfig:
