@@ -242,15 +242,28 @@ def _read_archive(
     return arrays
 
 
-def _header_of(path: Path, what: str, stream: Any, member: zipfile.ZipInfo) -> _Header:
-    """One member's ``.npy`` header, checked against the member's size."""
+def npy_header(stream: Any) -> tuple[tuple[int, ...], bool, np.dtype[Any]] | None:
+    """An ``.npy`` stream's header, read without its data: shape, Fortran order, dtype.
+
+    None for a format version numpy's readers do not know (the stream is then past
+    its magic string). A dtype that holds objects is returned as it is: refuse it.
+    """
     version = np.lib.format.read_magic(stream)
     if version == (1, 0):
         shape, fortran_order, dtype = np.lib.format.read_array_header_1_0(stream)
     elif version in ((2, 0), (3, 0)):
         shape, fortran_order, dtype = np.lib.format.read_array_header_2_0(stream)
     else:
-        raise InputError(path, f"not a readable {what}: .npy format version {version}")
+        return None
+    return tuple(shape), bool(fortran_order), dtype
+
+
+def _header_of(path: Path, what: str, stream: Any, member: zipfile.ZipInfo) -> _Header:
+    """One member's ``.npy`` header, checked against the member's size."""
+    found = npy_header(stream)
+    if found is None:
+        raise InputError(path, f"not a readable {what}: an .npy format version numpy cannot read")
+    shape, fortran_order, dtype = found
     if dtype.hasobject:
         raise InputError(
             path, f"not a readable {what}: {member.filename} holds objects (pickles are refused)"

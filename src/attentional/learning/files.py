@@ -35,6 +35,7 @@ from attentional.learning.states import (
     WINDOW_ENCODINGS,
     window,
 )
+from attentional.npz import npy_header
 from attentional.world.layout import Layout
 
 FORMAT: Literal["attentional-value-map/1"] = "attentional-value-map/1"
@@ -300,13 +301,10 @@ def _read_checked_array(
     npz_path: Path, array_file: Any, shape: tuple[int, int], size: int
 ) -> np.ndarray:
     """Read an ``.npy`` stream of ``size`` bytes whose header must announce ``shape`` float64."""
-    version = np.lib.format.read_magic(array_file)
-    if version == (1, 0):
-        claimed, fortran_order, dtype = np.lib.format.read_array_header_1_0(array_file)
-    elif version in ((2, 0), (3, 0)):
-        claimed, fortran_order, dtype = np.lib.format.read_array_header_2_0(array_file)
-    else:
-        raise InputError(npz_path, f"an .npy format version {version} is not supported")
+    found = npy_header(array_file)
+    if found is None:
+        raise InputError(npz_path, "an .npy format version numpy cannot read is not supported")
+    claimed, fortran_order, dtype = found
     if dtype.hasobject:
         raise InputError(
             npz_path, "holds object (pickled) data; value maps are plain float arrays (refused)"

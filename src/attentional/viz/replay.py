@@ -27,7 +27,14 @@ import numpy as np
 
 from attentional.errors import InputError
 from attentional.io import atomic_path, write_text_atomic
-from attentional.trace_file import FORMAT, check_trace, read_trace_file
+from attentional.trace_file import (
+    EVENT_KEYS,
+    FORMAT,
+    STEP_FLAGS,
+    STEP_WINNERS,
+    check_trace,
+    read_trace_file,
+)
 from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB, goal_rgb
 from attentional.viz.tables import plural
 
@@ -37,25 +44,7 @@ from attentional.world.objects import CELL_OBJECTS, ObservedClass
 TRACE_FORMAT = FORMAT
 """The version of the session trace this viewer reads."""
 
-STEP_KEYS = (
-    "motor_goal",
-    "motor_leaf",
-    "gripper_goal",
-    "gripper_leaf",
-    "energy",
-    "carrying",
-    "switched",
-    "suspended",
-    "collisions_mobj",
-    "collisions_sobj",
-    "picked",
-    "delivered",
-    "touched_plus",
-    "touched_minus",
-    "charged",
-    "recharge",
-    "moved",
-)
+STEP_KEYS = (*STEP_WINNERS, "energy", *STEP_FLAGS, *EVENT_KEYS)
 """Per-step arrays of shape ``(steps,)``."""
 
 PAIR_KEYS = ("action", "position", "intended")
