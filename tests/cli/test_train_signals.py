@@ -44,14 +44,15 @@ RUNNER = textwrap.dedent(
     kernel = getattr(module, name)
 
     def marked(*args):
-        marker.touch()
+        with marker.open("a") as calls:  # a line a call
+            calls.write("call\\n")
         return kernel(*args)
 
     setattr(module, name, marked)
     sys.exit(main(sys.argv[3:]))
     """
 )
-"""Runs the CLI with the kernel ``vi`` or ``q`` wrapped to touch a marker file at each call."""
+"""Runs the CLI with the kernel ``vi`` or ``q`` wrapped to add a line to a marker at each call."""
 
 
 def open_layout(size: int) -> str:
@@ -70,6 +71,11 @@ KERNELS = {
     "joint value iteration": ("vi", 20, None, ["--joint", "--exact"]),
     "joint q-learning": ("q", 20, None, ["--joint", "--iterations", "100000000"]),
 }
+
+
+def _calls(marker) -> int:
+    """The kernel calls begun so far (the marker's lines)."""
+    return marker.read_text().count("\n") if marker.exists() else 0
 
 
 @pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
@@ -93,7 +99,9 @@ def test_a_signal_in_a_kernel_stops_the_run_cleanly(kernel, stop, tmp_path):
     )
     try:
         deadline = time.monotonic() + START_SECONDS
-        while not marker.exists():
+        # Once a second call has begun, the first has returned: the kernel is compiled (a
+        # numba compilation, seconds on a fresh clone, is no kernel call to interrupt).
+        while not _calls(marker) >= 2 and not (which == "q" and _calls(marker) >= 1):
             assert process.poll() is None, process.communicate()
             assert time.monotonic() < deadline, "the run never reached its kernel"
             time.sleep(0.02)
