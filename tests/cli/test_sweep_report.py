@@ -11,7 +11,7 @@ from attentional.cli.sweep import _print
 
 
 def test_one_of_each_is_said_in_the_singular(capsys: pytest.CaptureFixture[str]) -> None:
-    checked = SimpleNamespace(simulations=1, grid_keys=lambda: ["level"])
+    checked = SimpleNamespace(simulations=1, blocks=1, grid_keys=lambda: ["level"])
     summary = SimpleNamespace(points=1, point_summaries=[], paired=())
     result = SimpleNamespace(ran=1, reused=0, value_map_sets=1)
     _print(checked, summary, Path("runs/one"), 0.5, result)

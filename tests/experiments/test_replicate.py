@@ -156,3 +156,15 @@ def test_tuning_needs_a_second_block_and_the_rule_it_tunes(
     line = refused([*base, "--set", "compare.tune_priority=[0.3, 0.3]"], capsys)
     assert "0.3 listed more than once" in line
     assert not (tmp_path / "c").exists()
+
+
+def test_fig3_runs_one_block_and_says_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.hostile import refused
+
+    out = tmp_path / "fig3"
+    argv = ["experiment", "fig3", "--out", str(out), "--set", "experiment.replicate_seed=500"]
+    line = refused(argv, capsys)
+    assert "experiment.replicate_seed: Fig. 3 runs one block of seeds" in line
+    assert not out.exists()

@@ -358,3 +358,14 @@ def test_bootstrap_interval_of_constant_and_empty_values() -> None:
     assert bootstrap_interval(np.ones(5), rng, resamples=500) == (1.0, 1.0)
     low, high = bootstrap_interval(np.array([]), rng)
     assert np.isnan(low) and np.isnan(high)
+
+
+def test_a_resample_without_deliveries_leaves_the_others_their_interval() -> None:
+    # Two of five sessions delivered: some resamples draw only the other three and have
+    # no ratio; they are left out, and the interval is that of the resamples with one.
+    steps = np.array([900.0, 950.0, 1000.0, 1000.0, 1000.0])
+    deliveries = np.array([10.0, 10.0, 0.0, 0.0, 0.0])
+    low, high = bootstrap_pooled_ratio(steps, deliveries, np.random.default_rng(0), 10_000)
+    assert 90.0 <= low <= pooled_ratio(steps, deliveries) <= high  # 242.5 steps per delivery
+    # at most: one draw of a session that delivered (950 steps), four of 1000 that did not
+    assert high <= (950.0 + 4 * 1000.0) / 10.0

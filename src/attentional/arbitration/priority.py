@@ -83,7 +83,7 @@ class PriorityRule(ArbitrationRule):
             if (
                 self.restoring is None
                 and not goal.is_finished
-                and goal.level(ctx.percept) < share * self.capacity[goal.id]
+                and goal.level(ctx.percept) < round(share * self.capacity[goal.id], 9)
             ):
                 self.restoring = goal.id
         restoring = tree[self.restoring] if self.restoring is not None else None

@@ -69,6 +69,7 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
     table = Table(
         title=f"Sweep: {plural(summary.points, 'grid point')}"
         f" x {plural(checked.simulations, 'simulation')}"
+        + (" x 2 blocks of seeds (pooled here; paired.md has each)" if checked.blocks > 1 else "")
     )
     for heading in (*keys, "level", "full", "deliveries", "depleted", "coll/1k", "steps"):
         table.add_column(heading, justify="right")

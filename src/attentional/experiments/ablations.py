@@ -169,8 +169,9 @@ def case_fields(config: ExperimentConfig, variant: Variant, level: int | str) ->
 def ablations_sweep(config: ExperimentConfig) -> tuple[Sweep, dict[str, str]]:
     """The ablations as a sweep of cases, and the variants left out of it with the reason.
 
-    Simulation ``i`` of every case has seed ``experiment.seed + i``: the same worlds
-    and value maps for every variant, so that rows compare pair by pair.
+    Simulation ``i`` of every case has seed ``experiment.seed + i`` (and, in a second
+    block, ``experiment.replicate_seed + i``): the same worlds and value maps for every
+    variant, so that rows compare pair by pair.
 
     Raises:
         InputError: If the config's layout or goals tree is bad.

@@ -399,12 +399,16 @@ def print_compare(results: CompareResults, config: ExperimentConfig, console: Co
                 [rule, maps_label(summary, rule, level)]
                 + [number(measures.estimate(name).value, digits_of(name)) for name, _ in COLUMNS]
                 for rule, levels in entry.rules.items()
+                if rule in summary.rules  # the tuned rule's candidates: the first block's
                 for level, measures in levels.items()
             ]
             headings = ["rule", "maps", *(label for _, label in COLUMNS)]
             print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
     for study, rows_of_study in summary.paired.items():
-        title = f"{summary.studies[study].title}: paired differences (same seeds)"
+        title = (
+            f"{summary.studies[study].title}: each rule less {rows_of_study[0].reference}"
+            " (same seeds)"
+        )
         print_paired(console, rows_of_study, title, "rule", level_heading="maps")
     for study, why in summary.skipped.items():
         console.print(f"study {study} skipped: {why}")

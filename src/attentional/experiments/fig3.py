@@ -31,6 +31,7 @@ from attentional.engine.records import read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.engine.sweep import kept_set
 from attentional.engine.tasks import VALUE_MAPS, at_level, load_set
+from attentional.errors import InputError
 from attentional.experiments.registry import Experiment, register
 from attentional.inputs import NPZ_ERRORS
 from attentional.io import write_text_atomic
@@ -114,6 +115,12 @@ def run_fig3(
     """
     check_inputs(config)
     check_one_layout(config, "Fig. 3's pictures are of one layout")
+    if config.experiment.replicate_seed is not None:
+        raise InputError(
+            "experiment.replicate_seed",
+            "Fig. 3 runs one block of seeds (its table compares levels, not paired rows);"
+            " the ablations' default rows give its last level on two blocks",
+        )
     sweep = fig3_sweep(config)
     with ResultsFolder(out, "fig3", FIG3_OUTPUTS) as folder:
         traced = config.experiment.seed + _traced(config)

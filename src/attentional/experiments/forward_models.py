@@ -138,7 +138,7 @@ def fm_sweep(config: ExperimentConfig) -> Sweep:
     """
     grid = fm_grid(config)
     points = math.prod(len(values) for values in grid.values())
-    simulations = config.experiment.simulations
+    simulations = len(config.experiment.seeds())  # both blocks
     if points * simulations > MAX_TASKS:
         raise InputError(
             "experiment.simulations",

@@ -306,7 +306,11 @@ def bootstrap_pooled_ratio(
     picks = rng.integers(0, best.size, size=(resamples, best.size))
     with np.errstate(divide="ignore", invalid="ignore"):
         ratios = best[picks].mean(axis=1) / current[picks].mean(axis=1)
-    ratios[np.isinf(ratios)] = np.nan  # a resample whose denominators are all 0: no ratio
+    # A resample whose denominators are all 0 has no ratio: it is left out, as in
+    # paired_difference (none left: no interval).
+    ratios = ratios[np.isfinite(ratios)]
+    if ratios.size == 0:
+        return float("nan"), float("nan")
     return _percentiles(ratios, level)
 
 
