@@ -650,8 +650,9 @@ def _validation_fault(
         message = message.replace(word, toml_word)
     # A check of the whole config names the field it is about first: "agent.x: ...".
     named, found, rest = message.partition(": ")
-    if not loc and found and _FIELD_PATH.fullmatch(named):
-        loc, message = tuple(named.split(".")), rest
+    if found and _FIELD_PATH.fullmatch(named):
+        if not loc or (len(loc) == 1 and named.startswith(f"{loc[0]}.")):
+            loc, message = tuple(named.split(".")), rest
     if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
         message = "'map' is now 'layout'"
     elif first["type"] == "extra_forbidden" and loc:
