@@ -48,7 +48,9 @@ def paired_rows(
             whose reference lacks its level (or is the row itself) is left out.
         seed: The experiment seed: the bootstrap streams are spawned from it.
         stream: The experiment's spawn key (or its start) for these streams, one per
-            row, measure and block: a row left out changes no other row's interval.
+            row's place in ``table``, measure and block: the same table gives the same
+            intervals (a table with a row more or less draws other streams for the rows
+            after it).
         resamples: Bootstrap resamples.
         measures: The measures compared.
     """

@@ -650,9 +650,9 @@ def _validation_fault(
         message = message.replace(word, toml_word)
     # A check of the whole config names the field it is about first: "agent.x: ...".
     named, found, rest = message.partition(": ")
-    if found and _FIELD_PATH.fullmatch(named):
-        if not loc or (len(loc) == 1 and named.startswith(f"{loc[0]}.")):
-            loc, message = tuple(named.split(".")), rest
+    at_section = len(loc) == 1 and named.startswith(f"{loc[0]}.")
+    if found and _FIELD_PATH.fullmatch(named) and (not loc or at_section):
+        loc, message = tuple(named.split(".")), rest
     if loc == ("experiment", "map") and first["type"] == "extra_forbidden":
         message = "'map' is now 'layout'"
     elif first["type"] == "extra_forbidden" and loc:
