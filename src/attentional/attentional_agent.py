@@ -15,7 +15,6 @@ never import a rule (``tests/test_imports.py``).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -76,7 +75,7 @@ class AttentionalAgent:
         rule: str | None = None,
     ) -> None:
         self.layout = layout
-        self._value_maps: Mapping[str, np.ndarray] = MappingProxyType(dict(value_maps))
+        self._value_maps: Mapping[str, np.ndarray] = dict(value_maps)  # its own, not replaced
         self.tree_spec = tree if tree is not None else load_tree()
         self.config = config if config is not None else AgentConfig()
         self.world = world if world is not None else WorldConfig()
