@@ -67,6 +67,33 @@ def cells(row: PairedRow, measures: Sequence[PairedMeasure] = PAIRED_MEASURES) -
     return out
 
 
+def _table(
+    rows: Sequence[PairedRow],
+    row_heading: str,
+    measures: Sequence[PairedMeasure],
+    level_heading: str,
+    against: bool,
+) -> tuple[list[str], list[list[str]], int]:
+    """Headings, cells and the number of columns that name a row (its name, its level).
+
+    The level column is left out when no row has one (a sweep's points carry theirs
+    in their names); ``against`` adds the reference row's name after them.
+    """
+    levels = _has_levels(rows)
+    keys = [row_heading, *([level_heading] if levels else [])]
+    heads = [*keys, *(["against"] if against else []), *headings(rows, measures)]
+    table = [
+        [
+            row.row,
+            *([_level(row.level)] if levels else []),
+            *([row.reference] if against else []),
+            *cells(row, measures),
+        ]
+        for row in rows
+    ]
+    return heads, table, len(keys)
+
+
 def markdown(
     rows: Sequence[PairedRow],
     title: str,
@@ -77,13 +104,9 @@ def markdown(
     """The paired differences as a Markdown section: a title line, then the table."""
     if not rows:
         return ""
-    levels = [[_level(row.level)] if _has_levels(rows) else [] for row in rows]
-    heads = [row_heading, *([level_heading] if _has_levels(rows) else []), "against"]
-    heads += headings(rows, measures)
+    heads, table, _ = _table(rows, row_heading, measures, level_heading, against=True)
     lines = [f"{title}\n", "| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
-    for row, level in zip(rows, levels, strict=True):
-        line = [row.row, *level, row.reference, *cells(row, measures)]
-        lines.append("| " + " | ".join(line) + " |")
+    lines += ["| " + " | ".join(line) + " |" for line in table]
     return "\n".join(lines) + "\n"
 
 
@@ -98,15 +121,9 @@ def print_paired(
     """The paired differences on the console, in parts that fit its width."""
     if not rows:
         return
-    keys = [Column(row_heading, justify="left")]
-    if _has_levels(rows):
-        keys.append(Column(level_heading))
-    columns = [*keys, *(Column(heading) for heading in headings(rows, measures))]
-    table = [
-        [row.row, *([_level(row.level)] if _has_levels(rows) else []), *cells(row, measures)]
-        for row in rows
-    ]
-    print_rows(console, title, columns, table, keys=len(keys))
+    heads, table, keys = _table(rows, row_heading, measures, level_heading, against=False)
+    columns = [Column(heads[0], justify="left"), *(Column(heading) for heading in heads[1:])]
+    print_rows(console, title, columns, table, keys=keys)
 
 
 def _level(level: str) -> str:
