@@ -109,3 +109,17 @@ def test_an_experiment_refuses_a_set_of_another_experiments_settings(
         " ablations would ignore it"
     )
     assert not out.exists()
+
+
+def test_a_sweeps_baseline_given_to_an_experiment_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from attentional.experiments.registry import owner_of
+    from tests.hostile import refused
+
+    assert owner_of("compare.baseline") is None  # a sweep's, not the comparison's
+    out = tmp_path / "c"
+    argv = ["experiment", "compare", "--out", str(out)]
+    line = refused([*argv, "--set", 'compare.baseline={"agent.rule" = "priority"}'], capsys)
+    assert "compare.baseline names a sweep's baseline point (attentional sweep)" in line
+    assert not out.exists()

@@ -183,6 +183,12 @@ def _check_owned(definition: Any, overrides: list[str]) -> None:
 
     for override in overrides:
         dotted = override.split("=", 1)[0].strip()
+        if dotted == "compare.baseline":
+            raise InputError(
+                f"--set {shortened(override)}",
+                f"compare.baseline names a sweep's baseline point (attentional sweep);"
+                f" {definition.name} would ignore it",
+            )
         owner = owner_of(dotted)
         if owner is not None and owner.name != definition.name:
             raise InputError(

@@ -90,7 +90,7 @@ from attentional.experiments.compare_timing import time_decisions
 from attentional.experiments.registry import Experiment, Flag, register
 from attentional.learning.files import EXACT
 from attentional.learning.subproblems import goal_names
-from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.config import CompareConfig, ExperimentConfig
 from attentional.sessions.simulation import (
     SEEDED_LAYOUT,
     _layout,
@@ -458,6 +458,9 @@ def rules_overrides(rules: str) -> list[str]:
     return [f"compare.rules={names!r}".replace("'", '"')]
 
 
+OWN_SETTINGS = tuple(f"compare.{name}" for name in CompareConfig.model_fields if name != "baseline")
+"""The ``[compare]`` fields but ``baseline``, a sweep's (which the comparison refuses)."""
+
 COMPARE = register(
     Experiment(
         name="compare",
@@ -473,6 +476,6 @@ COMPARE = register(
                 rules_overrides,
             ),
         ),
-        settings=("compare",),
+        settings=OWN_SETTINGS,
     )
 )
