@@ -168,3 +168,23 @@ def test_fig3_runs_one_block_and_says_so(
     line = refused(argv, capsys)
     assert "experiment.replicate_seed: Fig. 3 runs one block of seeds" in line
     assert not out.exists()
+
+
+def test_a_finished_sweep_given_a_baseline_pairs_the_records_it_has(tmp_path: Path) -> None:
+    text = (
+        "[experiment]\nsimulations = 1\nmoving = 3\n"
+        "[training]\niterations = 400\nsnapshots = [200]\n[world]\nmax_steps = 300\n"
+        '[sweep]\n"agent.rule" = ["attention", "priority"]\n'
+    )
+    sweep_file = tmp_path / "sweep.toml"
+    sweep_file.write_text(text, encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep_file), "--out", str(out), "--workers", "1"]) == 0
+    records = {p.name: p.read_bytes() for p in (out / "simulations").iterdir()}
+    sweep_file.write_text(
+        text.replace("[sweep]", '[compare]\nbaseline = {"agent.rule" = "attention"}\n[sweep]'),
+        encoding="utf-8",
+    )
+    assert main(["sweep", str(sweep_file), "--out", str(out), "--workers", "1"]) == 0
+    assert {p.name: p.read_bytes() for p in (out / "simulations").iterdir()} == records
+    assert (out / "paired.md").exists()

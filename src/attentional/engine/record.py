@@ -76,6 +76,11 @@ more simulations, a second block of seeds, another traced simulation or more res
 reuses the records."""
 
 
+SWEEP_ONLY = (("compare", "baseline"),)
+"""Fields that change how a sweep's records are paired, not a record: a finished sweep
+given a baseline reuses its records."""
+
+
 def fingerprint(config: ExperimentConfig, kind: str, inputs: dict[str, Any] | None = None) -> str:
     """A hash of everything a simulation's record depends on (the worker count excluded).
 
@@ -87,6 +92,8 @@ def fingerprint(config: ExperimentConfig, kind: str, inputs: dict[str, Any] | No
     settings = config.model_dump(mode="json")
     for name in NOT_IN_RECORDS:
         settings["experiment"].pop(name, None)
+    for section, name in SWEEP_ONLY:
+        settings[section].pop(name, None)
     text = json.dumps(
         {"kind": kind, "config": settings, "inputs": inputs or {}, "version": __version__},
         sort_keys=True,

@@ -18,6 +18,7 @@ from attentional.engine.grid import GridPoint, SimulationTask, Sweep
 from attentional.engine.record import (
     NOT_IN_RECORDS,
     REDO,
+    SWEEP_ONLY,
     RecordError,
     check_session_record,
     fingerprint,
@@ -104,7 +105,10 @@ def _check_same_config(folder: ResultsFolder, before: dict[str, Any], now: dict[
     for section in sorted(set(old) | set(new)):
         a, b = old.get(section, {}), new.get(section, {})
         for key in sorted(set(a) | set(b)):
-            if section == "experiment" and key in NOT_IN_RECORDS:
+            if (section == "experiment" and key in NOT_IN_RECORDS) or (
+                section,
+                key,
+            ) in SWEEP_ONLY:
                 continue
             if _normal(a.get(key)) != _normal(b.get(key)):
                 raise InputError(
