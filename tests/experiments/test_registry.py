@@ -121,5 +121,5 @@ def test_a_sweeps_baseline_given_to_an_experiment_is_refused(
     out = tmp_path / "c"
     argv = ["experiment", "compare", "--out", str(out)]
     line = refused([*argv, "--set", 'compare.baseline={"agent.rule" = "priority"}'], capsys)
-    assert "compare.baseline names a sweep's baseline point (attentional sweep)" in line
+    assert "compare.baseline is a sweep's setting (attentional sweep); compare would" in line
     assert not out.exists()

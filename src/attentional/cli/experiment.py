@@ -178,16 +178,17 @@ def run_experiment(name: str, ctx: typer.Context, out: Path, options: dict[str, 
 
 def _check_owned(definition: Any, overrides: list[str]) -> None:
     """Refuse a ``--set`` of another experiment's settings: this one would ignore it."""
+    from attentional.engine.record import SWEEP_ONLY
     from attentional.errors import InputError, shortened
     from attentional.experiments.registry import owner_of
 
     for override in overrides:
         dotted = override.split("=", 1)[0].strip()
-        if dotted == "compare.baseline":
+        if tuple(dotted.split(".", 1)) in SWEEP_ONLY:
             raise InputError(
                 f"--set {shortened(override)}",
-                f"compare.baseline names a sweep's baseline point (attentional sweep);"
-                f" {definition.name} would ignore it",
+                f"{dotted} is a sweep's setting (attentional sweep); {definition.name}"
+                " would ignore it",
             )
         owner = owner_of(dotted)
         if owner is not None and owner.name != definition.name:

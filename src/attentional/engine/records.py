@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from attentional.engine.folder import RECORDS, ResultsFolder
 from attentional.engine.grid import GridPoint, SimulationTask, Sweep
@@ -26,6 +26,8 @@ from attentional.engine.record import (
 )
 from attentional.errors import InputError
 from attentional.sessions.simulation import input_digest
+
+T = TypeVar("T")
 
 KIND = "sweep"
 """The kind of a sweep's results folder, and of its records' fingerprints."""
@@ -50,11 +52,14 @@ def read_records(out: Path, sweep: Sweep, point: GridPoint) -> Iterator[dict[str
         yield read_record_file(record_path(out, point.index, simulation))
 
 
+def in_blocks(items: list[T], count: int) -> list[list[T]]:
+    """``items`` in simulation order (block by block of seeds), cut into blocks of ``count``."""
+    return [items[start : start + count] for start in range(0, len(items), count)]
+
+
 def read_blocks(out: Path, sweep: Sweep, point: GridPoint) -> list[list[dict[str, Any]]]:
     """A grid point's records, block by block of seeds, each in simulation order."""
-    records = list(read_records(out, sweep, point))
-    count = point.simulations
-    return [records[start : start + count] for start in range(0, len(records), count)]
+    return in_blocks(list(read_records(out, sweep, point)), point.simulations)
 
 
 def has_record(out: Path, point: GridPoint, task: SimulationTask, prints: dict[int, str]) -> bool:

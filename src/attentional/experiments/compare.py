@@ -64,7 +64,8 @@ from attentional.engine.provenance import (
     provenance_of,
     write_provenance,
 )
-from attentional.engine.records import read_records
+from attentional.engine.record import SWEEP_ONLY
+from attentional.engine.records import in_blocks, read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.engine.sweep import ValueMapSets, layouts_of
 from attentional.engine.tasks import FlatValueMaps, ValueMapSet, at_level
@@ -333,9 +334,8 @@ def compare_records(
             sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
     blocks: list[dict[str, list[dict[str, Any]]]] = [{} for _ in range(sweep.blocks)]
     for study, by_number in records.items():
-        in_order, count = list(by_number.values()), counts[study]
-        for block in range(sweep.blocks):
-            blocks[block][study] = in_order[block * count : (block + 1) * count]
+        for block, simulations in enumerate(in_blocks(list(by_number.values()), counts[study])):
+            blocks[block][study] = simulations
     return blocks, sums
 
 
@@ -458,8 +458,12 @@ def rules_overrides(rules: str) -> list[str]:
     return [f"compare.rules={names!r}".replace("'", '"')]
 
 
-OWN_SETTINGS = tuple(f"compare.{name}" for name in CompareConfig.model_fields if name != "baseline")
-"""The ``[compare]`` fields but ``baseline``, a sweep's (which the comparison refuses)."""
+OWN_SETTINGS = tuple(
+    f"compare.{name}"
+    for name in CompareConfig.model_fields
+    if ("compare", name) not in SWEEP_ONLY
+)
+"""The ``[compare]`` fields but a sweep's (``baseline``, which the comparison refuses)."""
 
 COMPARE = register(
     Experiment(

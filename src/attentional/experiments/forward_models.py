@@ -49,7 +49,7 @@ from attentional.engine.provenance import (
     provenance_of,
     write_provenance,
 )
-from attentional.engine.records import read_records
+from attentional.engine.records import in_blocks, read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.errors import InputError
 from attentional.experiments.registry import Experiment, register
@@ -174,9 +174,7 @@ def fm_records(
         for record in read_records(out, sweep, point):
             records[record["simulation"]]["sessions"][key] = record["session"]
             sums[record["value_maps"]["set"]] = record["value_maps"]["sha256"]
-    in_order = list(records.values())
-    count = sweep.simulations
-    return [in_order[start : start + count] for start in range(0, len(in_order), count)], sums
+    return in_blocks(list(records.values()), sweep.simulations), sums
 
 
 def paired(config: ExperimentConfig, blocks: list[list[dict[str, Any]]]) -> tuple[PairedRow, ...]:
