@@ -183,21 +183,28 @@ class _Scheduler:
         pending: dict[Future[Any], Call] = {}
 
         def submit(call: Call) -> None:
+            """Into the pool; a pool found broken keeps the call for the next one."""
             kind, item = call
             future: Future[Any]
-            if kind == "set":
-                self.watch.making(item.key)
-                future = pool.submit(make_set_file, item, self.sets.path(item))
-            else:
-                future = pool.submit(_simulate, self.sets.out, item)
+            try:
+                if kind == "set":
+                    self.watch.making(item.key)
+                    future = pool.submit(make_set_file, item, self.sets.path(item))
+                else:
+                    future = pool.submit(_simulate, self.sets.out, item)
+            except BrokenProcessPool:
+                self.again.append(call)
+                return
             pending[future] = call
 
         try:
             with signals_held():  # the first submit forks the workers
-                for call in self.again:
+                again, self.again = self.again, []
+                for call in again:
                     submit(call)
-                self.again = []
                 self._pull(submit, pending)
+            if self.again:
+                raise BrokenProcessPool
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
@@ -217,9 +224,9 @@ class _Scheduler:
                     else:
                         yield item, result
                         self.sets.used(item.value_maps)
+                self._pull(submit, pending)
                 if self.again:
                     raise BrokenProcessPool
-                self._pull(submit, pending)
         except BrokenProcessPool:
             self.again.extend(pending.values())
             raise
@@ -230,7 +237,11 @@ class _Scheduler:
         The window counts the calls in flight; jobs waiting for a set count apart
         (``parking``), so that a worker making a set does not keep the others idle.
         """
-        while len(pending) < self.window and sum(map(len, self.parked.values())) < self.parking:
+        while (
+            not self.again  # a broken pool: no more jobs into it
+            and len(pending) < self.window
+            and sum(map(len, self.parked.values())) < self.parking
+        ):
             job = next(self.jobs, None)
             if job is None:
                 return
