@@ -40,7 +40,7 @@ def test_the_input_is_the_observation_scaled(lane):
     assert features["position"].tolist() == [0.5, 0.0]  # A (2, 0) of a 5 x 15 layout
     assert features["energy"].tolist() == [1.0] and features["carrying"].tolist() == [0.0]
     window = features["window"]
-    assert window.shape == (9, 11, 11) and window.sum() == 121  # one class per cell
+    assert window.shape == (12, 11, 11) and window.sum() == 121  # one class per cell
     assert window[ObservedClass.TERMINAL_A, 5, 5] == 1.0  # the agent's own cell
     assert window[ObservedClass.OUTSIDE, 5, 4] == 1.0  # left of A: off the grid
 

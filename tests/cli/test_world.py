@@ -168,7 +168,8 @@ def test_show_a_bad_map_is_one_line(
     assert status == 2
     assert out == ""
     assert err.splitlines() == [
-        f"{files['symbol.txt']}:2:3: unknown symbol 'x' (known: '.' '#' '+' '-' 'A' 'B' 'C')"
+        f"{files['symbol.txt']}:2:3: unknown symbol 'x'"
+        " (known: '.' '#' '+' '-' 'A' 'B' 'C' 'W' 'F' 'H')"
     ]
 
 

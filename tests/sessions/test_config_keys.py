@@ -85,7 +85,8 @@ def test_every_field_of_every_section_is_listed_once_with_a_description() -> Non
     for section in sections:
         model = ExperimentConfig.model_fields[section.name].annotation
         assert isinstance(model, type) and issubclass(model, BaseModel)
-        assert [key.key for key in section.keys] == [
+        # An array of tables lists its tables' keys after it, as KEY[].FIELD.
+        assert [key.key for key in section.keys if "[]" not in key.key] == [
             f"{section.name}.{name}" for name in model.model_fields
         ]
         assert section.summary
@@ -97,9 +98,19 @@ def test_every_default_set_back_is_accepted_as_it_is() -> None:
     """The listed key names and defaults are what --set takes: each one changes nothing."""
     defaults = ExperimentConfig()
     for key in config_keys():
-        if key.default == "unset":
+        if key.default == "unset" or "[]" in key.key:  # a table's key is set with its table
             continue
         assert load_config(None, [f"{key.key}={key.default}"]) == defaults, key.key
+
+
+def test_an_array_of_tables_lists_the_keys_of_its_tables() -> None:
+    keys = _by_key()
+    assert keys["world.needs"].type == "array of table"
+    assert keys["world.needs"].default == "[]"
+    assert keys["world.needs[].station"].default == "required"
+    assert keys["world.needs[].station"].type == 'one of "W", "F", "H"'
+    assert keys["world.needs[].capacity"].default == "600"
+    assert keys["world.needs[].capacity"].range == "1 .. 100000"
 
 
 class _Inner(BaseModel):

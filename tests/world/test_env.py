@@ -37,6 +37,8 @@ INFO_KEYS = {
     "recharge",
     "moved",
     "depleted",
+    "depleted_need",
+    "restored",
     "deliveries",
     "steps",
 }

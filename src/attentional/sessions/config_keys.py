@@ -112,7 +112,31 @@ def _keys(model: type[BaseModel], defaults: BaseModel, prefix: str) -> list[Conf
                 description=" ".join((field.description or "").split()),
             )
         )
+        item = _item_model(field.annotation)
+        if item is not None:  # an array of tables: the keys of each, as KEY[].FIELD
+            keys.extend(_item_keys(item, f"{dotted}[]"))
     return keys
+
+
+def _item_model(annotation: Any) -> type[BaseModel] | None:
+    """The table type of an array of tables (``tuple[NeedConfig, ...]``), else None."""
+    annotation, _ = _strip(annotation)
+    if get_origin(annotation) in (tuple, list):
+        return _model_of(_strip(get_args(annotation)[0])[0])
+    return None
+
+
+def _item_keys(model: type[BaseModel], prefix: str) -> list[ConfigKey]:
+    return [
+        ConfigKey(
+            key=f"{prefix}.{name}",
+            type=_type_name(field.annotation),
+            default="required" if field.is_required() else _toml_value(field.default),
+            range=_range(field),
+            description=" ".join((field.description or "").split()),
+        )
+        for name, field in model.model_fields.items()
+    ]
 
 
 def _model_of(annotation: Any) -> type[BaseModel] | None:
@@ -159,6 +183,8 @@ def _type_name(annotation: Any) -> str:
         return f"table of {_type_name(get_args(annotation)[1])}"
     if annotation in _TOML_TYPES:
         return _TOML_TYPES[annotation]
+    if _model_of(annotation) is not None:
+        return "table"
     if origin in (Union, types.UnionType):
         names = [_type_name(arg) for arg in get_args(annotation)]
         return ", ".join(names[:-1]) + f" or {names[-1]}"

@@ -16,6 +16,9 @@ RGB: dict[int, tuple[int, int, int]] = {
     ObservedClass.TERMINAL_C: (180, 90, 220),
     ObservedClass.MOBJ: (240, 120, 20),
     ObservedClass.OUTSIDE: (0, 0, 0),
+    ObservedClass.STATION_W: (0, 170, 190),
+    ObservedClass.STATION_F: (150, 110, 40),
+    ObservedClass.STATION_H: (220, 60, 150),
 }
 AGENT_RGB = (20, 20, 20)
 ITEM_RGB = (255, 200, 40)
@@ -63,6 +66,9 @@ GLYPH: dict[int, str] = {
     ObservedClass.TERMINAL_B: "B",
     ObservedClass.TERMINAL_C: "C",
     ObservedClass.MOBJ: "o",
+    ObservedClass.STATION_W: "W",
+    ObservedClass.STATION_F: "F",
+    ObservedClass.STATION_H: "H",
 }
 """The character of each class in the terminal (the symbols of layout files, "o" moving)."""
 SPENT_PLUS_GLYPH = ","
@@ -80,6 +86,9 @@ ANSI_STYLE: dict[int, str] = {
     ObservedClass.TERMINAL_B: "1;34",
     ObservedClass.TERMINAL_C: "1;35",
     ObservedClass.MOBJ: "1;38;5;208",
+    ObservedClass.STATION_W: "1;36",
+    ObservedClass.STATION_F: "1;33",
+    ObservedClass.STATION_H: "1;35",
 }
 """The SGR parameters of each class's glyph when colour is on."""
 SPENT_PLUS_STYLE = "2;32"

@@ -6,9 +6,17 @@ and types are strict: ``"yes"`` is not a bool, ``"10"`` or ``10.0`` not an int.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 MAX_ENERGY = 100_000
 """The largest battery (and energy cost or charge per step): 100 times the paper's."""
@@ -16,6 +24,52 @@ MAX_STEPS = 1_000_000
 """The longest session, and the longest Obj+ regeneration, steps."""
 MAX_MOVING_OBJECTS = 200
 """The most moving objects of one world, listed or generated."""
+MAX_NEEDS = 4
+"""The most homeostatic variables of one world: energy and up to three more."""
+STATION_SYMBOLS = ("W", "F", "H")
+"""The station symbols of the needs other than energy (C is energy's)."""
+
+
+class NeedConfig(BaseModel):
+    """A homeostatic variable other than energy (SPEC 1.8): its capacity, costs and station.
+
+    Its level starts full, falls by ``step_cost`` every step and ``move_cost`` more on a
+    step with a move, rises by ``restore_rate`` on each step that starts and ends on
+    its station, and its reaching 0 ends the session, as energy's does.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    name: str = Field(
+        pattern=r"^[a-z][a-z0-9_]{0,15}$",
+        description="Its name (lower case, up to 16 characters; not energy) [ours].",
+    )
+    station: Literal["W", "F", "H"] = Field(
+        description="Its station's symbol in the layout: W, F or H, one cell [ours]."
+    )
+    capacity: int = Field(
+        600, gt=0, le=MAX_ENERGY, description="Its largest level, 1 .. 100000 [ours]."
+    )
+    step_cost: int = Field(1, ge=0, le=MAX_ENERGY, description="Level lost every step [ours].")
+    move_cost: int = Field(
+        0, ge=0, le=MAX_ENERGY, description="Level lost more on a step with a move [ours]."
+    )
+    restore_rate: int = Field(
+        100, gt=0, le=MAX_ENERGY, description="Level added per step on its station [ours]."
+    )
+    reward: float = Field(
+        10.0,
+        ge=-1000.0,
+        le=1000.0,
+        description="Reward of the first restoring step of a stay on its station [ours].",
+    )
+
+    @field_validator("name")
+    @classmethod
+    def _not_energy(cls, value: str) -> str:
+        if value == "energy":
+            raise ValueError("energy is the first need already (world.max_energy and its costs)")
+        return value
 
 
 class WorldConfig(BaseModel):
@@ -105,6 +159,14 @@ class WorldConfig(BaseModel):
         le=1.0,
         description="Share of generated MObjs placed across an A-B, B-C or C-A corridor [ours].",
     )
+    needs: tuple[NeedConfig, ...] = Field(
+        (),
+        max_length=MAX_NEEDS - 1,
+        description=(
+            "The needs beside energy, up to 3, each with its station (W, F or H) in the layout"
+            " [ours]."
+        ),
+    )
     charge_reward_needs_charge: bool = Field(
         True,
         description=(
@@ -121,6 +183,35 @@ class WorldConfig(BaseModel):
             kind = type(value).__name__
             raise ValueError(f"must be the integer 4 or 8, not {kind} {value!r:.40}")
         return value
+
+    @model_serializer(mode="wrap")
+    def _without_empty_needs(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # A world with energy alone is written as it was before needs existed (same bytes
+        # in its config, provenance and records' fingerprints).
+        data: dict[str, Any] = handler(self)
+        if not self.needs:
+            data.pop("needs", None)
+        return data
+
+    @property
+    def need_names(self) -> tuple[str, ...]:
+        """Every need's name, energy first."""
+        return ("energy", *(need.name for need in self.needs))
+
+    @property
+    def capacities(self) -> tuple[int, ...]:
+        """Every need's capacity, energy's (``max_energy``) first."""
+        return (self.max_energy, *(need.capacity for need in self.needs))
+
+    @model_validator(mode="after")
+    def _check_needs(self) -> WorldConfig:
+        names = [need.name for need in self.needs]
+        stations = [need.station for need in self.needs]
+        for values, what in ((names, "name"), (stations, "station")):
+            twice = next((v for i, v in enumerate(values) if v in values[:i]), None)
+            if twice is not None:
+                raise ValueError(f"two needs have the {what} {twice!r}")
+        return self
 
     @model_validator(mode="after")
     def _check_count_range(self) -> WorldConfig:

@@ -1,8 +1,8 @@
 """The rules of the world: one step in the order of SPEC 1.5, and the rewards of its events.
 
-:class:`World` holds the mutable state (agent, energy, item, moving objects,
-Obj+ regeneration) and knows nothing of observations, learning or agents;
-the Gymnasium environment wraps it.
+:class:`World` holds the mutable state (agent, energy and the levels of the other
+needs, item, moving objects, Obj+ regeneration) and knows nothing of observations,
+learning or agents; the Gymnasium environment wraps it.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from attentional.world.objects import (
     CHARGE_REWARD,
     DELIVERY_REWARD,
     MOVING_COLLISION_REWARD,
+    SYMBOL_TO_KIND,
 )
 
 
@@ -40,7 +41,10 @@ class StepEvents:
         charged: Energy added by docking on C this step.
         dock_rewarded: This step earned the +10 of the first charging step of a stay.
         energy_delta: Energy after the step minus energy before.
-        depleted: Energy reached 0.
+        depleted: Energy, or another need, reached 0.
+        restored: Per need beside energy (``world.needs``), the level its station added.
+        need_reward: The rewards of the needs' stations earned this step.
+        depleted_need: The first need at 0 (``"energy"`` first), or ``""``.
     """
 
     picked: bool = False
@@ -56,6 +60,9 @@ class StepEvents:
     depleted: bool = False
     enter_reward: float = 0.0
     """The summed ``reward_on_enter`` of the cell entered (Obj+, Obj-)."""
+    restored: tuple[int, ...] = ()
+    need_reward: float = 0.0
+    depleted_need: str = ""
 
     @property
     def reward(self) -> float:
@@ -66,6 +73,7 @@ class StepEvents:
             + MOVING_COLLISION_REWARD * len(self.mobj_collisions)
             + self.enter_reward
             + CHARGE_REWARD * self.dock_rewarded
+            + self.need_reward
         )
 
 
@@ -126,6 +134,11 @@ class World:
         # Step number from which each used-up Obj+ is charged again.
         self.ready_at: dict[Cell, int] = {}
         self._stay_rewarded = False
+        # The needs beside energy: their levels (full at the start), stations and stays.
+        self.needs = config.needs
+        self.levels: list[int] = [need.capacity for need in config.needs]
+        self._station_kinds = [int(SYMBOL_TO_KIND[need.station]) for need in config.needs]
+        self._need_rewarded = [False] * len(config.needs)
 
     @property
     def is_success(self) -> bool:
@@ -134,8 +147,15 @@ class World:
 
     @property
     def is_depleted(self) -> bool:
-        """The battery is empty."""
-        return self.energy <= 0
+        """The battery, or another need, is empty."""
+        return self.energy <= 0 or any(level <= 0 for level in self.levels)
+
+    @property
+    def depleted_need(self) -> str:
+        """The first need at 0, energy first, or ``""``."""
+        if self.energy <= 0:
+            return "energy"
+        return next((n.name for n, v in zip(self.needs, self.levels, strict=True) if v <= 0), "")
 
     @property
     def is_truncated(self) -> bool:
@@ -231,6 +251,10 @@ class World:
                 dock_rewarded = self._stay_rewarded = True
         self.energy -= config.move_cost if motor != 0 else config.idle_cost
         self.energy = max(0, min(config.max_energy, self.energy))
+        restored: tuple[int, ...] = ()
+        need_reward = 0.0
+        if self.needs:
+            restored, need_reward = self._step_needs(kind_here, moved, motor)
 
         return StepEvents(
             picked=picked,
@@ -243,9 +267,38 @@ class World:
             charged=charged,
             dock_rewarded=dock_rewarded,
             energy_delta=self.energy - energy_before,
-            depleted=self.energy <= 0,
+            depleted=self.is_depleted,
             enter_reward=enter_reward,
+            restored=restored,
+            need_reward=need_reward,
+            depleted_need=self.depleted_need,
         )
+
+    def _step_needs(self, kind_here: int, moved: bool, motor: int) -> tuple[tuple[int, ...], float]:
+        """Restore, reward and spend the needs beside energy, as energy is (SPEC 1.8).
+
+        Returns:
+            The level each station added, and the rewards earned.
+        """
+        restored = []
+        reward = 0.0
+        for i, need in enumerate(self.needs):
+            level = self.levels[i]
+            added = 0
+            if moved:
+                self._need_rewarded[i] = False
+            elif kind_here == self._station_kinds[i]:
+                added = min(need.restore_rate, need.capacity - level)
+                level += added
+                if not self._need_rewarded[i] and (
+                    added > 0 or not self.config.charge_reward_needs_charge
+                ):
+                    self._need_rewarded[i] = True
+                    reward += need.reward
+            level -= need.step_cost + (need.move_cost if motor != 0 else 0)
+            self.levels[i] = max(0, min(need.capacity, level))
+            restored.append(added)
+        return tuple(restored), reward
 
     def _first_pending_change(self) -> int:
         return min((pending[0].at for pending in self._changes if pending), default=-1)

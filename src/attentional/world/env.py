@@ -14,7 +14,7 @@ from attentional.errors import InputError
 from attentional.world.config import MAX_MOVING_OBJECTS, WorldConfig
 from attentional.world.dynamics import StepEvents, World
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
-from attentional.world.layout import Layout, load_layout
+from attentional.world.layout import Layout, check_stations, load_layout
 from attentional.world.moving import (
     MAX_MOBJ_ID,
     MovingObject,
@@ -23,7 +23,7 @@ from attentional.world.moving import (
     path_fault,
     placement_pools,
 )
-from attentional.world.objects import NUM_OBSERVED_CLASSES, ObservedClass
+from attentional.world.objects import NUM_OBSERVED_CLASSES, OBSERVED_OF_KIND, ObservedClass
 from attentional.world.routes import MAX_ROUTE_CHANGES, draw_route_changes, route_fault
 from attentional.world.scenario import Scenario, load_scenario
 
@@ -63,7 +63,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
     ``carrying`` (0/1), ``deliveries``, ``window`` (the object classes of
     :class:`ObservedClass` in a square of half-width ``sensor_range`` centred
     on the agent), and the moving objects within sensor range: ``mobj_mask``,
-    ``mobj_ids``, ``mobj_positions`` (fixed size, sorted by id, masked).
+    ``mobj_ids``, ``mobj_positions`` (fixed size, sorted by id, masked); in a world
+    with needs beside energy (``world.needs``), ``needs``: their levels, in that order.
 
     Action: ``MultiDiscrete([9, 3])`` (``[5, 3]`` when 4-connected): the motor
     move and the gripper action.
@@ -72,7 +73,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
     ``collided_ids``, ``collisions_sobj`` (0/1), ``picked``, ``delivered``,
     ``touched_plus``, ``touched_minus``, ``charged`` (energy added at C),
     ``recharge`` (first charging step of a stay), ``moved``, ``depleted``,
-    ``deliveries``, ``steps``.
+    ``depleted_need`` (the need at 0, energy first, or ""), ``restored`` (per need
+    beside energy, the level its station added), ``deliveries``, ``steps``.
     """
 
     # Gymnasium declares ``metadata`` as an instance attribute, so no ClassVar here.
@@ -147,6 +149,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
                 "route_changes",
                 "applies to generated moving objects (give listed ones their changes)",
             )
+        check_stations(layout, tuple(need.station for need in self.config.needs))
         self.layout = layout
         """The static layout, known to the agent (it is what its value maps were trained on)."""
         num_rows, num_cols = layout.shape
@@ -168,10 +171,16 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
                 "mobj_positions": spaces.Box(0, max(num_rows, num_cols) - 1, (slots, 2), np.int64),
             }
         )
+        if self.config.needs:  # the levels of the needs beside energy, in world.needs' order
+            capacities = np.array([need.capacity for need in self.config.needs], dtype=np.int64)
+            self.observation_space["needs"] = spaces.Box(
+                0, capacities, (len(capacities),), np.int64
+            )
         padded = np.full(
             (num_rows + 2 * radius, num_cols + 2 * radius), ObservedClass.OUTSIDE, dtype=np.int8
         )
-        padded[radius : radius + num_rows, radius : radius + num_cols] = layout.cells
+        seen_as = np.array(OBSERVED_OF_KIND, dtype=np.int8)
+        padded[radius : radius + num_rows, radius : radius + num_cols] = seen_as[layout.cells]
         self._padded = padded
         self._pools: PlacementPools | None = None
         self.world: World | None = None
@@ -306,7 +315,7 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
             mask[:seen] = 1
             ids[:seen] = seen_ids[:seen]
             positions[:seen] = seen_cells[:seen]
-        return {
+        observation = {
             "position": np.array(world.agent, dtype=np.int64),
             "energy": np.array([world.energy], dtype=np.int64),
             "carrying": np.int64(world.carrying),
@@ -316,6 +325,9 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
             "mobj_ids": ids,
             "mobj_positions": positions,
         }
+        if world.needs:
+            observation["needs"] = np.array(world.levels, dtype=np.int64)
+        return observation
 
     def _info(self, events: StepEvents) -> dict[str, Any]:
         world = self._require_world()
@@ -331,6 +343,8 @@ class GridWorldEnv(gym.Env[ObsType, np.ndarray]):
             "recharge": events.dock_rewarded,
             "moved": events.moved,
             "depleted": events.depleted,
+            "depleted_need": events.depleted_need,
+            "restored": events.restored,
             "deliveries": world.deliveries,
             "steps": world.steps,
         }

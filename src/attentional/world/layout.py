@@ -1,7 +1,8 @@
 """Static layouts: the ASCII layout format, its checks and the shipped layouts (SPEC 1.6).
 
 A layout file is a rectangle of the symbols of SPEC table 1.2 (``.``, ``#``,
-``+``, ``-``, ``A``, ``B``, ``C``), one text line per grid row. Blank lines
+``+``, ``-``, ``A``, ``B``, ``C``, and the stations ``W``, ``F``, ``H`` of the needs
+beside energy, at most one of each), one text line per grid row. Blank lines
 at the end and lines starting with ``;`` (comments, anywhere) are ignored.
 
 A layout is named by a shipped name (``"fig2"``), a file path, or
@@ -25,7 +26,7 @@ from attentional.errors import InputError, close_match
 from attentional.inputs import read_text_prefix
 from attentional.world.generated import DEFAULT_COLS, DEFAULT_ROWS, generate_cells
 from attentional.world.grid import Cell, move_counts
-from attentional.world.objects import CELL_OBJECTS, SYMBOL_TO_KIND, CellKind
+from attentional.world.objects import CELL_OBJECTS, STATION_KINDS, SYMBOL_TO_KIND, CellKind
 
 MIN_SIZE = 5
 """The shortest side of a layout, cells."""
@@ -119,6 +120,11 @@ class Layout:
     def terminals(self) -> tuple[Cell, Cell, Cell]:
         """Terminals A, B and C."""
         return self.terminal_a, self.terminal_b, self.terminal_c
+
+    def station(self, symbol: str) -> Cell | None:
+        """The cell of the station with ``symbol`` (W, F or H; C is :attr:`terminal_c`), if any."""
+        found = self._positions[SYMBOL_TO_KIND[symbol]]
+        return found[0] if found else None
 
     @functools.cached_property
     def plus_cells(self) -> tuple[Cell, ...]:
@@ -321,6 +327,48 @@ def check_layout(layout: Layout, line_numbers: list[int] | None = None) -> None:
                 col + 1,
             )
     _check_terminals_connected(layout, line_of)
+    _check_stations(layout, line_of)
+
+
+def _check_stations(layout: Layout, line_of: Callable[[int], int]) -> None:
+    """At most one of each need's station, each reaching A as the terminals do."""
+    safe = layout.blocked_cells(avoid_minus=True)
+    from_a = move_counts(safe, layout.terminal_a, connectivity=4) >= 0
+    for kind in STATION_KINDS:
+        found = layout.cells_of(kind)
+        symbol = CELL_OBJECTS[kind].symbol
+        if len(found) > 1:
+            row, col = found[1]
+            raise InputError(
+                layout.source,
+                f"duplicate station {symbol} (the first is at line {line_of(found[0][0])}, "
+                f"column {found[0][1] + 1})",
+                line_of(row),
+                col + 1,
+            )
+        if found and not from_a[found[0]]:
+            row, col = found[0]
+            raise InputError(
+                layout.source,
+                f"station {symbol} cannot reach A without entering Obj- or SObj"
+                " (4-connected moves)",
+                line_of(row),
+                col + 1,
+            )
+
+
+def check_stations(layout: Layout, stations: tuple[str, ...], where: str = "world.needs") -> None:
+    """Every need's station (``stations``: symbols) is in ``layout``.
+
+    Raises:
+        InputError: Naming the first need whose station the layout lacks.
+    """
+    for index, symbol in enumerate(stations):
+        if layout.station(symbol) is None:
+            raise InputError(
+                layout.source,
+                f"{where}[{index}] has its station at {symbol}, and the layout has no {symbol}",
+            )
 
 
 def _check_terminals_connected(layout: Layout, line_of: Callable[[int], int]) -> None:

@@ -29,6 +29,16 @@ class CellKind(IntEnum):
     """Where the item is delivered (+20)."""
     TERMINAL_C = 6
     """The recharge station."""
+    STATION_W = 7
+    """The station of a need other than energy (``world.needs``, symbol W)."""
+    STATION_F = 8
+    """The station of a need other than energy (symbol F)."""
+    STATION_H = 9
+    """The station of a need other than energy (symbol H)."""
+
+
+STATION_KINDS: tuple[CellKind, ...] = (CellKind.STATION_W, CellKind.STATION_F, CellKind.STATION_H)
+"""The stations a need other than energy may have, in the order of their symbols."""
 
 
 class ObservedClass(IntEnum):
@@ -52,9 +62,23 @@ class ObservedClass(IntEnum):
     """A moving object (drawn over whatever lies beneath it)."""
     OUTSIDE = 8
     """Beyond the grid border."""
+    STATION_W = 9
+    """The W station (numbered after the classes of a one-need world, which keep theirs)."""
+    STATION_F = 10
+    """The F station."""
+    STATION_H = 11
+    """The H station."""
 
 
 NUM_OBSERVED_CLASSES = len(ObservedClass)
+
+OBSERVED_OF_KIND: tuple[ObservedClass, ...] = (
+    *(ObservedClass(kind) for kind in range(CellKind.TERMINAL_C + 1)),
+    ObservedClass.STATION_W,
+    ObservedClass.STATION_F,
+    ObservedClass.STATION_H,
+)
+"""The class a cell kind is seen as, indexed by :class:`CellKind` (A to C keep their codes)."""
 
 # Rewards of the events that are not tied to entering a cell [paper].
 MOVING_COLLISION_REWARD = -10.0
@@ -82,7 +106,7 @@ class CellObject:
         is_pickup: PICK here loads the item (terminal A).
         is_dropoff: DROP here with the item is a delivery (terminal B).
         is_charger: Staying here charges the battery (terminal C).
-        is_terminal: One of A, B, C (moving objects never enter it).
+        is_terminal: One of A, B, C or a need's station (moving objects never enter it).
     """
 
     kind: CellKind
@@ -113,6 +137,9 @@ CELL_OBJECTS: tuple[CellObject, ...] = (
     CellObject(CellKind.TERMINAL_A, "A", "terminal A", is_pickup=True, is_terminal=True),
     CellObject(CellKind.TERMINAL_B, "B", "terminal B", is_dropoff=True, is_terminal=True),
     CellObject(CellKind.TERMINAL_C, "C", "terminal C", is_charger=True, is_terminal=True),
+    CellObject(CellKind.STATION_W, "W", "station W", is_terminal=True),
+    CellObject(CellKind.STATION_F, "F", "station F", is_terminal=True),
+    CellObject(CellKind.STATION_H, "H", "station H", is_terminal=True),
 )
 """Indexed by :class:`CellKind`."""
 
