@@ -2,6 +2,7 @@
 
 from attentional.world.config import WorldConfig
 from attentional.world.dynamics import StepEvents, World
+from attentional.world.families import FAMILIES, Family, family, register_family
 from attentional.world.grid import Cell, Gripper, Motor, distance, moves
 from attentional.world.layout import (
     Layout,
@@ -24,8 +25,10 @@ from attentional.world.shortest import distances_from, shortest_length, tour_len
 
 __all__ = [
     "CELL_OBJECTS",
+    "FAMILIES",
     "Cell",
     "CellKind",
+    "Family",
     "Gripper",
     "Layout",
     "Motor",
@@ -39,6 +42,7 @@ __all__ = [
     "cell_at",
     "distance",
     "distances_from",
+    "family",
     "generate_moving_objects",
     "generated_layout",
     "load_layout",
@@ -48,6 +52,7 @@ __all__ = [
     "parse_layout",
     "parse_scenario",
     "patrol_path",
+    "register_family",
     "shipped_layouts",
     "shortest_length",
     "tour_length",

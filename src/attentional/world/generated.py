@@ -66,14 +66,19 @@ def generate_cells(
             raise ValueError(f"a generated layout has {MIN_SIDE} to 200 {name}, not {side}")
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(_STREAM_KEY,)))
     for _ in range(MAX_DRAWS):
-        cells = _draw(rng, num_rows, num_cols)
+        cells = draw_cells(rng, num_rows, num_cols)
         if cells is not None:
             return cells
     raise GenerationError(f"no layout of {num_cols}x{num_rows} met the constraints")
 
 
-def _draw(rng: np.random.Generator, num_rows: int, num_cols: int) -> np.ndarray | None:
-    """One attempt: obstacles, then terminals, then rewards; None when one constraint fails."""
+def draw_cells(rng: np.random.Generator, num_rows: int, num_cols: int) -> np.ndarray | None:
+    """One draw from ``rng``: obstacles, terminals, then rewards; None when a constraint fails.
+
+    The draw behind :func:`generate_cells`, which calls it until it gives cells; a world
+    family (:mod:`attentional.world.families`) starts from one of its own and moves what
+    the family is about.
+    """
     cells = np.full((num_rows, num_cols), CellKind.FREE, dtype=np.int8)
     count = max(1, round(int(rng.integers(5, 9)) * num_rows * num_cols / 1500))
     for _ in range(count):

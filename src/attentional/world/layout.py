@@ -5,9 +5,11 @@ A layout file is a rectangle of the symbols of SPEC table 1.2 (``.``, ``#``,
 beside energy, at most one of each), one text line per grid row. Blank lines
 at the end and lines starting with ``;`` (comments, anywhere) are ignored.
 
-A layout is named by a shipped name (``"fig2"``), a file path, or
+A layout is named by a shipped name (``"fig2"``), a file path,
 ``"generated:S"`` / ``"generated:S:RxC"``: the layout drawn from seed ``S``
-(R rows and C columns, 30 x 50 by default; :mod:`attentional.world.generated`).
+(R rows and C columns, 30 x 50 by default; :mod:`attentional.world.generated`), or
+``"generated:FAMILY:S"``: world family FAMILY's layout of seed ``S``
+(:mod:`attentional.world.families`).
 """
 
 from __future__ import annotations
@@ -410,6 +412,25 @@ def shipped_layouts() -> list[str]:
 
 GENERATED_PREFIX = "generated:"
 _GENERATED = re.compile(r"^generated:(?P<seed>\d+)(?::(?P<rows>\d+)x(?P<cols>\d+))?$")
+FAMILY_NAME = r"[a-z][a-z0-9]*(?:-[a-z0-9]+)*"
+"""A world family's name: lower-case words of letters and digits joined by hyphens."""
+_FAMILY_MEMBER = re.compile(rf"^generated:(?P<family>{FAMILY_NAME}):(?P<seed>\d+)$")
+
+FamilyLayouts = Callable[[str, int], Layout]
+"""``family_layout(family, seed)``: a world family's layout of a seed (``generated:FAMILY:S``)."""
+
+_family_layouts: list[FamilyLayouts] = []
+"""Where ``generated:FAMILY:S`` names are made: the one function given to :func:`use_families`."""
+
+
+def use_families(family_layout: FamilyLayouts) -> None:
+    """Make ``generated:FAMILY:S`` name ``family_layout(FAMILY, S)`` in :func:`load_layout`.
+
+    :mod:`attentional.world.families` gives its registry's here when it is imported
+    (the package :mod:`attentional.world` imports it): it builds on this module, which
+    therefore does not import it.
+    """
+    _family_layouts[:] = [family_layout]
 
 
 def generated_name(seed: int, num_rows: int, num_cols: int) -> str:
@@ -440,11 +461,16 @@ def generated_layout(
 
 
 def _generated_reference(text_name: str) -> Layout:
+    member = _FAMILY_MEMBER.match(text_name)
+    if member is not None and _family_layouts:
+        return _family_layouts[0](member["family"], int(member["seed"]))
     match = _GENERATED.match(text_name)
     if match is None:
         shown = text_name if len(text_name) <= 80 else text_name[:77] + "..."
         raise InputError(
-            shown, "a generated layout is named generated:SEED or generated:SEED:ROWSxCOLS"
+            shown,
+            "a generated layout is named generated:SEED, generated:SEED:ROWSxCOLS"
+            " or generated:FAMILY:SEED",
         )
     rows, cols = match["rows"], match["cols"]
     size = (int(rows), int(cols)) if rows is not None and cols is not None else ()
@@ -454,9 +480,11 @@ def _generated_reference(text_name: str) -> Layout:
 def load_layout(name_or_path: str | Path) -> Layout:
     """Load a layout: shipped (``"fig2"``), generated (``"generated:S[:RxC]"``) or a file.
 
+    ``"generated:FAMILY:S"`` is world family FAMILY's layout of seed ``S``.
+
     Raises:
         InputError: If the file cannot be read or is not a valid layout, or a generated
-            layout's name is malformed.
+            layout's name is malformed or names an unknown family.
     """
     text_name = str(name_or_path)
     if text_name in shipped_layouts():
