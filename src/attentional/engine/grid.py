@@ -20,7 +20,8 @@ point, so that points compare pair by pair). Every point is validated before
 anything runs; a bad key or value is one line naming the ``[sweep]`` key.
 
 With ``"experiment.layout" = "generated:seed"``, each simulation runs on a
-generated layout of its own, ``generated:(seed + i)``, with its own exact maps.
+generated layout of its own, ``generated:(seed + i)``, with its own exact maps
+(``"generated:FAMILY:seed"``: a world family's, ``generated:FAMILY:(seed + i)``).
 """
 
 from __future__ import annotations

@@ -95,9 +95,10 @@ class RunConfig(BaseModel):
     layout: FileName = Field(
         "fig2",
         description=(
-            "A shipped layout name, `generated:S[:RxC]` or a layout file (at most 4096"
-            " characters); `generated:seed[:RxC]`: simulation i on its own generated layout,"
-            " `generated:(seed + i)` (SPEC 1.6)."
+            "A shipped layout name, `generated:S[:RxC]`, a world family's `generated:FAMILY:S`"
+            " or a layout file (at most 4096 characters); `generated:seed[:RxC]`: simulation"
+            " i on its own generated layout, `generated:(seed + i)`, and"
+            " `generated:FAMILY:seed` on `generated:FAMILY:(seed + i)` (SPEC 1.6)."
         ),
     )
     simulations: int = Field(

@@ -47,6 +47,7 @@ from attentional.sessions.metrics import (
 from attentional.sessions.session import ExperienceChain, run_session
 from attentional.world.config import WorldConfig
 from attentional.world.layout import (
+    FAMILY_NAME,
     GENERATED_PREFIX,
     Layout,
     load_layout,
@@ -174,17 +175,22 @@ def session_tree(config: ExperimentConfig) -> TreeSpec:
 SEEDED_LAYOUT = "generated:seed"
 """``experiment.layout`` for a generated layout per simulation: ``generated:(seed + i)``."""
 
-_SEEDED = re.compile(r"^generated:seed(?P<size>:\d+x\d+)?$")
+_SEEDED = re.compile(rf"^generated:(?:seed(?P<size>:\d+x\d+)?|(?P<family>{FAMILY_NAME}):seed)$")
 
 
 def layout_at_seed(layout_ref: str, seed: int) -> str:
     """The layout a simulation with ``seed`` runs on.
 
-    ``generated:seed`` (or ``generated:seed:RxC``) is ``generated:SEED`` (``:RxC``);
-    any other reference is itself.
+    ``generated:seed`` (or ``generated:seed:RxC``) is ``generated:SEED`` (``:RxC``),
+    ``generated:FAMILY:seed`` the world family's ``generated:FAMILY:SEED``; any other
+    reference is itself.
     """
     match = _SEEDED.match(layout_ref)
-    return layout_ref if match is None else f"generated:{seed}{match['size'] or ''}"
+    if match is None:
+        return layout_ref
+    if match["family"] is not None:
+        return f"generated:{match['family']}:{seed}"
+    return f"generated:{seed}{match['size'] or ''}"
 
 
 def at_seed(config: ExperimentConfig, seed: int) -> ExperimentConfig:
@@ -199,8 +205,8 @@ def at_seed(config: ExperimentConfig, seed: int) -> ExperimentConfig:
 def input_digest(config: ExperimentConfig) -> dict[str, str]:
     """What the records depend on beyond the config's text: the layout's and the tree's contents.
 
-    A layout per seed (``generated:seed``) is named: its layouts follow from the seeds
-    and the package's version. A PPO policy's files are in it too.
+    A layout per seed (``generated:seed``, ``generated:FAMILY:seed``) is named: its
+    layouts follow from the seeds and the package's version. A PPO policy's files are in it too.
     """
     tree = _tree(config.experiment.goals)
     ref = config.experiment.layout
@@ -398,6 +404,8 @@ def _agent(
 
 def check_one_layout(config: ExperimentConfig, why: str) -> None:
     """Refuse a layout per seed (``generated:seed``) where a run needs one layout.
+
+    ``generated:FAMILY:seed``, a world family's layout per seed, is refused too.
 
     Raises:
         InputError: Naming ``experiment.layout`` and ``why``.
