@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
@@ -104,31 +104,54 @@ def check(
         raise typer.Exit(2)
 
 
-@world_app.command("generate", short_help="Write the layout drawn from a seed (SPEC 1.6 v2).")
+@world_app.command(
+    "generate", short_help="Write the layout drawn from a seed (SPEC 1.6 v2), or a family's."
+)
 def generate(
     seed: Annotated[int, typer.Option(min=0, max=MAX_SEED, help="Seed the layout is drawn from.")],
     out: Annotated[Path, typer.Option(help="The layout file to write.")],
-    rows: Annotated[int, typer.Option(min=MIN_SIDE, max=200, help="Grid rows.")] = DEFAULT_ROWS,
-    cols: Annotated[int, typer.Option(min=MIN_SIDE, max=200, help="Grid columns.")] = DEFAULT_COLS,
+    rows: Annotated[
+        int | None,
+        typer.Option(min=MIN_SIDE, max=200, help="Grid rows (default 30; not with --family)."),
+    ] = None,
+    cols: Annotated[
+        int | None,
+        typer.Option(min=MIN_SIDE, max=200, help="Grid columns (default 50; not with --family)."),
+    ] = None,
+    family_name: Annotated[
+        str | None,
+        typer.Option(
+            "--family",
+            help="A world family (needs-1 .. needs-4, traffic, far-station; SPEC 1.6.1):"
+            " its layout of the seed, and beside it OUT.toml, a config file of the family's"
+            " settings with experiment.layout = OUT.",
+        ),
+    ] = None,
 ) -> None:
     """Write the layout drawn from a seed (SPEC 1.6 v2): same seed and size, same bytes.
 
     It has obstacles (blocks and walls with gaps), 3-5 Obj+, 3-5 Obj-, A and B far
     apart and C off the A-B corridor, and passes `world check`. `generated:S` (or
     `generated:S:RxC`) names the same layout wherever a layout is named.
+
+    With --family NAME, the world family's layout of the seed (30 x 50; `generated:NAME:S`
+    names it too) and OUT.toml beside it: the settings every world of the family shares,
+    for --config (simulate reads its [world] and [agent]; an experiment or a sweep all of
+    it, its layout included).
     """
     from attentional.io import write_text_atomic
-    from attentional.world.layout import generated_layout
+    from attentional.world.layout import Layout, generated_layout
     from attentional.world.shortest import shortest_length
 
-    layout = generated_layout(seed, rows, cols)
-    header = (
-        f"; {layout.name}: attentional world generate --seed {seed} --rows {rows} --cols {cols}\n"
-    )
-    try:
-        write_text_atomic(out, header + layout.to_text())
-    except OSError as error:
-        raise InputError(out, f"cannot write the layout: {error.strerror or error}") from None
+    layout: Layout
+    if family_name is None:
+        rows, cols = rows or DEFAULT_ROWS, cols or DEFAULT_COLS
+        layout = generated_layout(seed, rows, cols)
+        how = f"attentional world generate --seed {seed} --rows {rows} --cols {cols}"
+        header = f"; {layout.name}: {how}\n"
+    else:
+        layout, header, config = _family_files(family_name, seed, out, rows, cols)
+    _write(write_text_atomic, out, header + layout.to_text(), "the layout")
     a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
     print(
         f"wrote {out}: {layout.name}, {layout.num_cols}x{layout.num_rows}, "
@@ -136,3 +159,39 @@ def generate(
         f"shortest A->B {shortest_length(layout, a, b)}, "
         f"A->C->B {shortest_length(layout, a, c) + shortest_length(layout, c, b)}"
     )
+    if family_name is not None:
+        toml = out.with_suffix(".toml")
+        _write(write_text_atomic, toml, config, "the config")
+        print(f"wrote {toml}: the settings of family {family_name}, experiment.layout = {out}")
+
+
+def _family_files(
+    name: str, seed: int, out: Path, rows: int | None, cols: int | None
+) -> tuple[Any, str, str]:
+    """A family's layout of ``seed``, its file's header and its config file's text."""
+    from attentional.world.families import family, family_config_text
+
+    given = "--rows" if rows is not None else "--cols" if cols is not None else None
+    if given is not None:
+        raise InputError(given, "a family's layouts are 50x30 (columns x rows): no size for them")
+    if out.suffix.lower() == ".toml":
+        raise InputError("--out", "is the layout's file; its config goes beside it as .toml")
+    chosen = family(name, "--family")
+    layout = chosen.layout(seed)
+    how = f"attentional world generate --family {name} --seed {seed}"
+    header = f"; {layout.name}: {how}\n; world family {name}: its settings in {out.stem}.toml\n"
+    comment = (
+        f"# The settings of world family {name}, with its layout {layout.name}: {how}\n"
+        "# --config of simulate reads [world] and [agent] (its layout comes with --layout);\n"
+        "# an experiment or a sweep reads it all, experiment.layout a path from the working\n"
+        f'# folder. experiment.layout = "generated:{name}:seed" runs simulation i on\n'
+        f"# generated:{name}:(seed + i) instead.\n"
+    )
+    return layout, header, family_config_text(chosen, str(out), comment)
+
+
+def _write(write: Any, path: Path, text: str, what: str) -> None:
+    try:
+        write(path, text)
+    except OSError as error:
+        raise InputError(path, f"cannot write {what}: {error.strerror or error}") from None
