@@ -313,8 +313,11 @@ def test_a_fresh_interpreter_knows_the_shipped_families() -> None:
     assert run.stdout == "generated:needs-3:2\n"
 
 
-def test_the_world_settings_of_a_family_are_checked() -> None:
-    broken = Family("broken", "", generated_layout, {"world.max_energy": 0})
-    with pytest.raises(ValueError, match="max_energy"):
-        broken.world()
+def test_the_world_settings_of_a_family_are_checked_when_it_is_made() -> None:
+    with pytest.raises(ValueError, match=r"family broken: world\.max_energy: Input should be"):
+        Family("broken", "", generated_layout, {"world.max_energy": 0})
+    with pytest.raises(ValueError, match="family busy: world: Value error, moving_count_min"):
+        Family("busy", "", generated_layout, {"world.moving_count_min": 30})
+    with pytest.raises(ValueError, match=r"family wet: world\.needs\.0\.station: Input should be"):
+        Family("wet", "", generated_layout, {"world.needs": ({"name": "w", "station": "C"},)})
     assert Family("plain", "", generated_layout, {}).world() == WorldConfig()

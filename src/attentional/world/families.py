@@ -15,13 +15,15 @@ the config settings every world of it shares (:attr:`Family.overrides`).
     def busy_layout(seed: int) -> Layout:
         return drawn_layout("busy", seed, traffic_cells)
 
-    register_family(Family("busy", "What it shows.", busy_layout, {"world.moving_count_min": 30}))
+    busy = {"world.moving_count_min": 30, "world.moving_count_max": 40}
+    register_family(Family("busy", "What it shows.", busy_layout, busy))
 
 The shipped families (their layouts' rules in :mod:`attentional.world.family_layouts`):
 ``needs-1`` to ``needs-4`` (energy and up to three more needs, their stations spread
 out), ``traffic`` (60-120 moving objects changing routes) and ``far-station`` (C far
 off the A-B route, a small battery). Each draws a 30 x 50 layout in about 20 ms
-(seeds 0-39: at most 40 ms).
+(``benchmarks/families.py``, seeds 0-99: 13 to 25 ms on average by family, 90 ms at
+the most), redraws and the layout's check included.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from types import MappingProxyType
 from typing import Any
 
 import tomli_w
+from pydantic import ValidationError
 
 from attentional.errors import InputError, known_names, quoted
 from attentional.inputs import for_strict_validation
@@ -85,7 +88,8 @@ class Family:
             ``{"section.field": value}``, each value as TOML reads it (numbers,
             strings, booleans, arrays as tuples, tables as dicts): a sweep case's
             fields as they are (``dict(overrides)``), ``--set`` strings by
-            :func:`family_overrides`. Kept read-only.
+            :func:`family_overrides`. Kept read-only; the ``world.*`` ones are checked
+            here (:meth:`world`).
     """
 
     name: str
@@ -104,12 +108,17 @@ class Family:
                 raise ValueError(f"family {self.name}: {key!r} is not section.field")
             toml_value(value)  # refuses what TOML cannot write
         object.__setattr__(self, "overrides", MappingProxyType(dict(self.overrides)))
+        try:
+            self.world()
+        except ValidationError as error:
+            fault = error.errors()[0]
+            where = ".".join(str(part) for part in ("world", *fault["loc"]))
+            raise ValueError(f"family {self.name}: {where}: {fault['msg']}") from None
 
     def world(self) -> WorldConfig:
         """The world settings of its worlds: its ``world.*`` overrides over the defaults.
 
-        Raises:
-            pydantic.ValidationError: If those overrides are not valid world settings.
+        They are checked when the family is made (the other sections' where they are read).
         """
         fields = {
             key.split(".")[1]: value
@@ -239,6 +248,12 @@ NEEDS: tuple[dict[str, Any], ...] = (
 """The needs beside energy of ``needs-2`` to ``needs-4``, in that order: each drains another
 way (water with time, food with time and twice with moves, health with moves only)."""
 
+_DRAINS = {
+    "water": "water with time",
+    "food": "food with time and twice as fast moving",
+    "health": "health with moves",
+}
+
 NEEDS_ENERGY = {"world.max_energy": 1000, "world.move_cost": 1, "world.idle_cost": 0}
 """Energy in the needs families: the paper's battery, a unit per move, nothing to stay."""
 
@@ -258,20 +273,22 @@ def _needs_family(count: int) -> Family:
             " the needs' doing."
         )
     else:
-        others = ", ".join(need["name"] for need in NEEDS[: count - 1])
+        needs = NEEDS[: count - 1]
+        names = ["energy (C)", *(f"{need['name']} ({need['station']})" for need in needs)]
+        drains = ["energy with moves", *(_DRAINS[need["name"]] for need in needs)]
+        capacities = [NEEDS_ENERGY["world.max_energy"], *(need["capacity"] for need in needs)]
         hypothesis = (
-            f"{count} needs, energy (C) and {others}, each station off the A-B corridor and"
-            f" {STATION_GAP} moves or more from the others, placed anew on every seed. The"
-            " needs drain in different ways (energy and health with moves, water with time,"
-            " food with time and twice as fast moving) from capacities of 300 to 1000, so"
-            " which one runs out first depends on how the robot spends its steps (moving,"
-            " waiting for a moving object, docked at another station), and what serving it"
-            " costs depends on where its station lies, which changes from seed to seed (the"
-            " station nearest B is not the same need on every seed). No fixed order of visits"
-            " is best on every layout: a rule that serves the needs in a fixed order at fixed"
-            " thresholds (priority) should lose to one that weighs each need's urgency against"
-            " its value map from where the robot is, and the gap should grow with the number"
-            " of needs."
+            f"{count} needs, {', '.join(names[:-1])} and {names[-1]}, each station off the"
+            f" A-B corridor and {STATION_GAP} moves or more from the others, placed anew on"
+            f" every seed. The needs drain in different ways ({', '.join(drains)}) from"
+            f" capacities of {min(capacities)} to {max(capacities)}, so which one runs out"
+            " first depends on how the robot spends its steps (moving, waiting for a moving"
+            " object, docked at another station), and what serving it costs depends on where"
+            " its station lies, which changes from seed to seed (the station nearest B is not"
+            " the same need on every seed). No fixed order of visits is best on every layout:"
+            " a rule that serves the needs in a fixed order at fixed thresholds (priority)"
+            " should lose to one that weighs each need's urgency against its value map from"
+            " where the robot is, and the gap should grow with the number of needs."
         )
     overrides = {**NEEDS_ENERGY, "world.needs": NEEDS[: count - 1]}
     return Family(name, hypothesis, layout, overrides)
@@ -318,7 +335,7 @@ FAR_STATION = Family(
     " Obj+ (10 energy each) both on the route and off it; every cell of the route reaches C"
     " on a full battery, so the task can be done. The robot recharges on almost every"
     " transport, at C or from the Obj+, and the energy it needs to reach C runs from none"
-    " near C to the whole battery at the route's far end. A switch on energy alone is"
+    " near C to nearly the whole battery at the route's far end. A switch on energy alone is"
     " then wrong somewhere: priority's threshold (agent.priority_low_energy, a share of the"
     " battery) is too low where C is far (the robot runs dry on its way) and too high"
     " where C or an Obj+ is near (it turns back early), and attention's Power Monitor"
