@@ -57,6 +57,7 @@ nav:
       - Files and formats: files.md
       - Config keys: config-keys.md
       - Sweeps and Ray: sweeps.md
+      - World families: families.md
       - The Python API: api.md
   - Inside:
       - How the code is laid out: architecture.md
