@@ -321,3 +321,18 @@ def test_the_world_settings_of_a_family_are_checked_when_it_is_made() -> None:
     with pytest.raises(ValueError, match=r"family wet: world\.needs\.0\.station: Input should be"):
         Family("wet", "", generated_layout, {"world.needs": ({"name": "w", "station": "C"},)})
     assert Family("plain", "", generated_layout, {}).world() == WorldConfig()
+
+
+def test_safe_moves_step_off_an_obj_minus_by_hand() -> None:
+    from attentional.world.family_layouts import moves_to
+    from attentional.world.objects import SYMBOL_TO_KIND
+
+    rows = (".....", ".-#.C", ".....")
+    cells = np.array([[SYMBOL_TO_KIND[s] for s in row] for row in rows], dtype=np.int8)
+    # Around the wall at (1, 2) and the Obj- at (1, 1); on the Obj-, one step to (0, 2)
+    # or (2, 2), two moves from C.
+    assert moves_to(cells, (1, 4)).tolist() == [
+        [4, 3, 2, 1, 1],
+        [4, 3, -1, 1, 0],
+        [4, 3, 2, 1, 1],
+    ]

@@ -118,7 +118,8 @@ class Family:
     def world(self) -> WorldConfig:
         """The world settings of its worlds: its ``world.*`` overrides over the defaults.
 
-        They are checked when the family is made (the other sections' where they are read).
+        They are checked when the family is made; the other sections' are checked where a
+        config reads them.
         """
         fields = {
             key.split(".")[1]: value

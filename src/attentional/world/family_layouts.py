@@ -160,22 +160,17 @@ def moves_to(cells: np.ndarray, target: Cell) -> np.ndarray:
     """Safe 8-connected moves from every cell to ``target``; -1 where there is no way.
 
     A cell's moves avoid SObj and Obj-, but a robot standing on an Obj- steps off it:
-    its count is one more than its best neighbour's.
+    its count is one more than its best neighbour's (one that is not an Obj- itself).
     """
-    walls = cells == CellKind.SOBJ
     minus = cells == CellKind.MINUS
-    counts = move_counts(walls | minus, target, connectivity=8)
-    known = np.where(counts >= 0, counts, np.iinfo(np.int64).max // 2)
-    padded = np.pad(known, 1, constant_values=np.iinfo(np.int64).max // 2)
-    num_rows, num_cols = cells.shape
-    best = np.full_like(known, np.iinfo(np.int64).max // 2)
-    for d_row in (-1, 0, 1):
-        for d_col in (-1, 0, 1):
-            if (d_row, d_col) != (0, 0):
-                shifted = padded[1 + d_row : 1 + d_row + num_rows, 1 + d_col : 1 + d_col + num_cols]
-                best = np.minimum(best, shifted)
-    stepped_off = minus & (best < np.iinfo(np.int64).max // 2)
-    return np.where(stepped_off, best + 1, counts)
+    counts = move_counts((cells == CellKind.SOBJ) | minus, target, connectivity=8)
+    safe = counts.copy()
+    for row, col in np.argwhere(minus).tolist():
+        around = safe[max(row - 1, 0) : row + 2, max(col - 1, 0) : col + 2]
+        reached = around[around >= 0]
+        if reached.size:
+            counts[row, col] = int(reached.min()) + 1
+    return counts
 
 
 def far_station_cells(rng: np.random.Generator) -> np.ndarray | None:
