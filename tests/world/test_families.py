@@ -336,3 +336,20 @@ def test_safe_moves_step_off_an_obj_minus_by_hand() -> None:
         [4, 3, -1, 1, 0],
         [4, 3, 2, 1, 1],
     ]
+
+
+def test_the_command_line_says_a_bad_family_name_in_one_line(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from attentional.cli import main
+
+    assert main(["world", "check", "generated:far-station:2", "generated:nope:1"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "generated:far-station:2: ok\n"
+    assert captured.err.startswith("generated:nope:1: unknown family 'nope' (families: needs-1,")
+    assert captured.err.count("\n") == 1
+    assert main(["world", "show", "--layout", "generated:traffic:x"]) == 2
+    assert capsys.readouterr().err == (
+        "generated:traffic:x: a generated layout is named generated:SEED,"
+        " generated:SEED:ROWSxCOLS or generated:FAMILY:SEED\n"
+    )
