@@ -252,6 +252,7 @@ def _session(
         chosen,
         attention_range=settings.agent.attention_range,
         avoid_mobj_horizon=settings.agent.avoid_mobj_horizon,
+        world=settings.world,
     )
     value_maps = {goal: value_map.q for goal, value_map in loaded_maps.items()}
     if settings.agent.rule == JOINT:

@@ -27,7 +27,7 @@ from attentional.learning.levels import origin_of, prepare_folder
 from attentional.learning.subproblems import goal_names
 from attentional.sessions.config import SEED_MAX, load_training_config
 from attentional.viz.tables import plural, print_table
-from attentional.world.layout import Layout, load_layout
+from attentional.world.layout import Layout, check_stations, load_layout
 
 if TYPE_CHECKING:
     from attentional.learning.config import TrainingConfig
@@ -56,13 +56,18 @@ def parse_counts(text: str, flag: str) -> list[int]:
     return counts
 
 
-def parse_value_map_names(text: str | None, layout: Layout) -> list[str]:
+def parse_value_map_names(
+    text: str | None, layout: Layout, world: WorldConfig | None = None
+) -> list[str]:
     """The value maps to train: a comma list of :func:`goal_names`, or all of them.
+
+    In a world with needs beside energy (``world.needs``), their maps are of the list:
+    each need's boundary map and the goto map to its station.
 
     Raises:
         InputError: For an unknown or empty value-map name, or one named twice.
     """
-    known = goal_names(layout)
+    known = goal_names(layout, world)
     if text is None:
         return known
     chosen: list[str] = []
@@ -105,7 +110,9 @@ def train(
     value_maps: Annotated[
         str | None,
         typer.Option(
-            "--value-maps", help="Comma list of value maps (goto_A, ..., energy; default all)."
+            "--value-maps",
+            help="Comma list of value maps (goto_A, ..., energy, and the maps of"
+            " world.needs; default all).",
         ),
     ] = None,
     exact: Annotated[
@@ -167,9 +174,10 @@ def train(
             f" {plural(training.iterations, 'iteration')}; dropped"
         )
     layout = load_layout(layout_ref)
+    check_stations(layout, tuple(need.station for need in world.needs))
     if joint and value_maps is not None:
         raise InputError("--joint", "takes no --value-maps (it is one table over the whole task)")
-    chosen = parse_value_map_names(value_maps, layout)
+    chosen = parse_value_map_names(value_maps, layout, world)
     check_output(out, folder=True)
     if _checked_plan(console, layout, chosen, training, world, joint, exact, dry_run, memory_limit):
         return

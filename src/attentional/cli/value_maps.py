@@ -10,9 +10,11 @@ from pydantic import ValidationError
 from rich.console import Console
 
 from attentional.errors import InputError, close_match, quoted
+from attentional.inputs import validation_error
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import ValueMap, load_value_map
 from attentional.viz.tables import plural
+from attentional.world.config import NeedConfig, WorldConfig
 from attentional.world.layout import Layout, load_layout
 
 value_maps_app = typer.Typer(help="Show value-map files.", no_args_is_help=True)
@@ -36,6 +38,20 @@ def _layout_of(value_map: ValueMap, path: Path, layout_option: str | None) -> La
         raise InputError(
             path, f"cannot find its layout {value_map.layout_name!r}; pass --layout NAME|PATH"
         ) from None
+
+
+def _world_of(value_map: ValueMap, path: Path) -> WorldConfig:
+    """The world a goto map was made in: the default one, with the need of a station's map.
+
+    Raises:
+        InputError: If the sidecar's need is not a need's settings.
+    """
+    if value_map.need is None:
+        return WorldConfig()
+    try:
+        return WorldConfig(needs=(NeedConfig.model_validate(value_map.need),))
+    except ValidationError as error:
+        raise validation_error(error, path.with_suffix(".json"), prefix=("need",)) from None
 
 
 def _check_exists(file: Path) -> None:
@@ -91,9 +107,7 @@ def show(
             training = TrainingConfig.model_validate(value_map.training)
         except ValidationError:
             training = TrainingConfig()
-        from attentional.world.config import WorldConfig
-
-        world = WorldConfig()
+        world = _world_of(value_map, file)
         problem = build_subproblem(value_map.goal, layout, training, world)
         seed = value_map.seed if value_map.seed is not None else 0
         quality = judge(value_map, problem, layout, training, world, seed=seed)

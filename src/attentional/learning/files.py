@@ -5,8 +5,9 @@ read with ``allow_pickle=False``. The sidecar of the same stem records where
 the value map comes from: goal, layout name and layout hash, iterations, seed,
 alpha, gamma, epsilon, package version, the state encoding, the full
 training settings, the attention range R and the horizon of the maps whose
-states or values depend on them, and a SHA-256 of ``q`` that ties the two
-files together.
+states or values depend on them, the need of a need's map (``world.needs``:
+its boundary map and the goto map to its station; left out for every other
+map), and a SHA-256 of ``q`` that ties the two files together.
 Both are written atomically (the ``.npz`` first). Every way a pair can be
 wrong on loading (missing, truncated, corrupt, object arrays, another
 layout, a mixed-up pair, another R or horizon than the agent's) is one
@@ -23,7 +24,15 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    ValidationError,
+    model_serializer,
+    model_validator,
+)
 
 from attentional.errors import InputError, quoted
 from attentional.inputs import NPZ_ERRORS, read_json, validation_error
@@ -77,6 +86,9 @@ class ValueMap:
         avoid_mobj_horizon: Steps an ``avoid_mobj``-encoded map looks ahead
             (``training.avoid_mobj_horizon``: 1, SPEC 2's one-step map, or k); None for
             the other maps.
+        need: The settings of the need (a ``world.needs`` entry, as JSON) a need's
+            boundary map or the goto map to its station was made for; None for the
+            other maps.
     """
 
     goal: str
@@ -95,6 +107,7 @@ class ValueMap:
     training: dict[str, Any] = field(default_factory=dict)
     attention_range: int | None = None
     avoid_mobj_horizon: int | None = None
+    need: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         q = np.array(self.q, dtype=np.float64)
@@ -148,6 +161,16 @@ class _Sidecar(BaseModel):
     """R of a window encoding; absent in files of older versions (all built for R = 3)."""
     avoid_mobj_horizon: int | None = Field(None, ge=ONE_STEP_HORIZON, le=MAX_MOBJ_HORIZON)
     """Horizon of an ``avoid_mobj`` map; absent in files of older versions (all one-step)."""
+    need: dict[str, Any] | None = None
+    """The need of a need's map (boundary or goto to its station); absent for every other map."""
+
+    @model_serializer(mode="wrap")
+    def _without_need(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # The sidecar of a map that is no need's is written as before needs existed.
+        data: dict[str, Any] = handler(self)
+        if data.get("need") is None:
+            data.pop("need", None)
+        return data
 
     @model_validator(mode="after")
     def _learned_or_exact(self) -> _Sidecar:
@@ -222,6 +245,7 @@ def save_value_map(value_map: ValueMap, directory: str | Path) -> Path:
         training=value_map.training,
         attention_range=value_map.attention_range,
         avoid_mobj_horizon=value_map.avoid_mobj_horizon,
+        need=value_map.need,
     )
     write_json_atomic(json_path, sidecar.model_dump(mode="json"))
     return npz_path
@@ -410,6 +434,7 @@ def load_value_map(
         training=sidecar.training,
         attention_range=built_for,
         avoid_mobj_horizon=horizon,
+        need=sidecar.need,
     )
 
 

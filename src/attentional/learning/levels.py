@@ -25,7 +25,7 @@ from attentional.learning.files import (
     value_map_paths,
 )
 from attentional.learning.joint import JOINT
-from attentional.learning.subproblems import goal_names
+from attentional.learning.subproblems import goal_names, need_of
 from attentional.manifest import (
     VALUE_MAPS,
     FolderManifest,
@@ -35,6 +35,7 @@ from attentional.manifest import (
     read_manifest,
     write_manifest,
 )
+from attentional.world.config import WorldConfig
 from attentional.world.layout import Layout
 
 Level = int | str
@@ -72,6 +73,7 @@ def load_level(
     goals: list[str] | None = None,
     attention_range: int | None = None,
     avoid_mobj_horizon: int | None = None,
+    world: WorldConfig | None = None,
 ) -> dict[str, ValueMap]:
     """Load every goal's map at one level (iterations or ``"exact"``) for ``layout``.
 
@@ -82,11 +84,13 @@ def load_level(
         goals: The goals to load; all of :func:`~.subproblems.goal_names` by default.
         attention_range: The R the maps whose states depend on it must be built for.
         avoid_mobj_horizon: The horizon the ``avoid_mobj``-encoded maps must look ahead.
+        world: The world the agent acts in: its needs' maps are loaded too, and each must
+            have been made for its need's settings (:func:`check_need`).
 
     Raises:
         InputError: If any of them is missing or wrong.
     """
-    wanted = goals if goals is not None else goal_names(layout)
+    wanted = goals if goals is not None else goal_names(layout, world)
     value_maps = {}
     for goal in wanted:
         npz_path, _ = value_map_paths(directory, goal, level)
@@ -95,6 +99,8 @@ def load_level(
         value_maps[goal] = load_value_map(
             npz_path, layout, goal, attention_range, avoid_mobj_horizon
         )
+        if world is not None:
+            check_need(value_maps[goal], npz_path, world)
     seeds = {value_map.seed: goal for goal, value_map in value_maps.items()} if value_maps else {}
     seeds.pop(None, None)
     if len(seeds) > 1:
@@ -105,6 +111,36 @@ def load_level(
             f" {second}: seed {other}); train them again into one folder with one --seed",
         )
     return value_maps
+
+
+NEED_FIELDS = {
+    "level": ("name", "capacity", "step_cost", "move_cost"),
+    "cell": ("station", "reward"),
+}
+"""The settings of a need its boundary map (encoding ``level``) and its goto map (``cell``)
+depend on."""
+
+
+def check_need(value_map: ValueMap, path: Path, world: WorldConfig) -> None:
+    """Refuse a need's map made for other settings of the need than ``world``'s.
+
+    Raises:
+        InputError: One line naming the file, the setting and both values.
+    """
+    need = need_of(value_map.goal, world)
+    if need is None:
+        return
+    index = world.needs.index(need)
+    wanted = need.model_dump(mode="json")
+    made = value_map.need or {}
+    for name in NEED_FIELDS.get(value_map.encoding, ()):
+        if made.get(name) != wanted[name]:
+            raise InputError(
+                path,
+                f"made for a need with {name} = {json.dumps(made.get(name))}, but"
+                f" world.needs[{index}].{name} is {json.dumps(wanted[name])}: train it again"
+                " with this world",
+            )
 
 
 def available_levels(directory: str | Path) -> list[Level]:

@@ -18,7 +18,7 @@ import numpy as np
 from attentional.world.grid import Cell
 
 StateEncoding = Literal[
-    "cell", "sobj_mask", "minus_offset", "mobj_offset_displacement", "energy", "joint"
+    "cell", "sobj_mask", "minus_offset", "mobj_offset_displacement", "energy", "level", "joint"
 ]
 """Which encoder of :mod:`attentional.learning.states` numbers a map's states."""
 ExactMethod = Literal["value_iteration", "immediate_reward"]

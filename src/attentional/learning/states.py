@@ -15,6 +15,8 @@ Evaluation modules to look up a value map at the current situation.
   standing still), or the window's "none" state. A k-step map is read at
   each object closer than R in the same numbering (:meth:`Window.mobj_states`).
 - ``energy``: the energy level itself, 0 .. max.
+- ``level``: a need's level itself, 0 .. its capacity (the boundary map of a need
+  beside energy, named by the need).
 
 The two window encodings depend on R: :class:`Window` lays them out for one
 R (:func:`window`; R = 3, the paper's, gives a 5x5 window and the constants

@@ -6,22 +6,23 @@ both the Q-learning kernel (which samples an outcome) and value iteration
 same problem.
 
 This module builds the maps over the static layout (``goto_*``,
-``collect_plus_R_C``) and the ``energy`` map; :mod:`.avoidance` builds the
-three avoidance maps, :mod:`.avoid_ahead` the k-step ``avoid_mobj`` map.
-:func:`build_subproblem` dispatches by goal name.
+``collect_plus_R_C``), the ``energy`` map and, in a world with needs beside
+energy (``world.needs``), each need's boundary map and the goto map to its
+station; :mod:`.avoidance` builds the three avoidance maps, :mod:`.avoid_ahead`
+the k-step ``avoid_mobj`` map. :func:`build_subproblem` dispatches by goal name.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from attentional.errors import known_names
+from attentional.errors import InputError, known_names
 from attentional.learning import avoidance
 from attentional.learning.avoid_ahead import avoid_mobj_ahead
 from attentional.learning.config import ONE_STEP_HORIZON, TrainingConfig
 from attentional.learning.mdp import SubProblem
 from attentional.learning.states import cell_state
-from attentional.world.config import WorldConfig
+from attentional.world.config import STATION_SYMBOLS, NeedConfig, WorldConfig
 from attentional.world.grid import Cell, moves
 from attentional.world.layout import Layout
 from attentional.world.objects import (
@@ -43,9 +44,15 @@ GOTO_REWARDS: dict[CellKind, float] = {
     CellKind.TERMINAL_C: CHARGE_REWARD,
 }
 """Reward on entering a goto map's target: +20 at A and B, +10 at C (SPEC 2 table)."""
+GOTO_PREFIX = "goto_"
+_STATION_GOALS = {f"{GOTO_PREFIX}{symbol}": symbol for symbol in STATION_SYMBOLS}
+"""The goto maps a need's station may have, by name: its symbol."""
 COLLECT_PREFIX = "collect_plus_"
 AVOID_GOALS = ("avoid_mobj", "avoid_sobj", "avoid_minus")
 ENERGY_GOAL = "energy"
+RESERVED_NEED_NAMES = (*AVOID_GOALS, "joint")
+"""Names of value maps a need's boundary map (named by the need) must not take (``joint``:
+the joint policy's table, :data:`~attentional.learning.joint.JOINT`)."""
 
 
 def collect_goal_name(cell: Cell) -> str:
@@ -53,15 +60,53 @@ def collect_goal_name(cell: Cell) -> str:
     return f"{COLLECT_PREFIX}{cell[0]}_{cell[1]}"
 
 
-def goal_names(layout: Layout) -> list[str]:
-    """Every value map of a layout, in a fixed order: goto, collect (row-major), avoid, energy."""
+def station_goal_name(station: str) -> str:
+    """The goto map to a need's station: ``goto_W``, ``goto_F`` or ``goto_H``."""
+    return f"{GOTO_PREFIX}{station}"
+
+
+def goal_names(layout: Layout, world: WorldConfig | None = None) -> list[str]:
+    """Every value map of a layout and world, in a fixed order.
+
+    Goto (A, B, C, then each need's station in ``world.needs`` order), collect
+    (row-major), avoid, energy, then each need's boundary map (named by the need).
+    A world with energy alone (``world.needs`` empty, or no ``world``) has the maps
+    it had before needs existed, in the same order.
+
+    Raises:
+        InputError: If a need is named like another value map (``avoid_mobj``, ``joint``,
+            ``collect_plus_...``).
+    """
+    needs = world.needs if world is not None else ()
+    for index, need in enumerate(needs):
+        if need.name in RESERVED_NEED_NAMES or need.name.startswith(COLLECT_PREFIX):
+            raise InputError(
+                f"world.needs[{index}].name",
+                f"{need.name!r} is the name of another value map (a need's map takes its name)",
+            )
     collect = [collect_goal_name(cell) for cell in layout.plus_cells]
-    return [*GOTO_TARGETS, *collect, *AVOID_GOALS, ENERGY_GOAL]
+    stations = [station_goal_name(need.station) for need in needs]
+    return [
+        *GOTO_TARGETS,
+        *stations,
+        *collect,
+        *AVOID_GOALS,
+        ENERGY_GOAL,
+        *(need.name for need in needs),
+    ]
 
 
 def is_cell_goal(goal: str) -> bool:
     """Whether a map's states are grid cells (the goto and collect maps, judged by quality)."""
-    return goal in GOTO_TARGETS or goal.startswith(COLLECT_PREFIX)
+    return goal in GOTO_TARGETS or goal in _STATION_GOALS or goal.startswith(COLLECT_PREFIX)
+
+
+def need_of(goal: str, world: WorldConfig) -> NeedConfig | None:
+    """The need whose boundary map (its name) or station's goto map ``goal`` is, if any."""
+    for need in world.needs:
+        if goal in (need.name, station_goal_name(need.station)):
+            return need
+    return None
 
 
 def goal_target(goal: str, layout: Layout) -> Cell:
@@ -72,6 +117,9 @@ def goal_target(goal: str, layout: Layout) -> Cell:
     """
     if goal in GOTO_TARGETS:
         return layout.terminal(GOTO_TARGETS[goal])
+    station = _STATION_GOALS.get(goal)
+    if station is not None and layout.station(station) is not None:
+        return layout.station(station)  # type: ignore[return-value]
     if goal in (collect_goal_name(cell) for cell in layout.plus_cells):
         row, col = goal.removeprefix(COLLECT_PREFIX).split("_")
         return int(row), int(col)
@@ -90,17 +138,22 @@ def build_subproblem(
         goal: A name of :func:`goal_names`.
         layout: The static layout (used by the goto and collect maps).
         config: Training settings (episode caps, clutter densities, energy events).
-        world: World settings (connectivity, battery, move cost).
+        world: World settings (connectivity, battery, move cost, the needs beside energy).
 
     Raises:
-        ValueError: For a goal that is not a map of this layout.
+        ValueError: For a goal that is not a map of this layout and world.
     """
     config = config if config is not None else TrainingConfig()
     world = world if world is not None else WorldConfig()
-    if is_cell_goal(goal):
+    need = need_of(goal, world)
+    if need is not None and goal == need.name:
+        return need_subproblem(need, config)
+    if is_cell_goal(goal) and (goal not in _STATION_GOALS or need is not None):
         target = goal_target(goal, layout)
         kind = layout.kind_at(target)
         target_reward = GOTO_REWARDS.get(kind, CELL_OBJECTS[kind].reward_on_enter)
+        if need is not None:
+            target_reward = need.reward
         return cell_subproblem(goal, layout, target, target_reward, config.episode_cap, world)
     if goal == "avoid_sobj":
         return avoidance.avoid_sobj(config, world)
@@ -114,7 +167,7 @@ def build_subproblem(
         return energy_subproblem(config, world)
     raise ValueError(
         f"unknown value map {goal!r}"
-        + known_names(goal, goal_names(layout), f"maps of {layout.name}")
+        + known_names(goal, goal_names(layout, world), f"maps of {layout.name}")
     )
 
 
@@ -231,6 +284,40 @@ def energy_subproblem(config: TrainingConfig, world: WorldConfig) -> SubProblem:
         reward=reward,
         is_terminal=is_terminal,
         probability=probability,
+        start_states=np.arange(1, num_states, dtype=np.int64),
+        episode_cap=config.energy_episode_cap,
+    )
+
+
+def need_subproblem(need: NeedConfig, config: TrainingConfig) -> SubProblem:
+    """A need's boundary map, named by the need: its level draining, as the ``energy`` map's.
+
+    States are its levels 0 .. ``capacity``; there is one action ("carry on"). A
+    step from ``L`` drains what a moving robot pays, ``step_cost + move_cost``
+    (no Obj- or Obj+ events: they touch the energy alone), clamped at 0. Its
+    reward is :func:`energy_reward` of ``L`` over the need's capacity (from -1 to
+    +1) plus ``energy_depletion_reward`` when the step ends at 0, which is
+    terminal; episodes of ``energy_episode_cap`` steps from a uniform start, as
+    the ``energy`` map's. State 0 is that terminal state: never started from,
+    its values stay 0.
+    """
+    capacity = need.capacity
+    drain = need.step_cost + need.move_cost
+    num_states = capacity + 1
+    shape = (num_states, 1, 1)
+    level = np.arange(num_states)
+    after = np.maximum(level - drain, 0)
+    reward = np.array([energy_reward(int(value), capacity) for value in level])
+    is_terminal = after == 0
+    reward = np.where(is_terminal, reward + config.energy_depletion_reward, reward)
+    reward[0] = 0.0
+    return SubProblem(
+        goal=need.name,
+        encoding="level",
+        next_state=after.reshape(shape),
+        reward=reward.reshape(shape),
+        is_terminal=is_terminal.reshape(shape),
+        probability=np.ones(shape),
         start_states=np.arange(1, num_states, dtype=np.int64),
         episode_cap=config.energy_episode_cap,
     )

@@ -24,9 +24,9 @@ from attentional.learning.mobj_quality import MobjQuality, mobj_quality
 from attentional.learning.qlearning import ProgressCallback, q_learning
 from attentional.learning.quality import MapQuality, map_quality, optimal_lengths
 from attentional.learning.states import MOBJ_ENCODING, WINDOW_ENCODINGS
-from attentional.learning.subproblems import build_subproblem, goal_names, is_cell_goal
+from attentional.learning.subproblems import build_subproblem, goal_names, is_cell_goal, need_of
 from attentional.learning.value_iteration import exact_q
-from attentional.world.config import WorldConfig
+from attentional.world.config import NeedConfig, WorldConfig
 from attentional.world.displacements import displacement_chain
 from attentional.world.layout import Layout
 
@@ -53,8 +53,9 @@ def make_value_map(
     iterations: int | None,
     seed: int | None,
     method: Method,
+    need: NeedConfig | None = None,
 ) -> ValueMap:
-    """Wrap a Q table with its provenance."""
+    """Wrap a Q table with its provenance (``need``: the need of a need's map, if it is one)."""
     return ValueMap(
         goal=problem.goal,
         q=q,
@@ -72,6 +73,7 @@ def make_value_map(
         training=config.model_dump(mode="json"),
         attention_range=config.attention_range if problem.encoding in WINDOW_ENCODINGS else None,
         avoid_mobj_horizon=config.avoid_mobj_horizon if problem.encoding == MOBJ_ENCODING else None,
+        need=need.model_dump(mode="json") if need is not None else None,
     )
 
 
@@ -81,23 +83,33 @@ def learned_value_maps(
     config: TrainingConfig,
     seed: int,
     on_progress: ProgressCallback | None = None,
+    need: NeedConfig | None = None,
 ) -> list[ValueMap]:
-    """Train a goal's map by Q-learning; one :class:`ValueMap` per checkpoint of ``config``."""
+    """Train a goal's map by Q-learning; one :class:`ValueMap` per checkpoint of ``config``.
+
+    ``need``: the need of a need's map (recorded in its sidecars), if it is one.
+    """
     snapshots = q_learning(
         problem, config, learner_rng(seed, problem.goal), on_progress=on_progress
     )
     return [
-        make_value_map(problem, q, layout, config, count, seed, "q_learning")
+        make_value_map(problem, q, layout, config, count, seed, "q_learning", need)
         for count, q in sorted(snapshots.items())
     ]
 
 
-def exact_value_map(problem: SubProblem, layout: Layout, config: TrainingConfig) -> ValueMap:
-    """A goal's exact reference map (value iteration or immediate reward, SPEC 2)."""
+def exact_value_map(
+    problem: SubProblem, layout: Layout, config: TrainingConfig, need: NeedConfig | None = None
+) -> ValueMap:
+    """A goal's exact reference map (value iteration or immediate reward, SPEC 2).
+
+    ``need``: the need of a need's map (recorded in its sidecar), if it is one.
+    """
     method: Method = (
         "immediate_reward" if problem.exact_method == "immediate_reward" else "value_iteration"
     )
-    return make_value_map(problem, exact_q(problem, config), layout, config, None, None, method)
+    q = exact_q(problem, config)
+    return make_value_map(problem, q, layout, config, None, None, method, need)
 
 
 ValueMaps = dict[str, np.ndarray]
@@ -125,7 +137,7 @@ def exact_value_maps(
     world: WorldConfig | None = None,
     cache: ExactValueMapCache | None = None,
 ) -> ValueMaps:
-    """Every exact value map of a layout (:func:`~.subproblems.goal_names`), by name.
+    """Every exact value map of a layout and world (:func:`~.subproblems.goal_names`), by name.
 
     Args:
         layout: The layout.
@@ -141,7 +153,7 @@ def exact_value_maps(
         return dict(cache.maps[key])
     value_maps = {
         goal: exact_value_map(build_subproblem(goal, layout, training, world), layout, training).q
-        for goal in goal_names(layout)
+        for goal in goal_names(layout, world)
     }
     if cache is not None:
         cache.maps[key] = value_maps
@@ -254,10 +266,11 @@ def save_value_maps(
     rows: list[QualityRow] = []
     for goal in goals:
         problem = build_subproblem(goal, layout, training, world)
+        need = need_of(goal, world)
         if exact:
             if on_progress is not None:
                 on_progress(goal, 0, 1)
-            made = [exact_value_map(problem, layout, training)]
+            made = [exact_value_map(problem, layout, training, need)]
             if on_progress is not None:
                 on_progress(goal, 1, 1)
         else:
@@ -266,7 +279,7 @@ def save_value_maps(
                 if on_progress is not None:
                     on_progress(goal, done, training.iterations)
 
-            made = learned_value_maps(problem, layout, training, seed, on_progress=advance)
+            made = learned_value_maps(problem, layout, training, seed, advance, need)
         judged = False
         for value_map in made:
             save_value_map(value_map, out)

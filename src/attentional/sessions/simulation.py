@@ -49,6 +49,7 @@ from attentional.world.config import WorldConfig
 from attentional.world.layout import (
     GENERATED_PREFIX,
     Layout,
+    check_stations,
     load_layout,
     parse_layout,
     shipped_layouts,
@@ -251,7 +252,7 @@ def trained_value_maps(
 ) -> dict[int, ValueMaps]:
     """Every value map learned with ``seed``, by checkpoint: ``{iterations: {goal: Q}}``."""
     by_level: dict[int, ValueMaps] = {}
-    for goal in goal_names(layout):
+    for goal in goal_names(layout, world):
         problem = _subproblem(goal, layout, training, world)
         for value_map in learned_value_maps(problem, layout, training, seed):
             assert value_map.iterations is not None
@@ -414,12 +415,14 @@ def check_inputs(config: ExperimentConfig) -> None:
 
     Raises:
         InputError: If the layout, the goals tree file or the policy is missing or invalid,
+            the layout lacks the station of a need of ``world.needs``,
             ``experiment.without_goals`` names a goal the tree cannot do without, or
             ``experiment.value_map_factors`` a value map the layout has not.
     """
     layout = _layout(layout_at_seed(config.experiment.layout, config.experiment.seed))
+    check_stations(layout, tuple(need.station for need in config.world.needs))
     session_tree(config)
-    names = goal_names(layout)
+    names = goal_names(layout, config.world)
     for name in config.experiment.value_map_factors:
         if name not in names:
             raise InputError(
