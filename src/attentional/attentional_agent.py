@@ -19,19 +19,21 @@ from typing import Any
 
 import numpy as np
 
-from attentional.agent.conditions import Situation
+from attentional.agent.conditions import Situation, need_full_levels
 from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.agent.forward_models import ForwardModelBank, LearningRule
 from attentional.agent.goals import Goal, GoalsTree
+from attentional.agent.needs import with_needs
 from attentional.agent.observer import Observer
 from attentional.agent.required_maps import check_value_maps
 from attentional.agent.route_planning import HazardCache
 from attentional.agent.tree import TreeSpec, load_tree
 from attentional.arbitration import Decision, make_rule
+from attentional.errors import InputError
 from attentional.world.config import WorldConfig
 from attentional.world.grid import Cell, moves
-from attentional.world.layout import Layout
+from attentional.world.layout import Layout, check_stations
 
 AGENT_STREAM = 1
 """Spawn key of the agent's stream of a seed (the world's is the seed itself)."""
@@ -49,10 +51,13 @@ class AttentionalAgent:
 
     Args:
         layout: The static layout its value maps were trained on.
-        value_maps: Q tables by value-map name (``goto_A``, ..., ``energy``).
-        tree: The goals tree description (the shipped one by default).
+        value_maps: Q tables by value-map name (``goto_A``, ..., ``energy``, and the maps of
+            ``world.needs``: each need's boundary map and the goto map to its station).
+        tree: The goals tree description (the shipped one by default); a monitor is added
+            to it for each need of ``world.needs`` that none of its goals watches
+            (:func:`~attentional.agent.needs.with_needs`).
         config: The agent's settings.
-        world: The world's settings it knows (connectivity, battery, commands).
+        world: The world's settings it knows (connectivity, battery, commands, needs).
         seed: Seed of its generator (tie-breaking). An int gives the agent's own
             stream of that seed (:func:`agent_stream`), independent of the world's,
             which ``env.reset(seed=...)`` draws from the same number.
@@ -60,8 +65,10 @@ class AttentionalAgent:
             the config's ``rule`` (``"attention"`` by default).
 
     Raises:
-        InputError: If the rule is unknown, or a value map that the rule or one of its
-            goals reads is missing or has the wrong shape.
+        InputError: If the rule is unknown, a value map that the rule or one of its goals
+            reads is missing or has the wrong shape, the layout lacks a need's station,
+            the tree cannot take the needs' monitors, or the priority rule's need settings
+            do not fit the world (:meth:`AgentConfig.priority_fault`).
     """
 
     def __init__(
@@ -76,13 +83,18 @@ class AttentionalAgent:
     ) -> None:
         self.layout = layout
         self._value_maps: Mapping[str, np.ndarray] = dict(value_maps)  # its own, not replaced
-        self.tree_spec = tree if tree is not None else load_tree()
         self.config = config if config is not None else AgentConfig()
         self.world = world if world is not None else WorldConfig()
+        check_stations(layout, tuple(need.station for need in self.world.needs))
+        fault = self.config.priority_fault(self.world)
+        if fault is not None:
+            raise InputError(f"agent.{fault[0]}", fault[1])
+        self.tree_spec = with_needs(tree if tree is not None else load_tree(), self.world)
         self.moves = moves(self.world.connectivity)
         self.rng = np.random.default_rng(agent_stream(seed) if isinstance(seed, int) else seed)
         self.rule = make_rule(rule if rule is not None else self.config.rule)
-        self.tree = GoalsTree.build(self.tree_spec)
+        self.tree = GoalsTree.build(self.tree_spec, self.world)
+        self._need_full = need_full_levels(self.world)
         required = self.rule.required_value_maps(self.tree, layout, self.config, self.world)
         check_value_maps(required, value_maps)
         self.rule.bind(self.tree, value_maps, self.world)
@@ -110,7 +122,7 @@ class AttentionalAgent:
 
     def reset(self) -> None:
         """Start a new session: fresh goals, observer and rule memory; forward models are kept."""
-        self.tree = GoalsTree.build(self.tree_spec)
+        self.tree = GoalsTree.build(self.tree_spec, self.world)
         self.observer = self._new_observer()
         self.rule.reset()
 
@@ -137,6 +149,7 @@ class AttentionalAgent:
             self.world.max_energy,
             self.world.transport_commands,
             self.world.idle_cost,
+            self._need_full,
         )
         ctx = StepContext(
             percept,

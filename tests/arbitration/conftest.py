@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from attentional.agent.conditions import Situation
+from attentional.agent.conditions import Situation, need_full_levels
 from attentional.agent.context import StepContext
 from attentional.agent.goals import GoalsTree
 from attentional.agent.observer import Percept, TrackedObject
@@ -56,8 +56,10 @@ def percept(
     carrying: bool = False,
     moving: Sequence[TrackedObject] = (),
     step: int = 10,
+    needs: tuple[int, ...] = (),
 ) -> Percept:
-    """A percept with everything static already seen (no novelty)."""
+    """A percept with everything static already seen (no novelty); ``needs``: the levels of
+    the needs beside energy."""
     return Percept(
         step=step,
         cell=cell,
@@ -67,6 +69,7 @@ def percept(
         moving=tuple(moving),
         new_static={kind: () for kind in (CellKind.SOBJ, CellKind.PLUS, CellKind.MINUS)},
         charged_plus=frozenset(),
+        needs=needs,
     )
 
 
@@ -78,6 +81,7 @@ def context(agent: AttentionalAgent, seen: Percept) -> StepContext:
         agent.world.max_energy,
         agent.world.transport_commands,
         agent.world.idle_cost,
+        need_full_levels(agent.world),
     )
     return StepContext(
         seen,
@@ -94,6 +98,6 @@ def context(agent: AttentionalAgent, seen: Percept) -> StepContext:
 
 def decide(agent: AttentionalAgent, seen: Percept) -> tuple[Decision, GoalsTree, StepContext]:
     """One decision of the agent's rule on a fresh goals tree, for this percept."""
-    tree = GoalsTree.build(agent.tree_spec)
+    tree = GoalsTree.build(agent.tree_spec, agent.world)
     ctx = context(agent, seen)
     return agent.rule.decide(tree, ctx), tree, ctx

@@ -23,8 +23,9 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from attentional.agent.attention import danger_of_moving, novelty_of_static, opportunity_of_plus
+from attentional.agent.conditions import satisfied_condition
 from attentional.agent.context import StepContext
-from attentional.agent.route_planning import STAY, allowed_moves, best_action
+from attentional.agent.route_planning import STAY, allowed_moves, best_action, is_terminal_cell
 from attentional.learning.config import ONE_STEP_HORIZON
 from attentional.learning.states import (
     NUM_SOBJ_STATES,
@@ -44,7 +45,8 @@ from attentional.world.objects import CellKind
 Subspace = Literal["motor", "gripper"]
 
 _TERMINAL_INDEX = {"A": 0, "B": 1, "C": 2}
-"""Place of each terminal letter in :attr:`Layout.terminals`."""
+"""Place of each terminal letter in :attr:`Layout.terminals` (the stations W, F, H are found
+with :meth:`Layout.station`)."""
 
 
 class Behaviour:
@@ -52,7 +54,8 @@ class Behaviour:
 
     Args:
         value_map: The value map it acts with (None for leaves without one).
-        target: A terminal letter for goto leaves.
+        target: A terminal letter (A, B, C) or a need's station (W, F, H) for goto and
+            dock leaves.
     """
 
     subspace: ClassVar[Subspace] = "motor"
@@ -145,17 +148,21 @@ _PLUS, _SOBJ, _MINUS = CellKind.PLUS, CellKind.SOBJ, CellKind.MINUS
 
 
 class Goto(Behaviour):
-    """Route-Planning + Move to a terminal with its goto map; watches MObjs (S-AI)."""
+    """Route-Planning + Move to a terminal or station with its goto map; watches MObjs (S-AI)."""
 
     needs_target = True
     plans_route = True
 
     def __init__(self, value_map: str | None = None, target: str | None = None) -> None:
         super().__init__(value_map, target)
-        self._terminal_index = _TERMINAL_INDEX[target or "A"]
+        self._terminal_index = _TERMINAL_INDEX.get(target or "A")
+        self._station = target if self._terminal_index is None else None
 
     def is_complete(self, ctx: StepContext) -> bool:
-        """At the target terminal."""
+        """At the target terminal or station."""
+        if self._station is not None:
+            return ctx.percept.cell == ctx.layout.station(self._station)
+        assert self._terminal_index is not None
         return ctx.percept.cell == ctx.layout.terminals[self._terminal_index]
 
     def raw_attention(self, ctx: StepContext) -> tuple[float, float]:
@@ -164,13 +171,17 @@ class Goto(Behaviour):
 
 
 class Dock(Behaviour):
-    """Stay on C until the battery is full."""
+    """Stay on a station until its need is full: on C (the default) until the battery is."""
 
     needs_value_map = False
 
+    def __init__(self, value_map: str | None = None, target: str | None = None) -> None:
+        super().__init__(value_map, target)
+        self._satisfied = satisfied_condition(target or "C")
+
     def is_complete(self, ctx: StepContext) -> bool:
-        """Full (the condition "full": max energy, less what a docked step costs)."""
-        return ctx.situation.facts["full"]
+        """Full: ``full`` on C (max energy, less a docked step's cost), ``full_W`` on W, ..."""
+        return ctx.situation.facts[self._satisfied]
 
     def act(self, ctx: StepContext) -> int:
         """STAY."""
@@ -301,7 +312,7 @@ class AvoidMobj(Behaviour):
         motor = 0.0
         intended = ctx.intended
         # Off the grid too: a bump leaves the robot where an MObj may still run into it.
-        if intended is not None and not _is_terminal(ctx, intended):
+        if intended is not None and not is_terminal_cell(ctx.layout, intended):
             reach = ctx.config.attention_range
             for obj in ctx.percept.moving:
                 danger = danger_of_moving(intended, obj.predicted_next, reach)
@@ -369,10 +380,6 @@ BEHAVIOURS: dict[str, type[Behaviour]] = {
     "avoid_minus": AvoidMinus,
 }
 """Behaviour names usable in a goals tree description."""
-
-
-def _is_terminal(ctx: StepContext, cell: Cell) -> bool:
-    return cell in ctx.layout.terminals
 
 
 def _predicted_moves(ctx: StepContext) -> list[tuple[Cell, Cell]]:

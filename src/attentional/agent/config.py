@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -16,9 +16,11 @@ from pydantic import (
 )
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from attentional.errors import known_names
 from attentional.learning.config import MAX_MOBJ_HORIZON, ONE_STEP_HORIZON
 from attentional.learning.policy import TIE_TOLERANCE
 from attentional.learning.states import DEFAULT_ATTENTION_RANGE, MAX_ATTENTION_RANGE
+from attentional.world.config import MAX_NEEDS, WorldConfig
 
 FmLearning = Literal["attention", "random", "uniform", "far", "novelty", "everything", "none"]
 """What the forward models learn from (SPEC 3.5): see :attr:`AgentConfig.fm_learning`; each
@@ -191,6 +193,27 @@ class AgentConfig(BaseModel):
             " SPEC 3.4), so that the rule means the same in every world [ours]."
         ),
     )
+    priority_low_needs: tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...] = Field(
+        (),
+        max_length=MAX_NEEDS - 1,
+        description=(
+            "The 'priority' rule's thresholds of the needs beside energy, in world.needs"
+            " order: each a share of its need's capacity, 0 to 1, below which the need's"
+            " monitor takes the motor until it is full on its station (empty: every need"
+            " takes priority_low_energy's share) [ours]."
+        ),
+    )
+    priority_order: tuple[Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]{0,15}$")], ...] = (
+        Field(
+            (),
+            max_length=MAX_NEEDS,
+            description=(
+                "The needs' names (energy and those of world.needs) in the order the"
+                " 'priority' rule serves them when several are low; unlisted ones follow in"
+                " the default order (empty: energy, then world.needs in order) [ours]."
+            ),
+        )
+    )
     forward_model_pretrain_steps: int = Field(
         0,
         ge=0,
@@ -213,17 +236,66 @@ class AgentConfig(BaseModel):
             )
         return value
 
+    @field_validator("priority_order")
+    @classmethod
+    def _each_once(cls, names: tuple[str, ...]) -> tuple[str, ...]:
+        twice = next((name for i, name in enumerate(names) if name in names[:i]), None)
+        if twice is not None:
+            raise ValueError(f"{twice!r} is listed twice (each need once)")
+        return names
+
     @model_serializer(mode="wrap")
     def _dump(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
-        """Its fields, ``avoid_mobj_horizon`` left out at the one-step default.
+        """Its fields, less ``avoid_mobj_horizon`` at 1 and the needs' priority settings when empty.
 
         Fingerprints and written configs hash or hold this dump: runs at the
-        default keep the ones they had before the option existed.
+        default keep the ones they had before the options existed.
         """
         dumped: dict[str, Any] = handler(self)
         if dumped.get("avoid_mobj_horizon") == ONE_STEP_HORIZON:
             del dumped["avoid_mobj_horizon"]
+        for name in ("priority_low_needs", "priority_order"):
+            if not dumped.get(name, True):
+                del dumped[name]
         return dumped
+
+    def priority_fault(self, world: WorldConfig) -> tuple[str, str] | None:
+        """What is wrong with the 'priority' rule's need settings in ``world``, or None.
+
+        ``priority_low_needs`` holds one share per need of ``world.needs`` (or none);
+        ``priority_order`` names needs of the world only (energy and ``world.needs``).
+
+        Returns:
+            The field and what is wrong with it, in a few words.
+        """
+        shares, needs = self.priority_low_needs, world.needs
+        if shares and len(shares) != len(needs):
+            held = f"{len(shares)} share" + ("s" if len(shares) != 1 else "")
+            named = f"{len(needs)} need" + ("s" if len(needs) != 1 else "")
+            return (
+                "priority_low_needs",
+                f"holds {held}, and world.needs has {named} (give one share per need, in its"
+                " order, or none)",
+            )
+        names = world.need_names
+        for name in self.priority_order:
+            if name not in names:
+                return (
+                    "priority_order",
+                    f"{name!r} is no need of the world{known_names(name, list(names), 'needs')}",
+                )
+        return None
+
+    def priority_shares(self, world: WorldConfig) -> dict[str, float]:
+        """Each need's threshold share of its capacity for the 'priority' rule, by name."""
+        shares = self.priority_low_needs or (self.priority_low_energy,) * len(world.needs)
+        return dict(zip(world.need_names, (self.priority_low_energy, *shares), strict=True))
+
+    def priority_rank(self, world: WorldConfig) -> dict[str, int]:
+        """Each need's place in the 'priority' rule's order (lower is served first), by name."""
+        listed = [name for name in self.priority_order if name in world.need_names]
+        order = [*listed, *(name for name in world.need_names if name not in listed)]
+        return {name: rank for rank, name in enumerate(order)}
 
     @model_validator(mode="before")
     @classmethod

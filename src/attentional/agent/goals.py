@@ -28,10 +28,11 @@ from attentional.agent.behaviours import BEHAVIOURS, Behaviour
 from attentional.agent.conditions import Compiled, Situation, compile_conditions, holds
 from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
-from attentional.agent.homeostasis import INTERNAL_VARIABLES, InternalVariable
+from attentional.agent.homeostasis import INTERNAL_VARIABLES, InternalVariable, internal_variables
 from attentional.agent.observer import Percept
 from attentional.agent.required_maps import RequiredMap
 from attentional.agent.tree import GoalSpec, TreeSpec
+from attentional.errors import InputError, known_names
 from attentional.world.config import WorldConfig
 from attentional.world.grid import moves
 from attentional.world.layout import Layout
@@ -93,6 +94,8 @@ class Goal:
         contributing: Whether it feeds its parent's eq. (1) this step.
         raw_motor_attention: This step's M-AI before decay.
         commitment: What a switch to it suspends, and until when (None: nothing).
+        internal_variable: The internal variable its boundary map is read at (None: no
+            boundary map).
     """
 
     spec: GoalSpec
@@ -107,6 +110,7 @@ class Goal:
     contributing: bool = False
     raw_motor_attention: float = 0.0
     commitment: Commitment | None = None
+    internal_variable: InternalVariable | None = None
     _subtree: list[Goal] | None = field(default=None, repr=False)
     _at_rest: bool = field(default=True, repr=False)
     id: str = field(init=False)
@@ -117,10 +121,6 @@ class Goal:
         self._complete_when: Compiled = compile_conditions(self.spec.complete_when)
         self._aggregates_motor = self.spec.motor_attention == "children"
         self._boundary_map = self.spec.boundary_map
-        self.internal_variable: InternalVariable | None = (
-            INTERNAL_VARIABLES[self.spec.boundary_variable] if self._boundary_map else None
-        )
-        """The internal variable its boundary map is read at (None: no boundary map)."""
         self._level_of = self.internal_variable.level if self.internal_variable else None
         self._quiet_priority = priority(self.weight, 0.0, 0.0, 0.0)
         """Eq. (1) with every index 0 and no contributing child (most goals, most steps)."""
@@ -375,14 +375,34 @@ class GoalsTree:
     goals: list[Goal]
 
     @classmethod
-    def build(cls, spec: TreeSpec) -> GoalsTree:
-        """Fresh goals (indices 0, nothing remembered) for a description."""
+    def build(cls, spec: TreeSpec, world: WorldConfig | None = None) -> GoalsTree:
+        """Fresh goals (indices 0, nothing remembered) for a description.
+
+        Args:
+            spec: The description.
+            world: The world whose internal variables its homeostatic goals watch (the
+                energy and each of ``world.needs``); None: the energy alone.
+
+        Raises:
+            InputError: If a goal watches an internal variable the world has not.
+        """
+        variables = internal_variables(world) if world is not None else INTERNAL_VARIABLES
         weights = spec.intrinsic_weights()
         by_id: dict[str, Goal] = {}
         top: list[Goal] = []
         for goal_spec in spec.goal:
             goal_class = _KINDS[goal_spec.kind]
-            goal = goal_class(goal_spec, weights[goal_spec.id])
+            variable = None
+            if goal_spec.boundary_map is not None:
+                variable = variables.get(goal_spec.boundary_variable)
+                if variable is None:
+                    known = known_names(goal_spec.boundary_variable, sorted(variables))
+                    raise InputError(
+                        "goals tree",
+                        f"goal {goal_spec.id!r} watches {goal_spec.boundary_variable!r}, which"
+                        f" is no need of this world{known}",
+                    )
+            goal = goal_class(goal_spec, weights[goal_spec.id], internal_variable=variable)
             if isinstance(goal, LeafGoal) and goal_spec.behaviour is not None:
                 behaviour_class = BEHAVIOURS[goal_spec.behaviour]
                 goal.leaf_behaviour = behaviour_class(goal_spec.value_map, goal_spec.target)

@@ -64,6 +64,8 @@ class Percept:
         moving: The moving objects in sensor range.
         new_static: Static objects in range observed for the first time, by kind.
         charged_plus: Obj+ cells believed charged.
+        needs: The levels of the needs beside energy (``world.needs``), in that order;
+            empty in a world with energy alone.
         moving_novelty: The largest novelty ``n_o`` of the moving objects in range (0 when
             none); worked out from :attr:`moving`.
         predicted: Cells predicted occupied by a moving object at ``t + 1``; worked out
@@ -78,6 +80,7 @@ class Percept:
     moving: tuple[TrackedObject, ...]
     new_static: dict[CellKind, tuple[Cell, ...]]
     charged_plus: frozenset[Cell]
+    needs: tuple[int, ...] = ()
     moving_novelty: float = field(init=False)
     predicted: frozenset[Cell] = field(init=False)
 
@@ -244,6 +247,7 @@ class Observer:
             moving=tuple(moving),
             new_static=new_static,
             charged_plus=self._charged_plus,
+            needs=tuple(observation["needs"].tolist()) if "needs" in observation else (),
         )
         self.step += 1
         return percept

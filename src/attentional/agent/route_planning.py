@@ -18,9 +18,14 @@ from attentional.agent.observer import Percept
 from attentional.learning.policy import TIE_TOLERANCE, random_tie, tied_actions
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout
-from attentional.world.objects import CellKind
+from attentional.world.objects import CELL_OBJECTS, CellKind
 
 STAY = 0
+
+
+def is_terminal_cell(layout: Layout, cell: Cell) -> bool:
+    """A terminal (A, B, C) or a need's station (W, F, H): moving objects never enter it."""
+    return layout.in_bounds(cell) and CELL_OBJECTS[layout.kind_at(cell)].is_terminal
 
 
 HazardCache = dict[Cell, list[bool]]
@@ -75,13 +80,13 @@ def allowed_moves(
         if hazards is None:
             return list(range(len(moves)))
         return [a for a, hazard in enumerate(hazards) if not hazard]
-    # Moving objects never enter the terminals (SPEC 1.4): a prediction there is ignored.
-    terminals = layout.terminals
-    predicted = percept.predicted.difference(terminals)
+    # Moving objects never enter the terminals nor the needs' stations (SPEC 1.4): a
+    # prediction there is ignored.
+    predicted = {cell for cell in percept.predicted if not is_terminal_cell(layout, cell)}
     # A swap: an object now at the target cell is predicted to move onto the agent's cell.
     swapping = (
         set()
-        if here in terminals
+        if is_terminal_cell(layout, here)
         else {obj.cell for obj in percept.moving if obj.predicted_next == here}
     )
     allowed = []

@@ -16,6 +16,7 @@ from pydantic import (
     Field,
     SerializerFunctionWrapHandler,
     ValidationError,
+    ValidationInfo,
     model_serializer,
     model_validator,
 )
@@ -81,7 +82,13 @@ class GoalSpec(BaseModel):
         ),
     )
     behaviour: Name | None = Field(None, description="A leaf's behaviour (see BEHAVIOURS).")
-    target: Literal["A", "B", "C"] | None = Field(None, description="A goto leaf's terminal.")
+    target: Literal["A", "B", "C", "W", "F", "H"] | None = Field(
+        None,
+        description=(
+            "A goto leaf's terminal (A, B, C) or need's station (W, F, H); a dock leaf's"
+            " station (C when unset)."
+        ),
+    )
     value_map: Name | None = Field(None, description="The value map a leaf acts with.")
     when: Conditions = Field((), description="Conditions that make a step current (at most 16).")
     complete_when: Conditions = Field(
@@ -162,10 +169,18 @@ class TreeSpec(BaseModel):
     goal: tuple[GoalSpec, ...] = Field(min_length=1, max_length=MAX_GOALS)
 
     @model_validator(mode="after")
-    def _check_structure(self) -> TreeSpec:
+    def _check_structure(self, info: ValidationInfo) -> TreeSpec:
+        """Ids, parents, behaviours, conditions, commitments and weights, each at its place.
+
+        The internal variables a goal may watch are the energy and, when the tree is
+        validated with a context ``{"variables": names}``, those names: the needs of a
+        world (``world.needs``), whose monitors are added to a tree for that world
+        (:mod:`attentional.agent.needs`).
+        """
         from attentional.agent.behaviours import BEHAVIOURS
         from attentional.agent.homeostasis import INTERNAL_VARIABLES
 
+        variables = [*INTERNAL_VARIABLES, *(info.context or {}).get("variables", ())]
         for index, name in enumerate(self.tie_order):
             if name in self.tie_order[:index]:
                 raise ValueError(f"tie_order.{index}: {name!r} is listed twice (each goal once)")
@@ -182,8 +197,8 @@ class TreeSpec(BaseModel):
                     )
                 if parent.kind == "leaf":
                     raise ValueError(f"{where}.parent: parent {spec.parent!r} is a leaf")
-            if spec.boundary_variable not in INTERNAL_VARIABLES:
-                known = known_names(spec.boundary_variable, sorted(INTERNAL_VARIABLES))
+            if spec.boundary_variable not in variables:
+                known = known_names(spec.boundary_variable, sorted(variables))
                 raise ValueError(
                     f"{where}.boundary_variable: unknown internal variable"
                     f" {spec.boundary_variable!r}{known}"
@@ -311,12 +326,19 @@ class TreeSpec(BaseModel):
             if goal.parent in removed:
                 removed.add(goal.id)
         total = sum(abs(g.value) for g in self.goal if g.value is not None)
-        return TreeSpec(
-            tie_order=tuple(g for g in self.tie_order if g != goal_id),
-            commitment=self.commitment,
-            value_total=self.value_total or total,
-            goal=tuple(g for g in self.goal if g.id not in removed),
+        return TreeSpec.model_validate(
+            {
+                "tie_order": tuple(g for g in self.tie_order if g != goal_id),
+                "commitment": self.commitment,
+                "value_total": self.value_total or total,
+                "goal": tuple(g for g in self.goal if g.id not in removed),
+            },
+            context={"variables": self.watched()},
         )
+
+    def watched(self) -> tuple[str, ...]:
+        """The internal variables its goals name (``boundary_variable``), in description order."""
+        return tuple(dict.fromkeys(g.boundary_variable for g in self.goal))
 
 
 DEFAULT_TREE = "goals.toml"

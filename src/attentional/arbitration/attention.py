@@ -6,7 +6,13 @@ attention indices and its contributing children; the highest wins the motor,
 another competition the gripper, and the winner's leaf acts from its own value
 map. One step, in order:
 
-1. Commitment ends when its condition holds (docked and full).
+1. A commitment ends when its condition holds (docked and full); each goal with a
+   commitment (Power Monitor, a need's monitor) holds its own, so that the goal
+   they suspend waits until every one of them has ended. Meanwhile another
+   homeostatic goal (a need's monitor while Power Monitor holds, or Power Monitor
+   while a need's does) competes only when alarmed, its B-AI above
+   ``switch_min_boundary`` as a switch needs [ours]: a quiet one does not draw
+   the robot off the station it is restoring at.
 2. The goals other than the avoid goals are evaluated and compete: the motor
    winner of that competition gives ``c'``, the cell it intends to enter, and
    its action values, which break ties in an avoid goal's map.
@@ -48,6 +54,8 @@ class AttentionRule(ArbitrationRule):
     name = "attention"
 
     def __init__(self) -> None:
+        self.holding: dict[str, str] = {}
+        """The goals whose commitment holds now, each with the goal it suspends."""
         self.suspended: frozenset[str] = frozenset()
         """Top-level goals held by commitment (a new set when it changes: decisions keep theirs)."""
         self.episodes = PowerEpisodes()
@@ -55,24 +63,27 @@ class AttentionRule(ArbitrationRule):
 
     def reset(self) -> None:
         """No goal suspended, no episode open."""
+        self.holding = {}
         self.suspended = frozenset()
         self.episodes.reset()
 
     def decide(self, tree: GoalsTree, ctx: StepContext) -> Decision:
         """One step of the competition (the module docstring lists its parts)."""
-        for goal in tree.committing:
-            commitment = goal.commitment
-            if (
-                commitment is not None
-                and commitment.suspends in self.suspended
-                and holds(commitment.until, ctx.situation)
-            ):
-                self.suspended = self.suspended - {commitment.suspends}
+        if self.holding:
+            for goal in tree.committing:
+                commitment = goal.commitment
+                if (
+                    commitment is not None
+                    and goal.id in self.holding
+                    and holds(commitment.until, ctx.situation)
+                ):
+                    del self.holding[goal.id]
+                    self.suspended = frozenset(self.holding.values())
 
         # Without the avoid goals: c' and the guide for ties in avoid maps (SPEC 3.3, 3.4).
         for goal in tree.plain:
             goal.evaluate(ctx)
-        first_winner = highest_priority(self._candidates(tree.plain), tree.tie_rank)
+        first_winner = highest_priority(self._candidates(tree.plain, ctx), tree.tie_rank)
         first_leaf = first_winner.descend() if first_winner is not None else None
         first_motor = motor_action_of(first_leaf, ctx)
         intended, guide = ctx.percept.cell, None
@@ -83,7 +94,7 @@ class AttentionRule(ArbitrationRule):
         for goal in tree.avoiding:
             goal.evaluate(avoid_ctx)
 
-        candidates = self._candidates(tree.top)
+        candidates = self._candidates(tree.top, ctx)
         winner = highest_priority(candidates, tree.tie_rank)
         if winner is first_winner:
             leaf, motor = first_leaf, first_motor
@@ -96,17 +107,28 @@ class AttentionRule(ArbitrationRule):
         if switched and ctx.config.commitment and winner is not None:
             commitment = winner.commitment
             if commitment is not None:
-                self.suspended = self.suspended | {commitment.suspends}
+                self.holding[winner.id] = commitment.suspends
+                self.suspended = frozenset(self.holding.values())
         reason = _reason(winner, candidates)
         return decision_of(
             ctx, intended, motor, winner, leaf, gripper, switched, self.suspended, reason
         )
 
-    def _candidates(self, goals: list[Goal]) -> list[Goal]:
+    def _candidates(self, goals: list[Goal], ctx: StepContext) -> list[Goal]:
+        """The unfinished goals not held by commitment (nor quiet beside one that holds)."""
+        holding, floor = self.holding, ctx.config.switch_min_boundary
         candidates = []
         for goal in goals:
-            if not goal.is_finished and goal.id not in self.suspended:
-                candidates.append(goal)
+            if goal.is_finished or goal.id in self.suspended:
+                continue
+            if (
+                holding
+                and goal.is_homeostatic
+                and goal.id not in holding
+                and goal.boundary_attention <= floor
+            ):
+                continue
+            candidates.append(goal)
         return candidates
 
 

@@ -9,9 +9,15 @@ Monitor) when the level of the variable it watches (the energy) is below
 ``agent.priority_low_energy`` of its capacity (0.58 of ``world.max_energy``), and
 then until that goal is satisfied at its station (docked full); else Transport.
 
+In a world with needs beside energy (``world.needs``), each need's monitor is
+such a goal too: its threshold is its share of ``agent.priority_low_needs``
+(``priority_low_energy``'s when that is empty) of the need's capacity, and when
+several are low at once the first in ``agent.priority_order`` (energy, then
+``world.needs`` in order, by default) is served, until it is full at its station.
+
 *Unsafe* (checked in this order, each handled by the first avoid leaf of its
 kind in the tree): an MObj predicted within 1 cell of ``c'`` (never at a
-terminal, where MObjs do not go), an SObj or the border, an Obj-. The avoid
+terminal or a need's station, where MObjs do not go), an SObj or the border, an Obj-. The avoid
 leaf acts with its own map, ties broken by the next goal's values (SPEC 3.4).
 """
 
@@ -22,8 +28,10 @@ from collections.abc import Mapping
 import numpy as np
 
 from attentional.agent.behaviours import AvoidMinus, AvoidMobj, AvoidSobj, Behaviour
+from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.agent.goals import Goal, GoalsTree, LeafGoal
+from attentional.agent.route_planning import is_terminal_cell
 from attentional.arbitration.base import (
     ArbitrationRule,
     Decision,
@@ -53,16 +61,44 @@ class PriorityRule(ArbitrationRule):
         self.episodes = PowerEpisodes()
         self.capacity: dict[str, int] = {}
         """Each homeostatic goal's capacity in a world (:meth:`bind`)."""
+        self.world = WorldConfig()
+        """The world the agent acts in (:meth:`bind`)."""
+        self._order: tuple[AgentConfig, list[tuple[Goal, float]]] | None = None
+        """For the agent's settings: the homeostatic goals in serving order, with thresholds."""
 
     def bind(
         self, tree: GoalsTree, value_maps: Mapping[str, np.ndarray], world: WorldConfig
     ) -> None:
-        """Each homeostatic goal's capacity: its threshold is ``priority_low_energy`` of it."""
+        """Each homeostatic goal's capacity: its threshold is a share of it."""
+        self.world = world
         self.capacity = {
             goal.id: goal.internal_variable.capacity(world)
             for goal in tree.homeostatic
             if goal.internal_variable is not None
         }
+
+    def serving_order(self, tree: GoalsTree, config: AgentConfig) -> list[tuple[Goal, float]]:
+        """The homeostatic goals in the order they are served, each with its threshold level.
+
+        The threshold is the goal's share (``priority_low_energy`` for the energy, the
+        need's of ``priority_low_needs``) of its capacity; the order is
+        ``priority_order``'s (energy, then ``world.needs``, by default), goals watching
+        the same need in description order.
+        """
+        if self._order is not None and self._order[0] is config:
+            return self._order[1]
+        shares = config.priority_shares(self.world)
+        rank = config.priority_rank(self.world)
+        order = []
+        for goal in tree.homeostatic:
+            variable = goal.internal_variable
+            assert variable is not None, "a homeostatic goal watches a variable"
+            threshold = round(shares[variable.name] * self.capacity[goal.id], 9)
+            order.append((rank[variable.name], goal, threshold))
+        order.sort(key=lambda item: item[0])
+        served = [(goal, threshold) for _, goal, threshold in order]
+        self._order = (config, served)
+        return served
 
     def reset(self) -> None:
         """Nothing being restored, no episode open."""
@@ -78,14 +114,11 @@ class PriorityRule(ArbitrationRule):
             held_by = tree[self.restoring]
             if held_by.is_at_its_station(situation) and held_by.is_satisfied(situation):
                 self.restoring = None
-        share = ctx.config.priority_low_energy
-        for goal in tree.homeostatic:
-            if (
-                self.restoring is None
-                and not goal.is_finished
-                and goal.level(ctx.percept) < round(share * self.capacity[goal.id], 9)
-            ):
-                self.restoring = goal.id
+        if self.restoring is None:
+            for goal, threshold in self.serving_order(tree, ctx.config):
+                if not goal.is_finished and goal.level(ctx.percept) < threshold:
+                    self.restoring = goal.id
+                    break
         restoring = tree[self.restoring] if self.restoring is not None else None
         others = sorted(
             (g for g in tree.plain if not g.is_homeostatic and not g.is_finished),
@@ -124,11 +157,10 @@ class PriorityRule(ArbitrationRule):
     ) -> tuple[LeafGoal, str] | None:
         """The avoid leaf for the first hazard that makes ``intended`` unsafe, if any."""
         layout = ctx.layout
-        terminals = (layout.terminal_a, layout.terminal_b, layout.terminal_c)
         checks: list[tuple[type[Behaviour], bool, str]] = [
             (
                 AvoidMobj,
-                intended not in terminals
+                not is_terminal_cell(layout, intended)
                 and any(
                     distance(intended, obj.predicted_next) <= UNSAFE_DISTANCE
                     for obj in ctx.percept.moving

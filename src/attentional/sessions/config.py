@@ -454,6 +454,9 @@ class ExperimentConfig(BaseModel):
                 " avoid_mobj map is trained for training.avoid_mobj_horizon ="
                 f" {self.training.avoid_mobj_horizon} (give one of them, or both the same)"
             )
+        fault = self.agent.priority_fault(self.world)
+        if fault is not None:
+            raise ValueError(f"agent.{fault[0]}: {fault[1]}")
         return self
 
     def levels(self) -> list[int | str]:
