@@ -15,13 +15,8 @@ from attentional.arbitration import JointRule, make_rule
 from attentional.attentional_agent import AttentionalAgent
 from attentional.errors import InputError
 from attentional.learning.config import TrainingConfig
-from attentional.learning.joint import (
-    JOINT,
-    JointConfig,
-    joint_action,
-    joint_state,
-    num_joint_states,
-)
+from attentional.learning.joint import JOINT, JointConfig, joint_action
+from attentional.learning.joint_space import joint_state, num_joint_states
 from attentional.learning.joint_training import exact_joint_map, learned_joint_maps
 from attentional.sessions.session import run_session
 from attentional.world.config import WorldConfig

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gymnasium as gym
+import numpy as np
 import pytest
 
 from attentional import ENV_ID
@@ -10,10 +11,12 @@ from attentional.agent.config import AgentConfig
 from attentional.arbitration import RULES
 from attentional.attentional_agent import AttentionalAgent
 from attentional.errors import InputError
+from attentional.learning.joint import JOINT, joint_action
+from attentional.learning.joint_space import joint_space
 from attentional.sessions.config import load_config
 from attentional.sessions.session import run_session
 from attentional.world.config import WorldConfig
-from tests.agent.conftest import Driver, layout_of, value_maps_of
+from tests.agent.conftest import NONE, STAY, Driver, N, layout_of, value_maps_of
 from tests.agent.test_needs import LAYOUT, OASIS, WATER, WORLD, set_water
 from tests.arbitration.conftest import decide, percept
 
@@ -82,17 +85,43 @@ def test_priority_settings_that_do_not_fit_the_world_are_refused_naming_the_key(
         load_config(overrides=[needs, "agent.priority_order=['water', 'water']"])
 
 
-@pytest.mark.parametrize("rule", sorted(set(RULES) - {"joint"}))
+@pytest.mark.parametrize("rule", sorted(RULES))
 def test_every_rule_completes_a_session_on_a_world_with_a_need(rule: str) -> None:
-    agent = AttentionalAgent(
-        LAYOUT, value_maps_of(LAYOUT, WORLD), config=AgentConfig(rule=rule), world=WORLD
-    )
+    """The joint rule acts from a blank table of its states over (cell, item, energy bin,
+    water bin, docked): it walks at random until a need runs out."""
+    value_maps = value_maps_of(LAYOUT, WORLD)
+    if rule == JOINT:
+        value_maps[JOINT] = np.zeros((joint_space(LAYOUT, WORLD).num_states, 27))
+    agent = AttentionalAgent(LAYOUT, value_maps, config=AgentConfig(rule=rule), world=WORLD)
     env = gym.make(ENV_ID, layout=LAYOUT, moving=3, config=WORLD)
     result = run_session(env, agent, seed=1)
     assert result.summary["outcome"] in {"success", "depleted", "truncated"}
-    assert result.summary["deliveries"] >= 1
+    assert result.summary["steps"] > 0
+    assert result.summary["deliveries"] >= (1 if rule != JOINT else 0)
     seen = {goal.id for goal in agent.goals}
     assert {"monitor_water", "goto_W", "dock_W"} <= seen
+
+
+def test_the_joint_rule_reads_the_water_bin_and_docked_on_w() -> None:
+    """Its table at (W, empty, energy 1000, water 200) says STAY, and once docked on W
+    (the step before started and ended there) N; water 199 is in the same bin."""
+    space = joint_space(LAYOUT, WORLD)
+    w = LAYOUT.station("W")
+    assert w is not None
+    table = np.zeros((space.num_states, 27))
+    table[space.state(w, False, (1000, 200), False), joint_action(STAY, NONE)] = 1.0
+    table[space.state(w, False, (1000, 199), True), joint_action(N, NONE)] = 1.0
+    value_maps = {**value_maps_of(LAYOUT, WORLD), JOINT: table}
+    agent = AttentionalAgent(LAYOUT, value_maps, world=WORLD, rule=JOINT)
+    env = gym.make(ENV_ID, layout=LAYOUT, moving=0, config=WORLD)
+    observation, _ = env.reset(seed=0, options={"agent": w})
+    motors = []
+    for _ in range(2):
+        action, decision = agent.act(observation)
+        motors.append(decision.motor_action)
+        observation, *_ = env.step(action)
+    assert motors == [STAY, N]
+    assert space.level_index((1000, 199)) == space.level_index((1000, 200)) == 19 * 20 + 19
 
 
 def test_a_second_need_in_another_world_and_its_own_station() -> None:

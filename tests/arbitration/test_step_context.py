@@ -16,7 +16,8 @@ from attentional.agent.config import AgentConfig
 from attentional.agent.context import StepContext
 from attentional.arbitration import RULES
 from attentional.attentional_agent import AttentionalAgent
-from attentional.learning.joint import JOINT, JointConfig, num_joint_states
+from attentional.learning.joint import JOINT, JointConfig
+from attentional.learning.joint_space import num_joint_states
 from attentional.world.config import WorldConfig
 from tests.agent.conftest import CROSSING, layout_of, value_maps_of
 

@@ -7,15 +7,13 @@ import pytest
 
 from attentional.learning.joint import (
     JointConfig,
-    energy_outcomes,
     joint_action,
     joint_checkpoints,
-    joint_state,
-    joint_subproblem,
-    num_joint_states,
     separate_budget,
     split_action,
 )
+from attentional.learning.joint_mdp import joint_subproblem
+from attentional.learning.joint_space import energy_outcomes, joint_state, num_joint_states
 from attentional.world.config import WorldConfig
 from attentional.world.dynamics import World
 from attentional.world.grid import Gripper, Motor

@@ -10,8 +10,9 @@ import pytest
 from attentional.errors import InputError
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import load_value_map, save_value_map
-from attentional.learning.joint import JOINT, JointConfig, joint_state
+from attentional.learning.joint import JOINT, JointConfig
 from attentional.learning.joint_files import joint_level, load_joint_table, save_joint_tables
+from attentional.learning.joint_space import joint_state
 from attentional.learning.joint_training import (
     exact_joint_map,
     exact_joint_table,

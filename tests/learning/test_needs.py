@@ -144,3 +144,11 @@ def test_value_maps_show_judges_a_goto_map_to_a_station(tmp_path, capsys):
     path = tmp_path / "maps" / "goto_W-exact.npz"
     assert main(["value-maps", "show", str(path), "--layout", str(tmp_path / "bay.txt")]) == 0
     assert "greedy success 1.0000" in capsys.readouterr().out
+
+
+def test_train_joint_counts_the_needs_bins_in_its_plan(tmp_path, capsys):
+    """(30 cells + C and W) x 2 x 20 x 20 states; the energy's at most 3 outcomes (a charging
+    bump on C from 550..599 ends in bin 12 or 13, and 580 splits those that earn the +10) times
+    the water's 1 (its 5 units in bins of ceil(5 / 20) = 1: a step leads to one bin)."""
+    assert _train(tmp_path, "--joint", "--exact", "--dry-run") == 0
+    assert "  joint: 25,600 states x 27 actions x 3 outcomes;" in capsys.readouterr().out

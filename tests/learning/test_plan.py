@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from attentional.learning.config import TrainingConfig
-from attentional.learning.joint import JointConfig, joint_subproblem
+from attentional.learning.joint import JointConfig
+from attentional.learning.joint_mdp import joint_subproblem
 from attentional.learning.plan import (
     JOINT_BUILD_BYTES_PER_ENTRY,
     MDP_BYTES_PER_ENTRY,

@@ -8,7 +8,7 @@ import pytest
 from attentional.agent.attention import boundary_attention
 from attentional.learning import value_iteration as value_iteration_module
 from attentional.learning.config import TrainingConfig
-from attentional.learning.joint import joint_subproblem
+from attentional.learning.joint_mdp import joint_subproblem
 from attentional.learning.qlearning import q_learning
 from attentional.learning.states import NO_MINUS, NO_MOBJ, mobj_state_of, offset_index
 from attentional.learning.subproblems import build_subproblem

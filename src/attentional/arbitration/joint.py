@@ -8,10 +8,10 @@ each combination of goals ever encountered". This rule is that overall policy,
 to compare against.
 
 It reads both the motor and the gripper action from the ``joint`` table
-(:mod:`attentional.learning.joint`) at (cell, carrying, energy bin, docked),
-greedy among the moves the Move primitive allows, ties at random. The goals
-are still evaluated every step (the trace keeps their priorities), but none
-of them acts: the decision names no goal or leaf.
+(:mod:`attentional.learning.joint`) at (cell, carrying, the bin of every need's
+level, docked), greedy among the moves the Move primitive allows, ties at
+random. The goals are still evaluated every step (the trace keeps their
+priorities), but none of them acts: the decision names no goal or leaf.
 """
 
 from __future__ import annotations
@@ -24,21 +24,15 @@ from attentional.agent.goals import GoalsTree
 from attentional.agent.required_maps import RequiredMap
 from attentional.agent.route_planning import STAY, allowed_moves, best_action
 from attentional.arbitration.base import ArbitrationRule, Decision, whole_task_decision
-from attentional.learning.joint import (
-    JOINT,
-    JointConfig,
-    joint_action,
-    joint_state,
-    num_joint_states,
-    split_action,
-)
+from attentional.learning.joint import JOINT, JointConfig, joint_action, split_action
+from attentional.learning.joint_space import JointSpace, joint_space
 from attentional.world.config import WorldConfig
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, Cell, moves
 from attentional.world.layout import Layout
 
 
 class JointRule(ArbitrationRule):
-    """The joint policy: greedy in its own table over (cell, carrying, bin, docked) (SPEC 5).
+    """The joint policy: greedy in its own table over (cell, carrying, bins, docked) (SPEC 5).
 
     Args:
         config: The bins of its states (those it was trained with).
@@ -50,6 +44,8 @@ class JointRule(ArbitrationRule):
         self.config = config if config is not None else JointConfig()
         self.previous_cell: Cell | None = None
         """The agent's cell at the step before (None at a session's start)."""
+        self.space: JointSpace | None = None
+        """Its table's states on the agent's layout and world (:meth:`required_value_maps`)."""
 
     def reset(self) -> None:
         """A new session: no step before."""
@@ -58,9 +54,14 @@ class JointRule(ArbitrationRule):
     def required_value_maps(
         self, tree: GoalsTree, layout: Layout, config: AgentConfig, world: WorldConfig
     ) -> dict[str, RequiredMap]:
-        """The goals' maps (they are evaluated for the trace) and the ``joint`` table."""
+        """The goals' maps (they are evaluated for the trace) and the ``joint`` table.
+
+        Raises:
+            InputError: If the layout lacks a need's station.
+        """
         num_actions = len(moves(world.connectivity)) * NUM_GRIPPER_ACTIONS
-        shape = (num_joint_states(layout, self.config), num_actions)
+        self.space = joint_space(layout, world, self.config)
+        shape = (self.space.num_states, num_actions)
         required = super().required_value_maps(tree, layout, config, world)
         required[JOINT] = RequiredMap(shape, f"rule {self.name!r}")
         return required
@@ -71,9 +72,12 @@ class JointRule(ArbitrationRule):
         table = ctx.value_maps[JOINT]
         for goal in tree.plain:
             goal.evaluate(ctx)
+        space = self.space
+        assert space is not None, "the agent asks for the rule's value maps when it is built"
         here = percept.cell
-        docked = here == layout.terminal_c and self.previous_cell == here
-        state = joint_state(here, percept.carrying, percept.energy, docked, layout, self.config)
+        docked = here in space.stations and self.previous_cell == here
+        levels = (percept.energy, *percept.needs)
+        state = space.state(here, percept.carrying, levels, docked)
         # Every move_filter but "none" filters: the joint's moves are its routes to A, B
         # and C, the part of the Goto leaves' Route-Planning under "goto" (SPEC 3.4).
         refuse = ctx.config.move_filter != "none"

@@ -256,7 +256,7 @@ def _session(
     )
     value_maps = {goal: value_map.q for goal, value_map in loaded_maps.items()}
     if settings.agent.rule == JOINT:
-        value_maps[JOINT] = load_joint_table(value_maps_dir, layout, chosen)
+        value_maps[JOINT] = load_joint_table(value_maps_dir, layout, chosen, world=settings.world)
     tree = load_tree(goals)
     env = gym.make(ENV_ID, layout=layout, scenario=loaded, moving=moving, config=settings.world)
     agent = AttentionalAgent(

@@ -292,7 +292,7 @@ def _train_joint(
 ) -> None:
     from attentional.learning.joint_files import joint_level, save_joint_tables
 
-    total = int(joint_level(layout, training.iterations))
+    total = int(joint_level(layout, training.iterations, world))
     try:
         with training_progress(exact) as on_progress:
             made = save_joint_tables(
@@ -303,6 +303,7 @@ def _train_joint(
                 seed,
                 exact,
                 on_progress=lambda done: on_progress("joint", done, total),
+                max_bytes=None,  # its plan checked the memory it may take (--memory-limit)
             )
     except OSError as error:
         raise InputError(out, f"cannot write the joint table: {error.strerror or error}") from None

@@ -98,7 +98,7 @@ class ValueMapSet:
             for goal, q in by_goal.items()
         }
         if self.joint and self.levels:
-            budgets = {separate_budget(layout, level): level for level in self.levels}
+            budgets = {separate_budget(layout, level, self.world): level for level in self.levels}
             tables = learned_joint_maps(
                 layout, self.training, self.world, self.seed, checkpoints=tuple(sorted(budgets))
             )

@@ -237,7 +237,7 @@ def check_compare_inputs(config: ExperimentConfig) -> None:
         check_rule(rule, "compare.rules")
     check_one_layout(config, "the comparison's layout is one (compare.generated_layouts: others)")
     name = config.compare.scaled_value_map
-    names = goal_names(_layout(config.experiment.layout))
+    names = goal_names(_layout(config.experiment.layout), config.world)
     if name not in names:
         raise InputError(
             "compare.scaled_value_map", f"no value map {name!r}{known_names(name, names)}"

@@ -6,7 +6,10 @@ robustness studies. Two rows differ:
 
 - ``joint`` acts from a table of its own, so it has no goto_B map to scale:
   it sits out ``scaled``, and ``generated`` unless ``compare.joint_on_generated``
-  (its exact table is solved on each layout);
+  (its exact table is solved on each layout); it sits out every study when its
+  table on ``experiment.layout`` and ``world`` would be too large to make
+  (:func:`~attentional.learning.joint_space.joint_refusal`: the needs beside
+  energy multiply its states);
 - ``ppo``, when ``compare.ppo_model`` names a policy, has one level, ``trained``,
   and runs in ``default`` and ``route_changes`` only (no value map to scale, and
   a network trained on one layout).
@@ -18,7 +21,9 @@ from __future__ import annotations
 
 from attentional.learning.files import EXACT
 from attentional.learning.joint import JOINT
+from attentional.learning.joint_space import joint_refusal
 from attentional.sessions.config import ExperimentConfig
+from attentional.sessions.simulation import _layout, layout_at_seed
 
 STUDIES = ("default", "scaled", "route_changes", "generated")
 """The studies, in table order (their place is part of each interval's stream)."""
@@ -63,7 +68,10 @@ def skipped_rules(config: ExperimentConfig, study: str) -> dict[str, str]:
     """The compared rules a study does not run, with why (the table says so)."""
     skipped: dict[str, str] = {}
     rules = compared_rules(config)
-    if JOINT in rules:
+    refusal = _joint_refusal(config) if JOINT in rules else None
+    if refusal is not None:
+        skipped[JOINT] = refusal
+    elif JOINT in rules:
         if study == "scaled":
             skipped[JOINT] = JOINT_NOT_SCALED
         elif study == "generated" and not config.compare.joint_on_generated:
@@ -71,6 +79,12 @@ def skipped_rules(config: ExperimentConfig, study: str) -> dict[str, str]:
     if PPO in rules and study in ("scaled", "generated"):
         skipped[PPO] = PPO_NOT_SCALED if study == "scaled" else PPO_NOT_GENERATED
     return skipped
+
+
+def _joint_refusal(config: ExperimentConfig) -> str | None:
+    """Why the joint table of ``experiment.layout`` (simulation 0's) is not made, or None."""
+    layout = _layout(layout_at_seed(config.experiment.layout, config.experiment.seed))
+    return joint_refusal(layout, config.world)
 
 
 def study_rules(config: ExperimentConfig, study: str) -> tuple[str, ...]:

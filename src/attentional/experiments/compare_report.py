@@ -295,7 +295,10 @@ def _joint_updates(config: ExperimentConfig, studies: dict[str, Study]) -> dict[
     if not learned:
         return {}
     layout = load_layout(config.experiment.layout)  # the learned levels are the default study's
-    return {level: separate_budget(layout, int(level)) for level in sorted(learned, key=int)}
+    return {
+        level: separate_budget(layout, int(level), config.world)
+        for level in sorted(learned, key=int)
+    }
 
 
 def _measures(

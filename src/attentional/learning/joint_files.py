@@ -18,6 +18,7 @@ from attentional.errors import InputError
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT, ValueMap, load_value_map, save_value_map
 from attentional.learning.joint import JOINT, JointConfig, separate_budget
+from attentional.learning.joint_space import JOINT_MAX_BYTES
 from attentional.learning.joint_training import (
     check_joint_settings,
     exact_joint_map,
@@ -31,12 +32,13 @@ Level = int | str
 """An iteration count of the separate maps, or ``"exact"``."""
 
 
-def joint_level(layout: Layout, level: Level) -> Level:
+def joint_level(layout: Layout, level: Level, world: WorldConfig | None = None) -> Level:
     """The joint table's level that goes with the separate maps' ``level``.
 
-    ``"exact"`` for ``"exact"``; else the separate maps' total updates at that level.
+    ``"exact"`` for ``"exact"``; else the separate maps' total updates at that level (the
+    maps of ``world``'s needs counted).
     """
-    return EXACT if level == EXACT else separate_budget(layout, int(level))
+    return EXACT if level == EXACT else separate_budget(layout, int(level), world)
 
 
 def save_joint_tables(
@@ -48,6 +50,7 @@ def save_joint_tables(
     exact: bool = False,
     config: JointConfig | None = None,
     on_progress: ProgressCallback | None = None,
+    max_bytes: int | None = JOINT_MAX_BYTES,
 ) -> list[ValueMap]:
     """Train (or solve exactly) the joint table and write it into ``out``.
 
@@ -63,21 +66,24 @@ def save_joint_tables(
         exact: Solve its exact table by value iteration instead.
         config: The joint's settings.
         on_progress: Called with the updates done (learned only).
+        max_bytes: The most making its MDP may take (None: no limit, the caller has
+            checked the memory it has).
 
     Returns:
         The tables written, in increasing order of updates.
 
     Raises:
+        InputError: If its MDP would take more than ``max_bytes`` to make.
         RuntimeError: If value iteration does not converge (``vi_max_sweeps``).
         OSError: If a file cannot be written.
     """
     config = config if config is not None else JointConfig()
     if exact:
-        made = [exact_joint_map(layout, training, world, config)]
+        made = [exact_joint_map(layout, training, world, config, max_bytes)]
     else:
-        counts = tuple(int(joint_level(layout, count)) for count in training.checkpoints())
+        counts = tuple(int(joint_level(layout, c, world)) for c in training.checkpoints())
         made = learned_joint_maps(
-            layout, training, world, seed, config, checkpoints=counts, on_progress=on_progress
+            layout, training, world, seed, config, counts, on_progress, max_bytes
         )
     for value_map in made:
         save_value_map(value_map, out)
@@ -85,15 +91,19 @@ def save_joint_tables(
 
 
 def load_joint_table(
-    directory: str | Path, layout: Layout, level: Level, config: JointConfig | None = None
+    directory: str | Path,
+    layout: Layout,
+    level: Level,
+    config: JointConfig | None = None,
+    world: WorldConfig | None = None,
 ) -> np.ndarray:
-    """The joint table that goes with the folder's separate maps at ``level``.
+    """The joint table that goes with the folder's separate maps at ``level`` (in ``world``).
 
     Raises:
         InputError: If it is missing (the line says how to make it) or wrong.
     """
     config = config if config is not None else JointConfig()
-    wanted = joint_level(layout, level)
+    wanted = joint_level(layout, level, world)
     path = Path(directory) / f"{JOINT}-{wanted}.npz"
     if not path.exists():
         how = "--exact" if wanted == EXACT else f"--iterations {level}"

@@ -34,13 +34,9 @@ import numpy as np
 from attentional.errors import InputError
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT, Method, ValueMap, load_value_map, save_value_map
-from attentional.learning.joint import (
-    JOINT,
-    JointConfig,
-    joint_checkpoints,
-    joint_subproblem,
-    separate_budget,
-)
+from attentional.learning.joint import JOINT, JointConfig, joint_checkpoints, separate_budget
+from attentional.learning.joint_mdp import joint_subproblem
+from attentional.learning.joint_space import JOINT_MAX_BYTES
 from attentional.learning.mdp import SubProblem
 from attentional.learning.qlearning import ProgressCallback, q_learning
 from attentional.learning.training import ExactValueMapCache, learner_rng, make_value_map
@@ -58,18 +54,28 @@ def joint_training(training: TrainingConfig, config: JointConfig) -> TrainingCon
 
 
 @cache
-def _problem(layout: Layout, world: WorldConfig, config: JointConfig) -> SubProblem:
-    return joint_subproblem(layout, world, config)
+def _problem(
+    layout: Layout, world: WorldConfig, config: JointConfig, max_bytes: int | None
+) -> SubProblem:
+    return joint_subproblem(layout, world, config, max_bytes)
 
 
 def joint_problem(
-    layout: Layout, world: WorldConfig | None = None, config: JointConfig | None = None
+    layout: Layout,
+    world: WorldConfig | None = None,
+    config: JointConfig | None = None,
+    max_bytes: int | None = JOINT_MAX_BYTES,
 ) -> SubProblem:
-    """The joint MDP of a layout (built once per process and settings: it takes seconds)."""
+    """The joint MDP of a layout (built once per process and settings: it takes seconds).
+
+    ``max_bytes``: the most its making may take (refused above it, before anything is
+    allocated; None: no limit, the caller has checked the memory it has).
+    """
     return _problem(
         layout,
         world if world is not None else WorldConfig(),
         config if config is not None else JointConfig(),
+        max_bytes,
     )
 
 
@@ -97,6 +103,7 @@ def learned_joint_maps(
     config: JointConfig | None = None,
     checkpoints: tuple[int, ...] | None = None,
     on_progress: ProgressCallback | None = None,
+    max_bytes: int | None = JOINT_MAX_BYTES,
 ) -> list[ValueMap]:
     """Train the joint table with ``seed``; one :class:`ValueMap` per budget.
 
@@ -108,10 +115,14 @@ def learned_joint_maps(
         config: The joint's settings (budget multiples, gamma, starts, cap).
         checkpoints: Iteration counts to keep instead of :func:`joint_checkpoints`.
         on_progress: Called with the iterations done.
+        max_bytes: The most making its MDP may take (:func:`joint_problem`).
+
+    Raises:
+        InputError: If its MDP would take more than ``max_bytes`` to make.
     """
     config = config if config is not None else JointConfig()
-    problem = joint_problem(layout, world, config)
-    counts = checkpoints or joint_checkpoints(layout, training.iterations, config)
+    problem = joint_problem(layout, world, config, max_bytes)
+    counts = checkpoints or joint_checkpoints(layout, training.iterations, config, world)
     snapshots = q_learning(
         problem,
         joint_training(training, config),
@@ -130,20 +141,30 @@ def exact_joint_map(
     training: TrainingConfig,
     world: WorldConfig,
     config: JointConfig | None = None,
+    max_bytes: int | None = JOINT_MAX_BYTES,
 ) -> ValueMap:
     """The joint table by value iteration on its own MDP (gamma of ``config``).
 
     The same for every seed: solved once per process and settings (a minute on fig2).
+    ``max_bytes``: the most making its MDP may take (:func:`joint_problem`).
+
+    Raises:
+        InputError: If its MDP would take more than ``max_bytes`` to make.
     """
     config = config if config is not None else JointConfig()
-    return _exact(layout, training, world, config)
+    return _exact(layout, training, world, config, max_bytes)
 
 
 @cache
 def _exact(
-    layout: Layout, training: TrainingConfig, world: WorldConfig, config: JointConfig
+    layout: Layout,
+    training: TrainingConfig,
+    world: WorldConfig,
+    config: JointConfig,
+    max_bytes: int | None,
 ) -> ValueMap:
-    return _solve(layout, training, world, config, joint_problem(layout, world, config))
+    problem = joint_problem(layout, world, config, max_bytes)
+    return _solve(layout, training, world, config, problem)
 
 
 def _solve(
@@ -198,7 +219,7 @@ def learned_joint_table(
     one :func:`joint_value_maps` keeps at that budget (multiple 1).
     """
     config = config if config is not None else JointConfig()
-    total = separate_budget(layout, training.iterations)
+    total = separate_budget(layout, training.iterations, world)
     return learned_joint_maps(layout, training, world, seed, config, checkpoints=(total,))[0].q
 
 
@@ -228,7 +249,7 @@ def joint_value_maps(
         exact: Include the exact table.
     """
     config = config if config is not None else JointConfig()
-    counts = joint_checkpoints(layout, training.iterations, config)
+    counts = joint_checkpoints(layout, training.iterations, config, world)
     tables: dict[Level, np.ndarray] = {}
     folder = Path(directory) if directory is not None else None
     wanted: list[Level] = [*counts, EXACT] if exact else list(counts)

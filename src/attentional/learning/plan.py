@@ -13,31 +13,27 @@ import math
 from dataclasses import dataclass
 
 from attentional.learning.config import TrainingConfig
-from attentional.learning.joint import (
-    JOINT,
-    JointConfig,
+from attentional.learning.joint import JOINT, JointConfig
+from attentional.learning.joint_files import joint_level
+from attentional.learning.joint_space import (
+    JOINT_BUILD_BYTES_PER_ENTRY,
     joint_num_outcomes,
     joint_reward_bound,
     num_joint_states,
 )
-from attentional.learning.joint_files import joint_level
 from attentional.learning.subproblems import build_subproblem
 from attentional.npz import MEMORY_SHARE, available_memory
 from attentional.world.config import WorldConfig
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import Layout
 
-__all__ = ["MEMORY_SHARE", "available_memory"]
+__all__ = ["JOINT_BUILD_BYTES_PER_ENTRY", "MEMORY_SHARE", "available_memory"]
 
 FLOAT_BYTES = 8
 """Bytes of one float64 entry of a Q table or a value array."""
 MDP_BYTES_PER_ENTRY = 8 + 8 + 1 + 8 + 8
 """Bytes per (state, action, outcome) of a :class:`~.mdp.SubProblem`: next state, reward,
 terminal flag, probability and cumulative probability."""
-JOINT_BUILD_BYTES_PER_ENTRY = 105
-"""Peak bytes per (state, action, outcome) while :func:`~.joint.joint_subproblem` builds
-(its tables and their work arrays; measured as 104, 95 and 95 on fig2 and on open
-60 x 60 and 100 x 100 layouts)."""
 
 
 @dataclass(frozen=True)
@@ -164,16 +160,15 @@ def joint_plan(
 ) -> TrainingPlan:
     """The plan of ``attentional train --joint``, counted without building anything."""
     config = config if config is not None else JointConfig()
-    num_states = num_joint_states(layout, config)
+    num_states = num_joint_states(layout, config, world)
     num_actions = len(moves(world.connectivity)) * NUM_GRIPPER_ACTIONS
     num_outcomes = joint_num_outcomes(layout, world, config)
     if exact:
-        sweeps = sweep_bound(
-            config.gamma, training.vi_tolerance, joint_reward_bound(config), training.vi_max_sweeps
-        )
+        bound = joint_reward_bound(config, world)
+        sweeps = sweep_bound(config.gamma, training.vi_tolerance, bound, training.vi_max_sweeps)
         work, num_q = f"at most {sweeps:,} sweeps of value iteration", 2
     else:
-        counts = [int(joint_level(layout, count)) for count in training.checkpoints()]
+        counts = [int(joint_level(layout, count, world)) for count in training.checkpoints()]
         work, num_q = _learned_work(training, max(counts)), len(counts) + 1
     build = num_states * num_actions * num_outcomes * JOINT_BUILD_BYTES_PER_ENTRY
     table = TablePlan(JOINT, num_states, num_actions, num_outcomes, num_q, build, work)

@@ -25,6 +25,8 @@ from attentional.errors import InputError, known_names
 from attentional.inputs import read_text
 from attentional.learning.config import TrainingConfig
 from attentional.learning.files import EXACT
+from attentional.learning.joint import JOINT
+from attentional.learning.joint_space import joint_refusal
 from attentional.learning.mdp import SubProblem
 from attentional.learning.subproblems import build_subproblem, goal_names
 from attentional.learning.training import (
@@ -415,12 +417,17 @@ def check_inputs(config: ExperimentConfig) -> None:
 
     Raises:
         InputError: If the layout, the goals tree file or the policy is missing or invalid,
-            the layout lacks the station of a need of ``world.needs``,
+            the layout lacks the station of a need of ``world.needs``, the ``joint`` rule's
+            table would be too large to make (the needs multiply its states),
             ``experiment.without_goals`` names a goal the tree cannot do without, or
             ``experiment.value_map_factors`` a value map the layout has not.
     """
     layout = _layout(layout_at_seed(config.experiment.layout, config.experiment.seed))
     check_stations(layout, tuple(need.station for need in config.world.needs))
+    if config.agent.rule == JOINT:
+        refusal = joint_refusal(layout, config.world)
+        if refusal is not None:
+            raise InputError("agent.rule", refusal)
     session_tree(config)
     names = goal_names(layout, config.world)
     for name in config.experiment.value_map_factors:
