@@ -3,23 +3,32 @@
 ``simulate`` writes it (:mod:`attentional.sessions.trace`); ``replay`` and the
 session plots read it back. Both go through :data:`TRACE`, so that a trace is
 checked the same way wherever it is read: every array's dtype and shape
-against the others' (``steps``, ``goals``, ``objects``, the layout's ``rows``
-and ``cols``), each dimension within what a session can be (a layout of at most
-200 x 200 cells, at most 10^6 steps, 1000 goals and 200 moving objects), and
-the values within their range (cell kinds, goal indices, cells inside the
-layout), before the viewer or a plot uses any of it.
+against the others' (``steps``, ``goals``, ``objects``, ``needs``, the layout's
+``rows`` and ``cols``), each dimension within what a session can be (a layout of
+at most 200 x 200 cells, at most 10^6 steps, 1000 goals, 200 moving objects and
+3 needs beside energy), and the values within their range (cell kinds, goal
+indices, cells inside the layout, each need's level within its capacity), before
+the viewer or a plot uses any of it.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
 
 from attentional.agent.tree import MAX_GOALS
-from attentional.errors import InputError
+from attentional.errors import InputError, shortened
 from attentional.npz import ArraySpec, NpzKind, check_arrays, read_npz
-from attentional.world.config import MAX_ENERGY, MAX_MOVING_OBJECTS, MAX_STEPS
+from attentional.world.config import (
+    MAX_ENERGY,
+    MAX_MOVING_OBJECTS,
+    MAX_NEEDS,
+    MAX_STEPS,
+    NEED_NAME_PATTERN,
+    STATION_SYMBOLS,
+)
 from attentional.world.grid import NUM_GRIPPER_ACTIONS, moves
 from attentional.world.layout import MAX_SIZE, MIN_SIZE
 from attentional.world.objects import CELL_OBJECTS
@@ -46,10 +55,15 @@ GOAL_FIELDS = ("priority", "sensory_attention", "motor_attention", "boundary_att
 """The per-goal columns of a detailed trace."""
 MOBJ_FIELDS = ("mobj_ids", "mobj_cells", "mobj_predicted")
 """The moving objects' arrays of a detailed trace."""
+NEED_FIELDS = ("max_energy", "need_names", "need_stations", "need_capacities", "need_levels")
+"""The arrays of the needs beside energy (SPEC 1.8): only in the trace of a world with some."""
 
 _COUNT = 2**31
 """Counts and ids stay below 2^31 (the replay page packs them in at most 32 bits)."""
 _MOTOR_ACTIONS = max(len(moves(connectivity)) for connectivity in (4, 8))
+_NAME_PATTERN = re.compile(NEED_NAME_PATTERN)
+_NAME_CHARS = 16
+"""The longest need's name (:data:`~attentional.world.config.NEED_NAME_PATTERN`)."""
 
 _ARRAYS: dict[str, ArraySpec] = {
     "format": ArraySpec("int"),
@@ -78,6 +92,12 @@ _ARRAYS: dict[str, ArraySpec] = {
     "mobj_predicted": ArraySpec(
         "int", ("steps", "objects", 2), low=-1, high=MAX_SIZE + 1, group="mobj"
     ),
+    # Each level is checked against its need's capacity too (_check_needs).
+    "max_energy": ArraySpec("int", (), low=1, high=MAX_ENERGY + 1, group="needs"),
+    "need_names": ArraySpec("str", ("needs",), group="needs", max_chars=_NAME_CHARS),
+    "need_stations": ArraySpec("str", ("needs",), group="needs", max_chars=1),
+    "need_capacities": ArraySpec("int", ("needs",), low=1, high=MAX_ENERGY + 1, group="needs"),
+    "need_levels": ArraySpec("int", ("steps", "needs"), low=0, high=MAX_ENERGY + 1, group="needs"),
 }
 _DIMS = {
     "rows": MAX_SIZE,
@@ -85,6 +105,7 @@ _DIMS = {
     "steps": MAX_STEPS,
     "goals": MAX_GOALS,
     "objects": MAX_MOVING_OBJECTS,
+    "needs": MAX_NEEDS - 1,
 }
 
 
@@ -103,7 +124,7 @@ TRACE = NpzKind(
     "trace",
     _ARRAYS,
     dims=_DIMS,
-    min_dims={"rows": MIN_SIZE, "cols": MIN_SIZE, "steps": 1, "goals": 1},
+    min_dims={"rows": MIN_SIZE, "cols": MIN_SIZE, "steps": 1, "goals": 1, "needs": 1},
     max_bytes=_largest(_ARRAYS, _DIMS),
     version=("format", FORMAT),
     redo="simulate again",
@@ -124,6 +145,7 @@ def read_trace_file(path: str | Path) -> dict[str, np.ndarray]:
     except FileNotFoundError:
         raise InputError(path, "no such trace file") from None
     _check_parents(path, arrays)
+    _check_needs(path, arrays)
     return arrays
 
 
@@ -135,6 +157,7 @@ def check_trace(trace: dict[str, np.ndarray], source: str | Path = "<trace>") ->
     """
     check_arrays(source, TRACE, trace)
     _check_parents(Path(source), trace)
+    _check_needs(Path(source), trace)
 
 
 def _check_parents(path: Path, arrays: dict[str, np.ndarray]) -> None:
@@ -144,4 +167,45 @@ def _check_parents(path: Path, arrays: dict[str, np.ndarray]) -> None:
         raise InputError(
             path,
             "not a readable trace: goal_parents must name an earlier goal (parents first) or -1",
+        )
+
+
+def _check_needs(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Needs' names and stations, each once; no level above its need's capacity (SPEC 1.8)."""
+    if "need_levels" not in arrays:
+        return
+    names = [str(name) for name in arrays["need_names"]]
+    for index, name in enumerate(names):
+        if not _NAME_PATTERN.fullmatch(name) or name == "energy" or name in names[:index]:
+            raise InputError(
+                path,
+                f"not a readable trace: need_names[{index}] is {shortened(repr(name))},"
+                " not the name of another need (lower case, each once, not energy)",
+            )
+    stations = [str(station) for station in arrays["need_stations"]]
+    for index, station in enumerate(stations):
+        if station not in STATION_SYMBOLS or station in stations[:index]:
+            raise InputError(
+                path,
+                f"not a readable trace: need_stations[{index}] is {shortened(repr(station))},"
+                f" not one of {', '.join(STATION_SYMBOLS)} (each once)",
+            )
+    capacities = np.asarray(arrays["need_capacities"])
+    levels = np.asarray(arrays["need_levels"])
+    above = levels > capacities
+    if above.any():
+        step, need = (int(i) for i in np.argwhere(above)[0])
+        raise InputError(
+            path,
+            f"not a readable trace: need_levels[{step}, {need}] holds {int(levels[step, need])},"
+            f" above {names[need]}'s capacity {int(capacities[need])}",
+        )
+    max_energy = int(arrays["max_energy"])
+    energy = np.asarray(arrays["energy"])
+    if energy.size and int(energy.max()) > max_energy:
+        step = int(np.argmax(energy > max_energy))
+        raise InputError(
+            path,
+            f"not a readable trace: energy[{step}] holds {int(energy[step])},"
+            f" above max_energy {max_energy}",
         )

@@ -40,6 +40,11 @@ def test_the_table_has_a_row_per_simulation_with_grid_and_measures(straight: Pat
     assert table.num_rows == 8
     assert table.column("agent.decay").to_pylist() == [0.1] * 4 + [0.9] * 4
     assert table.column("deliveries").to_pylist() == [int(r["deliveries"]) for r in rows]
+    assert table.schema.field("homeostatic_deviation").type == "double"
+    assert table.schema.field("depleted_need").type == "string"
+    # fig2's world has energy alone: no need but energy can end a session.
+    assert {r["depleted_need"] for r in rows} <= {"", "energy"}
+    assert all(0.0 < float(r["homeostatic_deviation"]) < 1.0 for r in rows)
     # The same world at every point: seed 0 has the same moving objects everywhere.
     assert len({r["moving_objects"] for r in rows if r["seed"] == "0"}) == 1
 
@@ -58,6 +63,27 @@ def test_points_summarise_their_simulations(straight: Path) -> None:
         assert entry["collisions_per_1000_steps"] == pytest.approx(1000 * hits / steps)
         low, high = entry["deliveries_ci_low"], entry["deliveries_ci_high"]
         assert low <= entry["deliveries"] <= high
+        deviations = [float(r["homeostatic_deviation"]) for r in mine]
+        assert entry["homeostatic_deviation"] == pytest.approx(sum(deviations) / 2)
+
+
+def test_a_point_s_homeostatic_deviation_is_the_mean_of_its_sessions_by_hand(
+    tmp_path: Path,
+) -> None:
+    from attentional.engine.table import summarise_point
+
+    sweep = load_sweep(write_sweep(tmp_path))
+    session = {
+        "outcome": "truncated", "deliveries": 0, "depleted": False, "collisions_mobj": 0,
+        "steps": 300, "switch_success": False, "mean_recharge_cycle_length": None,
+        "prediction_error_sum": 0.0, "predictions": 0,
+    }  # fmt: skip
+    rows = [{**session, "homeostatic_deviation": d} for d in (0.1, 0.2, 0.6)]
+    entry = summarise_point(sweep, sweep.points[0], rows)
+    assert entry["homeostatic_deviation"] == pytest.approx(0.3)  # (0.1 + 0.2 + 0.6) / 3
+    # Resampled means of three of them lie between the least and the greatest.
+    assert 0.1 <= entry["homeostatic_deviation_ci_low"] <= 0.3
+    assert 0.3 <= entry["homeostatic_deviation_ci_high"] <= 0.6
 
 
 def test_two_workers_give_the_same_bytes(straight: Path, tmp_path: Path) -> None:

@@ -30,6 +30,8 @@ SESSION: dict[str, Any] = {
     "outcome": "success",
     "deliveries": 10,
     "depleted": False,
+    "depleted_need": "",
+    "homeostatic_deviation": 0.0425,
     "switch_success": True,
     "steps": 812,
     "min_energy": 312,

@@ -16,6 +16,7 @@ from attentional.sessions.metrics import (
     cycles_of,
     dodging_steps,
     handovers,
+    homeostatic_deviation,
     mean_recharge_cycle_length,
     mean_recharge_cycle_steps,
     pooled_ratio,
@@ -55,6 +56,27 @@ def trace_of(
         "moved": moved,
         "switched": flags(switched).astype(bool),
     }
+
+
+def test_homeostatic_deviation_by_hand() -> None:
+    # Energy of 10 and water of 4, after each of 4 steps: shortfalls 0.1 0.2 0.3 0.4 and
+    # 0.25 0.5 0.75 1. Per step (0.01 + 0.0625) / 2 = 0.03625, (0.04 + 0.25) / 2 = 0.145,
+    # (0.09 + 0.5625) / 2 = 0.32625, (0.16 + 1) / 2 = 0.58; their mean 1.0875 / 4.
+    levels = np.array([[9, 3], [8, 2], [7, 1], [6, 0]])
+    assert homeostatic_deviation(levels, (10, 4)) == pytest.approx(0.271875, abs=1e-15)
+    # One need: energy alone, 9 8 7 of 10: (0.01 + 0.04 + 0.09) / 3.
+    assert homeostatic_deviation(levels[:3, :1], (10,)) == pytest.approx(0.14 / 3, abs=1e-15)
+
+
+def test_homeostatic_deviation_is_0_full_1_empty_and_weighs_a_low_need_more() -> None:
+    assert homeostatic_deviation(np.array([[10, 4], [10, 4]]), (10, 4)) == 0.0
+    assert homeostatic_deviation(np.array([[0, 0]]), (10, 4)) == 1.0
+    assert homeostatic_deviation(np.zeros((0, 2)), (10, 4)) == 0.0
+    # The same total shortfall (half a capacity), all on one need or shared: squared, one
+    # need run low counts twice as much.
+    one_low = homeostatic_deviation(np.array([[5, 4]]), (10, 4))
+    both_down = homeostatic_deviation(np.array([[7.5, 3]]), (10, 4))
+    assert one_low == pytest.approx(0.125) and both_down == pytest.approx(0.0625)
 
 
 # A (0, 0), B (2, 4), C (4, 0); a wall down column 2 from row 0 to row 2.

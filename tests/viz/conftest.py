@@ -236,6 +236,35 @@ def make_trace(detailed: bool = True) -> dict[str, np.ndarray]:
     return trace
 
 
+NEEDS = (("water", "W", 50, 1), ("food", "F", 80, 2))
+"""The needs beside energy of :func:`make_need_trace`: name, station, capacity, cost a step."""
+STATIONS = {"W": (9, 0), "F": (0, 7)}
+"""Where the stations are: corners the robot and the moving objects never reach."""
+MAX_ENERGY = 1000
+
+
+def make_need_trace(detailed: bool = True) -> dict[str, np.ndarray]:
+    """The session above in a world with water and food (SPEC 1.8) beside energy.
+
+    The layout gains the stations W (9, 0) and F (0, 7); water falls by 1 a step
+    from 50, food by 2 from 80, both full at step 0 (levels before the action).
+    """
+    trace = make_trace(detailed)
+    cells = trace["layout_cells"].copy()
+    for symbol, cell in STATIONS.items():
+        cells[cell] = 7 if symbol == "W" else 8  # CellKind.STATION_W, STATION_F
+    t = np.arange(STEPS, dtype=np.int64)
+    trace.update(
+        layout_cells=cells,
+        max_energy=np.array(MAX_ENERGY, dtype=np.int64),
+        need_names=np.array([name for name, *_ in NEEDS], dtype=np.str_),
+        need_stations=np.array([station for _, station, *_ in NEEDS], dtype=np.str_),
+        need_capacities=np.array([capacity for *_, capacity, _ in NEEDS], dtype=np.int64),
+        need_levels=np.stack([capacity - cost * t for *_, capacity, cost in NEEDS], axis=1),
+    )
+    return trace
+
+
 @pytest.fixture
 def trace() -> dict[str, np.ndarray]:
     """The hand-made session (fresh arrays for each test)."""

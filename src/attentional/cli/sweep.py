@@ -71,7 +71,8 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
         f" x {plural(checked.simulations, 'simulation')}"
         + (" x 2 blocks of seeds (pooled here; paired.md has each)" if checked.blocks > 1 else "")
     )
-    for heading in (*keys, "level", "full", "deliveries", "depleted", "coll/1k", "steps"):
+    headings = ("full", "deliveries", "depleted", "coll/1k", "steps", "homeostatic dev.")
+    for heading in (*keys, "level", *headings):
         table.add_column(heading, justify="right")
     for entry in summary.point_summaries[:MAX_SHOWN]:
         table.add_row(
@@ -82,6 +83,7 @@ def _print(checked: Any, summary: Any, out: Path, elapsed: float, result: Any) -
             number(entry["depleted"], 2),
             _with_interval(entry, "collisions_per_1000_steps"),
             number(entry["steps"], 0),
+            number(entry["homeostatic_deviation"], 3),
         )
     print_table(console, table)
     if summary.points > MAX_SHOWN:

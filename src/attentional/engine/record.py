@@ -21,6 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from attentional.errors import InputError, quoted, shortened
 from attentional.inputs import fault_message
 from attentional.sessions.config import ExperimentConfig
+from attentional.world.config import NEED_NAME_PATTERN
 
 Count = Annotated[int, Field(ge=0)]
 
@@ -33,6 +34,7 @@ class SessionRow(BaseModel):
     outcome: Literal["success", "truncated", "depleted"]
     deliveries: Count
     depleted: bool
+    depleted_need: Annotated[str, Field(pattern=f"^$|{NEED_NAME_PATTERN}")]
     steps: Count
     recharges: Count
     switches_to_power: Count
@@ -42,6 +44,7 @@ class SessionRow(BaseModel):
     touches_minus: Count
     collected_plus: Count
     min_energy: int
+    homeostatic_deviation: Annotated[float, Field(ge=0.0, le=1.0)]
     moving_objects: Count
     cycles: Count
     recharge_cycles: Count

@@ -37,12 +37,14 @@ MEASURES = (
 """A session's measures, the columns after the grid's in ``sweep.csv``."""
 
 FLOAT_MEASURES = (
+    "homeostatic_deviation",
     "mean_recharge_cycle_length",
     "mean_recharge_cycle_steps",
     "steps_per_delivery",
     "prediction_error_sum",
 )
 BOOL_MEASURES = ("depleted", "switch_success")
+STR_MEASURES = ("outcome", "depleted_need")
 
 POINT_MEASURES = (
     "full_sessions",
@@ -53,8 +55,10 @@ POINT_MEASURES = (
     "mean_recharge_cycle_length",
     "one_step_error",
     "steps",
+    "homeostatic_deviation",
 )
-"""The measures of a grid point: shares, means, or pooled ratios (collisions, error)."""
+"""The measures of a grid point: shares, means, or pooled ratios (collisions, error). Each
+has its own bootstrap stream by its place here: a measure added goes last."""
 
 BOOTSTRAP_STREAM = 61
 """Spawn key of the sweep's bootstrap streams of the experiment seed."""
@@ -149,6 +153,7 @@ _SUMMARY_INPUTS = (
     "mean_recharge_cycle_length",
     "prediction_error_sum",
     "predictions",
+    "homeostatic_deviation",
 )
 
 
@@ -189,6 +194,7 @@ def summarise_point(sweep: Sweep, point: GridPoint, rows: list[dict[str, Any]]) 
         "mean_recharge_cycle_length": ("mean", lengths, None),
         "one_step_error": ("ratio", column("prediction_error_sum"), column("predictions")),
         "steps": ("mean", steps, None),
+        "homeostatic_deviation": ("mean", column("homeostatic_deviation"), None),
     }
     for position, name in enumerate(POINT_MEASURES):
         how, values, whole = measures[name]
@@ -235,7 +241,7 @@ class _ParquetSink:
             if key != LEVEL:
                 types[key] = _arrow_type(pa, values)
         for name in MEASURES:
-            if name == "outcome":
+            if name in STR_MEASURES:
                 types[name] = pa.string()
             elif name in FLOAT_MEASURES:
                 types[name] = pa.float64()

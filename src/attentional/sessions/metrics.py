@@ -9,7 +9,7 @@ A cycle's *length* is the number of steps in which the agent's cell changed
 from __future__ import annotations
 
 import itertools
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -93,6 +93,31 @@ def mean_recharge_cycle_steps(cycles: list[Cycle]) -> float | None:
 def steps_per_delivery(steps: int, deliveries: int) -> float | None:
     """A session's steps over its deliveries (SPEC 4.2 v2); None when it delivered nothing."""
     return steps / deliveries if deliveries else None
+
+
+def homeostatic_deviation(levels: np.ndarray, capacities: Sequence[int]) -> float:
+    """A session's homeostatic deviation (SPEC 1.8): how far below full its needs ran.
+
+    The mean over the steps t and the needs i (energy included) of the squared
+    shortfall of each level below its capacity, as a share of the capacity:
+    ``mean_t mean_i ((cap_i - level_i,t) / cap_i) ** 2``, the levels taken after
+    each step. 0 when every need stayed full, 1 when every one was empty at every
+    step; squared, so that one need run low weighs more than all of them a little
+    down. A one-need world's is its energy's alone.
+
+    Args:
+        levels: ``(steps, needs)``: every need's level after each step, energy first.
+        capacities: Every need's capacity, in the same order.
+
+    Returns:
+        The deviation, 0.0 for a session of no steps.
+    """
+    levels = np.asarray(levels, dtype=np.float64)
+    if levels.size == 0:
+        return 0.0
+    capacity = np.asarray(capacities, dtype=np.float64)
+    shortfall = (capacity - levels) / capacity
+    return float(np.mean(shortfall**2))
 
 
 def dodging_steps(trace: dict[str, np.ndarray], avoiding: Collection[int]) -> int:

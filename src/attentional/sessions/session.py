@@ -10,6 +10,7 @@ import numpy as np
 
 from attentional.agent.route_planning import STAY, HazardCache, open_moves
 from attentional.attentional_agent import WATCH_STREAM, AttentionalAgent
+from attentional.sessions.metrics import homeostatic_deviation
 from attentional.sessions.trace import NONE, Trace
 from attentional.world.dynamics import World
 from attentional.world.env import GridWorldEnv
@@ -18,6 +19,7 @@ from attentional.world.grid import Cell
 SUMMARY_KEYS = (
     "deliveries",
     "depleted",
+    "depleted_need",
     "steps",
     "recharges",
     "switches_to_power",
@@ -27,15 +29,19 @@ SUMMARY_KEYS = (
     "touches_minus",
     "collected_plus",
     "min_energy",
+    "homeostatic_deviation",
     "predictions",
     "prediction_error_sum",
     "fm_in_range",
     "fm_learned",
     "fm_learned_in_range",
 )
-"""A session's counts. The last three are its forward-model learning (SPEC 3.5): the
-transitions of objects in range the robot saw (what ``attention`` learns: the budget),
-the transitions its models learned, and of those the ones of objects in range."""
+"""A session's counts and measures. ``depleted_need`` names the need whose end ended it
+(``"energy"``, a ``world.needs`` name, or ``""``), ``homeostatic_deviation`` is SPEC 1.8's
+(:func:`~attentional.sessions.metrics.homeostatic_deviation`, energy alone in a one-need
+world). The last three are its forward-model learning (SPEC 3.5): the transitions of
+objects in range the robot saw (what ``attention`` learns: the budget), the transitions
+its models learned, and of those the ones of objects in range."""
 
 
 @dataclass
@@ -145,13 +151,18 @@ def run_session(
             mobj_ids=tuple(obj.id for obj in world.moving_objects),
             rule=agent.rule.name,
             detailed=detailed_trace,
+            needs=base.config.needs,
+            max_energy=base.config.max_energy,
         )
         if record_trace
         else None
     )
     totals: dict[str, Any] = dict.fromkeys(SUMMARY_KEYS, 0)
-    energy = int(observation["energy"][0])
+    has_needs = bool(base.config.needs)
+    levels = _levels(observation, has_needs)
+    energy = levels[0]
     totals["min_energy"] = energy
+    levels_after: list[tuple[int, ...]] = []  # every need's level after each step, energy first
     previous_motor_goal: str | None = None
     avoidance_ids = {goal.id for goal in agent.tree.avoiding}
     hazards: HazardCache = {}
@@ -162,6 +173,8 @@ def run_session(
         mobj_cells = list(world.mobj_cells) if trace is not None and detailed_trace else None
         action, decision = agent.act(observation)
         observation, _, terminated, truncated, info = env.step(action)
+        levels_before, levels = levels, _levels(observation, has_needs)
+        levels_after.append(levels)
         motor_goal = decision.motor_goal
         if motor_goal in avoidance_ids and previous_motor_goal not in avoidance_ids:
             totals["avoidance_activations"] += 1
@@ -172,7 +185,7 @@ def run_session(
         totals["touches_minus"] += int(info["touched_minus"])
         totals["collected_plus"] += int(info["touched_plus"])
         totals["recharges"] += int(info["recharge"])
-        energy = int(observation["energy"][0])
+        energy = levels[0]
         totals["min_energy"] = min(totals["min_energy"], energy)
         if decision.percept is not None:
             errors = decision.percept.prediction_errors
@@ -184,7 +197,7 @@ def run_session(
             opened = NONE
             if decision.motor_action == STAY and decision.percept is not None:
                 opened = open_moves(decision.percept, agent.moves, agent.layout, hazards)
-            trace.record(agent.tree, decision, state, info, mobj_cells, opened)
+            trace.record(agent.tree, decision, state, info, mobj_cells, opened, levels_before[1:])
         if on_step is not None:
             on_step(base, agent, decision, info)
     learning = agent.observer.counts
@@ -194,6 +207,20 @@ def run_session(
     totals["deliveries"] = int(info["deliveries"])
     totals["steps"] = int(info["steps"])
     totals["depleted"] = bool(info["depleted"])
+    totals["depleted_need"] = str(info["depleted_need"])
+    capacities = base.config.capacities
+    totals["homeostatic_deviation"] = homeostatic_deviation(
+        np.array(levels_after, dtype=np.int64).reshape(len(levels_after), len(capacities)),
+        capacities,
+    )
     outcome = "depleted" if info["depleted"] else ("success" if terminated else "truncated")
     summary: dict[str, Any] = {"outcome": outcome, **totals}
     return SessionResult(summary, trace)
+
+
+def _levels(observation: dict[str, Any], has_needs: bool) -> tuple[int, ...]:
+    """Every need's level in ``observation``: energy, then those of ``world.needs``."""
+    energy = int(observation["energy"][0])
+    if not has_needs:
+        return (energy,)
+    return (energy, *(int(level) for level in observation["needs"]))

@@ -20,10 +20,15 @@ Saved compactly as one ``.npz`` of plain arrays (loaded with
 - moving objects (only in a detailed trace): ``mobj_ids`` ``(n,)``,
   ``mobj_cells`` ``(steps, n, 2)`` (true cells at the start of each step) and
   ``mobj_predicted`` ``(steps, n, 2)`` (the agent's predicted next cell of the
-  objects in sensor range, -1 elsewhere).
+  objects in sensor range, -1 elsewhere);
+- the needs beside energy (only in a world with ``world.needs``, SPEC 1.8):
+  ``max_energy`` (scalar), ``need_names``, ``need_stations`` (W, F or H) and
+  ``need_capacities`` ``(needs,)`` in ``world.needs``' order, and
+  ``need_levels`` ``(steps, needs)``. A one-need world's trace has none of them
+  (the same bytes as before needs).
 
-Positions, energy and carrying are the state *before* the step's action;
-events are what the action caused.
+Positions, energy, the needs' levels and carrying are the state *before* the
+step's action; events are what the action caused.
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ from attentional.trace_file import (
 )
 
 __all__ = ["EVENT_KEYS", "FORMAT", "GOAL_FIELDS", "NONE", "Trace", "load_trace", "save_trace"]
+from attentional.world.config import NeedConfig
 from attentional.world.grid import Cell
 from attentional.world.layout import Layout
 
@@ -71,6 +77,9 @@ class Trace:
         rule: The arbitration rule's name.
         detailed: Keep the per-goal indices and the moving objects (False: only
             the per-step fields and events, enough for the experiments' measures).
+        needs: The world's needs beside energy (``world.needs``); their levels are
+            kept when there are any.
+        max_energy: The battery's capacity (kept with the needs).
     """
 
     tree: GoalsTree
@@ -78,9 +87,12 @@ class Trace:
     mobj_ids: tuple[int, ...] = ()
     rule: str = "attention"
     detailed: bool = True
+    needs: tuple[NeedConfig, ...] = ()
+    max_energy: int = 1000
     _steps: list[tuple[Any, ...]] = field(default_factory=list)
     _goal_rows: list[tuple[list[float], ...]] = field(default_factory=list)
     _mobj_rows: list[tuple[list[Cell], list[Cell]]] = field(default_factory=list)
+    _need_rows: list[tuple[int, ...]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self._slot = {object_id: i for i, object_id in enumerate(self.mobj_ids)}
@@ -93,6 +105,7 @@ class Trace:
         events: dict[str, Any],
         mobj_cells: list[Cell] | None = None,
         open_moves: int = NONE,
+        levels: tuple[int, ...] = (),
     ) -> None:
         """Append one step.
 
@@ -104,6 +117,8 @@ class Trace:
             mobj_cells: The moving objects' true cells before the step (detailed traces).
             open_moves: On a stay, the moves other than STAY that were open (-1: not
                 worked out).
+            levels: The levels of the needs beside energy before the action, in
+                ``world.needs``' order (one per need of :attr:`needs`).
         """
         # One row per step, in the order of _STEP_FIELDS; arrays() turns rows into columns.
         index = tree.index
@@ -125,6 +140,10 @@ class Trace:
                 open_moves,
             )
         )
+        if self.needs:
+            if len(levels) != len(self.needs):
+                raise ValueError(f"{len(levels)} levels for {len(self.needs)} needs")
+            self._need_rows.append(tuple(levels))
         if self.detailed:
             goals = tree.goals
             self._goal_rows.append(
@@ -177,6 +196,16 @@ class Trace:
             per_object = _columns(self._mobj_rows, ("mobj_cells", "mobj_predicted"))
             for name in ("mobj_cells", "mobj_predicted"):
                 out[name] = np.array(per_object[name], dtype=np.int64).reshape(steps, count, 2)
+        if self.needs:
+            out["max_energy"] = np.array(self.max_energy, dtype=np.int64)
+            out["need_names"] = np.array([need.name for need in self.needs], dtype=np.str_)
+            out["need_stations"] = np.array([need.station for need in self.needs], dtype=np.str_)
+            out["need_capacities"] = np.array(
+                [need.capacity for need in self.needs], dtype=np.int64
+            )
+            out["need_levels"] = np.array(self._need_rows, dtype=np.int64).reshape(
+                steps, len(self.needs)
+            )
         return out
 
 

@@ -28,6 +28,8 @@ MAX_NEEDS = 4
 """The most homeostatic variables of one world: energy and up to three more."""
 STATION_SYMBOLS = ("W", "F", "H")
 """The station symbols of the needs other than energy (C is energy's)."""
+NEED_NAME_PATTERN = r"^[a-z][a-z0-9_]{0,15}$"
+"""A need's name: lower case, up to 16 characters (``energy`` is the first need's)."""
 
 
 class NeedConfig(BaseModel):
@@ -41,7 +43,7 @@ class NeedConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     name: str = Field(
-        pattern=r"^[a-z][a-z0-9_]{0,15}$",
+        pattern=NEED_NAME_PATTERN,
         description="Its name (lower case, up to 16 characters; not energy) [ours].",
     )
     station: Literal["W", "F", "H"] = Field(
