@@ -36,6 +36,15 @@ WALLED_7X7 = """\
 """
 """A (1, 1) with a wall east of it (1, 2); Obj+ (3, 3), Obj- (4, 3), B (5, 1), C (5, 5)."""
 
+STATIONS_5X5 = """\
+A...W
+.....
+..F..
+.....
+B...C
+"""
+"""The terminals of OPEN_5X5 and two needs' stations: W (0, 4) and F (2, 2)."""
+
 TERMINALS_ROW = """\
 .......
 .ABC...

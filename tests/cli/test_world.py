@@ -199,3 +199,88 @@ def test_version_prints_the_package_version(capsys):
 
     assert main(["--version"]) == 0
     assert capsys.readouterr().out == f"attentional {__version__}\n"
+
+
+WELLS = "A.......B\n.........\n...#.....\n.........\n.........\nW...F...C\n"
+"""A layout with the stations W (5, 0) and F (5, 4): A->W 5 moves, A->F 5 (king moves)."""
+NEEDS_CONFIG = """\
+[experiment]
+layout = "wells.txt"
+
+[world]
+max_energy = 500
+
+[[world.needs]]
+name = "water"
+station = "W"
+capacity = 300
+restore_rate = 50
+
+[[world.needs]]
+name = "food"
+station = "F"
+capacity = 400
+move_cost = 2
+reward = 5.0
+"""
+
+
+def test_show_draws_the_stations_and_names_their_distances(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    (tmp_path / "wells.txt").write_text(WELLS)
+    png = tmp_path / "wells.png"
+    layout = tmp_path / "wells.txt"
+    status, out, err = run(capsys, "world", "show", "--layout", layout, "--png", png)
+    assert (status, err) == (0, "")
+    lines = out.splitlines()
+    assert lines[1 + 5].startswith("5 W") and lines[1 + 5][2 + 4] == "F"
+    assert "W a need's station  F a need's station" in out
+    assert "round trip A->B->C->A 21, A->W 5, A->F 5" in out
+    assert "needs" not in out.replace("a need's", "")  # no --config: no needs listed
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_show_with_a_config_lists_every_need_and_draws_its_world(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "wells.txt").write_text(WELLS)
+    (tmp_path / "needs.toml").write_text(NEEDS_CONFIG)
+    monkeypatch.chdir(tmp_path)  # experiment.layout is relative to where the command runs
+    status, out, err = run(capsys, "world", "show", "--config", "needs.toml")
+    assert (status, err) == (0, "")
+    assert "energy  500 " in out and "water 300/300  food 400/400" in out
+    assert "W water's station  F food's station" in out
+    assert out.splitlines()[-4:] == [
+        "needs, energy first:",
+        "  energy  capacity 500, costs 1 a move (0 a stay), restores 100 a step on C",
+        "  water   capacity 300, costs 1 a step and 0 more a move, restores 50 a step on W"
+        " (reward 10)",
+        "  food    capacity 400, costs 1 a step and 2 more a move, restores 100 a step on F"
+        " (reward 5)",
+    ]
+
+
+def test_show_with_a_config_refuses_a_layout_without_its_stations_in_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "needs.toml").write_text(NEEDS_CONFIG)
+    monkeypatch.chdir(tmp_path)
+    status, out, err = run(capsys, "world", "show", "--config", "needs.toml", "--layout", "fig2")
+    assert (status, out) == (2, "")
+    assert err.splitlines() == [
+        "fig2: world.needs[0] has its station at W, and the layout has no W"
+    ]
+
+
+def test_show_with_a_config_of_a_layout_per_seed_asks_for_one(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    text = NEEDS_CONFIG.replace('layout = "wells.txt"', 'layout = "generated:seed"')
+    (tmp_path / "needs.toml").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    status, out, err = run(capsys, "world", "show", "--config", "needs.toml")
+    assert (status, out) == (2, "")
+    assert err.splitlines() == [
+        "--config: experiment.layout is generated:seed, a layout per seed: name one with --layout"
+    ]

@@ -17,7 +17,7 @@ from attentional.viz import animation
 from attentional.viz.animation import FrameRenderer, default_stride, frame_steps, write_animation
 from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB
 from attentional.world.objects import ObservedClass
-from tests.viz.conftest import COLLISION_STEP, STEPS
+from tests.viz.conftest import COLLISION_STEP, STEPS, make_trace
 
 
 def test_default_stride_keeps_frames_under_the_limit():
@@ -113,3 +113,35 @@ def test_a_signal_while_writing_a_gif_leaves_no_file(
     assert capsys.readouterr().err == "attentional: interrupted\n"
     assert len(grabbed) == frames_before  # stopped at once, not after every frame
     assert sorted(path.name for path in tmp_path.iterdir()) == ["trace.npz"]  # no temporary
+
+
+def test_the_stations_are_drawn_and_each_need_is_in_the_title(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    from tests.viz.conftest import STATIONS, make_need_trace
+
+    trace = make_need_trace()
+    px = 10
+    image = FrameRenderer(trace, px).render(0)
+    row, col = STATIONS["W"]
+    assert tuple(image[row * px + 5, col * px + 5]) == RGB[ObservedClass.STATION_W]
+    row, col = STATIONS["F"]
+    assert tuple(image[row * px + 5, col * px + 5]) == RGB[ObservedClass.STATION_F]
+    titles: dict[int, str] = {}
+    letters: list[str] = []
+
+    def frames(writer, figure, tmp, shown, update, on_frame=None):  # what the writer would see
+        letters.extend(text.get_text() for text in figure.axes[0].texts)
+        for step in shown:
+            update(int(step))
+            titles[int(step)] = figure.texts[0].get_text()
+        tmp.write_bytes(b"GIF89a")
+
+    monkeypatch.setattr(animation, "_write_frames", frames)
+    write_animation(trace, tmp_path / "needs.gif", stride=10)
+    assert sorted(letters) == sorted("ABCWF")
+    assert titles[10].startswith("step 10 of 29   energy ")
+    assert "   water 40   food 60   " in titles[10]
+    titles.clear()
+    write_animation(make_trace(), tmp_path / "plain.gif", stride=10)  # a one-need world's
+    assert titles[10].startswith("step 10 of 29   energy ") and "water" not in titles[10]

@@ -7,7 +7,8 @@ import io
 import pytest
 
 from attentional.viz.ansi import LEGEND, column_header, goal_table, is_colour_wanted, render_ansi
-from tests.conftest import WALLED_7X7, mobj
+from attentional.world.config import NeedConfig
+from tests.conftest import STATIONS_5X5, WALLED_7X7, mobj
 
 
 class _Terminal(io.StringIO):
@@ -81,3 +82,23 @@ def test_side_table_has_a_header_beside_the_column_numbers(make_world):
     plain = render_ansi(world, table, colour=False).splitlines()
     assert {line.index("goal") if i == 0 else line.index(("Transport", "  Goto A")[i - 1])
             for i, line in enumerate(plain[:3])} == {11}  # fmt: skip
+
+
+def test_stations_are_lettered_and_each_need_is_in_the_status_line(make_world):
+    water = NeedConfig(name="water", station="W", capacity=30)
+    world = make_world(STATIONS_5X5, needs=(water,))
+    world.levels = [12]
+    lines = render_ansi(world, colour=False).splitlines()
+    assert lines[1] == "0 @···W"  # a station's kind is 7, drawn W, not the moving object's o
+    assert lines[3] == "2 ··F··"  # a station without a need of this world is drawn too
+    assert lines[-2].endswith("item no  water 12/30")
+    assert lines[-1] == LEGEND.replace(
+        "C charger  ", "C charger  W water's station  F a need's station  "
+    )
+    assert "\x1b[1;36mW\x1b[0m" in render_ansi(world, colour=True)
+
+
+def test_a_one_need_frame_is_as_it_was(make_world):
+    world = make_world(WALLED_7X7)
+    status, legend = render_ansi(world, colour=False).splitlines()[-2:]
+    assert status.endswith("item no") and legend == LEGEND

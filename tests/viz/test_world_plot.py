@@ -93,3 +93,37 @@ def test_world_show_png_writes_the_whole_picture(
     width, height = sizes[0]
     assert np.allclose(image.shape[:2], (height * DPI, width * DPI), atol=1)
     assert_white_border(image)
+
+
+def test_a_station_is_coloured_lettered_and_named_after_its_need(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from attentional.viz.palette import RGB
+    from attentional.world.config import NeedConfig, WorldConfig
+    from attentional.world.objects import ObservedClass
+
+    kept = _kept(monkeypatch)
+    cells = np.zeros((5, 7), dtype=np.int8)
+    cells[0, 0], cells[4, 6], cells[2, 3], cells[4, 0], cells[0, 6] = 4, 5, 6, 7, 9  # A B C W H
+    water = NeedConfig(name="water", station="W")
+    config = WorldConfig(needs=(water,))
+    env = GridWorldEnv(layout=Layout("wells", cells), moving=[], config=config)
+    env.reset(seed=0)
+    world_plot.world_picture(env.world, Path("unused.png"))  # type: ignore[arg-type]
+    (figure,) = kept
+    (axes,) = figure.axes
+    texts = [text.get_text() for text in figure.legends[0].get_texts()]
+    assert texts == [
+        "A: pick-up, the start",
+        "B: drop-off",
+        "C: charger",
+        "W: water's station",
+        "H: a need's station",
+        "the robot",
+    ]
+    letters = {text.get_text(): text.get_position() for text in axes.texts}
+    assert letters["W"] == (0, 4) and letters["H"] == (6, 0)  # (x = col, y = row)
+    image = axes.images[0].get_array()
+    assert tuple(image[4, 0]) == RGB[ObservedClass.STATION_W]
+    assert tuple(image[0, 6]) == RGB[ObservedClass.STATION_H]
+    assert_inside(figure)

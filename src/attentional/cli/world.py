@@ -14,7 +14,9 @@ from attentional.errors import AttentionalError, InputError
 from attentional.inputs import printable_path
 from attentional.sessions.config import SEED_MAX
 from attentional.viz.tables import plural
+from attentional.world.config import STATION_SYMBOLS, WorldConfig
 from attentional.world.generated import DEFAULT_COLS, DEFAULT_ROWS, MAX_SEED, MIN_SIDE
+from attentional.world.grid import Cell
 
 world_app = typer.Typer(
     help="Show, check and generate layouts and scenarios.", no_args_is_help=True
@@ -24,9 +26,13 @@ world_app = typer.Typer(
 @world_app.command("show", short_help="Draw a layout and its moving objects (terminal, PNG).")
 def show(
     layout_ref: Annotated[
-        str,
-        typer.Option("--layout", help="A shipped layout name, generated:S[:RxC] or a layout file."),
-    ] = "fig2",
+        str | None,
+        typer.Option(
+            "--layout",
+            help="A shipped layout name, generated:S[:RxC] or a layout file (default: the"
+            " --config's experiment.layout, else fig2).",
+        ),
+    ] = None,
     scenario: Annotated[
         Path | None, typer.Option(help="A scenario file (overrides --layout).")
     ] = None,
@@ -37,38 +43,106 @@ def show(
         int,
         typer.Option(min=0, max=SEED_MAX, help="Seed for generated moving objects, 0 to 2^32 - 1."),
     ] = 0,
+    config: Annotated[
+        Path | None,
+        typer.Option(
+            "--config",
+            help="An experiment TOML: its [world] is drawn and its needs' capacities and"
+            " costs listed (its experiment.layout is the layout unless --layout or"
+            " --scenario names one).",
+        ),
+    ] = None,
 ) -> None:
     """Draw a layout (and its moving objects) in the terminal, and optionally as a PNG.
 
     The PNG has the layout's name and size, row and column numbers, a legend of
-    its symbols, and tints every moving object's path, so a scenario can be
-    checked by eye.
+    its symbols (a need's station named after its need when --config gives it),
+    and tints every moving object's path, so a scenario can be checked by eye.
+    The summary line gives the shortest legs between the terminals, and from A to
+    each station the layout has (W, F, H: the needs beside energy, SPEC 1.8).
     """
     from attentional.viz.ansi import render_ansi
     from attentional.world.env import GridWorldEnv
     from attentional.world.shortest import shortest_length, tour_length
 
-    env = GridWorldEnv(layout=layout_ref, scenario=scenario)
+    settings = None
+    if config is not None:
+        from attentional.sessions.config import load_config
+
+        settings = load_config(config)
+        if layout_ref is None and scenario is None:
+            layout_ref = _one_layout(settings.experiment.layout)
+    world_config = settings.world if settings is not None else WorldConfig()
+    env = GridWorldEnv(layout=layout_ref or "fig2", scenario=scenario, config=world_config)
     env.reset(seed=seed)
     world = env.world
     assert world is not None
     layout = env.layout
     sys.stdout.write(render_ansi(world))
     a, b, c = layout.terminal_a, layout.terminal_b, layout.terminal_c
+    connectivity = world_config.connectivity
+    stations = "".join(
+        f", A->{symbol} {shortest_length(layout, a, cell, connectivity)}"
+        for symbol in STATION_SYMBOLS
+        if (cell := layout.station(symbol)) is not None
+    )
+
+    def leg(start: Cell, end: Cell) -> int:
+        return shortest_length(layout, start, end, connectivity)
+
     console = Console(soft_wrap=True)  # the summary stays one line, whatever the width
     console.print(
         f"[bold]{layout.name}[/]: {layout.num_cols}x{layout.num_rows}, "
         f"{len(layout.plus_cells)} Obj+, {len(layout.minus_cells)} Obj-, "
         f"{plural(len(world.moving_objects), 'moving object')}; "
-        f"shortest A->B {shortest_length(layout, a, b)}, "
-        f"B->C {shortest_length(layout, b, c)}, C->A {shortest_length(layout, c, a)}, "
-        f"round trip A->B->C->A {tour_length(layout, [a, b, c, a])}"
+        f"shortest A->B {leg(a, b)}, B->C {leg(b, c)}, C->A {leg(c, a)}, "
+        f"round trip A->B->C->A {tour_length(layout, [a, b, c, a], connectivity)}{stations}"
     )
+    if config is not None:
+        for line in need_lines(world_config):
+            console.print(line, markup=False, highlight=False)
     if png is not None:
         from attentional.viz.world_plot import world_picture
 
         world_picture(world, png)
         console.print(f"wrote {png}")
+
+
+def _one_layout(layout_ref: str) -> str:
+    """The config's ``experiment.layout``, refused when it names a layout per seed."""
+    from attentional.world.layout import GENERATED_PREFIX
+
+    if layout_ref.startswith(f"{GENERATED_PREFIX}seed"):
+        raise InputError(
+            "--config",
+            f"experiment.layout is {layout_ref}, a layout per seed: name one with --layout",
+        )
+    return layout_ref
+
+
+def need_lines(world: WorldConfig) -> list[str]:
+    """Every need of ``world`` with its capacity, costs, station and reward (SPEC 1.3, 1.8).
+
+    Energy first, then each of ``world.needs``: one line each, the name in a column.
+    """
+    rows = [
+        (
+            "energy",
+            f"capacity {world.max_energy}, costs {world.move_cost} a move"
+            f" ({world.idle_cost} a stay), restores {world.charge_rate} a step on C",
+        )
+    ]
+    rows += [
+        (
+            need.name,
+            f"capacity {need.capacity}, costs {need.step_cost} a step"
+            f" and {need.move_cost} more a move, restores {need.restore_rate} a step"
+            f" on {need.station} (reward {need.reward:g})",
+        )
+        for need in world.needs
+    ]
+    width = max(len(name) for name, _ in rows)
+    return ["needs, energy first:", *(f"  {name:<{width}}  {text}" for name, text in rows)]
 
 
 @world_app.command("check", short_help="Check layouts and scenarios: exit 0 if all are valid.")

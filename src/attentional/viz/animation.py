@@ -1,8 +1,10 @@
 """A session trace as an animation (GIF through Pillow, MP4 through ffmpeg) for papers and slides.
 
-Each frame shows the layout with the moving objects, their predicted next
-cells and the robot, beside every goal's priority (eq. 1) as a bar; the goals
-holding the motor are orange, those holding the gripper outlined in blue.
+Each frame shows the layout (its terminals and the needs' stations lettered)
+with the moving objects, their predicted next cells and the robot, beside every
+goal's priority (eq. 1) as a bar; the goals holding the motor are orange, those
+holding the gripper outlined in blue. The title gives the step, the energy and,
+in a world with needs beside energy, each one's level.
 The frames are drawn from the trace's arrays (version 2, SPEC 3.6), one every
 ``stride`` steps.
 """
@@ -19,9 +21,10 @@ import numpy as np
 from attentional.errors import InputError
 from attentional.io import atomic_path
 from attentional.viz.figures import cell_ticks
-from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB
+from attentional.viz.grid_figure import LETTERED
+from attentional.viz.palette import AGENT_RGB, ITEM_RGB, KIND_RGB, RGB
 from attentional.viz.replay import GOAL_VALUE_KEYS, check_trace
-from attentional.world.objects import CellKind, ObservedClass
+from attentional.world.objects import CELL_OBJECTS, ObservedClass
 
 MAX_FRAMES = 300
 """Frames of an animation when no stride is given: the stride is chosen to stay below."""
@@ -71,7 +74,7 @@ class FrameRenderer:
         self.trace = trace
         self.cell_px = cell_px
         cells = trace["layout_cells"]
-        palette = np.array([RGB[k] for k in range(len(ObservedClass))], dtype=np.uint8)
+        palette = np.array(KIND_RGB, dtype=np.uint8)
         base = np.repeat(np.repeat(palette[cells], cell_px, axis=0), cell_px, axis=1)
         if cell_px >= 6:  # thin grid lines help count cells
             base[::cell_px] = (base[::cell_px] * 0.9).astype(np.uint8)
@@ -121,6 +124,14 @@ def _events_of(trace: dict[str, np.ndarray], step: int) -> str:
         ("touched_minus", "Obj-"),
     )
     return ", ".join(label for key, label in names if trace[key][step] > 0)
+
+
+def _needs_of(trace: dict[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
+    """Each need beside energy with its levels by step (none in a one-need world's trace)."""
+    if "need_levels" not in trace:
+        return []
+    names = [str(name) for name in trace["need_names"]]
+    return [(name, trace["need_levels"][:, i]) for i, name in enumerate(names)]
 
 
 def _path(trace: dict[str, np.ndarray], leaf: int, top: int) -> set[int]:
@@ -213,16 +224,12 @@ def write_animation(
         interpolation="nearest",
         extent=(-0.5, cols - 0.5, rows - 0.5, -0.5),
     )
-    for kind, letter in (
-        (CellKind.TERMINAL_A, "A"),
-        (CellKind.TERMINAL_B, "B"),
-        (CellKind.TERMINAL_C, "C"),
-    ):
+    for kind in LETTERED:
         for row, col in zip(*np.nonzero(trace["layout_cells"] == kind), strict=True):
             world_axes.text(
                 col,
                 row,
-                letter,
+                CELL_OBJECTS[kind].symbol,
                 ha="center",
                 va="center",
                 color="white",
@@ -262,6 +269,7 @@ def write_animation(
         fontsize=7,
     )
     title = figure.text(0.1 / fig_w, 1 - 0.12 / fig_h, "", fontsize=9, va="top")
+    needs = _needs_of(trace)
 
     def update(step: int) -> None:
         image.set_data(renderer.render(step))
@@ -275,7 +283,8 @@ def write_animation(
         events = _events_of(trace, step)
         title.set_text(
             f"step {step} of {steps - 1}   energy {int(trace['energy'][step])}"
-            f"   {'carrying the item' if trace['carrying'][step] else ''}"
+            + "".join(f"   {name} {int(levels[step])}" for name, levels in needs)
+            + f"   {'carrying the item' if trace['carrying'][step] else ''}"
             f"{'   ' + events if events else ''}"
         )
 

@@ -3,7 +3,9 @@
 Colour (ANSI escape codes) is used only where it shows: on a terminal, and
 not when the ``NO_COLOR`` environment variable is set (https://no-color.org).
 Without colour every glyph still says what it is: the robot is ``@``, or
-``&`` while it carries the item; a regenerating Obj+ is ``,``.
+``&`` while it carries the item; a regenerating Obj+ is ``,``; the stations of
+the needs beside energy are ``W``, ``F`` and ``H``, and the status line gives
+each need's level after the energy's.
 """
 
 from __future__ import annotations
@@ -20,24 +22,42 @@ from attentional.viz.palette import (
     AGENT_STYLE,
     ANSI_STYLE,
     GLYPH,
+    KIND_GLYPH,
+    KIND_STYLE,
     SPENT_PLUS_GLYPH,
     SPENT_PLUS_STYLE,
 )
 from attentional.world.dynamics import World
-from attentional.world.objects import ObservedClass
+from attentional.world.objects import CELL_OBJECTS, STATION_KINDS, ObservedClass
 
 BAR_WIDTH = 30
 
-LEGEND = (
-    f"{AGENT_GLYPH} robot ({AGENT_CARRYING_GLYPH} with the item)  "
-    f"{GLYPH[ObservedClass.MOBJ]} moving object  "
-    f"{GLYPH[ObservedClass.SOBJ]} SObj  "
-    f"{GLYPH[ObservedClass.PLUS]} Obj+ ({SPENT_PLUS_GLYPH} regenerating)  "
-    f"{GLYPH[ObservedClass.MINUS]} Obj-  "
-    "A pick-up  B drop-off  C charger  "
-    f"{GLYPH[ObservedClass.FREE]} free"
+_LEGEND_ITEMS = (
+    f"{AGENT_GLYPH} robot ({AGENT_CARRYING_GLYPH} with the item)",
+    f"{GLYPH[ObservedClass.MOBJ]} moving object",
+    f"{GLYPH[ObservedClass.SOBJ]} SObj",
+    f"{GLYPH[ObservedClass.PLUS]} Obj+ ({SPENT_PLUS_GLYPH} regenerating)",
+    f"{GLYPH[ObservedClass.MINUS]} Obj-",
+    "A pick-up",
+    "B drop-off",
+    "C charger",
 )
-"""What every glyph of the grid means."""
+LEGEND = "  ".join((*_LEGEND_ITEMS, f"{GLYPH[ObservedClass.FREE]} free"))
+"""What every glyph of the grid means (a layout with stations adds theirs: :func:`legend`)."""
+
+
+def legend(world: World) -> str:
+    """:data:`LEGEND`, with the stations of ``world``'s layout after C, each with its need."""
+    needs = {need.station: need.name for need in world.needs}
+    stations = []
+    for kind in STATION_KINDS:
+        if world.layout.cells_of(kind):
+            symbol = CELL_OBJECTS[kind].symbol
+            stations.append(f"{symbol} {needs[symbol]}'s station" if symbol in needs else
+                            f"{symbol} a need's station")  # fmt: skip
+    if not stations:
+        return LEGEND
+    return "  ".join((*_LEGEND_ITEMS, *stations, f"{GLYPH[ObservedClass.FREE]} free"))
 
 
 def is_colour_wanted(stream: TextIO | None = None) -> bool:
@@ -90,7 +110,7 @@ def render_ansi(
     if colour is None:
         colour = is_colour_wanted()
     cells = world.layout.cells.tolist()
-    glyphs = [[_paint(GLYPH[k], ANSI_STYLE[k], colour) for k in row] for row in cells]
+    glyphs = [[_paint(KIND_GLYPH[k], KIND_STYLE[k], colour) for k in row] for row in cells]
     for row, col in world.ready_at:
         if not world.is_charged((row, col)):
             glyphs[row][col] = _paint(SPENT_PLUS_GLYPH, SPENT_PLUS_STYLE, colour)
@@ -126,7 +146,9 @@ def render_ansi(
         f"deliveries {world.deliveries}/{world.config.transport_commands}  "
         f"item {'yes' if world.carrying else 'no'}"
     )
-    return "\n".join([*header, *lines, status, *([LEGEND] if labels else [])]) + "\n"
+    for need, level in zip(world.needs, world.levels, strict=True):
+        status += f"  {need.name} {level}/{need.capacity}"
+    return "\n".join([*header, *lines, status, *([legend(world)] if labels else [])]) + "\n"
 
 
 def _visible_length(text: str) -> int:

@@ -1,8 +1,8 @@
 """Pictures of the grid: the layout under them, and a layout measured so that nothing is cut.
 
-:func:`draw_layout` draws a layout's cells in the palette's colours, A, B and C
-lettered above whatever is drawn on them; :func:`layout_legend` names the kinds
-of cell it has.
+:func:`draw_layout` draws a layout's cells in the palette's colours, A, B, C and
+the needs' stations W, F, H lettered above whatever is drawn on them;
+:func:`layout_legend` names the kinds of cell it has.
 
 :func:`grid_figure` and :func:`arrange` lay out one or more pictures of the
 grid (in one column, or two), a title above and one legend: below them, or in
@@ -15,16 +15,16 @@ only over several draws, so that a title came out cut at the top of the first.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from attentional.viz.figures import DPI, pyplot, rgb_float
-from attentional.viz.palette import RGB
+from attentional.viz.palette import KIND_RGB
 from attentional.world.layout import Layout
-from attentional.world.objects import CellKind, ObservedClass
+from attentional.world.objects import CELL_OBJECTS, CellKind
 
 SYMBOLS: tuple[tuple[CellKind, str], ...] = (
     (CellKind.SOBJ, "# SObj (static obstacle)"),
@@ -33,11 +33,18 @@ SYMBOLS: tuple[tuple[CellKind, str], ...] = (
     (CellKind.TERMINAL_A, "A: pick-up, the start"),
     (CellKind.TERMINAL_B, "B: drop-off"),
     (CellKind.TERMINAL_C, "C: charger"),
+    (CellKind.STATION_W, "W: a need's station"),
+    (CellKind.STATION_F, "F: a need's station"),
+    (CellKind.STATION_H, "H: a need's station"),
 )
-"""The legend of each kind of cell a layout may have (free cells are the background)."""
+"""The legend of each kind of cell a layout may have (free cells are the background); a
+station's names its need when it is known (:func:`layout_legend`)."""
+
+LETTERED: tuple[CellKind, ...] = tuple(obj.kind for obj in CELL_OBJECTS if obj.is_terminal)
+"""The cells lettered with their symbol: the terminals A, B, C and the stations W, F, H."""
 
 LETTER_ZORDER = 10
-"""A, B and C are drawn above the path, the robot and every marker."""
+"""The letters are drawn above the path, the robot and every marker."""
 
 PAD = 0.12
 """Inches around the figure and between its parts."""
@@ -47,17 +54,17 @@ MAX_GRID_HEIGHT = 9.0
 
 
 def draw_layout(axes: Any, layout: Layout) -> None:
-    """The layout's cells on ``axes``, A, B and C lettered above everything else."""
+    """The layout's cells on ``axes``, A, B, C and the stations lettered above everything else."""
     import matplotlib.patheffects as patheffects
 
-    palette = np.array([RGB[k] for k in range(len(ObservedClass))], dtype=np.uint8)
+    palette = np.array(KIND_RGB, dtype=np.uint8)
     axes.imshow(palette[layout.cells], interpolation="nearest")
     outline = [patheffects.withStroke(linewidth=2, foreground="black")]
-    for letter, (row, col) in zip("ABC", layout.terminals, strict=True):
+    for kind, (row, col) in _lettered_cells(layout):
         axes.text(
             col,
             row,
-            letter,
+            CELL_OBJECTS[kind].symbol,
             ha="center",
             va="center",
             color="white",
@@ -68,16 +75,32 @@ def draw_layout(axes: Any, layout: Layout) -> None:
         )
 
 
-def layout_legend(layout: Layout) -> list[Any]:
-    """Legend handles of the kinds of cell ``layout`` has, in :data:`SYMBOLS` order."""
+def _lettered_cells(layout: Layout) -> list[tuple[CellKind, tuple[int, int]]]:
+    """Each lettered cell of ``layout`` with its kind, A, B, C first (in :data:`LETTERED` order)."""
+    return [(kind, cell) for kind in LETTERED for cell in layout.cells_of(kind)]
+
+
+def layout_legend(layout: Layout, stations: Mapping[str, str] | None = None) -> list[Any]:
+    """Legend handles of the kinds of cell ``layout`` has, in :data:`SYMBOLS` order.
+
+    Args:
+        layout: The layout drawn.
+        stations: The need of each station symbol, when known (``{"W": "water"}``): its
+            entry then says whose station it is.
+    """
     import matplotlib.patches as mpatches
 
     present = set(np.unique(layout.cells).tolist())
-    return [
-        mpatches.Patch(color=rgb_float(RGB[kind]), label=label)
-        for kind, label in SYMBOLS
-        if kind in present
-    ]
+    named = stations or {}
+    handles = []
+    for kind, label in SYMBOLS:
+        if kind not in present:
+            continue
+        symbol = CELL_OBJECTS[kind].symbol
+        if symbol in named:
+            label = f"{symbol}: {named[symbol]}'s station"
+        handles.append(mpatches.Patch(color=rgb_float(KIND_RGB[kind]), label=label))
+    return handles
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,18 @@
-"""Colours and glyphs shared by the renderers, the pictures and the replay page."""
+"""Colours and glyphs shared by the renderers, the pictures and the replay page.
+
+:data:`RGB`, :data:`GLYPH` and :data:`ANSI_STYLE` are indexed by the class a cell is
+*seen* as (:class:`~attentional.world.objects.ObservedClass`); a layout's cells hold
+its *kinds* (:class:`~attentional.world.objects.CellKind`), whose codes differ from
+the classes for the stations W, F and H. Whatever colours or letters a layout's
+cells reads :data:`KIND_RGB`, :data:`KIND_GLYPH` and :data:`KIND_STYLE`, which go
+through :data:`~attentional.world.objects.OBSERVED_OF_KIND` once, here.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from attentional.world.objects import ObservedClass
+from attentional.world.objects import OBSERVED_OF_KIND, ObservedClass
 
 RGB: dict[int, tuple[int, int, int]] = {
     ObservedClass.FREE: (245, 245, 240),
@@ -94,3 +102,10 @@ ANSI_STYLE: dict[int, str] = {
 SPENT_PLUS_STYLE = "2;32"
 AGENT_STYLE = "1;7"
 AGENT_CARRYING_STYLE = "1;7;33"
+
+KIND_RGB: tuple[tuple[int, int, int], ...] = tuple(RGB[seen] for seen in OBSERVED_OF_KIND)
+"""The colour of each cell kind, indexed by :class:`~attentional.world.objects.CellKind`."""
+KIND_GLYPH: tuple[str, ...] = tuple(GLYPH[seen] for seen in OBSERVED_OF_KIND)
+"""The terminal character of each cell kind, indexed by its code."""
+KIND_STYLE: tuple[str, ...] = tuple(ANSI_STYLE[seen] for seen in OBSERVED_OF_KIND)
+"""The SGR parameters of each cell kind's glyph, indexed by its code."""

@@ -1,21 +1,27 @@
-"""The world as an RGB image: terminals lettered, objects coloured, the agent, an energy bar."""
+"""The world as an RGB image: terminals and stations lettered, objects coloured, the agent, bars.
+
+Below the grid: the energy bar, then a bar per need beside energy in its station's colour.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB, SPENT_PLUS_RGB
+from attentional.viz.palette import AGENT_RGB, ITEM_RGB, KIND_RGB, RGB, SPENT_PLUS_RGB
 from attentional.world.dynamics import World
-from attentional.world.objects import CellKind, ObservedClass
+from attentional.world.objects import SYMBOL_TO_KIND, CellKind, ObservedClass
 
 CELL_PX = 12
 BAR_PX = 10
 
-# 5x5 letters for the terminals, drawn in white on their colour.
+# 5x5 letters for the terminals and the stations, drawn in white on their colour.
 _LETTERS = {
     CellKind.TERMINAL_A: ("01110", "10001", "11111", "10001", "10001"),
     CellKind.TERMINAL_B: ("11110", "10001", "11110", "10001", "11110"),
     CellKind.TERMINAL_C: ("01111", "10000", "10000", "10000", "01111"),
+    CellKind.STATION_W: ("10001", "10001", "10101", "11011", "10001"),
+    CellKind.STATION_F: ("11111", "10000", "11110", "10000", "10000"),
+    CellKind.STATION_H: ("10001", "10001", "11111", "10001", "10001"),
 }
 
 
@@ -33,14 +39,16 @@ def render_rgb(world: World, cell_px: int = CELL_PX) -> np.ndarray:
         cell_px: Pixels per cell side.
 
     Returns:
-        A ``(rows * cell_px + bar, cols * cell_px, 3)`` uint8 array.
+        A ``(rows * cell_px + bars, cols * cell_px, 3)`` uint8 array: ``bars`` is
+        ``BAR_PX + 2`` pixels for energy and as many for each need of ``world.needs``.
     """
     layout = world.layout
     num_rows, num_cols = layout.shape
-    palette = np.array([RGB[k] for k in range(len(ObservedClass))], dtype=np.uint8)
+    palette = np.array(KIND_RGB, dtype=np.uint8)
     image = np.repeat(np.repeat(palette[layout.cells], cell_px, axis=0), cell_px, axis=1)
+    bars = (BAR_PX + 2) * (1 + len(world.needs))
     image = np.concatenate(
-        [image, np.full((BAR_PX + 2, num_cols * cell_px, 3), 255, dtype=np.uint8)], axis=0
+        [image, np.full((bars, num_cols * cell_px, 3), 255, dtype=np.uint8)], axis=0
     )
 
     def cell_view(row: int, col: int) -> np.ndarray:
@@ -55,15 +63,15 @@ def render_rgb(world: World, cell_px: int = CELL_PX) -> np.ndarray:
     )
     scale = max(1, cell_px // 6)
     for kind, pattern in _LETTERS.items():
-        row, col = layout.terminal(kind)
         glyph = np.kron(
             np.array([[c == "1" for c in line] for line in pattern]), np.ones((scale, scale))
         )
         offset = (cell_px - glyph.shape[0]) // 2
-        view = cell_view(row, col)[
-            offset : offset + glyph.shape[0], offset : offset + glyph.shape[1]
-        ]
-        view[glyph.astype(bool)] = 255
+        for row, col in layout.cells_of(kind):  # a station may be absent
+            view = cell_view(row, col)[
+                offset : offset + glyph.shape[0], offset : offset + glyph.shape[1]
+            ]
+            view[glyph.astype(bool)] = 255
     for row, col in world.ready_at:
         if not world.is_charged((row, col)):
             cell_view(row, col)[:] = SPENT_PLUS_RGB
@@ -82,6 +90,11 @@ def render_rgb(world: World, cell_px: int = CELL_PX) -> np.ndarray:
     )
     top = num_rows * cell_px + 1
     image[top : top + BAR_PX, : round(fraction * num_cols * cell_px)] = colour
+    for need, level in zip(world.needs, world.levels, strict=True):
+        top += BAR_PX + 2
+        share = level / need.capacity
+        station = KIND_RGB[SYMBOL_TO_KIND[need.station]]
+        image[top : top + BAR_PX, : round(share * num_cols * cell_px)] = station
     return image
 
 

@@ -227,4 +227,8 @@ def _legend_handles(
             mpatches.Patch(color=rgb_float(RGB[ObservedClass.MOBJ]), alpha=0.4,
                            label="a moving object's path")
         )  # fmt: skip
-    return handles + layout_legend(layout)
+    stations = {}
+    if "need_stations" in first:  # a world with needs beside energy: whose each station is
+        names = (str(name) for name in first["need_names"])
+        stations = dict(zip((str(s) for s in first["need_stations"]), names, strict=True))
+    return handles + layout_legend(layout, stations)

@@ -1,7 +1,8 @@
 """A layout and its moving objects as a picture: ``attentional world show --png``.
 
-The layout's cells with A, B and C lettered above the robot (which starts on
-A), each moving object where it starts and the cells of its path tinted, row
+The layout's cells with A, B, C and the needs' stations W, F, H lettered above
+the robot (which starts on A; a station's legend entry names its need when the
+world has it), each moving object where it starts and the cells of its path tinted, row
 and column numbers (scenarios are written in ``(row, col)``), a title with the
 layout's name and size (``50x30``: columns by rows) and a legend of every
 symbol drawn, outside the grid.
@@ -60,7 +61,7 @@ def world_picture(world: World, path: Path, title: str = "") -> None:
         for row, col in obj.path:
             tint[row, col] = (*mobj, PATH_ALPHA)
     axes.imshow(tint, interpolation="nearest", zorder=2)
-    handles: list[Any] = layout_legend(layout)
+    handles: list[Any] = layout_legend(layout, {need.station: need.name for need in world.needs})
     if world.moving_objects:
         cells = np.array(world.mobj_cells)
         axes.plot(cells[:, 1], cells[:, 0], "o", ms=7, color=mobj, mec="white", zorder=3)
