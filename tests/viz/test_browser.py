@@ -24,6 +24,7 @@ from tests.viz.conftest import (
     DOCK_STEP,
     STEPS,
     SWITCH_STEP,
+    make_need_trace,
     make_trace,
 )
 
@@ -235,6 +236,37 @@ def test_deep_link_to_a_step(browser: Any, page_url: str):
     try:
         viewer = Viewer(context.new_page()).open(f"{page_url}#step={SWITCH_STEP}")
         assert viewer.step == SWITCH_STEP
+    finally:
+        context.close()
+
+
+def test_a_bar_per_need_under_the_energy_s_follows_the_step(browser: Any, tmp_path: Path):
+    path = tmp_path / "needs.html"
+    write_replay_html(make_need_trace(), path)
+    context = browser.new_context()
+    try:
+        viewer = Viewer(context.new_page()).open(path.as_uri())
+        assert viewer.errors == []
+        bars = viewer.page.locator("#needs .need")
+        assert [bars.nth(i).get_attribute("data-need") for i in range(bars.count())] == [
+            "energy",
+            "water",
+            "food",
+        ]
+        assert viewer.data("needs") == "water=50,food=80"
+        assert "water (W)" in viewer.page.inner_text('#needs [data-need="water"] .label')
+        viewer.click("next-switch")
+        assert viewer.step == SWITCH_STEP
+        water, food = 50 - SWITCH_STEP, 80 - 2 * SWITCH_STEP
+        assert viewer.data("needs") == f"water={water},food={food}"
+        assert viewer.page.inner_text('#needs [data-need="food"] .value') == f"{food} of 80"
+        width = viewer.page.eval_on_selector(
+            '#needs [data-need="water"] .fill', "node => node.style.width"
+        )
+        assert float(width.removesuffix("%")) == pytest.approx(100 * water / 50)
+        legend = viewer.page.inner_text("#legend")
+        assert "W water's station" in legend and "F food's station" in legend
+        assert "station H" not in legend
     finally:
         context.close()
 

@@ -13,7 +13,7 @@ import pytest
 
 from attentional.cli import main
 from attentional.errors import InputError
-from attentional.viz.palette import TOP_GOAL_RGB
+from attentional.viz.palette import RGB, TOP_GOAL_RGB
 from attentional.viz.replay import (
     GOAL_VALUE_KEYS,
     MOBJ_KEYS,
@@ -24,7 +24,8 @@ from attentional.viz.replay import (
     read_trace,
     replay_html,
 )
-from tests.viz.conftest import GOALS, make_trace
+from attentional.world.objects import ObservedClass
+from tests.viz.conftest import GOALS, STATIONS, SWITCH_STEP, make_need_trace, make_trace
 
 _DTYPES = {"int8": "<i1", "int16": "<i2", "int32": "<i4", "uint16": "<u2"}
 
@@ -207,3 +208,46 @@ def test_motor_names_follow_the_moves_made(trace):
     assert _motor_names(four) == ["STAY", "N", "E", "S", "W"]
     four["action"][1, 0] = 1  # a move that fits neither table
     assert _motor_names(four) == []
+
+
+def _payload(page: str) -> dict:
+    data = re.search(r'<script id="trace-data" type="application/json">(.*?)</script>', page, re.S)
+    assert data is not None
+    return json.loads(data.group(1))
+
+
+def test_the_page_has_a_bar_per_need_energy_first_with_each_level_by_step():
+    trace = make_need_trace()
+    payload = _payload(replay_html(trace))
+    needs = payload["meta"]["needs"]
+    assert [(n["name"], n["station"], n["capacity"], n["level_row"]) for n in needs] == [
+        ("energy", "C", 1000, -1),
+        ("water", "W", 50, 0),
+        ("food", "F", 80, 1),
+    ]
+    assert payload["meta"]["max_energy"] == 1000 and payload["meta"]["max_energy_known"]
+    levels = decode(payload)["need_levels"]  # (needs, steps), time last
+    np.testing.assert_array_equal(levels, trace["need_levels"].T)
+    assert levels[:, SWITCH_STEP].tolist() == [50 - SWITCH_STEP, 80 - 2 * SWITCH_STEP]
+
+
+def test_a_one_need_page_has_the_energy_bar_alone_and_no_station(trace):
+    payload = _payload(replay_html(trace))
+    assert [n["name"] for n in payload["meta"]["needs"]] == ["energy"]
+    assert not payload["meta"]["needs"][0]["capacity_known"]  # the highest in the trace
+    assert "need_levels" not in {header["name"] for header in payload["arrays"]}
+    shown = [kind["symbol"] for kind in payload["meta"]["kinds"] if kind["shown"]]
+    assert shown == list(".#+-ABC")
+
+
+def test_the_stations_are_drawn_in_their_colours_and_lettered_with_their_needs():
+    payload = _payload(replay_html(make_need_trace()))
+    kinds = {kind["symbol"]: kind for kind in payload["meta"]["kinds"]}
+    # Coloured by the class each is seen as: CellKind 7 is W, never the MObj's class 7.
+    assert kinds["W"]["code"] == 7 and kinds["W"]["rgb"] == list(RGB[ObservedClass.STATION_W])
+    assert kinds["F"]["rgb"] == list(RGB[ObservedClass.STATION_F])
+    assert kinds["W"]["name"] == "water's station" and kinds["F"]["name"] == "food's station"
+    assert (kinds["W"]["shown"], kinds["H"]["shown"]) == (True, False)  # no H in the layout
+    assert [s for s, kind in kinds.items() if kind["lettered"]] == list("ABCWFH")
+    cells = decode(payload)["layout_cells"]
+    assert cells[STATIONS["W"]] == 7 and cells[STATIONS["F"]] == 8

@@ -10,7 +10,9 @@ its own ``DecompressionStream`` and draws each frame on a ``<canvas>`` from
 the arrays, so a long session with many moving objects plays smoothly.
 
 Arrays follow the session trace of version 2 (SPEC 3.6): ``(steps, ...)``
-per step, ``(steps, goals)`` per goal.
+per step, ``(steps, goals)`` per goal, and ``(steps, needs)`` for the levels of
+the needs beside energy (SPEC 1.8), which the page shows as one bar each under
+the energy's.
 """
 
 from __future__ import annotations
@@ -35,11 +37,11 @@ from attentional.trace_file import (
     check_trace,
     read_trace_file,
 )
-from attentional.viz.palette import AGENT_RGB, ITEM_RGB, RGB, goal_rgb
+from attentional.viz.palette import AGENT_RGB, ITEM_RGB, KIND_RGB, RGB, goal_rgb
 from attentional.viz.tables import plural
 
 __all__ = ["check_trace", "read_trace", "replay_html", "write_replay_html"]
-from attentional.world.objects import CELL_OBJECTS, ObservedClass
+from attentional.world.objects import CELL_OBJECTS, STATION_KINDS, SYMBOL_TO_KIND, ObservedClass
 
 TRACE_FORMAT = FORMAT
 """The version of the session trace this viewer reads."""
@@ -55,6 +57,9 @@ GOAL_VALUE_KEYS = ("priority", "sensory_attention", "motor_attention", "boundary
 
 MOBJ_KEYS = ("mobj_cells", "mobj_predicted")
 """Per-object arrays of shape ``(steps, objects, 2)``."""
+
+NEED_LEVELS = "need_levels"
+"""The levels of the needs beside energy, ``(steps, needs)``; a one-need trace lacks it."""
 
 _PLACEHOLDER = re.compile(r"/\*(TITLE|STYLE|SCRIPT|DATA)\*/")
 """Where the page template takes its parts."""
@@ -119,6 +124,8 @@ def _time_last(trace: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     for key in GOAL_VALUE_KEYS:
         if key in trace:
             arrays[key] = trace[key].T  # (goals, steps)
+    if NEED_LEVELS in trace:
+        arrays[NEED_LEVELS] = trace[NEED_LEVELS].T  # (needs, steps)
     return arrays
 
 
@@ -152,8 +159,19 @@ def _meta(trace: dict[str, np.ndarray]) -> dict[str, Any]:
     """Names, shapes and colours: what the page shows besides the arrays."""
     rows, cols = trace["layout_cells"].shape
     energy = trace["energy"]
+    needs = _needs(trace)
+    whose = {need["station"]: need["name"] for need in needs[1:]}
+    present = set(np.unique(trace["layout_cells"]).tolist())
     kinds = [
-        {"code": int(obj.kind), "symbol": obj.symbol, "name": obj.name, "rgb": RGB[obj.kind]}
+        {
+            "code": int(obj.kind),
+            "symbol": obj.symbol,
+            "name": f"{whose[obj.symbol]}'s station" if obj.symbol in whose else obj.name,
+            "rgb": KIND_RGB[obj.kind],
+            "lettered": obj.is_terminal,
+            # The legend names a station only where the layout has it.
+            "shown": obj.kind not in STATION_KINDS or obj.kind in present,
+        }
         for obj in CELL_OBJECTS
     ]
     return {
@@ -169,10 +187,9 @@ def _meta(trace: dict[str, np.ndarray]) -> dict[str, Any]:
         "has_goal_values": all(key in trace for key in GOAL_VALUE_KEYS),
         "mobj_ids": [int(i) for i in trace.get("mobj_ids", ())],
         "has_mobjs": "mobj_ids" in trace,
-        "max_energy": int(trace["max_energy"])
-        if "max_energy" in trace
-        else int(max(1, energy.max(initial=1))),
-        "max_energy_known": "max_energy" in trace,
+        "max_energy": needs[0]["capacity"],
+        "max_energy_known": needs[0]["capacity_known"],
+        "needs": needs,
         "motor_names": _motor_names(trace),
         "kinds": kinds,
         "colours": {
@@ -182,6 +199,33 @@ def _meta(trace: dict[str, np.ndarray]) -> dict[str, Any]:
             "goals": goal_rgb([int(p) for p in trace["goal_parents"]]),
         },
     }
+
+
+def _needs(trace: dict[str, np.ndarray]) -> list[dict[str, Any]]:
+    """Every need the page draws a bar for: energy first, then those of ``world.needs``.
+
+    Energy's capacity is the trace's ``max_energy``, or its highest energy when the
+    trace does not say (a one-need trace); each other need's row of ``need_levels``
+    is its ``level_row``.
+    """
+    energy = trace["energy"]
+    known = "max_energy" in trace
+    capacity = int(trace["max_energy"]) if known else int(max(1, energy.max(initial=1)))
+    needs: list[dict[str, Any]] = [
+        {"name": "energy", "station": "C", "capacity": capacity, "capacity_known": known,
+         "level_row": -1, "rgb": RGB[ObservedClass.TERMINAL_C]}
+    ]  # fmt: skip
+    if NEED_LEVELS not in trace:
+        return needs
+    for row, (name, station, need_capacity) in enumerate(
+        zip(trace["need_names"], trace["need_stations"], trace["need_capacities"], strict=True)
+    ):
+        needs.append(
+            {"name": str(name), "station": str(station), "capacity": int(need_capacity),
+             "capacity_known": True, "level_row": row,
+             "rgb": KIND_RGB[SYMBOL_TO_KIND[str(station)]]}
+        )  # fmt: skip
+    return needs
 
 
 def _motor_names(trace: dict[str, np.ndarray]) -> list[str]:

@@ -161,7 +161,7 @@
       for (let r = 0; r < rows; r++) {
         for (let c = 0; c < cols; c++) {
           const kind = meta.kinds[cells[r * cols + c]];
-          if ("ABC".includes(kind.symbol)) bg.fillText(kind.symbol, cellX(c) + px / 2, cellY(r) + px / 2 + 0.5);
+          if (kind.lettered) bg.fillText(kind.symbol, cellX(c) + px / 2, cellY(r) + px / 2 + 0.5);
         }
       }
       bg.fillStyle = "#6b6b70";
@@ -187,7 +187,7 @@
       item.append(swatch, document.createTextNode(label));
       legend.append(item);
     };
-    for (const kind of meta.kinds) legendItem({ background: rgb(kind.rgb) }, "", `${kind.symbol} ${kind.name}`);
+    for (const kind of meta.kinds) if (kind.shown) legendItem({ background: rgb(kind.rgb) }, "", `${kind.symbol} ${kind.name}`);
     legendItem({ background: rgb(colours.mobj) }, "round", "moving object");
     legendItem({ borderColor: rgb(colours.mobj) }, "dashed", "its predicted next cell");
     legendItem({ background: rgb(colours.robot) }, "round", "robot");
@@ -395,6 +395,29 @@
     ];
     const status = $("status");
     const energyBar = $("energy-bar"), energyValue = $("energy-value");
+    // A level's share of its capacity, and the colour of its bar: green, orange, red.
+    const share = (level, capacity) => Math.max(0, Math.min(1, level / capacity));
+    const barColour = (fraction) => fraction > 0.5 ? "#3cb44b" : fraction > 0.25 ? "#f0a014" : "#e63c3c";
+    // The needs beside energy (world.needs), one bar each under the energy's: the level
+    // of need n at step t is need_levels[n.level_row * steps + t].
+    const extraNeeds = meta.needs.slice(1);
+    const needLevel = (need, t) => A.need_levels[need.level_row * steps + t];
+    const needBars = extraNeeds.map((need) => {
+      const row = element("div", "need");
+      row.dataset.need = need.name;
+      const label = element("span", "label");
+      const swatch = element("span", "swatch");
+      swatch.style.background = rgb(need.rgb);
+      swatch.title = `its station, ${need.station}`;
+      label.append(swatch, document.createTextNode(`${need.name} (${need.station})`));
+      const track = element("span", "track");
+      const fill = element("span", "fill");
+      track.append(fill);
+      const value = element("span", "value");
+      row.append(label, track, value);
+      $("needs").append(row);
+      return { need, fill, value };
+    });
     function motorName(a) { return meta.motor_names.length ? meta.motor_names[a] : `motor ${a}`; }
     function drawStatus(t) {
       const r = A.position[t], c = A.position[steps + t];
@@ -414,10 +437,20 @@
         (A.suspended[t] ? "; Transport suspended (commitment)" : "") + "\n" +
         `this step: ${happened.length ? happened.join(", ") : "nothing happened"}`;
       const energy = A.energy[t];
-      const fraction = Math.max(0, Math.min(1, energy / meta.max_energy));
+      const fraction = share(energy, meta.max_energy);
       energyBar.style.width = `${100 * fraction}%`;
-      energyBar.style.background = fraction > 0.5 ? "#3cb44b" : fraction > 0.25 ? "#f0a014" : "#e63c3c";
+      energyBar.style.background = barColour(fraction);
       energyValue.textContent = `${energy} of ${meta.max_energy}${meta.max_energy_known ? "" : " (the highest in the trace)"}, before the action`;
+      const levels = [];
+      for (const { need, fill, value } of needBars) {
+        const level = needLevel(need, t);
+        const part = share(level, need.capacity);
+        fill.style.width = `${100 * part}%`;
+        fill.style.background = barColour(part);
+        value.textContent = `${level} of ${need.capacity}`;
+        levels.push(`${need.name}=${level}`);
+      }
+      root.dataset.needs = levels.join(",");
     }
 
     // ---- the timeline ------------------------------------------------------------
@@ -428,7 +461,11 @@
     const dockingRow = (t) => A.charged[t] > 0;
     const ROWS = [
       { label: "motor held by", kind: "holder" },
-      { label: "energy", kind: "energy", height: 36 },
+      { label: "energy", kind: "level", height: 36, level: (t) => A.energy[t], capacity: meta.max_energy, colour: "#3cb44b" },
+      ...extraNeeds.map((need) => ({
+        label: `${need.name} (${need.station})`, kind: "level", height: 24,
+        level: (t) => needLevel(need, t), capacity: need.capacity, colour: rgb(need.rgb),
+      })),
       { label: "Transport suspended", key: "suspended", colour: [150, 150, 150] },
       { label: "switches", key: "switched", colour: [142, 68, 173] },
       { label: "deliveries", key: "delivered", colour: [47, 125, 225] },
@@ -493,13 +530,13 @@
               runStart = t;
             }
           }
-        } else if (row.kind === "energy") {
-          b.strokeStyle = "#3cb44b";
+        } else if (row.kind === "level") {
+          // A need's level over the session, from 0 to its capacity.
+          b.strokeStyle = row.colour;
           b.lineWidth = 1;
           b.beginPath();
           for (let t = 0; t < steps; t++) {
-            const v = Math.max(0, Math.min(1, A.energy[t] / meta.max_energy));
-            const yy = y + h - v * h;
+            const yy = y + h - share(row.level(t), row.capacity) * h;
             if (t === 0) b.moveTo(xOf(t), yy);
             b.lineTo(xOf(t + 1), yy);
           }
@@ -507,7 +544,7 @@
           b.fillStyle = "#888";
           b.textAlign = "left";
           b.font = "9px system-ui, sans-serif";
-          b.fillText(String(meta.max_energy), plotLeft + 2, y + 5);
+          b.fillText(String(row.capacity), plotLeft + 2, y + 5);
           b.fillText("0", plotLeft + 2, y + h - 4);
           b.font = "11px system-ui, sans-serif";
         } else {
@@ -657,6 +694,7 @@
       const t = Math.min(steps - 1, Math.floor(fraction * steps));
       const names = EVENT_NAMES.filter(([key]) => A[key][t] > 0).map(([, label]) => label);
       hover.textContent = `step ${t}: ${goalName(A.motor_goal[t])} holds the motor, energy ${A.energy[t]}` +
+        extraNeeds.map((need) => `, ${need.name} ${needLevel(need, t)}`).join("") +
         (names.length ? `; ${names.join(", ")}` : "");
     });
     timeline.addEventListener("pointerleave", () => { hover.textContent = ""; });
