@@ -51,6 +51,7 @@ nav:
       - Other rules compared: comparison.md
       - "One overall policy: joint": joint.md
       - "Deep RL: PPO": ppo.md
+      - "Where the competition decides": benchmark.md
   - Using it:
       - The command line: cli.md
       - The replay: replay.md

@@ -1,7 +1,7 @@
 """The bytes of a small run of each experiment, pinned: SHA-256 by file in ``pinned_bytes.json``.
 
 Each test runs one small command in-process (``fig3``, ``forward-models``,
-``ablations``, ``compare``, ``sweep``), once with 1 worker and once with 2 into
+``ablations``, ``compare``, ``sweep``, ``benchmark``), once with 1 worker and once with 2 into
 another ``--out``, and checks that both wrote the same files with the same bytes,
 and that these are the pinned ones: ``{experiment: {relative path: sha256}}``, every
 regular file under ``--out``, ``simulations/`` records included. A change of code
@@ -120,6 +120,21 @@ COMMANDS: dict[str, list[str]] = {
         "compare.generated_layouts=0",
     ],
     "sweep": ["sweep", "sweep.toml"],
+    "benchmark": [
+        "experiment",
+        "benchmark",
+        *TINY,
+        "--families",
+        "needs-2",
+        "--rules",
+        "attention,priority",
+        "--set",
+        "experiment.replicate_seed=1",
+        "--set",
+        "experiment.bootstrap_resamples=200",
+        "--set",
+        "benchmark.tune_shares=[0.5]",
+    ],
 }
 """Each experiment's small run, without ``--out`` and ``--workers``."""
 

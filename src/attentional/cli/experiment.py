@@ -40,7 +40,11 @@ SetOption = Annotated[
 ]
 SimulationsOption = Annotated[
     int | None,
-    typer.Option(min=1, max=MAX_SIMULATIONS, help="Simulations, 1 to 10000 (default 50)."),
+    typer.Option(
+        min=1,
+        max=MAX_SIMULATIONS,
+        help="Simulations per block of seeds, 1 to 10000 (default 50, or the experiment's own).",
+    ),
 ]
 IterationsOption = Annotated[
     int | None,
@@ -110,6 +114,7 @@ def _config(
     simulations: int | None,
     iterations: int | None,
     seed: int | None,
+    defaults: dict[str, dict[str, Any]],
 ) -> Any:
     from attentional.sessions.config import load_config
 
@@ -122,7 +127,7 @@ def _config(
         quarters = sorted({iterations * k // 4 for k in (1, 2, 3)} - {0})
         flags["training.iterations"] = ("--iterations", iterations)
         flags["training.snapshots"] = ("--iterations", quarters)
-    return load_config(config, overrides, flags=flags)
+    return load_config(config, overrides, defaults=defaults, flags=flags)
 
 
 def _check_out(out: Path) -> None:
@@ -161,7 +166,12 @@ def run_experiment(name: str, ctx: typer.Context, out: Path, options: dict[str, 
     overrides = [*(options["set_"] or []), *own]
     _check_owned(definition, options["set_"] or [])
     resolved = _config(
-        options["config"], overrides, options["simulations"], options["iterations"], options["seed"]
+        options["config"],
+        overrides,
+        options["simulations"],
+        options["iterations"],
+        options["seed"],
+        definition.defaults,
     )
     _check_out(out)
     started = time.perf_counter()
@@ -240,8 +250,9 @@ def add_registered() -> None:
             continue
         help_text = definition.help
         if definition.settings:
-            named = ", ".join(f"{setting}.*" if "." not in setting else setting
-                              for setting in definition.settings)
+            named = ", ".join(
+                f"{setting}.*" if "." not in setting else setting for setting in definition.settings
+            )
             help_text += f"\n\nIts own settings (--set, a config file): {named}."
         command = _command(name, help_text, definition.out, definition.flags)
         experiment_app.command(name, short_help=definition.short_help)(command)

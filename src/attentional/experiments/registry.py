@@ -24,7 +24,7 @@ from attentional.engine.run import EngineRun
 from attentional.errors import InputError, known_names
 from attentional.sessions.config import ExperimentConfig
 
-SHIPPED = ("fig3", "forward_models", "ablations", "compare")
+SHIPPED = ("fig3", "forward_models", "ablations", "compare", "benchmark")
 """The modules of ``attentional.experiments`` that register the shipped experiments."""
 
 
@@ -67,6 +67,9 @@ class Experiment:
         settings: Its own part of the config: whole sections (``compare``) or fields
             (``experiment.fm_modes``) that no other experiment reads. Its help lists
             them, and another experiment refuses a ``--set`` of one (it would ignore it).
+        defaults: Its own defaults of settings every experiment has
+            (``{"experiment": {"simulations": 20}}``), laid under the config file, the
+            flags and ``--set``.
     """
 
     name: str
@@ -78,6 +81,7 @@ class Experiment:
     default_out: Path | None = None
     read: Callable[[Path], Any] | None = None
     settings: tuple[str, ...] = field(default=())
+    defaults: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def owns(self, dotted: str) -> bool:
         """Whether ``section.field`` is one of its :attr:`settings`."""

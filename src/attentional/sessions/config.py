@@ -31,8 +31,10 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    SerializerFunctionWrapHandler,
     ValidationError,
     field_validator,
+    model_serializer,
     model_validator,
 )
 
@@ -403,6 +405,60 @@ class CompareConfig(BaseModel):
         return values
 
 
+class BenchmarkConfig(BaseModel):
+    """The benchmark: every world family against every rule, on two blocks of seeds (SPEC 5.2)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    families: tuple[Annotated[str, Field(pattern=r"^[a-z][a-z0-9-]{0,39}$")], ...] = Field(
+        (),
+        description=(
+            "The world families, in table order (empty: every registered family:"
+            " attentional world generate --family) [ours]."
+        ),
+    )
+    rules: tuple[Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")], ...] = Field(
+        (),
+        description=(
+            "The rules on the leaderboard, in this order (empty: every registered rule);"
+            " attention is the reference of the paired differences [ours]."
+        ),
+    )
+    tune_shares: tuple[Annotated[float, Field(ge=0.0, le=1.0)], ...] = Field(
+        (0.3, 0.58),
+        max_length=10,
+        description=(
+            "The thresholds the tuned priority tries, a share of every need's capacity,"
+            " each with every rotation of the needs' order; the best on the first block"
+            " (most sessions survived, then most deliveries, then fewest steps) is the"
+            " tuned row (empty: no tuned row) [ours]."
+        ),
+    )
+    learned: bool = Field(
+        True,
+        description=(
+            "Run every rule with learned value maps (training.iterations) beside the exact"
+            " ones [ours]."
+        ),
+    )
+    joint_exact: bool = Field(
+        False,
+        description=(
+            "Run the joint rule with its exact table too: solved by value iteration on each"
+            " layout, about 25 s of CPU per 50x30 layout; false: joint runs with its learned"
+            " table only, the reason in the leaderboard [ours]."
+        ),
+    )
+
+    @field_validator("families", "rules", "tune_shares")
+    @classmethod
+    def _each_once(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
+        repeated = sorted({str(value) for value in values if values.count(value) > 1})
+        if repeated:
+            raise ValueError(f"{', '.join(repeated)} listed more than once")
+        return values
+
+
 class ExperimentConfig(BaseModel):
     """Everything an experiment run depends on; written back resolved as ``config.toml``.
 
@@ -419,6 +475,16 @@ class ExperimentConfig(BaseModel):
     training: TrainingConfig = TrainingConfig()
     agent: AgentConfig = AgentConfig()
     compare: CompareConfig = CompareConfig()
+    benchmark: BenchmarkConfig = BenchmarkConfig()
+
+    @model_serializer(mode="wrap")
+    def _without_default_benchmark(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # Written only when it is not the default: the configs (and records) of the other
+        # experiments keep their bytes.
+        data: dict[str, Any] = handler(self)
+        if self.benchmark == BenchmarkConfig():
+            data.pop("benchmark", None)
+        return data
 
     @model_validator(mode="before")
     @classmethod
