@@ -199,3 +199,33 @@ def test_a_condition_of_a_station_the_world_has_not_is_refused() -> None:
     goals = tuple(g.model_copy(update={"when": ("at_F",)}) if g is dock else g for g in tree.goal)
     with pytest.raises(InputError, match=r"'at_F', and world\.needs has no need at station F"):
         with_needs(tree.model_copy(update={"goal": goals}), WORLD)
+
+
+def test_a_quiet_held_commitment_does_not_take_the_motor_from_the_active_one() -> None:
+    """Water commits (60 units), then, water back at 150 (quiet: B-AI below 0.05, its
+    commitment still held) and the battery at 450, Power Monitor switches in and docks at
+    C until full, though the water monitor's priority passes its own on the way: only
+    the goal that holds the motor by commitment competes freely. Then the water monitor,
+    still holding, is served until full; only then Transport. Held commitments that took
+    the motor from each other left each station after a step and kept Transport
+    suspended (needs-3 seed 0: 4 deliveries in 5000 steps; now 10 in 4077)."""
+    driver = Driver(LAYOUT, world=WORLD)
+    driver.step()
+    set_water(driver, 60)
+    assert driver.step().motor_goal == "monitor_water"
+    set_water(driver, 150)
+    driver.set_energy(450)
+    switch = driver.step()
+    assert switch.motor_goal == "power_monitor" and switch.decision.switched
+    assert switch.decision.suspended == {"transport"}
+    driver.run_until(lambda d: d.position == LAYOUT.terminal_c, limit=20)
+    charging = driver.run_until(lambda d: d.world.energy >= 999, limit=20)
+    assert {(s.motor_goal, s.motor_leaf) for s in charging} == {("power_monitor", "dock")}
+    water = [s.indices["monitor_water"] for s in charging]
+    assert all(index[3] < 0.05 for index in water)  # quiet all along
+    assert any(w[0] > s.indices["power_monitor"][0] for w, s in zip(water, charging, strict=True))
+    going = driver.step()
+    assert (going.motor_goal, going.motor_leaf) == ("monitor_water", "goto_W")
+    driver.run_until(lambda d: d.position == LAYOUT.station("W"), limit=20)
+    driver.run_until(lambda d: d.world.levels[0] >= 199, limit=10)
+    assert driver.step().motor_goal == "transport"

@@ -8,11 +8,15 @@ map. One step, in order:
 
 1. A commitment ends when its condition holds (docked and full); each goal with a
    commitment (Power Monitor, a need's monitor) holds its own, so that the goal
-   they suspend waits until every one of them has ended. Meanwhile another
-   homeostatic goal (a need's monitor while Power Monitor holds, or Power Monitor
-   while a need's does) competes only when alarmed, its B-AI above
-   ``switch_min_boundary`` as a switch needs [ours]: a quiet one does not draw
-   the robot off the station it is restoring at.
+   they suspend waits until every one of them has ended. Meanwhile only the one
+   that last held the motor competes freely (the latest to commit, until another
+   holds the motor); every other homeostatic goal (one that committed earlier
+   included) competes only when alarmed, its B-AI above ``switch_min_boundary``
+   as a switch needs [ours]: a quiet one does not draw the robot off the station
+   it is restoring at, and held commitments do not take the motor from each other
+   step by step, each leaving its station before it is full (which kept every
+   commitment open and Transport suspended). A goal that wins alarmed while
+   another's commitment holds commits again, its episode still open.
 2. The goals other than the avoid goals are evaluated and compete: the motor
    winner of that competition gives ``c'``, the cell it intends to enter, and
    its action values, which break ties in an avoid goal's map.
@@ -55,15 +59,19 @@ class AttentionRule(ArbitrationRule):
 
     def __init__(self) -> None:
         self.holding: dict[str, str] = {}
-        """The goals whose commitment holds now, each with the goal it suspends."""
+        """The goals whose commitment holds now, each with the goal it suspends, in the
+        order they committed."""
         self.suspended: frozenset[str] = frozenset()
         """Top-level goals held by commitment (a new set when it changes: decisions keep theirs)."""
+        self.active: str | None = None
+        """The goal of ``holding`` that last held the motor: it keeps competing freely."""
         self.episodes = PowerEpisodes()
         """Switches and Power Monitor episodes (SPEC 3.4)."""
 
     def reset(self) -> None:
         """No goal suspended, no episode open."""
         self.holding = {}
+        self.active = None
         self.suspended = frozenset()
         self.episodes.reset()
 
@@ -104,19 +112,47 @@ class AttentionRule(ArbitrationRule):
 
         gripper = gripper_winner(tree)
         switched = self.episodes.update(tree, winner.id if winner is not None else None, ctx)
-        if switched and ctx.config.commitment and winner is not None:
-            commitment = winner.commitment
-            if commitment is not None:
-                self.holding[winner.id] = commitment.suspends
-                self.suspended = frozenset(self.holding.values())
+        if (
+            ctx.config.commitment
+            and winner is not None
+            and winner.commitment is not None
+            and (switched or self._commits_again(tree, winner, ctx))
+        ):
+            self.holding.pop(winner.id, None)  # committed again: the latest now
+            self.holding[winner.id] = winner.commitment.suspends
+            self.suspended = frozenset(self.holding.values())
+        if winner is not None and winner.id in self.holding:
+            self.active = winner.id
         reason = _reason(winner, candidates)
         return decision_of(
             ctx, intended, motor, winner, leaf, gripper, switched, self.suspended, reason
         )
 
+    def _commits_again(self, tree: GoalsTree, winner: Goal, ctx: StepContext) -> bool:
+        """Whether a winner whose commitment has ended commits again while another's holds.
+
+        Its episode is still open (the goal it suspends has not won since), so this is no
+        switch; but alarmed again while another goal's commitment keeps that goal
+        suspended, it needs its own until its station and full [ours]: else it leaves
+        the station after a step, as soon as it is quiet again.
+        """
+        commitment = winner.commitment
+        return (
+            commitment is not None
+            and bool(self.holding)
+            and winner.id not in self.holding
+            and winner.boundary_attention > ctx.config.switch_min_boundary
+            and not tree[commitment.suspends].is_finished
+        )
+
     def _candidates(self, goals: list[Goal], ctx: StepContext) -> list[Goal]:
-        """The unfinished goals not held by commitment (nor quiet beside one that holds)."""
+        """The unfinished goals but those held by commitment or quiet beside the active one.
+
+        A homeostatic goal other than the one that holds the motor by commitment competes
+        only when alarmed (the module's 1.).
+        """
         holding, floor = self.holding, ctx.config.switch_min_boundary
+        active = self.active if self.active in holding else next(reversed(holding), None)
         candidates = []
         for goal in goals:
             if goal.is_finished or goal.id in self.suspended:
@@ -124,7 +160,7 @@ class AttentionRule(ArbitrationRule):
             if (
                 holding
                 and goal.is_homeostatic
-                and goal.id not in holding
+                and goal.id != active
                 and goal.boundary_attention <= floor
             ):
                 continue
