@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import gymnasium as gym
@@ -199,3 +200,16 @@ def test_a_condition_of_a_station_the_world_has_not_is_refused() -> None:
     goals = tuple(g.model_copy(update={"when": ("at_F",)}) if g is dock else g for g in tree.goal)
     with pytest.raises(InputError, match=r"'at_F', and world\.needs has no need at station F"):
         with_needs(tree.model_copy(update={"goal": goals}), WORLD)
+
+
+def test_an_agent_of_a_world_with_needs_is_copied_with_everything_it_keeps() -> None:
+    """A robot's experience chain carries on copies of it (SPEC 3.5): the copy acts alike."""
+    driver = Driver(LAYOUT, world=WORLD)
+    driver.step()
+    set_water(driver, 60)
+    twin = copy.deepcopy(driver.agent)
+    _, mine = driver.agent.act(driver.observation)
+    _, theirs = twin.act(driver.observation)
+    assert (theirs.motor_goal, theirs.motor_leaf) == (mine.motor_goal, mine.motor_leaf)
+    # E and SE tie on the way from A to W; the copy's generator draws what the agent's does.
+    assert theirs.motor_action == mine.motor_action in {3, 4}

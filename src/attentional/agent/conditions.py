@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 from attentional.agent.observer import Percept
 from attentional.errors import known_names
@@ -26,7 +25,7 @@ from attentional.world.layout import Layout
 NeedFull = Mapping[str, tuple[int, int]]
 """By station symbol: the place of its need's level in ``Percept.needs``, and the level from
 which it counts as full."""
-_NO_NEEDS: NeedFull = MappingProxyType({})
+_NO_NEEDS: NeedFull = {}
 
 
 def station_condition(station: str) -> str:
@@ -66,14 +65,13 @@ def need_full_levels(world: WorldConfig) -> NeedFull:
     """:data:`NeedFull` of a world's needs beside energy (``world.needs``).
 
     A STAY on the station restores, then pays the step's cost: the level never shows
-    the capacity at the end of a step, so "full" allows for it (as energy's does).
+    the capacity at the end of a step, so "full" allows for it (as energy's does). A
+    plain dict, read only: the agent that keeps it is copied with it.
     """
-    return MappingProxyType(
-        {
-            need.station: (index, need.capacity - need.step_cost)
-            for index, need in enumerate(world.needs)
-        }
-    )
+    return {
+        need.station: (index, need.capacity - need.step_cost)
+        for index, need in enumerate(world.needs)
+    }
 
 
 def _at_station(station: str) -> Callable[[Situation], bool]:

@@ -32,6 +32,9 @@ AvoidTies = Literal["guided", "random"]
 MoveFilter = Literal["all", "goto", "none"]
 """Motor leaves that use the Move primitive's prediction filter: :attr:`AgentConfig.move_filter`."""
 
+NeedName = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]{0,15}$")]
+"""A need's name: ``energy``, or the name of one of ``world.needs``."""
+
 _REMOVED = {
     "background_weight": (
         "was removed: forward-model learning is chosen by agent.fm_learning and its rate by"
@@ -203,16 +206,14 @@ class AgentConfig(BaseModel):
             " takes priority_low_energy's share) [ours]."
         ),
     )
-    priority_order: tuple[Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]{0,15}$")], ...] = (
-        Field(
-            (),
-            max_length=MAX_NEEDS,
-            description=(
-                "The needs' names (energy and those of world.needs) in the order the"
-                " 'priority' rule serves them when several are low; unlisted ones follow in"
-                " the default order (empty: energy, then world.needs in order) [ours]."
-            ),
-        )
+    priority_order: tuple[NeedName, ...] = Field(
+        (),
+        max_length=MAX_NEEDS,
+        description=(
+            "The needs' names (energy and those of world.needs) in the order the"
+            " 'priority' rule serves them when several are low; unlisted ones follow in"
+            " the default order (empty: energy, then world.needs in order) [ours]."
+        ),
     )
     forward_model_pretrain_steps: int = Field(
         0,

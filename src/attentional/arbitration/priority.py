@@ -63,8 +63,9 @@ class PriorityRule(ArbitrationRule):
         """Each homeostatic goal's capacity in a world (:meth:`bind`)."""
         self.world = WorldConfig()
         """The world the agent acts in (:meth:`bind`)."""
-        self._order: tuple[AgentConfig, list[tuple[Goal, float]]] | None = None
-        """For the agent's settings: the homeostatic goals in serving order, with thresholds."""
+        self._order: tuple[AgentConfig, list[tuple[str, float]]] | None = None
+        """For the agent's settings: the homeostatic goals' ids in serving order, with their
+        thresholds (a new session builds the same goals again)."""
 
     def bind(
         self, tree: GoalsTree, value_maps: Mapping[str, np.ndarray], world: WorldConfig
@@ -77,8 +78,8 @@ class PriorityRule(ArbitrationRule):
             if goal.internal_variable is not None
         }
 
-    def serving_order(self, tree: GoalsTree, config: AgentConfig) -> list[tuple[Goal, float]]:
-        """The homeostatic goals in the order they are served, each with its threshold level.
+    def serving_order(self, tree: GoalsTree, config: AgentConfig) -> list[tuple[str, float]]:
+        """The homeostatic goals' ids in the order they are served, each with its threshold.
 
         The threshold is the goal's share (``priority_low_energy`` for the energy, the
         need's of ``priority_low_needs``) of its capacity; the order is
@@ -94,9 +95,9 @@ class PriorityRule(ArbitrationRule):
             variable = goal.internal_variable
             assert variable is not None, "a homeostatic goal watches a variable"
             threshold = round(shares[variable.name] * self.capacity[goal.id], 9)
-            order.append((rank[variable.name], goal, threshold))
+            order.append((rank[variable.name], goal.id, threshold))
         order.sort(key=lambda item: item[0])
-        served = [(goal, threshold) for _, goal, threshold in order]
+        served = [(goal_id, threshold) for _, goal_id, threshold in order]
         self._order = (config, served)
         return served
 
@@ -115,7 +116,8 @@ class PriorityRule(ArbitrationRule):
             if held_by.is_at_its_station(situation) and held_by.is_satisfied(situation):
                 self.restoring = None
         if self.restoring is None:
-            for goal, threshold in self.serving_order(tree, ctx.config):
+            for goal_id, threshold in self.serving_order(tree, ctx.config):
+                goal = tree[goal_id]
                 if not goal.is_finished and goal.level(ctx.percept) < threshold:
                     self.restoring = goal.id
                     break
