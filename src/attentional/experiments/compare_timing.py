@@ -13,7 +13,7 @@ from typing import Any
 from attentional.attentional_agent import AttentionalAgent
 from attentional.baselines.agent import PpoAgent
 from attentional.baselines.policy import load_policy
-from attentional.experiments.compare_plan import PPO, compared_rules, with_rule
+from attentional.experiments.compare_plan import PPO, study_rules, with_rule
 from attentional.learning.joint import JOINT
 from attentional.learning.training import ValueMaps
 from attentional.sessions.config import ExperimentConfig
@@ -54,8 +54,9 @@ class TimedPpoAgent(PpoAgent):
 def time_decisions(config: ExperimentConfig, exact: ValueMaps) -> dict[str, list[float]]:
     """Seconds per decision of every rule on the first ``compare.timing_simulations`` simulations.
 
-    ``exact``: the layout's exact value maps, with the ``joint`` table when that rule
-    is compared (``ppo``: its policy). In this process, the rules taking turns
+    The rules are those the default study runs (``joint`` not when its table is too large
+    to make). ``exact``: the layout's exact value maps, with the ``joint`` table when that
+    rule runs (``ppo``: its policy). In this process, the rules taking turns
     simulation by simulation so that a change in the machine's load falls on all of them.
     """
     count = min(config.compare.timing_simulations, config.experiment.simulations)
@@ -68,7 +69,7 @@ def time_decisions(config: ExperimentConfig, exact: ValueMaps) -> dict[str, list
     policy = None
     if config.compare.ppo_model is not None:
         policy = load_policy(config.compare.ppo_model, layout, config.world)
-    rules = compared_rules(config)
+    rules = study_rules(config, "default")
     times: dict[str, list[float]] = {rule: [] for rule in rules}
     for index in range(count):
         seed = config.experiment.seed + index
