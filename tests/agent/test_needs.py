@@ -67,6 +67,7 @@ def test_the_water_monitor_is_shaped_like_power_monitor_and_commits_like_it() ->
     }
     weights = tree.intrinsic_weights()
     assert {g: weights[g] for g in W_62} == pytest.approx(W_62)
+    assert with_needs(tree, WORLD) is tree  # the water is watched already: nothing added
     agent = AttentionalAgent(LAYOUT, value_maps_of(LAYOUT, WORLD), world=WORLD)
     assert agent.tree.committing == [agent.goal("power_monitor"), agent.goal("monitor_water")]
     assert agent.goal("monitor_water").commitment == Commitment(
