@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import gymnasium as gym
@@ -66,6 +67,7 @@ def test_the_water_monitor_is_shaped_like_power_monitor_and_commits_like_it() ->
     }
     weights = tree.intrinsic_weights()
     assert {g: weights[g] for g in W_62} == pytest.approx(W_62)
+    assert with_needs(tree, WORLD) is tree  # the water is watched already: nothing added
     agent = AttentionalAgent(LAYOUT, value_maps_of(LAYOUT, WORLD), world=WORLD)
     assert agent.tree.committing == [agent.goal("power_monitor"), agent.goal("monitor_water")]
     assert agent.goal("monitor_water").commitment == Commitment(
@@ -229,3 +231,16 @@ def test_a_quiet_held_commitment_does_not_take_the_motor_from_the_active_one() -
     driver.run_until(lambda d: d.position == LAYOUT.station("W"), limit=20)
     driver.run_until(lambda d: d.world.levels[0] >= 199, limit=10)
     assert driver.step().motor_goal == "transport"
+
+
+def test_an_agent_of_a_world_with_needs_is_copied_with_everything_it_keeps() -> None:
+    """A robot's experience chain carries on copies of it (SPEC 3.5): the copy acts alike."""
+    driver = Driver(LAYOUT, world=WORLD)
+    driver.step()
+    set_water(driver, 60)
+    twin = copy.deepcopy(driver.agent)
+    _, mine = driver.agent.act(driver.observation)
+    _, theirs = twin.act(driver.observation)
+    assert (theirs.motor_goal, theirs.motor_leaf) == (mine.motor_goal, mine.motor_leaf)
+    # E and SE tie on the way from A to W; the copy's generator draws what the agent's does.
+    assert theirs.motor_action == mine.motor_action in {3, 4}
