@@ -27,7 +27,7 @@ def _files(out: Path) -> dict[str, bytes]:
 
 def test_the_shipped_experiments_are_registered_once_each() -> None:
     names = list(registered())
-    shipped = ["fig3", "forward-models", "ablations", "compare"]
+    shipped = ["fig3", "forward-models", "ablations", "compare", "benchmark"]
     assert [name for name in names if name in shipped] == shipped
     assert len(SHIPPED) == len(shipped) and len(names) == len(set(names))
     assert experiment("compare").flags[0].name == "rules"

@@ -63,7 +63,7 @@ from attentional.learning.joint import JOINT
 from attentional.learning.joint_space import joint_refusal
 from attentional.sessions.config import ExperimentConfig, validate_document
 from attentional.sessions.metrics import (
-    PairedMeasure,
+    BENCHMARK_MEASURES,
     bootstrap_interval,
     bootstrap_pooled_ratio,
     pooled_ratio,
@@ -102,17 +102,6 @@ TUNED_RULE = "priority"
 """The rule tuned on the first block."""
 TUNED_ROW = "priority (tuned)"
 """The tuned rule's chosen candidate, as a row."""
-
-BENCHMARK_MEASURES = (
-    PairedMeasure("survived", "survived", "survived"),
-    PairedMeasure("deliveries", "deliveries", "deliveries"),
-    PairedMeasure("steps", "steps", "steps"),
-    PairedMeasure("homeostatic_deviation", "homeo. dev.", "homeostatic_deviation"),
-    PairedMeasure(
-        "collisions_per_1000_steps", "coll / 1000 steps", "collisions_mobj", "steps", 1000.0
-    ),
-)
-"""The leaderboard's measures, in table order: each row's means and paired differences."""
 
 BOOTSTRAP_STREAM = 52
 """Spawn key of the leaderboard's bootstrap streams of the experiment seed."""
@@ -550,7 +539,7 @@ def rules_overrides(rules: str) -> list[str]:
 BENCHMARK = register(
     Experiment(
         name="benchmark",
-        short_help="Every world family against every rule, a leaderboard (SPEC 5.2).",
+        short_help="Every rule on every world family: a leaderboard (SPEC 5.2).",
         help=(
             "Every world family (several needs, dense traffic, a far station) against every"
             " rule, learned and exact maps, on two blocks of seeds, each row paired with"

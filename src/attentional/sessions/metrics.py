@@ -403,6 +403,18 @@ PAIRED_MEASURES = (
 )
 """The measures every comparison table gives paired differences of, in table order."""
 
+BENCHMARK_MEASURES = (
+    PairedMeasure("survived", "survived", "survived"),
+    PairedMeasure("deliveries", "deliveries", "deliveries"),
+    PairedMeasure("steps", "steps", "steps"),
+    PairedMeasure("homeostatic_deviation", "homeo. dev.", "homeostatic_deviation"),
+    PairedMeasure(
+        "collisions_per_1000_steps", "coll / 1000 steps", "collisions_mobj", "steps", 1000.0
+    ),
+)
+"""The benchmark's measures (SPEC 5.2), in table order: each row's means and paired
+differences; ``survived`` is 1 for a session no need's depletion ended."""
+
 
 def paired_difference(
     measure: PairedMeasure,

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 
+from attentional.sessions.metrics import BENCHMARK_MEASURES
 from attentional.summaries.benchmark import BenchmarkSummary, FamilyTable, Standing
 from attentional.viz.figures import level_label, pyplot, save
 from attentional.viz.paired import markdown as paired_markdown
@@ -87,8 +88,6 @@ def family_rows(summary: BenchmarkSummary, name: str) -> tuple[list[str], list[l
 
 def leaderboard_markdown(summary: BenchmarkSummary, config: ExperimentConfig) -> str:
     """``leaderboard.md``: per family its hypothesis, its ranked rows and their pairs."""
-    from attentional.experiments.benchmark import BENCHMARK_MEASURES
-
     seeds = config.experiment.blocks()
     parts = [
         "# Benchmark: where the competition decides\n",
@@ -131,8 +130,6 @@ def leaderboard_markdown(summary: BenchmarkSummary, config: ExperimentConfig) ->
 
 def print_leaderboard(summary: BenchmarkSummary, console: Console) -> None:
     """The leaderboard on the console, family by family, in parts that fit its width."""
-    from attentional.experiments.benchmark import BENCHMARK_MEASURES
-
     for name in summary.families:
         headings, rows = family_rows(summary, name)
         columns = [
