@@ -164,17 +164,20 @@ def safe_moves_to_c(layout: Layout, to_c: np.ndarray, cell: Cell) -> int:
 
 @EXAMPLES
 @given(seed=SEEDS)
-def test_far_station_keeps_c_far_the_battery_small_and_c_in_reach(seed: int) -> None:
+def test_far_station_keeps_c_off_the_route_the_battery_short_and_every_leg_in_margin(
+    seed: int,
+) -> None:
     layout = check_member("far-station", seed)
     energy = family("far-station").world().max_energy
-    assert energy == 40
+    assert energy == 90
     a, b, c = layout.terminals
     a_to_b = shortest_length(layout, a, b)
-    assert 0.3 <= energy / (2 * a_to_b) <= 0.6
-    assert shortest_length(layout, a, c) + shortest_length(layout, c, b) >= a_to_b + 20
+    by_c = shortest_length(layout, a, c) + shortest_length(layout, c, b)
+    assert by_c >= a_to_b + 10  # C off the route
+    assert energy <= 0.95 * (a_to_b + by_c)  # no cycle A->B->C->A on one battery
     from_c = distances_from(layout, c, 8, avoid_minus=True)
     to_c = [safe_moves_to_c(layout, from_c, cell) for cell in route_cells(layout)]
-    assert min(to_c) >= 0 and max(to_c) < energy  # every cell of the route reaches C
+    assert min(to_c) >= 0 and 2 * max(to_c) <= 0.7 * energy  # C -> route -> C in margin
     detours = [
         shortest_length(layout, a, plus) + shortest_length(layout, plus, b) - a_to_b
         for plus in layout.plus_cells
@@ -225,7 +228,7 @@ def test_a_family_s_overrides_are_a_config_s_fields_and_set_strings() -> None:
                 given_value = tuple(need.model_dump() for need in given_value)
             assert given_value == value, (name, key)
         assert config.world == member.world()
-    assert family_overrides("far-station") == ["world.max_energy=40", "world.connectivity=8"]
+    assert family_overrides("far-station") == ["world.max_energy=90", "world.connectivity=8"]
     water = family_overrides("needs-2")[-1]
     assert water == (
         'world.needs=[{name = "water", station = "W", capacity = 300, step_cost = 1,'
@@ -242,7 +245,7 @@ def test_a_family_s_overrides_are_a_sweep_case_s_fields() -> None:
     assert configs["traffic"].experiment.route_changes == 3
     assert configs["traffic"].world.moving_count_max == 120
     assert [need.name for need in configs["needs-3"].world.needs] == ["water", "food"]
-    assert configs["far-station"].world.max_energy == 40
+    assert configs["far-station"].world.max_energy == 90
 
 
 def test_toml_values_by_hand() -> None:

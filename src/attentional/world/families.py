@@ -20,8 +20,8 @@ the config settings every world of it shares (:attr:`Family.overrides`).
 
 The shipped families (their layouts' rules in :mod:`attentional.world.family_layouts`):
 ``needs-1`` to ``needs-4`` (energy and up to three more needs, their stations spread
-out), ``traffic`` (60-120 moving objects changing routes) and ``far-station`` (C far
-off the A-B route, a small battery). Each draws a 30 x 50 layout in about 20 ms
+out), ``traffic`` (60-120 moving objects changing routes) and ``far-station`` (C
+off the A-B route, a battery short of a delivery). Each draws a 30 x 50 layout in about 20 ms
 (``benchmarks/families.py``, seeds 0-99: 13 to 25 ms on average by family, 90 ms at
 the most), redraws and the layout's check included.
 """
@@ -45,6 +45,7 @@ from attentional.world.config import WorldConfig
 from attentional.world.family_layouts import (
     FAR_DETOUR,
     FAR_ENERGY,
+    FAR_LEG,
     FAR_SHARE,
     STATION_GAP,
     drawn_layout,
@@ -331,20 +332,22 @@ def _far_station_layout(seed: int) -> Layout:
 
 FAR_STATION = Family(
     "far-station",
-    f"C far off the A-B route (going by it costs {FAR_DETOUR} moves or more) and a battery of"
-    f" {FAR_ENERGY} moves, {FAR_SHARE[0]} to {FAR_SHARE[1]} of the round trip A->B->A, with"
-    " Obj+ (10 energy each) both on the route and off it; every cell of the route reaches C"
-    " on a full battery, so the task can be done. The robot recharges on almost every"
-    " transport, at C or from the Obj+, and the energy it needs to reach C runs from none"
-    " near C to nearly the whole battery at the route's far end. A switch on energy alone is"
-    " then wrong somewhere: priority's threshold (agent.priority_low_energy, a share of the"
-    " battery) is too low where C is far (the robot runs dry on its way) and too high"
-    " where C or an Obj+ is near (it turns back early), and attention's Power Monitor"
-    " reads energy alone too (its B-AI). The rules that weigh Power Monitor's value map,"
-    " which falls with the distance to C, against Transport's (top_q, greatest_mass,"
-    " negotiated_w) can switch where the robot is, and should deplete less; a threshold"
-    " tuned on one block of layouts should not carry over to the next. joint's energy"
-    " bins (50 units) are wider than this battery: it sees no energy here.",
+    f"C off the A-B route (going by it costs {FAR_DETOUR} moves or more) and a battery of"
+    f" {FAR_ENERGY} moves, at most {FAR_SHARE} of the cycle A->B->C->A, with Obj+ (10 energy"
+    " each) both on the route and off it: no delivery fits between two visits to C, so the"
+    " robot recharges on every transport, at C while carrying or from the Obj+. Every leg"
+    f" from C to a cell of the route and back takes at most {FAR_LEG} of the battery, so"
+    " the task can be done with a margin for detours, dodges and a late turn; the energy"
+    " the robot needs to reach C runs from none near C to a third of the battery at the"
+    " route's far end. A switch on energy alone is then wrong somewhere: priority's"
+    " threshold (agent.priority_low_energy, a share of the battery) is too high where C"
+    " or an Obj+ is near (it turns back early) and, lowered, too low where C is far, and"
+    " attention's Power Monitor reads energy alone too (its B-AI). The rules that weigh"
+    " Power Monitor's value map, which falls with the distance to C, against Transport's"
+    " (top_q, greatest_mass, negotiated_w) can switch where the robot is, and should"
+    " deplete less; a threshold tuned on one block of layouts should not carry over to"
+    " the next. joint's energy bins (50 units) are about half this battery: it sees"
+    " little of the energy here.",
     _far_station_layout,
     {"world.max_energy": FAR_ENERGY, "world.connectivity": 8},
 )

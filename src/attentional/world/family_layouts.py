@@ -41,12 +41,14 @@ STATION_SYMBOLS = ("C", "W", "F", "H")
 STATION_GAP = 10
 """Fewest plain 8-connected moves between two stations of a needs family [ours]."""
 
-FAR_ENERGY = 40
+FAR_ENERGY = 90
 """The battery of the far-station family (``world.max_energy``), in moves [ours]."""
-FAR_SHARE = (0.3, 0.6)
-"""The battery as a share of the round trip A->B->A (plain 8-connected moves) [ours]."""
-FAR_DETOUR = 20
+FAR_SHARE = 0.95
+"""The battery is at most this share of the cycle A->B->C->A (plain 8-connected moves) [ours]."""
+FAR_DETOUR = 10
 """Going by C is at least this many plain 8-connected moves longer than A->B [ours]."""
+FAR_LEG = 0.7
+"""The longest leg C -> a cell of the route -> C (safe moves), as a share of the battery [ours]."""
 OFF_ROUTE = 6
 """An Obj+ off the route costs at least this many moves more than A->B going by it [ours]."""
 ROUTE_PLUS = 2
@@ -173,17 +175,27 @@ def moves_to(cells: np.ndarray, target: Cell) -> np.ndarray:
     return counts
 
 
+def far_leg_moves() -> int:
+    """The most safe moves from C to a cell of the far-station route: half of :data:`FAR_LEG`.
+
+    Going there and back then takes at most ``FAR_LEG`` of :data:`FAR_ENERGY`: 31 moves of 90.
+    """
+    return int(FAR_LEG * FAR_ENERGY) // 2
+
+
 def far_station_cells(rng: np.random.Generator) -> np.ndarray | None:
-    """One draw of the far-station family's cells: C far off the route, Obj+ on and off it.
+    """One draw of the far-station family's cells: C off the route, Obj+ on and off it.
 
     The route is every cell of a shortest A-B path (plain 8-connected moves). None when
-    :data:`FAR_ENERGY` is not :data:`FAR_SHARE` of the round trip A->B->A, or no free
-    cell that A reaches safely (4-connected, past SObj and Obj-) makes going by C
-    :data:`FAR_DETOUR` moves longer and has every cell of the route (on an Obj- or
-    not) within ``FAR_ENERGY - 1`` safe moves of it (:func:`moves_to`: a robot that
-    starts there with a full battery arrives with energy left; tried on
-    :data:`C_TRIES` of them), or the Obj+ find no room. The draw's own C and Obj+ are
-    taken away first; :data:`ROUTE_PLUS` Obj+ go on the route and
+    no free cell that A reaches safely (4-connected, past SObj and Obj-) makes going by
+    C :data:`FAR_DETOUR` moves longer, makes :data:`FAR_ENERGY` at most
+    :data:`FAR_SHARE` of the cycle A->B->C->A (so that no delivery fits between two
+    visits to C: the robot recharges on its way, at C or from an Obj+) and has every
+    cell of the route (on an Obj- or not) within :func:`far_leg_moves` safe moves of it
+    (:func:`moves_to`), so that the leg from C to any cell of the route and back takes
+    at most :data:`FAR_LEG` of the battery (tried on :data:`C_TRIES` of them), or the
+    Obj+ find no room. The draw's
+    own C and Obj+ are taken away first; :data:`ROUTE_PLUS` Obj+ go on the route and
     :data:`OFF_ROUTE_PLUS` where going by them costs :data:`OFF_ROUTE` moves or more.
     """
     cells = draw_cells(rng, DEFAULT_ROWS, DEFAULT_COLS)
@@ -194,19 +206,19 @@ def far_station_cells(rng: np.random.Generator) -> np.ndarray | None:
     walls = cells == CellKind.SOBJ
     from_a, from_b = move_counts(walls, a, 8), move_counts(walls, b, 8)
     a_to_b = int(from_a[b])
-    if not FAR_SHARE[0] <= FAR_ENERGY / (2 * a_to_b) <= FAR_SHARE[1]:
-        return None
     reachable = (from_a >= 0) & (from_b >= 0)
     detour = np.where(reachable, from_a + from_b - a_to_b, -1)
     route = reachable & (detour == 0)
     floor = (cells == CellKind.FREE) & _safe_reach(cells, a)
-    # A robot that reaches C with its last unit is depleted there: FAR_ENERGY - 1 moves.
-    near_ends = (moves_to(cells, a) < FAR_ENERGY) & (moves_to(cells, b) < FAR_ENERGY)
-    places = np.argwhere(floor & (detour >= FAR_DETOUR) & near_ends)
+    leg = far_leg_moves()
+    near_ends = (moves_to(cells, a) <= leg) & (moves_to(cells, b) <= leg)
+    # The cycle A->B->C->A is 2 * a_to_b + detour(C) moves: the battery must fall short.
+    short = FAR_SHARE * (2 * a_to_b + detour) >= FAR_ENERGY
+    places = np.argwhere(floor & (detour >= FAR_DETOUR) & near_ends & short)
     for index in rng.permutation(len(places))[:C_TRIES].tolist():
         c = (int(places[index][0]), int(places[index][1]))
         to_c = moves_to(cells, c)
-        if (to_c[route] >= 0).all() and to_c[route].max() < FAR_ENERGY:
+        if (to_c[route] >= 0).all() and to_c[route].max() <= leg:
             break
     else:
         return None
