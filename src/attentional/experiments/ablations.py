@@ -263,9 +263,13 @@ def summarise(
         rows = sessions[case_name(variant, level)]
         # Each row has its own streams: a row not run changes no other row's interval.
         # A second block's streams end in its number (the first block's are as before).
-        moves, steps_of = ((position, 0, block), (position, 1, block)) if block else (
-            (position,),
-            (position, 1),
+        moves, steps_of = (
+            ((position, 0, block), (position, 1, block))
+            if block
+            else (
+                (position,),
+                (position, 1),
+            )
         )
         in_moves = _ratio(config, moves, reference, rows, "mean_recharge_cycle_length")
         in_steps = _ratio(config, steps_of, reference, rows, "mean_recharge_cycle_steps")

@@ -56,6 +56,7 @@ from attentional.engine.records import in_blocks, read_records
 from attentional.engine.run import DEFAULT_RUN, EngineRun
 from attentional.engine.sweep import layouts_of
 from attentional.errors import InputError, known_names, quoted
+from attentional.experiments.compare import rules_overrides as compare_rules_overrides
 from attentional.experiments.registry import Experiment, Flag, register
 from attentional.io import write_text_atomic
 from attentional.learning.files import EXACT
@@ -528,12 +529,7 @@ def families_overrides(families: str) -> list[str]:
 
 def rules_overrides(rules: str) -> list[str]:
     """``--rules a,b`` as a ``benchmark.rules`` override (every name checked)."""
-    names = [name.strip() for name in rules.split(",")]
-    if not all(names):
-        raise InputError("--rules", f"expected rule names separated by commas, not {quoted(rules)}")
-    for name in names:
-        check_rule(name, "--rules")
-    return ["benchmark.rules=[" + ", ".join(f'"{name}"' for name in names) + "]"]
+    return compare_rules_overrides(rules, "benchmark.rules")
 
 
 BENCHMARK = register(

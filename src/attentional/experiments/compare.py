@@ -435,8 +435,7 @@ def print_tuning(summary: CompareSummary, console: Console) -> None:
                 rows.append([rule, maps_label(summary, rule, level), *cells, chosen])
     headings = ["row", "maps", *(label for _, label in COLUMNS), "tuned"]
     title = (
-        f"Tuning {TUNED_RULE} on the first block of seeds"
-        " (most full sessions, then fewest steps)"
+        f"Tuning {TUNED_RULE} on the first block of seeds (most full sessions, then fewest steps)"
     )
     print_rows(console, title, [Column(heading) for heading in headings], rows, keys=2)
 
@@ -446,8 +445,8 @@ def read_compare(out: Path) -> CompareResults:
     return CompareResults(summary=read_summary(out / "summary.json", CompareSummary))
 
 
-def rules_overrides(rules: str) -> list[str]:
-    """``--rules a,b`` as a ``compare.rules`` override (every name checked)."""
+def rules_overrides(rules: str, key: str = "compare.rules") -> list[str]:
+    """``--rules a,b`` as an override of ``key`` (``compare.rules``; every name checked)."""
     from attentional.arbitration import check_rule
 
     names = [name.strip() for name in rules.split(",")]
@@ -455,13 +454,11 @@ def rules_overrides(rules: str) -> list[str]:
         raise InputError("--rules", f"expected rule names separated by commas, not {quoted(rules)}")
     for name in names:
         check_rule(name, "--rules")
-    return [f"compare.rules={names!r}".replace("'", '"')]
+    return [f"{key}={names!r}".replace("'", '"')]
 
 
 OWN_SETTINGS = tuple(
-    f"compare.{name}"
-    for name in CompareConfig.model_fields
-    if ("compare", name) not in SWEEP_ONLY
+    f"compare.{name}" for name in CompareConfig.model_fields if ("compare", name) not in SWEEP_ONLY
 )
 """The ``[compare]`` fields but a sweep's (``baseline``, which the comparison refuses)."""
 

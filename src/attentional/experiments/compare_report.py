@@ -264,9 +264,7 @@ def _paired(
                     _rows(records[study], study, row, level) for records in blocks
                 ]
         stream = (PAIRED_STREAM, STUDIES.index(study))
-        rows = paired_rows(
-            table, reference_rule(config), run.seed, stream, run.bootstrap_resamples
-        )
+        rows = paired_rows(table, reference_rule(config), run.seed, stream, run.bootstrap_resamples)
         if rows:
             paired[study] = rows
     return paired

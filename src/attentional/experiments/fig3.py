@@ -395,9 +395,7 @@ def _finite(value: float) -> float | None:
 
 def print_fig3(summary: Fig3Summary, config: ExperimentConfig, console: Console) -> None:
     """The console's table of a Fig. 3 summary."""
-    table = Table(
-        title=f"Fig. 3: {plural(summary.simulations, 'simulation')} on {summary.layout}"
-    )
+    table = Table(title=f"Fig. 3: {plural(summary.simulations, 'simulation')} on {summary.layout}")
     for column in (
         "level",
         "ratio",

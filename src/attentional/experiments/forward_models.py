@@ -93,6 +93,7 @@ def world_fields(config: ExperimentConfig) -> dict[str, dict[str, Any]]:
         found[UNSEEN_ROUTE_CHANGES] = {WORLD: changes, WHEN: "counted_session"}
     return found
 
+
 REFERENCE_MODE = "attention"
 """The mode every other is paired with, in its world and at its experience."""
 

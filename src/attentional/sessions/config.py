@@ -271,9 +271,7 @@ class RunConfig(BaseModel):
                     f" the first block's seeds {self.seed} to {self.seed + self.simulations - 1}"
                 )
             if rep + self.simulations - 1 > SEED_MAX:
-                raise ValueError(
-                    f"experiment.replicate_seed: its block ends above {SEED_MAX}"
-                )
+                raise ValueError(f"experiment.replicate_seed: its block ends above {SEED_MAX}")
         return self
 
     @field_validator("fm_modes")
@@ -297,6 +295,18 @@ class RunConfig(BaseModel):
                 f" {self.simulations}) is above {MAX_BOOTSTRAP_DRAWS}"
             )
         return self
+
+
+def listed_once(values: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A list of names (or numbers) each given once.
+
+    Raises:
+        ValueError: Naming every value listed more than once.
+    """
+    repeated = sorted({str(value) for value in values if values.count(value) > 1})
+    if repeated:
+        raise ValueError(f"{', '.join(repeated)} listed more than once")
+    return values
 
 
 class CompareConfig(BaseModel):
@@ -379,7 +389,7 @@ class CompareConfig(BaseModel):
         default_factory=dict,
         max_length=64,
         description=(
-            "A sweep's baseline row, by grid values (`{\"agent.rule\" = \"priority\"}`):"
+            'A sweep\'s baseline row, by grid values (`{"agent.rule" = "priority"}`):'
             " every grid point is paired with the point of the same values but these, and"
             " its paired differences over the same seeds go to paired.csv and paired.md"
             " (empty: no pairs) [ours]."
@@ -399,10 +409,7 @@ class CompareConfig(BaseModel):
     @field_validator("rules", "tune_priority")
     @classmethod
     def _check_rules(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
-        repeated = sorted({str(value) for value in values if values.count(value) > 1})
-        if repeated:
-            raise ValueError(f"{', '.join(repeated)} listed more than once")
-        return values
+        return listed_once(values)
 
 
 class BenchmarkConfig(BaseModel):
@@ -453,10 +460,7 @@ class BenchmarkConfig(BaseModel):
     @field_validator("families", "rules", "tune_shares")
     @classmethod
     def _each_once(cls, values: tuple[Any, ...]) -> tuple[Any, ...]:
-        repeated = sorted({str(value) for value in values if values.count(value) > 1})
-        if repeated:
-            raise ValueError(f"{', '.join(repeated)} listed more than once")
-        return values
+        return listed_once(values)
 
 
 class ExperimentConfig(BaseModel):

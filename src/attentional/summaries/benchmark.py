@@ -6,12 +6,12 @@ from typing import ClassVar
 
 from pydantic import Field
 
-from attentional.summaries.compare import Estimate
+from attentional.summaries.compare import Estimate, Measures
 from attentional.summaries.files import SummaryModel
 from attentional.summaries.paired import PairedRow
 
 
-class Standing(SummaryModel):
+class Standing(Measures):
     """The leaderboard's measures of one family, rule and level on one block of seeds.
 
     Attributes:
@@ -30,17 +30,6 @@ class Standing(SummaryModel):
     steps: Estimate
     homeostatic_deviation: Estimate
     collisions_per_1000_steps: Estimate
-
-    def estimate(self, name: str) -> Estimate:
-        """The measure called ``name``.
-
-        Raises:
-            KeyError: If no measure has that name.
-        """
-        value = getattr(self, name, None) if name in type(self).model_fields else None
-        if not isinstance(value, Estimate):
-            raise KeyError(name)
-        return value
 
 
 class FamilyTable(SummaryModel):

@@ -25,7 +25,22 @@ class Estimate(SummaryModel):
     high: float | None
 
 
-class RuleMeasures(SummaryModel):
+class Measures(SummaryModel):
+    """A row of measures, each an :class:`Estimate` field, looked up by name."""
+
+    def estimate(self, name: str) -> Estimate:
+        """The measure called ``name`` (one of the fields holding an :class:`Estimate`).
+
+        Raises:
+            KeyError: If no measure has that name.
+        """
+        value = getattr(self, name, None) if name in type(self).model_fields else None
+        if not isinstance(value, Estimate):
+            raise KeyError(name)
+        return value
+
+
+class RuleMeasures(Measures):
     """Every measure of SPEC 5.1 (decision time apart) of one study, rule and level.
 
     Attributes:
@@ -61,17 +76,6 @@ class RuleMeasures(SummaryModel):
     steps_per_delivery: Estimate
     dodging_steps: Estimate
     stays_with_move: Estimate
-
-    def estimate(self, name: str) -> Estimate:
-        """The measure called ``name`` (one of the fields above holding an :class:`Estimate`).
-
-        Raises:
-            KeyError: If no measure has that name.
-        """
-        value = getattr(self, name, None) if name in type(self).model_fields else None
-        if not isinstance(value, Estimate):
-            raise KeyError(name)
-        return value
 
 
 class Study(SummaryModel):
