@@ -91,3 +91,17 @@ def test_maps_of_another_horizon_are_refused_in_one_line(
     assert err.count("\n") == 1
     assert f"avoid_mobj-exact.npz: is a {built} avoid_mobj map" in err
     assert f"but the agent acts with {wanted} maps (agent.avoid_mobj_horizon" in err
+
+
+def test_a_need_whose_station_the_layout_lacks_is_named_before_its_maps(
+    lane: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    capsys.readouterr()
+    water = 'world.needs=[{name = "water", station = "W"}]'
+    assert _simulate(lane, "r3", out, "--set", water) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines() == [
+        f"{lane / 'lane.txt'}: world.needs[0] has its station at W, and the layout has no W"
+    ]
+    assert not out.exists()

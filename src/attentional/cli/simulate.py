@@ -236,7 +236,7 @@ def _session(
     from attentional.learning.joint_files import load_joint_table
     from attentional.learning.levels import load_level
     from attentional.sessions.config import load_config
-    from attentional.world.layout import load_layout
+    from attentional.world.layout import check_stations, load_layout
     from attentional.world.scenario import load_scenario
 
     if "agent.rule" in flags:
@@ -245,6 +245,8 @@ def _session(
     check_rule(settings.agent.rule, "agent.rule")
     loaded = load_scenario(scenario) if scenario is not None else None
     layout = loaded.layout if loaded is not None else load_layout(layout_ref)
+    # The world's needs' stations first: a missing one is the fault, not its value map.
+    check_stations(layout, tuple(need.station for need in settings.world.needs))
     chosen = choose_level(value_maps_dir, parse_level(level) if level is not None else None)
     loaded_maps = load_level(
         value_maps_dir,
