@@ -52,6 +52,7 @@ nav:
       - "One overall policy: joint": joint.md
       - "Deep RL: PPO": ppo.md
       - "Where the competition decides": benchmark.md
+      - "The full leaderboard": leaderboard.md
   - Using it:
       - The command line: cli.md
       - The replay: replay.md

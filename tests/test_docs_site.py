@@ -192,6 +192,6 @@ def test_search_finds_a_page(page: Any, served: str) -> None:
     page.locator("label.md-search__icon, .md-search__input").first.click()
     page.locator("input.md-search__input").fill("commitment")
     results = page.locator(".md-search-result__item")
-    results.first.wait_for(timeout=10_000)
+    results.first.wait_for(timeout=30_000)  # the index is built in the page, on a busy machine too
     assert results.count() > 0
     assert page.errors == []
