@@ -322,3 +322,24 @@ def test_a_dead_raylet_ends_the_run_in_one_line_and_a_rerun_resumes(
     assert took < 20.0
     assert token_folders(short_tmp) == []  # the head's token is gone with it
     assert main(["sweep", str(path), "--out", str(out), "--workers", "2"]) == 0
+
+
+def test_the_benchmark_on_ray_gives_the_bytes_of_the_local_pool(
+    ray_head: tuple[str, int], tmp_path: Path
+) -> None:
+    # Worlds of a family per seed (generated:needs-2:seed): each worker draws the layout
+    # and its needs' stations from the name; the records must be the local pool's.
+    args = ["--simulations", "1", "--iterations", "400", "--families", "needs-2"]
+    args += ["--rules", "attention,priority", "--set", "world.max_steps=150"]
+    args += ["--set", "experiment.replicate_seed=1", "--set", "experiment.bootstrap_resamples=200"]
+    args += ["--set", "benchmark.tune_shares=[0.5]"]
+    local, ray = tmp_path / "local", tmp_path / "ray"
+    assert main(["experiment", "benchmark", "--out", str(local), *args, "--workers", "2"]) == 0
+    argv = ["experiment", "benchmark", "--out", str(ray), *args, "--backend", "ray"]
+    assert main([*argv, "--address", ray_head[0]]) == 0
+    names = ["leaderboard.md", "leaderboard.csv", "summary.json", "simulations.csv", "paired.csv"]
+    names += sorted(f"simulations/{p.name}" for p in (local / "simulations").iterdir())
+    assert len(names) == 5 + 16  # (2 rules + 1 share x 2 orders) x 2 levels x 2 worlds
+    assert [
+        name for name in names if (local / name).read_bytes() != (ray / name).read_bytes()
+    ] == []
