@@ -21,10 +21,10 @@ import numpy as np
 from attentional.errors import InputError
 from attentional.io import atomic_path
 from attentional.viz.figures import cell_ticks
-from attentional.viz.grid_figure import LETTERED
+from attentional.viz.grid_figure import letter_cells
 from attentional.viz.palette import AGENT_RGB, ITEM_RGB, KIND_RGB, RGB
 from attentional.viz.replay import GOAL_VALUE_KEYS, check_trace
-from attentional.world.objects import CELL_OBJECTS, ObservedClass
+from attentional.world.objects import ObservedClass
 
 MAX_FRAMES = 300
 """Frames of an animation when no stride is given: the stride is chosen to stay below."""
@@ -224,18 +224,8 @@ def write_animation(
         interpolation="nearest",
         extent=(-0.5, cols - 0.5, rows - 0.5, -0.5),
     )
-    for kind in LETTERED:
-        for row, col in zip(*np.nonzero(trace["layout_cells"] == kind), strict=True):
-            world_axes.text(
-                col,
-                row,
-                CELL_OBJECTS[kind].symbol,
-                ha="center",
-                va="center",
-                color="white",
-                fontweight="bold",
-                fontsize=min(10.0, max(4.0, 0.7 * cell_in * 72)),  # points: within the cell
-            )
+    # Points: within the cell.
+    letter_cells(world_axes, trace["layout_cells"], min(10.0, max(4.0, 0.7 * cell_in * 72)))
     cell_ticks(world_axes, (rows, cols))
 
     bars = goals_axes.barh(range(goals), np.zeros(goals), color=_IDLE_COLOUR, height=0.7)

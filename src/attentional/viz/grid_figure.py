@@ -59,25 +59,31 @@ def draw_layout(axes: Any, layout: Layout) -> None:
 
     palette = np.array(KIND_RGB, dtype=np.uint8)
     axes.imshow(palette[layout.cells], interpolation="nearest")
-    outline = [patheffects.withStroke(linewidth=2, foreground="black")]
-    for kind, (row, col) in _lettered_cells(layout):
-        axes.text(
-            col,
-            row,
-            CELL_OBJECTS[kind].symbol,
-            ha="center",
-            va="center",
-            color="white",
-            fontweight="bold",
-            fontsize=9,
-            path_effects=outline,
-            zorder=LETTER_ZORDER,
-        )
+    letter_cells(axes, layout.cells, 9.0, [patheffects.withStroke(linewidth=2, foreground="black")])
 
 
-def _lettered_cells(layout: Layout) -> list[tuple[CellKind, tuple[int, int]]]:
-    """Each lettered cell of ``layout`` with its kind, A, B, C first (in :data:`LETTERED` order)."""
-    return [(kind, cell) for kind in LETTERED for cell in layout.cells_of(kind)]
+def letter_cells(
+    axes: Any, cells: np.ndarray, fontsize: float, path_effects: list[Any] | None = None
+) -> None:
+    """Letter every cell of :data:`LETTERED` kind in ``cells`` (kinds) with its symbol.
+
+    The layout pictures, the trajectory and the GIF's frames letter them alike, above
+    everything else drawn.
+    """
+    for kind in LETTERED:
+        for row, col in zip(*np.nonzero(cells == kind), strict=True):
+            axes.text(
+                col,
+                row,
+                CELL_OBJECTS[kind].symbol,
+                ha="center",
+                va="center",
+                color="white",
+                fontweight="bold",
+                fontsize=fontsize,
+                path_effects=path_effects,
+                zorder=LETTER_ZORDER,
+            )
 
 
 def layout_legend(layout: Layout, stations: Mapping[str, str] | None = None) -> list[Any]:
