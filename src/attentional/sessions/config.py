@@ -89,6 +89,18 @@ FileName = Annotated[
 ]
 
 
+def listed_once(values: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A list of names (or numbers) each given once.
+
+    Raises:
+        ValueError: Naming every value listed more than once.
+    """
+    repeated = sorted({str(value) for value in values if values.count(value) > 1})
+    if repeated:
+        raise ValueError(f"{', '.join(repeated)} listed more than once")
+    return values
+
+
 class RunConfig(BaseModel):
     """The run: how many simulations, on which layout, with which seeds and levels."""
 
@@ -277,10 +289,7 @@ class RunConfig(BaseModel):
     @field_validator("fm_modes")
     @classmethod
     def _check_fm_modes(cls, modes: tuple[FmLearning, ...]) -> tuple[FmLearning, ...]:
-        repeated = sorted({mode for mode in modes if modes.count(mode) > 1})
-        if repeated:
-            raise ValueError(f"{', '.join(repeated)} listed more than once")
-        return modes
+        return listed_once(modes)
 
     @field_validator("experience_levels")
     @classmethod
@@ -295,18 +304,6 @@ class RunConfig(BaseModel):
                 f" {self.simulations}) is above {MAX_BOOTSTRAP_DRAWS}"
             )
         return self
-
-
-def listed_once(values: tuple[Any, ...]) -> tuple[Any, ...]:
-    """A list of names (or numbers) each given once.
-
-    Raises:
-        ValueError: Naming every value listed more than once.
-    """
-    repeated = sorted({str(value) for value in values if values.count(value) > 1})
-    if repeated:
-        raise ValueError(f"{', '.join(repeated)} listed more than once")
-    return values
 
 
 class CompareConfig(BaseModel):
