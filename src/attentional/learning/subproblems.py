@@ -20,7 +20,7 @@ from attentional.errors import InputError, known_names
 from attentional.learning import avoidance
 from attentional.learning.avoid_ahead import avoid_mobj_ahead
 from attentional.learning.config import ONE_STEP_HORIZON, TrainingConfig
-from attentional.learning.mdp import SubProblem
+from attentional.learning.mdp import StateEncoding, SubProblem
 from attentional.learning.states import cell_state
 from attentional.world.config import STATION_SYMBOLS, NeedConfig, WorldConfig
 from attentional.world.grid import Cell, moves
@@ -251,7 +251,6 @@ def energy_subproblem(config: TrainingConfig, world: WorldConfig) -> SubProblem:
     when the step ends at 0, which is terminal. State 0 is that terminal
     state: never started from, its values stay 0.
     """
-    max_energy = world.max_energy
     drain = world.move_cost
     events = (
         (config.energy_p_minus, CELL_OBJECTS[CellKind.MINUS].energy_on_enter),
@@ -260,7 +259,26 @@ def energy_subproblem(config: TrainingConfig, world: WorldConfig) -> SubProblem:
     )
     if events[2][0] < 0:
         raise ValueError("energy_p_minus + energy_p_plus must not exceed 1")
-    num_states = max_energy + 1
+    return level_subproblem(ENERGY_GOAL, "energy", world.max_energy, drain, events, config)
+
+
+def level_subproblem(
+    goal: str,
+    encoding: StateEncoding,
+    capacity: int,
+    drain: int,
+    events: tuple[tuple[float, int], ...],
+    config: TrainingConfig,
+) -> SubProblem:
+    """A boundary map over a level 0 .. ``capacity``: one action, draining every step.
+
+    A step from ``L`` drains ``drain``, then adds each event's change with its
+    probability (the outcomes, in order), clamped to ``0 .. capacity``. Its reward is
+    :func:`energy_reward` of ``L`` plus ``energy_depletion_reward`` when the step ends
+    at 0, which is terminal. State 0 is that terminal state: never started from, its
+    values stay 0. Episodes of ``energy_episode_cap`` steps from a uniform start.
+    """
+    num_states = capacity + 1
     shape = (num_states, 1, len(events))
     next_state = np.zeros(shape, dtype=np.int64)
     reward = np.zeros(shape)
@@ -268,18 +286,18 @@ def energy_subproblem(config: TrainingConfig, world: WorldConfig) -> SubProblem:
     probability = np.zeros(shape)
     probability[0, 0, 0] = 1.0
     is_terminal[0, 0, :] = True
-    for energy in range(1, num_states):
+    for level in range(1, num_states):
         for k, (p, delta) in enumerate(events):
-            after = min(max(energy - drain + delta, 0), max_energy)
-            next_state[energy, 0, k] = after
-            probability[energy, 0, k] = p
-            reward[energy, 0, k] = energy_reward(energy, max_energy)
+            after = min(max(level - drain + delta, 0), capacity)
+            next_state[level, 0, k] = after
+            probability[level, 0, k] = p
+            reward[level, 0, k] = energy_reward(level, capacity)
             if after == 0:
-                reward[energy, 0, k] += config.energy_depletion_reward
-                is_terminal[energy, 0, k] = True
+                reward[level, 0, k] += config.energy_depletion_reward
+                is_terminal[level, 0, k] = True
     return SubProblem(
-        goal=ENERGY_GOAL,
-        encoding="energy",
+        goal=goal,
+        encoding=encoding,
         next_state=next_state,
         reward=reward,
         is_terminal=is_terminal,
@@ -301,23 +319,5 @@ def need_subproblem(need: NeedConfig, config: TrainingConfig) -> SubProblem:
     the ``energy`` map's. State 0 is that terminal state: never started from,
     its values stay 0.
     """
-    capacity = need.capacity
     drain = need.step_cost + need.move_cost
-    num_states = capacity + 1
-    shape = (num_states, 1, 1)
-    level = np.arange(num_states)
-    after = np.maximum(level - drain, 0)
-    reward = np.array([energy_reward(int(value), capacity) for value in level])
-    is_terminal = after == 0
-    reward = np.where(is_terminal, reward + config.energy_depletion_reward, reward)
-    reward[0] = 0.0
-    return SubProblem(
-        goal=need.name,
-        encoding="level",
-        next_state=after.reshape(shape),
-        reward=reward.reshape(shape),
-        is_terminal=is_terminal.reshape(shape),
-        probability=np.ones(shape),
-        start_states=np.arange(1, num_states, dtype=np.int64),
-        episode_cap=config.energy_episode_cap,
-    )
+    return level_subproblem(need.name, "level", need.capacity, drain, ((1.0, 0),), config)
