@@ -170,10 +170,10 @@ def test_a_tiny_run_resumes_to_the_same_bytes_whatever_the_workers(tmp_path: Pat
     text = (one / "leaderboard.md").read_text("utf-8")
     assert "## needs-2" in text and "priority (tuned)" in text
     summary = json.loads((one / "summary.json").read_text("utf-8"))
-    assert summary["tuned"]["needs-2"] == {
-        "400": summary["tuned"]["needs-2"]["400"],
-        "exact": summary["tuned"]["needs-2"]["exact"],
-    }
+    tried = {"priority@0.5/energy>water", "priority@0.5/water>energy"}
+    assert set(summary["tuned"]["needs-2"]) == {"400", "exact"}
+    assert set(summary["tuned"]["needs-2"].values()) <= tried
+    assert set(summary["candidates"]["needs-2"]) == tried
     assert (one / "leaderboard.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["show", str(one)]) == 0
 
